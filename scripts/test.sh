@@ -1,0 +1,8 @@
+#!/usr/bin/env bash
+# Runs every test: the Rust workspace, then the Python suite against the built binary.
+source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
+cd "$KINECORR_ROOT"
+cargo test --workspace --locked
+cargo build --locked -p kinecorr
+venv="$(kinecorr_venv venv-test tests/requirements.txt)"
+KINECORR_BIN="$CARGO_TARGET_DIR/debug/kinecorr" "$venv/bin/python" -m pytest -q tests

@@ -1,0 +1,41 @@
+//! The `kinecorr` command. Parses arguments and hands each subcommand to its module; errors
+//! become a message on stderr and exit code 1 (usage errors: 2, from clap).
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod embodiment_file;
+mod graph_cmd;
+mod match_cmd;
+
+/// Kinematics correspondence as inexact graph matching.
+#[derive(Parser, Debug)]
+#[command(name = "kinecorr", version, about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Solve the correspondence X* between an expert and a learner and print it with d_C.
+    Match(match_cmd::MatchArgs),
+    /// Print the embodiment graph (nodes, degrees, edges, lengths) of one description.
+    Graph(graph_cmd::GraphArgs),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Match(args) => match_cmd::run(&args),
+        Command::Graph(args) => graph_cmd::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("kinecorr: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

@@ -1,0 +1,84 @@
+//! `kinecorr match`: X* and d_C between two descriptions at rest.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use kinecorr_correspondence::Matcher;
+use serde::Serialize;
+
+use crate::embodiment_file;
+
+/// Arguments of `kinecorr match`.
+#[derive(clap::Args, Debug)]
+pub struct MatchArgs {
+    /// The expert's description (URDF).
+    #[arg(long)]
+    expert: PathBuf,
+    /// The learner's description (URDF).
+    #[arg(long)]
+    learner: PathBuf,
+    /// Correspondence configuration (TOML); documented defaults when omitted.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Print one JSON object instead of a table.
+    #[arg(long)]
+    json: bool,
+}
+
+#[derive(Serialize)]
+struct Pair<'a> {
+    expert: &'a str,
+    learner: &'a str,
+    distance: f64,
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    pairs: Vec<Pair<'a>>,
+    objective: f64,
+    d_c: f64,
+}
+
+pub fn run(args: &MatchArgs) -> Result<()> {
+    let config = embodiment_file::config(args.config.as_deref())?;
+    let expert = embodiment_file::load(&args.expert, &config)?;
+    let learner = embodiment_file::load(&args.learner, &config)?;
+    let mut matcher = Matcher::new(config);
+    let result = matcher.solve(&expert.graph, &learner.graph);
+    let (en, ln) = (&expert.graph.topology.names, &learner.graph.topology.names);
+    let pairs: Vec<Pair> = result
+        .correspondence
+        .pairs
+        .iter()
+        .zip(&result.distances)
+        .map(|(&(i, a), &distance)| Pair { expert: &en[i], learner: &ln[a], distance })
+        .collect();
+    if args.json {
+        let report = Report { pairs, objective: result.objective, d_c: result.d_c };
+        println!("{}", serde_json::to_string(&report)?);
+        return Ok(());
+    }
+    let (em, lm) = (expert.embodiment.model(), learner.embodiment.model());
+    println!("expert:  {} ({} nodes, {} edges) from {}", em.name(), en.len(), expert.graph.topology.edges.len(), args.expert.display());
+    println!("learner: {} ({} nodes, {} edges) from {}", lm.name(), ln.len(), learner.graph.topology.edges.len(), args.learner.display());
+    let width = en.iter().map(|n| n.len()).max().unwrap_or(6).max(6);
+    let lwidth = ln.iter().map(|n| n.len()).max().unwrap_or(7).max(7);
+    println!("\n{:<width$}  {:<lwidth$}  {:>10}", "expert", "learner", "d^v (m)");
+    for p in &pairs {
+        println!("{:<width$}  {:<lwidth$}  {:>10.4}", p.expert, p.learner, p.distance);
+    }
+    let matched_e: Vec<usize> = result.correspondence.pairs.iter().map(|p| p.0).collect();
+    let matched_l: Vec<usize> = result.correspondence.pairs.iter().map(|p| p.1).collect();
+    let unmatched = |names: &[String], matched: &[usize]| -> Vec<String> {
+        (0..names.len()).filter(|k| !matched.contains(k)).map(|k| names[k].clone()).collect()
+    };
+    for (side, names, matched) in [("expert", en, &matched_e), ("learner", ln, &matched_l)] {
+        let u = unmatched(names, matched);
+        if !u.is_empty() {
+            println!("\nunmatched {side} nodes: {}", u.join(", "));
+        }
+    }
+    println!("\nobjective vec(X)^T K vec(X): {:.6}", result.objective);
+    println!("d_C = tr(X* D^T): {:.6} m", result.d_c);
+    Ok(())
+}

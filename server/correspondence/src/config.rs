@@ -1,0 +1,65 @@
+//! The matcher's configuration file (TOML): every key has a documented default, unknown keys and
+//! out-of-range values are errors that name the key.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use crate::affinity::AffinityConfig;
+use crate::error::{Error, Result};
+use crate::graph::GraphConfig;
+use crate::se3::PoseMetric;
+use crate::solver::SolverConfig;
+
+/// Everything the correspondence solve depends on. See `configs/correspondence.toml`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CorrespondenceConfig {
+    /// How models become graphs.
+    pub graph: GraphConfig,
+    /// The node distance d^v.
+    pub distance: PoseMetric,
+    /// Eq. 3 hyperparameters.
+    pub affinity: AffinityConfig,
+    /// IPFP and local search.
+    pub solver: SolverConfig,
+}
+
+impl CorrespondenceConfig {
+    /// Reads and validates a TOML file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// Parses and validates TOML text; `origin` names it in errors.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
+        let cfg: Self = toml::from_str(text).map_err(|e| Error::Config { origin: origin.to_owned(), message: e.to_string().trim_end().to_owned() })?;
+        cfg.validate().map_err(|message| Error::Config { origin: origin.to_owned(), message })?;
+        Ok(cfg)
+    }
+
+    /// Checks value ranges; the message names the key.
+    pub fn validate(&self) -> std::result::Result<(), String> {
+        let positive = |key: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("{key} = {v}: expected a finite value > 0")) };
+        let non_negative = |key: &str, v: f64| if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(format!("{key} = {v}: expected a finite value >= 0")) };
+        positive("affinity.sigma_v", self.affinity.sigma_v)?;
+        positive("affinity.sigma_e", self.affinity.sigma_e)?;
+        non_negative("affinity.w_v", self.affinity.w_v)?;
+        non_negative("affinity.w_s", self.affinity.w_s)?;
+        non_negative("distance.translation_weight", self.distance.translation_weight)?;
+        non_negative("distance.rotation_weight", self.distance.rotation_weight)?;
+        non_negative("graph.min_link_mass", self.graph.min_link_mass)?;
+        if self.distance.translation_weight == 0.0 && self.distance.rotation_weight == 0.0 {
+            return Err("distance.translation_weight and distance.rotation_weight are both 0: d^v would vanish".into());
+        }
+        if self.solver.max_iterations == 0 {
+            return Err("solver.max_iterations = 0: expected at least 1".into());
+        }
+        if self.solver.starts.is_empty() {
+            return Err("solver.starts is empty: expected at least one of \"node_affinity\", \"uniform\"".into());
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,67 @@
+//! Errors of the correspondence library; each names the file, joint or key that was wrong.
+
+use std::path::PathBuf;
+
+/// Everything that can go wrong while loading embodiments or configuring the matcher.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// A description file could not be read from disk.
+    #[error("cannot read {path}: {source}")]
+    Io {
+        /// The file that was asked for.
+        path: PathBuf,
+        /// What the operating system said.
+        source: std::io::Error,
+    },
+    /// The URDF text is not valid URDF.
+    #[error("malformed URDF {origin}: {message}")]
+    MalformedUrdf {
+        /// File path, or `<string>` for in-memory text.
+        origin: String,
+        /// What the parser said.
+        message: String,
+    },
+    /// The URDF parsed but describes no usable kinematic tree.
+    #[error("invalid kinematic tree in {origin}: {message}")]
+    InvalidTree {
+        /// File path, or the model name.
+        origin: String,
+        /// Which link or joint is at fault, and why.
+        message: String,
+    },
+    /// A configuration file could not be parsed or has keys we do not know.
+    #[error("invalid config {origin}: {message}")]
+    Config {
+        /// File path, or `<string>`.
+        origin: String,
+        /// The key and what was expected.
+        message: String,
+    },
+    /// A graph ended up with no nodes.
+    #[error("embodiment graph of {model} has no nodes")]
+    EmptyGraph {
+        /// The model's name.
+        model: String,
+    },
+    /// A configuration vector does not fit the model.
+    #[error("configuration of {model}: expected {expected} joint coordinates, got {got}")]
+    ConfigurationLength {
+        /// The model's name.
+        model: String,
+        /// What the model needs.
+        expected: usize,
+        /// What was given.
+        got: usize,
+    },
+    /// A joint name that the model does not have.
+    #[error("unknown joint {name:?} in {model}")]
+    UnknownJoint {
+        /// The model's name.
+        model: String,
+        /// The name that was asked for.
+        name: String,
+    },
+}
+
+/// Shorthand for results of this crate.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,198 @@
+//! Embodiment graphs (Sec. 2.1): nodes are joints (plus the root) with world poses, edges are the
+//! physical links between them; d^s is the node degree and d^e the link length.
+
+use std::sync::Arc;
+
+use nalgebra::Isometry3;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+use crate::kinematics::{Configuration, ForwardKinematics, JointKind, KinematicModel};
+
+/// Which fixed joints become nodes. Moving joints always do (unless excluded by name).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FixedJointRule {
+    /// Every fixed joint is folded into its parent link: no fixed joint is a node.
+    FoldAll,
+    /// A fixed joint is folded when its child link is lighter than `min_link_mass`: sensor frames
+    /// and massless helper links disappear, a rigid hand with mass stays an end node. Default.
+    #[default]
+    FoldMassless,
+    /// Every fixed joint is a node.
+    KeepAll,
+}
+
+/// How a kinematic model becomes a graph.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GraphConfig {
+    /// Rule for fixed joints. Default `fold_massless`.
+    pub fixed_joints: FixedJointRule,
+    /// Mass (kg) below which `fold_massless` folds a fixed joint. Default 0.001.
+    pub min_link_mass: f64,
+    /// Fixed joints that are nodes whatever the rule. Default empty.
+    pub include: Vec<String>,
+    /// Joints (fixed or moving) that are never nodes; their children attach to the nearest kept
+    /// ancestor. Default empty.
+    pub exclude: Vec<String>,
+}
+
+impl Default for GraphConfig {
+    fn default() -> Self {
+        Self { fixed_joints: FixedJointRule::FoldMassless, min_link_mass: 1e-3, include: Vec::new(), exclude: Vec::new() }
+    }
+}
+
+/// The part of a graph that does not change with the configuration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GraphTopology {
+    /// Node names: the root link's name for the root, the joint's name otherwise.
+    pub names: Vec<String>,
+    /// Undirected edges `[parent node, child node]`.
+    pub edges: Vec<[usize; 2]>,
+    /// d^s: the degree of each node.
+    pub degrees: Vec<u32>,
+}
+
+impl GraphTopology {
+    /// Builds a topology from names and edges, checking indices and computing degrees.
+    pub fn new(names: Vec<String>, edges: Vec<[usize; 2]>) -> Result<Self> {
+        let n = names.len();
+        let mut degrees = vec![0u32; n];
+        for (k, &[i, j]) in edges.iter().enumerate() {
+            if i >= n || j >= n || i == j {
+                return Err(Error::InvalidTree { origin: "graph".into(), message: format!("edge {k} = ({i}, {j}) is not between two distinct of the {n} nodes") });
+            }
+            degrees[i] += 1;
+            degrees[j] += 1;
+        }
+        Ok(Self { names, edges, degrees })
+    }
+
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.names.len()
+    }
+    /// Whether there are no nodes.
+    pub fn is_empty(&self) -> bool {
+        self.names.is_empty()
+    }
+}
+
+/// A geometric graph: topology plus one world pose per node.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EmbodimentGraph {
+    /// Shared, configuration-independent part.
+    pub topology: Arc<GraphTopology>,
+    /// World pose of each node.
+    pub poses: Vec<Isometry3<f64>>,
+}
+
+impl EmbodimentGraph {
+    /// A graph from a topology and matching poses.
+    pub fn new(topology: Arc<GraphTopology>, poses: Vec<Isometry3<f64>>) -> Self {
+        assert_eq!(topology.len(), poses.len(), "one pose per node");
+        Self { topology, poses }
+    }
+    /// Number of nodes.
+    pub fn len(&self) -> usize {
+        self.poses.len()
+    }
+    /// Whether there are no nodes.
+    pub fn is_empty(&self) -> bool {
+        self.poses.is_empty()
+    }
+    /// d^e: the length of each edge at the current poses.
+    pub fn edge_lengths(&self) -> impl Iterator<Item = f64> + '_ {
+        self.topology.edges.iter().map(|&[i, j]| (self.poses[i].translation.vector - self.poses[j].translation.vector).norm())
+    }
+}
+
+/// A kinematic model together with the graph it induces; produces graphs for configurations.
+#[derive(Clone, Debug)]
+pub struct Embodiment {
+    model: KinematicModel,
+    topology: Arc<GraphTopology>,
+    /// Link whose frame is each node's pose.
+    node_links: Vec<usize>,
+}
+
+impl Embodiment {
+    /// Builds the graph of `model` under `config`'s folding rule.
+    pub fn new(model: KinematicModel, config: &GraphConfig) -> Result<Self> {
+        for name in config.exclude.iter().chain(&config.include) {
+            model.joint_index(name)?;
+        }
+        for name in &config.include {
+            let j = &model.joints()[model.joint_index(name)?];
+            if j.kind != JointKind::Fixed {
+                return Err(Error::Config { origin: "graph.include".into(), message: format!("{name:?} is a moving joint; include lists fixed joints (moving joints are always nodes)") });
+            }
+        }
+        let is_node = |j: usize| {
+            let joint = &model.joints()[j];
+            if config.exclude.contains(&joint.name) {
+                return false;
+            }
+            if joint.kind.dof() > 0 || config.include.contains(&joint.name) {
+                return true;
+            }
+            match config.fixed_joints {
+                FixedJointRule::FoldAll => false,
+                FixedJointRule::KeepAll => true,
+                FixedJointRule::FoldMassless => model.links()[joint.child].mass >= config.min_link_mass,
+            }
+        };
+        let root = model.root();
+        let mut names = vec![model.links()[root].name.clone()];
+        let mut node_links = vec![root];
+        let mut edges = Vec::new();
+        // owner[link] = the node a link's frame hangs from, after folding.
+        let mut owner = vec![usize::MAX; model.links().len()];
+        owner[root] = 0;
+        for (j, joint) in model.joints().iter().enumerate() {
+            let parent_node = owner[joint.parent];
+            if is_node(j) {
+                let node = names.len();
+                names.push(joint.name.clone());
+                node_links.push(joint.child);
+                edges.push([parent_node, node]);
+                owner[joint.child] = node;
+            } else {
+                owner[joint.child] = parent_node;
+            }
+        }
+        let topology = Arc::new(GraphTopology::new(names, edges)?);
+        Ok(Self { model, topology, node_links })
+    }
+
+    /// The kinematic model.
+    pub fn model(&self) -> &KinematicModel {
+        &self.model
+    }
+    /// The graph's topology.
+    pub fn topology(&self) -> &Arc<GraphTopology> {
+        &self.topology
+    }
+    /// The link whose frame gives each node's pose.
+    pub fn node_links(&self) -> &[usize] {
+        &self.node_links
+    }
+
+    /// Writes node poses from an up-to-date forward kinematics into `out` (no allocation once sized).
+    pub fn node_poses(&self, fk: &ForwardKinematics, out: &mut Vec<Isometry3<f64>>) {
+        out.clear();
+        out.extend(self.node_links.iter().map(|&l| fk.link_poses[l]));
+    }
+
+    /// The graph at configuration `config`.
+    pub fn graph(&self, config: &Configuration) -> Result<EmbodimentGraph> {
+        self.model.check_configuration(config)?;
+        let mut fk = ForwardKinematics::new(&self.model);
+        fk.update(&self.model, config);
+        let mut poses = Vec::with_capacity(self.node_links.len());
+        self.node_poses(&fk, &mut poses);
+        Ok(EmbodimentGraph::new(self.topology.clone(), poses))
+    }
+}

@@ -1,0 +1,41 @@
+//! Kinematics correspondence as inexact graph matching (Le, Pompetzki, Peters, Biess).
+//!
+//! Two embodiments (robots, human skeletons) become geometric graphs; their correspondence X*
+//! solves Lawler's QAP with the factorised affinity of Eq. 2-3; the correspondence divergence
+//! d_C = tr(X* D^T) (Eq. 4) then scores how far one embodiment is from imitating the other.
+//! Nothing here knows about physics or transport: both the H1 imitation server and the arm
+//! teleoperation policy build on this crate.
+//!
+//! # Layout
+//! - [`kinematics`]: kinematic trees from URDF, forward kinematics, configuration gradients.
+//! - [`graph`]: embodiment graphs (nodes, edges, degrees, link lengths) and the fixed-joint rule.
+//! - [`se3`]: the node distance d^v.
+//! - [`affinity`]: K^v, K^e and products with the factorised K.
+//! - [`assignment`]: rectangular linear assignment.
+//! - [`solver`]: IPFP with several starts and a local search.
+//! - [`divergence`]: X*, d_C and its gradient.
+//! - [`config`]: the TOML configuration.
+//! - [`matching`]: the end-to-end entry point, two graphs in, X* and d_C out.
+
+#![warn(missing_docs)]
+
+pub mod affinity;
+pub mod assignment;
+pub mod config;
+pub mod divergence;
+pub mod error;
+pub mod graph;
+pub mod kinematics;
+pub mod matching;
+pub mod se3;
+pub mod solver;
+
+pub use affinity::{Affinity, AffinityConfig};
+pub use config::CorrespondenceConfig;
+pub use divergence::Correspondence;
+pub use error::{Error, Result};
+pub use graph::{Embodiment, EmbodimentGraph, FixedJointRule, GraphConfig, GraphTopology};
+pub use kinematics::{Configuration, ForwardKinematics, KinematicModel};
+pub use matching::{MatchResult, Matcher};
+pub use se3::PoseMetric;
+pub use solver::{Matching, Solver, SolverConfig, Start};

@@ -1,0 +1,104 @@
+"""`kinecorr match` and `kinecorr graph` end to end: the real binary on the project's descriptions."""
+
+import json
+
+from conftest import ROOT
+
+H1 = "configs/robots/h1.urdf"
+HUMAN = "configs/robots/human24.urdf"
+
+
+def match_json(run, *extra):
+    out = run("match", "--expert", HUMAN, "--learner", H1, "--json", *extra)
+    assert out.returncode == 0, out.stderr
+    return json.loads(out.stdout)
+
+
+def test_json_report_has_the_documented_shape(run):
+    report = match_json(run)
+    assert set(report) == {"pairs", "objective", "d_c"}
+    # H1 is the smaller graph (20 nodes): each of its nodes is matched exactly once.
+    assert len(report["pairs"]) == 20
+    learners = [p["learner"] for p in report["pairs"]]
+    experts = [p["expert"] for p in report["pairs"]]
+    assert len(set(learners)) == 20 and len(set(experts)) == 20
+    assert all(set(p) == {"expert", "learner", "distance"} for p in report["pairs"])
+    assert abs(sum(p["distance"] for p in report["pairs"]) - report["d_c"]) < 1e-9
+    assert report["objective"] > 0
+
+
+def test_knees_and_ankles_match_their_own_side(run):
+    pairs = {p["expert"]: p["learner"] for p in match_json(run)["pairs"]}
+    for side in ("left", "right"):
+        assert pairs[f"{side}_knee"] == f"{side}_knee_joint"
+        assert pairs[f"{side}_ankle"] == f"{side}_ankle_joint"
+        assert pairs[f"{side}_elbow"] == f"{side}_elbow_joint"
+
+
+def test_identical_descriptions_give_identity_and_zero_divergence(run):
+    out = run("match", "--expert", H1, "--learner", H1, "--json")
+    report = json.loads(out.stdout)
+    assert all(p["expert"] == p["learner"] for p in report["pairs"])
+    assert report["d_c"] == 0.0
+    # The root node takes the root link's name.
+    assert {"expert": "pelvis", "learner": "pelvis", "distance": 0.0} in report["pairs"]
+
+
+def test_table_output_names_the_pair_and_the_divergence(run):
+    out = run("match", "--expert", HUMAN, "--learner", H1)
+    assert out.returncode == 0, out.stderr
+    assert "d_C = tr(X* D^T)" in out.stdout
+    assert "unmatched expert nodes" in out.stdout
+
+
+def test_graph_command_lists_nodes_and_edges(run):
+    out = run("graph", H1, "--json")
+    g = json.loads(out.stdout)
+    assert len(g["nodes"]) == 20 and len(g["edges"]) == 19
+    assert g["nodes"][0]["name"] == "pelvis"
+
+
+def check_fails(out, *fragments):
+    assert out.returncode != 0
+    for f in fragments:
+        assert f in out.stderr, out.stderr
+
+
+def test_unreadable_file(run):
+    check_fails(run("match", "--expert", "nope.urdf", "--learner", H1), "cannot read nope.urdf")
+
+
+def test_malformed_urdf(run, tmp_path):
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='x'><link name='a'></robot>")
+    check_fails(run("match", "--expert", str(bad), "--learner", H1), "malformed URDF", "bad.urdf")
+
+
+def test_graph_with_no_nodes(run, tmp_path):
+    empty = tmp_path / "empty.urdf"
+    empty.write_text("<robot name='empty'></robot>")
+    check_fails(run("match", "--expert", H1, "--learner", str(empty)), "has no nodes")
+
+
+def test_unknown_config_key(run, tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[affinity]\nsigma_vv = 0.1\n")
+    check_fails(run("match", "--expert", HUMAN, "--learner", H1, "--config", str(cfg)), "unknown field `sigma_vv`", "c.toml")
+
+
+def test_non_positive_sigma(run, tmp_path):
+    cfg = tmp_path / "c.toml"
+    cfg.write_text("[affinity]\nsigma_e = -0.5\n")
+    check_fails(run("match", "--expert", HUMAN, "--learner", H1, "--config", str(cfg)), "affinity.sigma_e = -0.5", "expected a finite value > 0")
+
+
+def test_missing_argument_is_a_usage_error(run):
+    out = run("match", "--expert", HUMAN)
+    assert out.returncode == 2
+    assert "--learner" in out.stderr
+
+
+def test_shipped_config_is_accepted(run):
+    assert (ROOT / "configs/correspondence.toml").exists()
+    report = match_json(run, "--config", "configs/correspondence.toml")
+    assert report == match_json(run)

@@ -57,6 +57,15 @@ pub struct Affinity {
 
 pub(crate) const NO_EDGE: u32 = u32::MAX;
 
+/// acos(x) for x in [0, 1] to within 2e-8 rad (Abramowitz and Stegun 4.4.46): several times
+/// cheaper than libm's, and far below the resolution of the Gaussian affinity.
+#[inline]
+fn acos_unit(x: f64) -> f64 {
+    const C: [f64; 8] = [1.5707963050, -0.2145988016, 0.0889789874, -0.0501743046, 0.0308918810, -0.0170881256, 0.0066700901, -0.0012624911];
+    let p = C[7].mul_add(x, C[6]).mul_add(x, C[5]).mul_add(x, C[4]).mul_add(x, C[3]).mul_add(x, C[2]).mul_add(x, C[1]).mul_add(x, C[0]);
+    (1.0 - x).sqrt() * p
+}
+
 fn csr(n: usize, edges: &[[usize; 2]]) -> (Vec<usize>, Vec<(usize, usize)>) {
     let mut start = vec![0usize; n + 1];
     for &[i, j] in edges {
@@ -82,18 +91,37 @@ impl Affinity {
     pub fn new(g1: &EmbodimentGraph, g2: &EmbodimentGraph, cfg: &AffinityConfig, metric: &PoseMetric) -> Self {
         let (n1, n2) = (g1.len(), g2.len());
         let (t1, t2) = (&g1.topology, &g2.topology);
-        let mut kv = Vec::with_capacity(n1 * n2);
-        for i in 0..n1 {
-            for a in 0..n2 {
-                let ds = t1.degrees[i] as f64 - t2.degrees[a] as f64;
-                let dv = metric.distance(&g1.poses[i], &g2.poses[a]);
-                kv.push((-(cfg.w_s * ds * ds + cfg.w_v * dv * dv) / cfg.sigma_v).exp());
+        // exp(-x) for x > CUTOFF is below 1e-21 of the largest entry: stored as 0, which lets the
+        // loops skip the rotation angle and the exponential for far-apart nodes.
+        const CUTOFF: f64 = 50.0;
+        let mut kv = vec![0.0; n1 * n2];
+        let scale_v = cfg.w_v / cfg.sigma_v;
+        for (i, row) in kv.chunks_exact_mut(n2.max(1)).enumerate().take(n1) {
+            let (p1, q1) = (g1.poses[i].translation.vector, g1.poses[i].rotation.coords);
+            let d1 = t1.degrees[i] as f64;
+            for (a, k) in row.iter_mut().enumerate() {
+                let ds = d1 - t2.degrees[a] as f64;
+                let base = cfg.w_s * ds * ds / cfg.sigma_v;
+                let t = metric.translation_weight * (g2.poses[a].translation.vector - p1).norm();
+                if base + scale_v * t * t > CUTOFF {
+                    continue;
+                }
+                // Angle from the quaternion dot product: cheaper than R1^T R2.
+                let dot = q1.dot(&g2.poses[a].rotation.coords).abs().min(1.0);
+                let dv = t + metric.rotation_weight * 2.0 * acos_unit(dot);
+                let x = base + scale_v * dv * dv;
+                if x <= CUTOFF {
+                    *k = (-x).exp();
+                }
             }
         }
         let len2: Vec<f64> = g2.edge_lengths().collect();
         let mut ke = Vec::with_capacity(t1.edges.len() * len2.len());
         for l1 in g1.edge_lengths() {
-            ke.extend(len2.iter().map(|l2| (-(l1 - l2) * (l1 - l2) / cfg.sigma_e).exp()));
+            ke.extend(len2.iter().map(|l2| {
+                let x = (l1 - l2) * (l1 - l2) / cfg.sigma_e;
+                if x > CUTOFF { 0.0 } else { (-x).exp() }
+            }));
         }
         Self::from_parts(n1, n2, kv, ke, t1.edges.clone(), t2.edges.clone())
     }
@@ -241,5 +269,16 @@ impl Affinity {
         let hk = h2.kronecker(&h1);
         let vec_l = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(l.as_slice()));
         &hk * vec_l * hk.transpose()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn fast_acos_is_accurate_on_the_unit_interval() {
+        for k in 0..=10_000 {
+            let x = k as f64 / 10_000.0;
+            assert!((super::acos_unit(x) - x.acos()).abs() < 3e-8, "x = {x}");
+        }
     }
 }

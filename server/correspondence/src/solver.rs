@@ -63,6 +63,7 @@ pub struct Solver {
     prev: Vec<usize>,
     best: Vec<usize>,
     owner: Vec<usize>,
+    scores: Vec<f64>,
 }
 
 const UNMATCHED: usize = usize::MAX;
@@ -170,99 +171,124 @@ impl Solver {
         self.config.max_iterations.max(1)
     }
 
-    /// Score of putting row i at column a given every other row where `self.best` has it:
-    /// K^v[i,a] plus twice K^e for each graph-1 edge at i whose other end lands on a graph-2
-    /// neighbour of a.
-    fn row_score(&self, aff: &Affinity, i: usize, a: usize) -> f64 {
+    /// 2 K^e[c, d] for graph-1 edge c when its ends sit on graph-2 nodes x and y joined by edge d;
+    /// 0 when x and y are not adjacent.
+    #[inline]
+    fn edge_term(aff: &Affinity, c: usize, x: usize, y: usize) -> f64 {
+        let e = aff.edge2_of[x * aff.n2 + y];
+        if e == NO_EDGE { 0.0 } else { 2.0 * aff.ke[c * aff.edges2.len() + e as usize] }
+    }
+
+    /// Fills `self.scores[i * nc + a]`: the objective terms of row i were it at column a, every
+    /// other row staying where `self.best` has it (K^v[i,a] plus the edge terms to its neighbours).
+    fn fill_scores(&mut self, aff: &Affinity) {
+        let (nr, nc) = aff.shape();
+        self.scores.resize(nr * nc, 0.0);
+        for i in 0..nr {
+            let row = &mut self.scores[i * nc..(i + 1) * nc];
+            row.copy_from_slice(&aff.kv[i * nc..(i + 1) * nc]);
+            for &(j, c) in &aff.adj1[aff.adj1_start[i]..aff.adj1_start[i + 1]] {
+                let b = self.best[j];
+                // Only graph-2 neighbours of b can form an edge with it.
+                for &(a, d) in &aff.adj2[aff.adj2_start[b]..aff.adj2_start[b + 1]] {
+                    row[a] += 2.0 * aff.ke[c * aff.edges2.len() + d];
+                }
+            }
+        }
+    }
+
+    /// The graph-1 edge joining rows i and j, if any.
+    fn edge1_between(aff: &Affinity, i: usize, j: usize) -> Option<usize> {
+        aff.adj1[aff.adj1_start[i]..aff.adj1_start[i + 1]].iter().find(|&&(k, _)| k == j).map(|&(_, c)| c)
+    }
+
+    /// Moves row i from its column to `to`, keeping `owner` and the neighbours' scores current.
+    fn move_row(&mut self, aff: &Affinity, i: usize, to: usize) {
         let nc = aff.n2;
         let m2 = aff.edges2.len();
-        let mut s = aff.kv[i * nc + a];
-        for &(j, c) in &aff.adj1[aff.adj1_start[i]..aff.adj1_start[i + 1]] {
-            let e = aff.edge2_of[a * nc + self.best[j]];
-            if e != NO_EDGE {
-                s += 2.0 * aff.ke[c * m2 + e as usize];
+        let from = self.best[i];
+        if self.owner[from] == i {
+            self.owner[from] = UNMATCHED;
+        }
+        self.owner[to] = i;
+        self.best[i] = to;
+        for &(k, c) in &aff.adj1[aff.adj1_start[i]..aff.adj1_start[i + 1]] {
+            let row = &mut self.scores[k * nc..(k + 1) * nc];
+            for &(x, d) in &aff.adj2[aff.adj2_start[from]..aff.adj2_start[from + 1]] {
+                row[x] -= 2.0 * aff.ke[c * m2 + d];
+            }
+            for &(x, d) in &aff.adj2[aff.adj2_start[to]..aff.adj2_start[to + 1]] {
+                row[x] += 2.0 * aff.ke[c * m2 + d];
             }
         }
-        s
     }
 
-    /// The part of the objective that depends on rows i and j (i != j): both row scores, minus
-    /// the i-j edge term that both of them count.
-    fn pair_score(&self, aff: &Affinity, i: usize, j: usize) -> f64 {
-        let nc = aff.n2;
-        let mut s = self.row_score(aff, i, self.best[i]) + self.row_score(aff, j, self.best[j]);
-        if let Some(&(_, c)) = aff.adj1[aff.adj1_start[i]..aff.adj1_start[i + 1]].iter().find(|&&(k, _)| k == j) {
-            let e = aff.edge2_of[self.best[i] * nc + self.best[j]];
-            if e != NO_EDGE {
-                s -= 2.0 * aff.ke[c * aff.edges2.len() + e as usize];
-            }
-        }
-        s
-    }
-
-    /// Tries moving rows i and j to columns (a, b); keeps the move if it raises the objective.
-    fn try_pair_move(&mut self, aff: &Affinity, i: usize, j: usize, a: usize, b: usize) -> bool {
-        let (old_a, old_b) = (self.best[i], self.best[j]);
-        let before = self.pair_score(aff, i, j);
-        self.best[i] = a;
-        self.best[j] = b;
-        if self.pair_score(aff, i, j) > before + 1e-12 {
-            for col in [old_a, old_b] {
-                self.owner[col] = UNMATCHED;
-            }
-            self.owner[a] = i;
-            self.owner[b] = j;
-            return true;
-        }
-        self.best[i] = old_a;
-        self.best[j] = old_b;
-        false
-    }
-
-    /// Hill-climbs `self.best` until no move helps: relocating a row to a free column, swapping
-    /// two rows, or an ejection chain (row i takes row j's column, j moves to a free column).
-    fn local_search(&mut self, aff: &Affinity) -> f64 {
+    /// One sweep over all moves, applying each improving one at once: relocate a row to a free
+    /// column, swap two rows, and the ejection chain (row i takes row j's column, j moves to a
+    /// free column). Returns whether anything moved.
+    fn sweep(&mut self, aff: &Affinity) -> bool {
         let (nr, nc) = aff.shape();
+        let eps = 1e-12;
+        let mut moved = false;
+        for i in 0..nr {
+            for f in 0..nc {
+                if self.owner[f] == UNMATCHED && self.scores[i * nc + f] > self.scores[i * nc + self.best[i]] + eps {
+                    self.move_row(aff, i, f);
+                    moved = true;
+                }
+            }
+        }
+        for i in 0..nr {
+            for j in 0..nr {
+                if i == j {
+                    continue;
+                }
+                let link = Self::edge1_between(aff, i, j);
+                let s = |me: &Self, r: usize, a: usize| me.scores[r * nc + a];
+                if i < j {
+                    let (a, b) = (self.best[i], self.best[j]);
+                    // The scores see the other row at its old column; correct the i-j edge term.
+                    let mut delta = s(self, i, b) + s(self, j, a) - s(self, i, a) - s(self, j, b);
+                    if let Some(c) = link {
+                        delta += 2.0 * Self::edge_term(aff, c, a, b);
+                    }
+                    if delta > eps {
+                        self.move_row(aff, j, a);
+                        self.move_row(aff, i, b);
+                        moved = true;
+                    }
+                }
+                for f in 0..nc {
+                    if self.owner[f] != UNMATCHED {
+                        continue;
+                    }
+                    let (a, b) = (self.best[i], self.best[j]);
+                    let mut delta = s(self, i, b) - s(self, i, a) - s(self, j, b) + s(self, j, f);
+                    if let Some(c) = link {
+                        delta += Self::edge_term(aff, c, b, f) + Self::edge_term(aff, c, a, b) - Self::edge_term(aff, c, a, f);
+                    }
+                    if delta > eps {
+                        self.move_row(aff, j, f);
+                        self.move_row(aff, i, b);
+                        moved = true;
+                    }
+                }
+            }
+        }
+        moved
+    }
+
+    /// Hill-climbs `self.best` until a whole [`Self::sweep`] finds no improving move.
+    fn local_search(&mut self, aff: &Affinity) -> f64 {
+        let nc = aff.n2;
         self.owner.clear();
         self.owner.resize(nc, UNMATCHED);
         for (r, &c) in self.best.iter().enumerate() {
             self.owner[c] = r;
         }
-        for _pass in 0..100 {
-            let mut improved = false;
-            for i in 0..nr {
-                let cur = self.row_score(aff, i, self.best[i]);
-                for f in 0..nc {
-                    if self.owner[f] == UNMATCHED && self.row_score(aff, i, f) > cur + 1e-12 {
-                        self.owner[self.best[i]] = UNMATCHED;
-                        self.owner[f] = i;
-                        self.best[i] = f;
-                        improved = true;
-                        break;
-                    }
-                }
-            }
-            for i in 0..nr {
-                for j in 0..nr {
-                    if i == j {
-                        continue;
-                    }
-                    if i < j {
-                        let (a, b) = (self.best[i], self.best[j]);
-                        improved |= self.try_pair_move(aff, i, j, b, a);
-                    }
-                    for f in 0..nc {
-                        if self.owner[f] == UNMATCHED {
-                            let b = self.best[j];
-                            if self.try_pair_move(aff, i, j, b, f) {
-                                improved = true;
-                                break;
-                            }
-                        }
-                    }
-                }
-            }
-            if !improved {
+        self.fill_scores(aff);
+        for _ in 0..100 {
+            if !self.sweep(aff) {
                 break;
             }
         }

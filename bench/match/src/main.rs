@@ -1,0 +1,199 @@
+//! Generates the matching benchmark's instances, times Kinecorr on each (graphs in, X* out,
+//! affinity construction included) and writes everything as JSON for `compare.py`, which runs
+//! pygmtools on the very same graphs in the same run.
+//!
+//! Families: random geometric trees (20 to 24 nodes) against a permuted copy with 2, 5 or 10 cm
+//! of jitter and up to three leaves removed; and the project's 24-node human skeleton against
+//! the 20-node H1, both at random small joint angles around rest and the human randomly scaled.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+use kinecorr_correspondence::{Affinity, CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphTopology, KinematicModel, Solver};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+use serde::Serialize;
+
+#[derive(Serialize)]
+struct GraphJson {
+    positions: Vec<[f64; 3]>,
+    /// w, x, y, z
+    quaternions: Vec<[f64; 4]>,
+    degrees: Vec<u32>,
+    edges: Vec<[usize; 2]>,
+}
+
+#[derive(Serialize)]
+struct InstanceJson {
+    family: String,
+    g1: GraphJson,
+    g2: GraphJson,
+    /// Kinecorr's X*: column of each graph-1 node, or -1.
+    assignment: Vec<i64>,
+    objective: f64,
+    /// Median seconds per solve (affinity construction included).
+    seconds: f64,
+    /// Median seconds of the affinity construction alone.
+    affinity_seconds: f64,
+    /// IPFP iterations over all starts.
+    iterations: usize,
+    /// The known answer for tree families (graph-1 node -> graph-2 node, -1 if removed).
+    truth: Option<Vec<i64>>,
+}
+
+#[derive(Serialize)]
+struct Output {
+    config: CorrespondenceConfig,
+    instances: Vec<InstanceJson>,
+}
+
+fn to_json(g: &EmbodimentGraph) -> GraphJson {
+    GraphJson {
+        positions: g.poses.iter().map(|p| p.translation.vector.into()).collect(),
+        quaternions: g.poses.iter().map(|p| {
+            let q = p.rotation.quaternion();
+            [q.w, q.i, q.j, q.k]
+        }).collect(),
+        degrees: g.topology.degrees.clone(),
+        edges: g.topology.edges.clone(),
+    }
+}
+
+fn graph(names: Vec<String>, edges: Vec<[usize; 2]>, poses: Vec<Isometry3<f64>>) -> EmbodimentGraph {
+    EmbodimentGraph::new(Arc::new(GraphTopology::new(names, edges).expect("valid edges")), poses)
+}
+
+fn random_tree(rng: &mut Pcg64, n: usize) -> EmbodimentGraph {
+    let mut poses = vec![Isometry3::identity()];
+    let mut edges = Vec::new();
+    for i in 1..n {
+        let parent = rng.random_range(0..i);
+        let dir = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)).normalize();
+        let p = poses[parent].translation.vector + dir * rng.random_range(0.1..0.4);
+        let r = UnitQuaternion::from_euler_angles(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3));
+        poses.push(Isometry3::from_parts(Translation3::from(p), r));
+        edges.push([parent, i]);
+    }
+    graph((0..n).map(|i| format!("n{i}")).collect(), edges, poses)
+}
+
+/// A jittered, permuted copy of `g` without up to `drop` leaves; returns it and the truth map.
+fn partner(rng: &mut Pcg64, g: &EmbodimentGraph, jitter: f64, drop: usize) -> (EmbodimentGraph, Vec<i64>) {
+    let n = g.len();
+    let mut keep = vec![true; n];
+    let mut dropped = 0;
+    while dropped < drop {
+        let i = rng.random_range(1..n);
+        let degree = g.topology.edges.iter().filter(|e| (e[0] == i || e[1] == i) && keep[e[0]] && keep[e[1]]).count();
+        if keep[i] && degree == 1 {
+            keep[i] = false;
+            dropped += 1;
+        }
+    }
+    let kept: Vec<usize> = (0..n).filter(|&i| keep[i]).collect();
+    let mut perm: Vec<usize> = (0..kept.len()).collect();
+    for i in (1..perm.len()).rev() {
+        perm.swap(i, rng.random_range(0..=i));
+    }
+    let mut truth = vec![-1i64; n];
+    let mut poses = vec![Isometry3::identity(); kept.len()];
+    for (k, &i) in kept.iter().enumerate() {
+        truth[i] = perm[k] as i64;
+        let mut p = g.poses[i];
+        p.translation.vector += Vector3::new(rng.random_range(-jitter..jitter), rng.random_range(-jitter..jitter), rng.random_range(-jitter..jitter));
+        poses[perm[k]] = p;
+    }
+    let edges = g.topology.edges.iter().filter(|e| keep[e[0]] && keep[e[1]]).map(|e| [truth[e[0]] as usize, truth[e[1]] as usize]).collect();
+    (graph((0..kept.len()).map(|i| format!("m{i}")).collect(), edges, poses), truth)
+}
+
+/// The embodiment's graph at small random joint angles (and an overall scale).
+fn perturbed(rng: &mut Pcg64, e: &Embodiment, amplitude: f64, scale: f64) -> EmbodimentGraph {
+    let mut c = e.model().zero_configuration();
+    for q in c.q.iter_mut() {
+        *q = rng.random_range(-amplitude..amplitude);
+    }
+    let mut g = e.graph(&c).expect("configuration fits");
+    for p in g.poses.iter_mut() {
+        p.translation.vector *= scale;
+    }
+    g
+}
+
+struct Timed {
+    assignment: Vec<i64>,
+    objective: f64,
+    seconds: f64,
+    affinity_seconds: f64,
+    iterations: usize,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn time_solve(solver: &mut Solver, cfg: &CorrespondenceConfig, g1: &EmbodimentGraph, g2: &EmbodimentGraph, reps: usize) -> Timed {
+    let affinity_seconds = median((0..reps).map(|_| {
+        let t0 = Instant::now();
+        std::hint::black_box(Affinity::new(g1, g2, &cfg.affinity, &cfg.distance));
+        t0.elapsed().as_secs_f64()
+    }).collect());
+    let mut times = Vec::with_capacity(reps);
+    let mut last = None;
+    for _ in 0..reps {
+        let t0 = Instant::now();
+        let aff = Affinity::new(g1, g2, &cfg.affinity, &cfg.distance);
+        let m = solver.solve(&aff);
+        times.push(t0.elapsed().as_secs_f64());
+        last = Some(m);
+    }
+    let m = last.expect("at least one rep");
+    let assignment = m.assignment.iter().map(|a| a.map_or(-1, |a| a as i64)).collect();
+    Timed { assignment, objective: m.objective, seconds: median(times), affinity_seconds, iterations: m.iterations }
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let out: PathBuf = args.next().unwrap_or_else(|| "match.json".into()).into();
+    let per_family: usize = args.next().map(|s| s.parse().expect("instances per family")).unwrap_or(100);
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let cfg_path = args.next().map(PathBuf::from).unwrap_or_else(|| root.join("configs/correspondence.toml"));
+    let cfg = CorrespondenceConfig::from_file(&cfg_path).unwrap_or_else(|e| panic!("{e}"));
+    let load = |f: &str| Embodiment::new(KinematicModel::from_urdf_file(root.join("configs/robots").join(f)).expect("description"), &cfg.graph).expect("graph");
+    let (human, h1) = (load("human24.urdf"), load("h1.urdf"));
+    let mut solver = Solver::new(cfg.solver.clone());
+    let mut instances = Vec::new();
+    let mut rng = Pcg64::seed_from_u64(20261214);
+    for (family, jitter) in [("tree_2cm", 0.02), ("tree_5cm", 0.05), ("tree_10cm", 0.10), ("skeleton_h1", 0.0)] {
+        for _ in 0..per_family {
+            let (g1, g2, truth) = if family == "skeleton_h1" {
+                let scale = rng.random_range(0.9..1.1);
+                (perturbed(&mut rng, &human, 0.15, scale), perturbed(&mut rng, &h1, 0.15, 1.0), None)
+            } else {
+                let n = rng.random_range(20..=24);
+                let g = random_tree(&mut rng, n);
+                let drop = rng.random_range(0..=3);
+                let (h, truth) = partner(&mut rng, &g, jitter, drop);
+                (g, h, Some(truth))
+            };
+            let t = time_solve(&mut solver, &cfg, &g1, &g2, 101);
+            instances.push(InstanceJson {
+                family: family.into(),
+                g1: to_json(&g1),
+                g2: to_json(&g2),
+                assignment: t.assignment,
+                objective: t.objective,
+                seconds: t.seconds,
+                affinity_seconds: t.affinity_seconds,
+                iterations: t.iterations,
+                truth,
+            });
+        }
+    }
+    let text = serde_json::to_string(&Output { config: cfg, instances }).expect("serialisable");
+    std::fs::write(&out, text).unwrap_or_else(|e| panic!("writing {}: {e}", out.display()));
+    eprintln!("wrote {} instances to {}", 4 * per_family, out.display());
+}

@@ -39,8 +39,23 @@ impl LinearAssignment {
         self.visited_rows.resize(nr, false);
         self.visited_cols.resize(nc, false);
         col4row.iter_mut().for_each(|c| *c = NONE);
-        // cost = -score: minimise.
+        // cost = -score: minimise. Start from the dual-feasible u_i = min_j cost_ij (v = 0) and give
+        // each row its cheapest column when no earlier row took it: those pairs are tight, so the
+        // augmenting phase below only has to place the rows that collided. IPFP's gradients are
+        // peaked, so most rows are placed here.
+        for r in 0..nr {
+            let row = &score[r * nc..(r + 1) * nc];
+            let (best, value) = row.iter().enumerate().fold((0, f64::NEG_INFINITY), |acc, (c, &v)| if v > acc.1 { (c, v) } else { acc });
+            self.u[r] = -value;
+            if self.row4col[best] == NONE {
+                self.row4col[best] = r;
+                col4row[r] = best;
+            }
+        }
         for cur_row in 0..nr {
+            if col4row[cur_row] != NONE {
+                continue;
+            }
             self.shortest.iter_mut().for_each(|s| *s = f64::INFINITY);
             self.visited_rows.iter_mut().for_each(|s| *s = false);
             self.visited_cols.iter_mut().for_each(|s| *s = false);

@@ -1,6 +1,6 @@
 <?xml version="1.0"?>
 <!-- Unitree H1 for Kinecorr, written by the Kinecorr authors from published figures
-     (joint origins, axes, limits, masses, inertias; see docs/h1.md). Collision geometry is
+     (joint origins, axes, limits, masses, inertias of the 2025 unitree_ros revision). Collision geometry is
      primitive shapes only; there are no meshes. Frames: x forward, y left, z up. -->
 <robot name="h1">
   <link name="pelvis">

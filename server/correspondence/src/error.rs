@@ -53,6 +53,14 @@ pub enum Error {
         /// What was given.
         got: usize,
     },
+    /// A configuration holds non-finite numbers.
+    #[error("configuration of {model}: {message}")]
+    InvalidConfiguration {
+        /// The model's name.
+        model: String,
+        /// Which coordinate is wrong.
+        message: String,
+    },
     /// A joint name that the model does not have.
     #[error("unknown joint {name:?} in {model}")]
     UnknownJoint {

@@ -120,6 +120,10 @@ fn divergence_is_zero_for_the_same_embodiment_and_grows_when_the_learner_moves()
     let moved = h1.graph(&bent).unwrap();
     let d_bent = r.correspondence.divergence(&metric, &g.poses, &moved.poses);
     assert!(d_bent > 0.3, "bending a knee moves the ankle about 0.29 m and turns it 0.8 rad: d_C = {d_bent}");
+    let mut nan = rest.clone();
+    nan.q[3] = f64::NAN;
+    let err = h1.graph(&nan).unwrap_err().to_string();
+    assert!(err.contains("configuration of h1: coordinate 3 is NaN"), "{err}");
     let mut more = bent.clone();
     h1.model().set_joint(&mut more, "left_knee_joint", &[1.6]).unwrap();
     let d_more = r.correspondence.divergence(&metric, &g.poses, &h1.graph(&more).unwrap().poses);

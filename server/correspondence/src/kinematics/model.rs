@@ -163,6 +163,13 @@ impl KinematicModel {
         if config.q.len() != self.nq {
             return Err(Error::ConfigurationLength { model: self.name.clone(), expected: self.nq, got: config.q.len() });
         }
+        let base = config.base.translation.vector.iter().chain(config.base.rotation.coords.iter());
+        if let Some(k) = config.q.iter().position(|v| !v.is_finite()) {
+            return Err(Error::InvalidConfiguration { model: self.name.clone(), message: format!("coordinate {k} is {}; expected a finite number", config.q[k]) });
+        }
+        if base.into_iter().any(|v| !v.is_finite()) {
+            return Err(Error::InvalidConfiguration { model: self.name.clone(), message: "the base pose is not finite".into() });
+        }
         Ok(())
     }
 

@@ -10,8 +10,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use kinecorr_correspondence::{Affinity, CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphTopology, KinematicModel, Solver};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use kinecorr_correspondence::{synthetic, Affinity, CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphTopology, KinematicModel, Solver};
+use nalgebra::{Isometry3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 use serde::Serialize;
@@ -65,20 +65,6 @@ fn graph(names: Vec<String>, edges: Vec<[usize; 2]>, poses: Vec<Isometry3<f64>>)
     EmbodimentGraph::new(Arc::new(GraphTopology::new(names, edges).expect("valid edges")), poses)
 }
 
-fn random_tree(rng: &mut Pcg64, n: usize) -> EmbodimentGraph {
-    let mut poses = vec![Isometry3::identity()];
-    let mut edges = Vec::new();
-    for i in 1..n {
-        let parent = rng.random_range(0..i);
-        let dir = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)).normalize();
-        let p = poses[parent].translation.vector + dir * rng.random_range(0.1..0.4);
-        let r = UnitQuaternion::from_euler_angles(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3));
-        poses.push(Isometry3::from_parts(Translation3::from(p), r));
-        edges.push([parent, i]);
-    }
-    graph((0..n).map(|i| format!("n{i}")).collect(), edges, poses)
-}
-
 /// A jittered, permuted copy of `g` without up to `drop` leaves; returns it and the truth map.
 fn partner(rng: &mut Pcg64, g: &EmbodimentGraph, jitter: f64, drop: usize) -> (EmbodimentGraph, Vec<i64>) {
     let n = g.len();
@@ -93,10 +79,7 @@ fn partner(rng: &mut Pcg64, g: &EmbodimentGraph, jitter: f64, drop: usize) -> (E
         }
     }
     let kept: Vec<usize> = (0..n).filter(|&i| keep[i]).collect();
-    let mut perm: Vec<usize> = (0..kept.len()).collect();
-    for i in (1..perm.len()).rev() {
-        perm.swap(i, rng.random_range(0..=i));
-    }
+    let perm = synthetic::permutation(rng, kept.len());
     let mut truth = vec![-1i64; n];
     let mut poses = vec![Isometry3::identity(); kept.len()];
     for (k, &i) in kept.iter().enumerate() {
@@ -174,7 +157,7 @@ fn main() {
                 (perturbed(&mut rng, &human, 0.15, scale), perturbed(&mut rng, &h1, 0.15, 1.0), None)
             } else {
                 let n = rng.random_range(20..=24);
-                let g = random_tree(&mut rng, n);
+                let g = synthetic::random_tree(&mut rng, n, 0.1..0.4);
                 let drop = rng.random_range(0..=3);
                 let (h, truth) = partner(&mut rng, &g, jitter, drop);
                 (g, h, Some(truth))

@@ -55,13 +55,13 @@ impl Correspondence {
         fk.update(model, config);
         let links = learner.node_links();
         let mut total = 0.0;
-        let mut grads = Vec::with_capacity(self.pairs.len());
+        fk.clear_gradients(model);
         for &(i, a) in &self.pairs {
             let (d, g) = metric.distance_and_gradient(&expert[i], &fk.link_poses[links[a]]);
             total += d;
-            grads.push((links[a], LinkGradient { linear: g.linear, angular: g.angular }));
+            fk.add_gradient(links[a], LinkGradient { linear: g.linear, angular: g.angular });
         }
-        fk.backpropagate(model, config, grads, gradient);
+        fk.backpropagate(model, config, gradient);
         total
     }
 }

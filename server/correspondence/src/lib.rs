@@ -16,6 +16,7 @@
 //! - [`divergence`]: X*, d_C and its gradient.
 //! - [`config`]: the TOML configuration.
 //! - [`matching`]: the end-to-end entry point, two graphs in, X* and d_C out.
+//! - [`synthetic`]: random geometric trees for tests and benchmarks.
 
 #![warn(missing_docs)]
 
@@ -29,6 +30,7 @@ pub mod kinematics;
 pub mod matching;
 pub mod se3;
 pub mod solver;
+pub mod synthetic;
 
 pub use affinity::{Affinity, AffinityConfig};
 pub use config::CorrespondenceConfig;

@@ -107,8 +107,9 @@ impl Solver {
         self.best.resize(nr, 0);
         let mut best_score = f64::NEG_INFINITY;
         let mut iterations = 0;
-        let starts = if self.config.starts.is_empty() { vec![Start::Uniform] } else { self.config.starts.clone() };
-        for start in starts {
+        // Indexing, not iterating, keeps `self` free for the runs; no starts means one uniform start.
+        for k in 0..self.config.starts.len().max(1) {
+            let start = self.config.starts.get(k).copied().unwrap_or(Start::Uniform);
             match start {
                 Start::Uniform => self.x.iter_mut().for_each(|v| *v = 1.0 / nc as f64),
                 Start::NodeAffinity => {

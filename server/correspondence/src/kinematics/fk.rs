@@ -71,25 +71,26 @@ impl ForwardKinematics {
         }
     }
 
-    /// Maps per-link gradients to the configuration gradient, laid out as
-    /// `[base linear (3), base angular (3, world frame, about the base origin), dq (nq)]`.
-    /// `grads` pairs link indices with gradients; [`Self::update`] must have run for `config`.
-    pub fn backpropagate(
-        &mut self,
-        model: &KinematicModel,
-        config: &Configuration,
-        grads: impl IntoIterator<Item = (usize, LinkGradient)>,
-        out: &mut [f64],
-    ) {
-        assert_eq!(out.len(), 6 + model.nq(), "gradient buffer must hold 6 + nq values");
+    /// Starts a reverse pass: forgets the gradients added so far.
+    pub fn clear_gradients(&mut self, model: &KinematicModel) {
+        self.wrench.clear();
         self.wrench.resize(model.links().len(), (Vector3::zeros(), Vector3::zeros()));
-        self.wrench.iter_mut().for_each(|w| *w = (Vector3::zeros(), Vector3::zeros()));
-        for (link, g) in grads {
-            let p = self.link_poses[link].translation.vector;
-            let w = &mut self.wrench[link];
-            w.0 += g.linear;
-            w.1 += g.angular + p.cross(&g.linear);
-        }
+    }
+
+    /// Adds a world-frame gradient on the pose of `link` ([`Self::update`] must have run), stored as
+    /// a wrench about the world origin.
+    pub fn add_gradient(&mut self, link: usize, g: LinkGradient) {
+        let p = self.link_poses[link].translation.vector;
+        let w = &mut self.wrench[link];
+        w.0 += g.linear;
+        w.1 += g.angular + p.cross(&g.linear);
+    }
+
+    /// Maps the gradients added since [`Self::clear_gradients`] to the configuration gradient, laid
+    /// out as `[base linear (3), base angular (3, world frame, about the base origin), dq (nq)]`.
+    /// Consumes the accumulated wrenches; allocation-free.
+    pub fn backpropagate(&mut self, model: &KinematicModel, config: &Configuration, out: &mut [f64]) {
+        assert_eq!(out.len(), 6 + model.nq(), "gradient buffer must hold 6 + nq values");
         let dq = &mut out[6..];
         for joint in model.joints().iter().rev() {
             let (force, moment) = self.wrench[joint.child];

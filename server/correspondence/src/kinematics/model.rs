@@ -104,11 +104,11 @@ pub struct Configuration {
 }
 
 impl KinematicModel {
-    /// Starts a model whose root link is `root_link`.
-    pub fn builder(name: impl Into<String>, root_link: impl Into<String>, root_mass: f64) -> ModelBuilder {
+    /// Starts a model with its first link (any link; [`ModelBuilder::build`] finds the root).
+    pub fn builder(name: impl Into<String>, first_link: impl Into<String>, first_mass: f64) -> ModelBuilder {
         ModelBuilder {
             name: name.into(),
-            links: vec![(root_link.into(), root_mass)],
+            links: vec![(first_link.into(), first_mass)],
             joints: Vec::new(),
         }
     }
@@ -163,11 +163,11 @@ impl KinematicModel {
         if config.q.len() != self.nq {
             return Err(Error::ConfigurationLength { model: self.name.clone(), expected: self.nq, got: config.q.len() });
         }
-        let base = config.base.translation.vector.iter().chain(config.base.rotation.coords.iter());
         if let Some(k) = config.q.iter().position(|v| !v.is_finite()) {
             return Err(Error::InvalidConfiguration { model: self.name.clone(), message: format!("coordinate {k} is {}; expected a finite number", config.q[k]) });
         }
-        if base.into_iter().any(|v| !v.is_finite()) {
+        let mut base = config.base.translation.vector.iter().chain(config.base.rotation.coords.iter());
+        if base.any(|v| !v.is_finite()) {
             return Err(Error::InvalidConfiguration { model: self.name.clone(), message: "the base pose is not finite".into() });
         }
         Ok(())

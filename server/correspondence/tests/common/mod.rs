@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use kinecorr_correspondence::{EmbodimentGraph, GraphTopology};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
@@ -14,18 +14,7 @@ pub fn rng(seed: u64) -> Pcg64 {
 
 /// A random tree of `n` nodes: each node hangs 0.15 to 0.4 m from an earlier one.
 pub fn random_tree(rng: &mut Pcg64, n: usize) -> EmbodimentGraph {
-    let mut poses = vec![Isometry3::identity()];
-    let mut edges = Vec::new();
-    for i in 1..n {
-        let parent = rng.random_range(0..i);
-        let dir = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)).normalize();
-        let p = poses[parent].translation.vector + dir * rng.random_range(0.15..0.4);
-        let r = UnitQuaternion::from_euler_angles(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3));
-        poses.push(Isometry3::from_parts(Translation3::from(p), r));
-        edges.push([parent, i]);
-    }
-    let names = (0..n).map(|i| format!("n{i}")).collect();
-    EmbodimentGraph::new(Arc::new(GraphTopology::new(names, edges).unwrap()), poses)
+    kinecorr_correspondence::synthetic::random_tree(rng, n, 0.15..0.4)
 }
 
 /// The graph with node `perm[k]` of the result being node `k` of `g`, each position jittered by
@@ -48,12 +37,7 @@ pub fn permuted(rng: &mut Pcg64, g: &EmbodimentGraph, perm: &[usize], jitter: f6
 
 /// A random permutation of 0..n.
 pub fn permutation(rng: &mut Pcg64, n: usize) -> Vec<usize> {
-    let mut p: Vec<usize> = (0..n).collect();
-    for i in (1..n).rev() {
-        let j = rng.random_range(0..=i);
-        p.swap(i, j);
-    }
-    p
+    kinecorr_correspondence::synthetic::permutation(rng, n)
 }
 
 /// The graph without its last `k` nodes that are leaves (a smaller, inexact partner).

@@ -57,12 +57,17 @@ pub struct Affinity {
 
 pub(crate) const NO_EDGE: u32 = u32::MAX;
 
+/// Affinities exp(-x) with x > CUTOFF are below 1e-21 of the largest entry and stored as 0, which
+/// lets the loops skip the rotation angle and the exponential for far-apart nodes.
+const CUTOFF: f64 = 50.0;
+
 /// acos(x) for x in [0, 1] to within 2e-8 rad (Abramowitz and Stegun 4.4.46): several times
 /// cheaper than libm's, and far below the resolution of the Gaussian affinity.
 #[inline]
 fn acos_unit(x: f64) -> f64 {
     const C: [f64; 8] = [1.5707963050, -0.2145988016, 0.0889789874, -0.0501743046, 0.0308918810, -0.0170881256, 0.0066700901, -0.0012624911];
-    let p = C[7].mul_add(x, C[6]).mul_add(x, C[5]).mul_add(x, C[4]).mul_add(x, C[3]).mul_add(x, C[2]).mul_add(x, C[1]).mul_add(x, C[0]);
+    // Plain Horner: `mul_add` becomes a library call on targets built without FMA.
+    let p = ((((((C[7] * x + C[6]) * x + C[5]) * x + C[4]) * x + C[3]) * x + C[2]) * x + C[1]) * x + C[0];
     (1.0 - x).sqrt() * p
 }
 
@@ -91,9 +96,6 @@ impl Affinity {
     pub fn new(g1: &EmbodimentGraph, g2: &EmbodimentGraph, cfg: &AffinityConfig, metric: &PoseMetric) -> Self {
         let (n1, n2) = (g1.len(), g2.len());
         let (t1, t2) = (&g1.topology, &g2.topology);
-        // exp(-x) for x > CUTOFF is below 1e-21 of the largest entry: stored as 0, which lets the
-        // loops skip the rotation angle and the exponential for far-apart nodes.
-        const CUTOFF: f64 = 50.0;
         let mut kv = vec![0.0; n1 * n2];
         let scale_v = cfg.w_v / cfg.sigma_v;
         for (i, row) in kv.chunks_exact_mut(n2.max(1)).enumerate().take(n1) {

@@ -64,6 +64,8 @@ pub struct Solver {
     best: Vec<usize>,
     owner: Vec<usize>,
     scores: Vec<f64>,
+    /// Columns no row holds, kept by `move_row`.
+    free: Vec<usize>,
 }
 
 const UNMATCHED: usize = usize::MAX;
@@ -210,6 +212,12 @@ impl Solver {
         let from = self.best[i];
         if self.owner[from] == i {
             self.owner[from] = UNMATCHED;
+            self.free.push(from);
+        }
+        if self.owner[to] == UNMATCHED
+            && let Some(k) = self.free.iter().position(|&f| f == to)
+        {
+            self.free.swap_remove(k);
         }
         self.owner[to] = i;
         self.best[i] = to;
@@ -232,10 +240,12 @@ impl Solver {
         let eps = 1e-12;
         let mut moved = false;
         for i in 0..nr {
-            for f in 0..nc {
-                if self.owner[f] == UNMATCHED && self.scores[i * nc + f] > self.scores[i * nc + self.best[i]] + eps {
+            for k in 0..self.free.len() {
+                let f = self.free[k];
+                if self.scores[i * nc + f] > self.scores[i * nc + self.best[i]] + eps {
                     self.move_row(aff, i, f);
                     moved = true;
+                    break;
                 }
             }
         }
@@ -259,10 +269,8 @@ impl Solver {
                         moved = true;
                     }
                 }
-                for f in 0..nc {
-                    if self.owner[f] != UNMATCHED {
-                        continue;
-                    }
+                for k in 0..self.free.len() {
+                    let f = self.free[k];
                     let (a, b) = (self.best[i], self.best[j]);
                     let mut delta = s(self, i, b) - s(self, i, a) - s(self, j, b) + s(self, j, f);
                     if let Some(c) = link {
@@ -272,6 +280,7 @@ impl Solver {
                         self.move_row(aff, j, f);
                         self.move_row(aff, i, b);
                         moved = true;
+                        break;
                     }
                 }
             }
@@ -287,6 +296,8 @@ impl Solver {
         for (r, &c) in self.best.iter().enumerate() {
             self.owner[c] = r;
         }
+        self.free.clear();
+        self.free.extend((0..nc).filter(|&c| self.owner[c] == UNMATCHED));
         self.fill_scores(aff);
         for _ in 0..100 {
             if !self.sweep(aff) {

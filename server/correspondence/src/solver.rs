@@ -113,10 +113,14 @@ impl Solver {
         for k in 0..self.config.starts.len().max(1) {
             let start = self.config.starts.get(k).copied().unwrap_or(Start::Uniform);
             match start {
-                Start::Uniform => self.x.iter_mut().for_each(|v| *v = 1.0 / nc as f64),
+                Start::Uniform => {
+                    self.x.iter_mut().for_each(|v| *v = 1.0 / nc as f64);
+                    aff.product(&self.x, &mut self.g);
+                }
                 Start::NodeAffinity => {
                     self.lap.maximize(&aff.kv, nr, nc, &mut self.cols);
                     set_one_hot(&mut self.x, &self.cols, nc);
+                    aff.product_assignment(&self.cols, &mut self.g);
                 }
             }
             iterations += self.ipfp(aff, &mut best_score);
@@ -127,12 +131,14 @@ impl Solver {
         (self.best.clone(), best_score, iterations)
     }
 
-    /// One IPFP run from `self.x`; updates `self.best` when it finds a better discrete solution.
+    /// One IPFP run from `self.x` with `self.g = K x`; updates `self.best` when it finds a better
+    /// discrete solution.
     fn ipfp(&mut self, aff: &Affinity, best_score: &mut f64) -> usize {
         let (nr, nc) = aff.shape();
         self.prev.iter_mut().for_each(|c| *c = UNMATCHED);
+        // K is linear, so the gradient follows x along the line search, g <- (1 - t) g + t K b:
+        // each iteration costs one sparse product with the discrete b, never a full K x.
         for it in 0..self.config.max_iterations.max(1) {
-            aff.product(&self.x, &mut self.g);
             self.lap.maximize(&self.g, nr, nc, &mut self.cols);
             aff.product_assignment(&self.cols, &mut self.kb);
             // b is one-hot at cols; with d = b - x: C = g.d, D = d.(Kb - g), S(b) = b.Kb.
@@ -161,12 +167,16 @@ impl Solver {
             let t = if d >= 0.0 { 1.0 } else { (-c / d).min(1.0) };
             if t >= 1.0 {
                 set_one_hot(&mut self.x, &self.cols, nc);
+                self.g.copy_from_slice(&self.kb);
             } else {
                 for v in self.x.iter_mut() {
                     *v *= 1.0 - t;
                 }
                 for r in 0..nr {
                     self.x[r * nc + self.cols[r]] += t;
+                }
+                for (g, kb) in self.g.iter_mut().zip(&self.kb) {
+                    *g = (1.0 - t) * *g + t * kb;
                 }
             }
             self.prev.copy_from_slice(&self.cols);

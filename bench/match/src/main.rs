@@ -1,5 +1,5 @@
-//! Generates the matching benchmark's instances, times Kinecorr on each (graphs in, X* out,
-//! affinity construction included) and writes everything as JSON for `compare.py`, which runs
+//! Generates the matching benchmark's instances, times Kinecorr's `Matcher::solve` on each
+//! (graphs in, X* and d_C out, affinity construction included) and writes everything as JSON for `compare.py`, which runs
 //! pygmtools on the very same graphs in the same run.
 //!
 //! Families: random geometric trees (20 to 24 nodes) against a permuted copy with 2, 5 or 10 cm
@@ -10,7 +10,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use kinecorr_correspondence::{synthetic, Affinity, CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphTopology, KinematicModel, Solver};
+use kinecorr_correspondence::{synthetic, Affinity, CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphTopology, KinematicModel, Matcher};
 use nalgebra::{Isometry3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
@@ -118,24 +118,27 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn time_solve(solver: &mut Solver, cfg: &CorrespondenceConfig, g1: &EmbodimentGraph, g2: &EmbodimentGraph, reps: usize) -> Timed {
+fn time_solve(cfg: &CorrespondenceConfig, g1: &EmbodimentGraph, g2: &EmbodimentGraph, reps: usize) -> Timed {
     let affinity_seconds = median((0..reps).map(|_| {
         let t0 = Instant::now();
         std::hint::black_box(Affinity::new(g1, g2, &cfg.affinity, &cfg.distance));
         t0.elapsed().as_secs_f64()
     }).collect());
+    let mut matcher = Matcher::new(cfg.clone());
     let mut times = Vec::with_capacity(reps);
     let mut last = None;
     for _ in 0..reps {
         let t0 = Instant::now();
-        let aff = Affinity::new(g1, g2, &cfg.affinity, &cfg.distance);
-        let m = solver.solve(&aff);
+        let r = matcher.solve(g1, g2);
         times.push(t0.elapsed().as_secs_f64());
-        last = Some(m);
+        last = Some(r);
     }
-    let m = last.expect("at least one rep");
-    let assignment = m.assignment.iter().map(|a| a.map_or(-1, |a| a as i64)).collect();
-    Timed { assignment, objective: m.objective, seconds: median(times), affinity_seconds, iterations: m.iterations }
+    let r = last.expect("at least one rep");
+    let mut assignment = vec![-1i64; g1.len()];
+    for &(i, a) in &r.correspondence.pairs {
+        assignment[i] = a as i64;
+    }
+    Timed { assignment, objective: r.objective, seconds: median(times), affinity_seconds, iterations: r.iterations }
 }
 
 fn main() {
@@ -147,7 +150,6 @@ fn main() {
     let cfg = CorrespondenceConfig::from_file(&cfg_path).unwrap_or_else(|e| panic!("{e}"));
     let load = |f: &str| Embodiment::new(KinematicModel::from_urdf_file(root.join("configs/robots").join(f)).expect("description"), &cfg.graph).expect("graph");
     let (human, h1) = (load("human24.urdf"), load("h1.urdf"));
-    let mut solver = Solver::new(cfg.solver.clone());
     let mut instances = Vec::new();
     let mut rng = Pcg64::seed_from_u64(20261214);
     for (family, jitter) in [("tree_2cm", 0.02), ("tree_5cm", 0.05), ("tree_10cm", 0.10), ("skeleton_h1", 0.0)] {
@@ -162,7 +164,7 @@ fn main() {
                 let (h, truth) = partner(&mut rng, &g, jitter, drop);
                 (g, h, Some(truth))
             };
-            let t = time_solve(&mut solver, &cfg, &g1, &g2, 101);
+            let t = time_solve(&cfg, &g1, &g2, 101);
             instances.push(InstanceJson {
                 family: family.into(),
                 g1: to_json(&g1),

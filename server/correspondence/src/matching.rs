@@ -1,6 +1,5 @@
 //! Two graphs in, X* and d_C out: the affinity, the solve and the divergence in one call.
 
-use crate::affinity::Affinity;
 use crate::config::CorrespondenceConfig;
 use crate::divergence::Correspondence;
 use crate::graph::EmbodimentGraph;
@@ -17,6 +16,8 @@ pub struct MatchResult {
     pub objective: f64,
     /// d_C = tr(X* D^T).
     pub d_c: f64,
+    /// IPFP iterations spent over all starts.
+    pub iterations: usize,
 }
 
 /// Matches graphs under one configuration, reusing its buffers across calls.
@@ -40,12 +41,11 @@ impl Matcher {
 
     /// Solves X* between `expert` (graph 1) and `learner` (graph 2) and evaluates d_C.
     pub fn solve(&mut self, expert: &EmbodimentGraph, learner: &EmbodimentGraph) -> MatchResult {
-        let aff = Affinity::new(expert, learner, &self.config.affinity, &self.config.distance);
-        let m = self.solver.solve(&aff);
+        let m = self.solver.solve_graphs(expert, learner, &self.config.affinity, &self.config.distance);
         let correspondence = Correspondence::from_matching(&m, learner.len());
         let metric = &self.config.distance;
         let distances: Vec<f64> = correspondence.pairs.iter().map(|&(i, a)| metric.distance(&expert.poses[i], &learner.poses[a])).collect();
         let d_c = distances.iter().sum();
-        MatchResult { correspondence, distances, objective: m.objective, d_c }
+        MatchResult { correspondence, distances, objective: m.objective, d_c, iterations: m.iterations }
     }
 }

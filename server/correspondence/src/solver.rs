@@ -7,7 +7,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use crate::affinity::{Affinity, NO_EDGE};
+use crate::affinity::{Affinity, AffinityConfig, NO_EDGE};
+use crate::graph::EmbodimentGraph;
+use crate::se3::PoseMetric;
 use crate::assignment::LinearAssignment;
 
 /// Where an IPFP run starts.
@@ -95,6 +97,22 @@ impl Solver {
             }
             Matching { assignment, objective, iterations }
         }
+    }
+
+    /// Builds the affinity of two graphs (Eq. 3) and solves it, like `solve(&Affinity::new(..))`
+    /// but with the affinity laid out smaller graph first, so nothing is transposed.
+    pub fn solve_graphs(&mut self, g1: &EmbodimentGraph, g2: &EmbodimentGraph, cfg: &AffinityConfig, metric: &PoseMetric) -> Matching {
+        if g1.len() <= g2.len() {
+            return self.solve(&Affinity::new(g1, g2, cfg, metric));
+        }
+        // Eq. 3 is symmetric in the two graphs: the swapped affinity is the transposed one.
+        let aff = Affinity::new(g2, g1, cfg, metric);
+        let (cols, objective, iterations) = self.solve_oriented(&aff);
+        let mut assignment = vec![None; g1.len()];
+        for (r, &c) in cols.iter().enumerate() {
+            assignment[c] = Some(r);
+        }
+        Matching { assignment, objective, iterations }
     }
 
     /// Rows (graph 1) are no more than columns here.

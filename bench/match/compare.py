@@ -116,14 +116,16 @@ def main():
         "101 per Kinecorr solve; medians over instances.",
         "",
         "| family | instances | Kinecorr (us) | pygmtools IPFP (us) | RRWM (us) | SM (us) | speed-up vs IPFP | "
-        "objective vs IPFP | vs RRWM | vs SM | vs best pygmtools (min over instances) | accuracy Kinecorr / IPFP / RRWM |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "objective vs IPFP | vs RRWM | vs SM | vs best pygmtools (min over instances) | instances below best | accuracy Kinecorr / IPFP / RRWM |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     worst = 1e9
     for fam, rs in rows.items():
         speed = med(r["ipfp_s"] / r["ours_s"] for r in rs)
         ratio = {s: med(r["ours_obj"] / r[s + "_obj"] for r in rs) for s in SOLVERS}
-        vs_best = min(r["ours_obj"] / max(r[s + "_obj"] for s in SOLVERS) for r in rs)
+        per_instance = [r["ours_obj"] / max(r[s + "_obj"] for s in SOLVERS) for r in rs]
+        vs_best = min(per_instance)
+        below = sum(v < 1.0 - 1e-9 for v in per_instance)
         worst = min(worst, vs_best)
         acc = "n/a"
         if "ours_acc" in rs[0]:
@@ -131,7 +133,7 @@ def main():
         lines.append(
             f"| {fam} | {len(rs)} | {1e6 * med(r['ours_s'] for r in rs):.0f} | {1e6 * med(r['ipfp_s'] for r in rs):.0f} | "
             f"{1e6 * med(r['rrwm_s'] for r in rs):.0f} | {1e6 * med(r['sm_s'] for r in rs):.0f} | {speed:.1f}x | "
-            f"{ratio['ipfp']:.3f} | {ratio['rrwm']:.3f} | {ratio['sm']:.3f} | {vs_best:.4f} | {acc} |")
+            f"{ratio['ipfp']:.3f} | {ratio['rrwm']:.3f} | {ratio['sm']:.3f} | {vs_best:.4f} | {below} | {acc} |")
     lines.append("")
     lines.append(f"Worst objective ratio Kinecorr / best pygmtools solver on any instance: {worst:.4f}")
     text = "\n".join(lines)

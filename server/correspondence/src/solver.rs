@@ -33,11 +33,15 @@ pub struct SolverConfig {
     pub starts: Vec<Start>,
     /// Improve the best assignment by relocate and swap moves until none helps. Default true.
     pub local_search: bool,
+    /// Iterated local search: this many times, kick the best assignment (swap three random pairs
+    /// of nodes), hill-climb again and keep the result if it is better. Deterministic (fixed
+    /// seed). Default 0.
+    pub kicks: usize,
 }
 
 impl Default for SolverConfig {
     fn default() -> Self {
-        Self { max_iterations: 50, starts: vec![Start::NodeAffinity, Start::Uniform], local_search: true }
+        Self { max_iterations: 50, starts: vec![Start::NodeAffinity, Start::Uniform], local_search: true, kicks: 0 }
     }
 }
 
@@ -68,6 +72,10 @@ pub struct Solver {
     scores: Vec<f64>,
     /// Columns no row holds, kept by `move_row`.
     free: Vec<usize>,
+    /// The best assignment while a kick is tried.
+    saved: Vec<usize>,
+    /// See [`Solver::refresh_free_gain`].
+    free_gain: Vec<f64>,
 }
 
 const UNMATCHED: usize = usize::MAX;
@@ -145,6 +153,29 @@ impl Solver {
         }
         if self.config.local_search {
             best_score = self.local_search(aff);
+            let mut state = 0x9E37_79B9_7F4A_7C15u64;
+            let mut next = |n: usize| {
+                state ^= state << 13;
+                state ^= state >> 7;
+                state ^= state << 17;
+                (state % n as u64) as usize
+            };
+            for _ in 0..self.config.kicks {
+                if nr < 2 {
+                    break;
+                }
+                self.saved.clone_from(&self.best);
+                for _ in 0..3 {
+                    let (i, j) = (next(nr), next(nr));
+                    self.best.swap(i, j);
+                }
+                let score = self.local_search(aff);
+                if score > best_score + 1e-12 {
+                    best_score = score;
+                } else {
+                    self.best.clone_from(&self.saved);
+                }
+            }
         }
         (self.best.clone(), best_score, iterations)
     }
@@ -277,6 +308,7 @@ impl Solver {
                 }
             }
         }
+        self.refresh_free_gain(nc);
         for i in 0..nr {
             for j in 0..nr {
                 if i == j {
@@ -294,8 +326,14 @@ impl Solver {
                     if delta > eps {
                         self.move_row(aff, j, a);
                         self.move_row(aff, i, b);
+                        self.refresh_free_gain(nc);
                         moved = true;
                     }
+                }
+                // Without an i-j edge the ejection gain separates: i's gain from taking j's
+                // column plus j's best gain from a free column. Skip the pair when that is <= 0.
+                if link.is_none() && s(self, i, self.best[j]) - s(self, i, self.best[i]) + self.free_gain[j] <= eps {
+                    continue;
                 }
                 for k in 0..self.free.len() {
                     let f = self.free[k];
@@ -307,6 +345,7 @@ impl Solver {
                     if delta > eps {
                         self.move_row(aff, j, f);
                         self.move_row(aff, i, b);
+                        self.refresh_free_gain(nc);
                         moved = true;
                         break;
                     }
@@ -314,6 +353,17 @@ impl Solver {
             }
         }
         moved
+    }
+
+    /// `free_gain[j]`: the most row j gains by moving to a free column (-inf when none is free).
+    fn refresh_free_gain(&mut self, nc: usize) {
+        let nr = self.best.len();
+        self.free_gain.clear();
+        for j in 0..nr {
+            let cur = self.scores[j * nc + self.best[j]];
+            let best = self.free.iter().map(|&f| self.scores[j * nc + f]).fold(f64::NEG_INFINITY, f64::max);
+            self.free_gain.push(best - cur);
+        }
     }
 
     /// Hill-climbs `self.best` until a whole [`Self::sweep`] finds no improving move.

@@ -355,6 +355,69 @@ impl Solver {
         moved
     }
 
+    /// Depth-two moves, tried once plain moves are exhausted: swap two rows that are adjacent or
+    /// share a neighbour in graph 1 even when that loses, then move one of their neighbours to a
+    /// free column; keep both when together they gain. This is the shift a chain of
+    /// near-coincident nodes needs (H1's hip yaw / roll / pitch against one human hip).
+    fn compound_sweep(&mut self, aff: &Affinity) -> bool {
+        if self.free.is_empty() {
+            return false;
+        }
+        let nc = aff.n2;
+        let eps = 1e-12;
+        let mut moved = false;
+        for j in 0..aff.n1 {
+            let nbrs = &aff.adj1[aff.adj1_start[j]..aff.adj1_start[j + 1]];
+            // Pairs (j, neighbour) and (neighbour, neighbour) around j; each adjacent pair is
+            // visited from its lower end only.
+            for x in 0..nbrs.len() {
+                for y in x..=nbrs.len() {
+                    let (i, k) = if y == nbrs.len() { (j, nbrs[x].0) } else if y == x { continue } else { (nbrs[x].0, nbrs[y].0) };
+                    if y == nbrs.len() && k < j {
+                        continue;
+                    }
+                    moved |= self.try_compound(aff, i, k, nc, eps);
+                }
+            }
+        }
+        moved
+    }
+
+    /// Swap rows i and k, then relocate the neighbour of either that gains most; undo unless the
+    /// two moves together gain.
+    fn try_compound(&mut self, aff: &Affinity, i: usize, k: usize, nc: usize, eps: f64) -> bool {
+        let (a, b) = (self.best[i], self.best[k]);
+        let s = |me: &Self, r: usize, c: usize| me.scores[r * nc + c];
+        let mut delta = s(self, i, b) + s(self, k, a) - s(self, i, a) - s(self, k, b);
+        if let Some(c) = Self::edge1_between(aff, i, k) {
+            delta += 2.0 * Self::edge_term(aff, c, a, b);
+        }
+        self.move_row(aff, k, a);
+        self.move_row(aff, i, b);
+        let mut best = (f64::NEG_INFINITY, usize::MAX, usize::MAX);
+        for r in [i, k] {
+            for &(j, _) in &aff.adj1[aff.adj1_start[r]..aff.adj1_start[r + 1]] {
+                if j == i || j == k {
+                    continue;
+                }
+                let cur = s(self, j, self.best[j]);
+                for &f in &self.free {
+                    let gain = s(self, j, f) - cur;
+                    if gain > best.0 {
+                        best = (gain, j, f);
+                    }
+                }
+            }
+        }
+        if best.1 != usize::MAX && delta + best.0 > eps {
+            self.move_row(aff, best.1, best.2);
+            return true;
+        }
+        self.move_row(aff, k, b);
+        self.move_row(aff, i, a);
+        false
+    }
+
     /// `free_gain[j]`: the most row j gains by moving to a free column (-inf when none is free).
     fn refresh_free_gain(&mut self, nc: usize) {
         let nr = self.best.len();
@@ -378,7 +441,7 @@ impl Solver {
         self.free.extend((0..nc).filter(|&c| self.owner[c] == UNMATCHED));
         self.fill_scores(aff);
         for _ in 0..100 {
-            if !self.sweep(aff) {
+            if !self.sweep(aff) && !self.compound_sweep(aff) {
                 break;
             }
         }

@@ -380,6 +380,33 @@ impl Solver {
                 }
             }
         }
+        // Both ends of a graph-1 edge to two free columns at once.
+        for (c, &[i, k]) in aff.edges1.iter().enumerate() {
+            let (a, b) = (self.best[i], self.best[k]);
+            let p = |x: usize, y: usize| Self::edge_term(aff, c, x, y);
+            let mut found = None;
+            for &f1 in &self.free {
+                for &f2 in &self.free {
+                    if f1 == f2 {
+                        continue;
+                    }
+                    let stale = self.scores[i * nc + f1] - self.scores[i * nc + a] + self.scores[k * nc + f2] - self.scores[k * nc + b];
+                    let delta = stale + p(f1, f2) + p(a, b) - p(f1, b) - p(a, f2);
+                    if delta > eps {
+                        found = Some((f1, f2));
+                        break;
+                    }
+                }
+                if found.is_some() {
+                    break;
+                }
+            }
+            if let Some((f1, f2)) = found {
+                self.move_row(aff, i, f1);
+                self.move_row(aff, k, f2);
+                moved = true;
+            }
+        }
         moved
     }
 

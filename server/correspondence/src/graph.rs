@@ -15,8 +15,9 @@ use crate::kinematics::{Configuration, ForwardKinematics, JointKind, KinematicMo
 pub enum FixedJointRule {
     /// Every fixed joint is folded into its parent link: no fixed joint is a node.
     FoldAll,
-    /// A fixed joint is folded when its child link is lighter than `min_link_mass`: sensor frames
-    /// and massless helper links disappear, a rigid hand with mass stays an end node. Default.
+    /// A fixed joint is folded when either link it joins is lighter than `min_link_mass`: sensor
+    /// frames, massless helper links and a massless placeholder root disappear, a rigid hand with
+    /// mass stays an end node. Default.
     #[default]
     FoldMassless,
     /// Every fixed joint is a node.
@@ -141,7 +142,10 @@ impl Embodiment {
             match config.fixed_joints {
                 FixedJointRule::FoldAll => false,
                 FixedJointRule::KeepAll => true,
-                FixedJointRule::FoldMassless => model.links()[joint.child].mass >= config.min_link_mass,
+                FixedJointRule::FoldMassless => {
+                    let (parent, child) = (model.links()[joint.parent].mass, model.links()[joint.child].mass);
+                    parent.min(child) >= config.min_link_mass
+                }
             }
         };
         let root = model.root();

@@ -120,3 +120,18 @@ fn broken_urdfs_are_errors_that_name_the_problem() {
     let missing = KinematicModel::from_urdf_file("/nonexistent/robot.urdf").unwrap_err();
     assert!(missing.to_string().starts_with("cannot read /nonexistent/robot.urdf"), "{missing}");
 }
+
+#[test]
+fn a_massless_placeholder_root_folds_into_its_only_body() {
+    let text = r#"<robot name="placeholder">
+      <link name="base"/>
+      <link name="root"><inertial><mass value="6"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+      <link name="chest"><inertial><mass value="14"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial></link>
+      <joint name="root" type="fixed"><parent link="base"/><child link="root"/></joint>
+      <joint name="chest" type="spherical"><parent link="root"/><child link="chest"/><origin xyz="0 0.9 0"/></joint>
+    </robot>"#;
+    let model = KinematicModel::from_urdf_str(text, "<placeholder>").unwrap();
+    let g = Embodiment::new(model, &GraphConfig::default()).unwrap();
+    assert_eq!(g.topology().names, ["base", "chest"]);
+    assert_eq!(g.topology().edges, [[0, 1]]);
+}

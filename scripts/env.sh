@@ -22,3 +22,11 @@ kinecorr_venv() {
     fi
     echo "$venv"
 }
+
+# kinecorr_fetch_motion: makes sure the default walk is in the cache; prints its folder and exports
+# KINECORR_MOTION_DIR.
+kinecorr_fetch_motion() {
+    KINECORR_MOTION_DIR="$(python3 "$KINECORR_ROOT/scripts/fetch_motion.py" "$KINECORR_CACHE/data")"
+    export KINECORR_MOTION_DIR
+    echo "$KINECORR_MOTION_DIR"
+}

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use anyhow::{Context, Result};
-use kinecorr_correspondence::{CorrespondenceConfig, Embodiment, EmbodimentGraph, KinematicModel};
+use kinecorr_correspondence::{CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphConfig, KinematicModel};
 
 /// A loaded description and its graph at the rest configuration (base at the origin, all joint
 /// coordinates zero).
@@ -12,10 +12,10 @@ pub struct LoadedEmbodiment {
     pub graph: EmbodimentGraph,
 }
 
-/// Loads a URDF and builds its rest graph under `config.graph`.
-pub fn load(path: &Path, config: &CorrespondenceConfig) -> Result<LoadedEmbodiment> {
+/// Loads a URDF and builds its rest graph under `graph`.
+pub fn load(path: &Path, graph: &GraphConfig) -> Result<LoadedEmbodiment> {
     let model = KinematicModel::from_urdf_file(path)?;
-    let embodiment = Embodiment::new(model, &config.graph).with_context(|| format!("building the graph of {}", path.display()))?;
+    let embodiment = Embodiment::new(model, graph).with_context(|| format!("building the graph of {}", path.display()))?;
     let rest = embodiment.model().zero_configuration();
     let graph = embodiment.graph(&rest)?;
     Ok(LoadedEmbodiment { embodiment, graph })

@@ -43,7 +43,7 @@ struct Report<'a> {
 
 pub fn run(args: &GraphArgs) -> Result<()> {
     let config = embodiment_file::config(args.config.as_deref())?;
-    let loaded = embodiment_file::load(&args.urdf, &config)?;
+    let loaded = embodiment_file::load(&args.urdf, &config.graph)?;
     let g = &loaded.graph;
     let t = &g.topology;
     let nodes: Vec<Node> = (0..g.len())

@@ -41,8 +41,8 @@ struct Report<'a> {
 
 pub fn run(args: &MatchArgs) -> Result<()> {
     let config = embodiment_file::config(args.config.as_deref())?;
-    let expert = embodiment_file::load(&args.expert, &config)?;
-    let learner = embodiment_file::load(&args.learner, &config)?;
+    let expert = embodiment_file::load(&args.expert, config.expert_graph())?;
+    let learner = embodiment_file::load(&args.learner, config.learner_graph())?;
     let mut matcher = Matcher::new(config);
     let result = matcher.solve(&expert.graph, &learner.graph);
     let (en, ln) = (&expert.graph.topology.names, &learner.graph.topology.names);

@@ -15,8 +15,12 @@ use crate::solver::SolverConfig;
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CorrespondenceConfig {
-    /// How models become graphs.
+    /// How models become graphs (both sides, unless a side has its own section below).
     pub graph: GraphConfig,
+    /// Replaces `[graph]` for the expert when present.
+    pub expert_graph: Option<GraphConfig>,
+    /// Replaces `[graph]` for the learner when present (e.g. to exclude a robot's co-located joints).
+    pub learner_graph: Option<GraphConfig>,
     /// The node distance d^v.
     pub distance: PoseMetric,
     /// Eq. 3 hyperparameters.
@@ -40,6 +44,15 @@ impl CorrespondenceConfig {
         Ok(cfg)
     }
 
+    /// The graph rule for the expert.
+    pub fn expert_graph(&self) -> &GraphConfig {
+        self.expert_graph.as_ref().unwrap_or(&self.graph)
+    }
+    /// The graph rule for the learner.
+    pub fn learner_graph(&self) -> &GraphConfig {
+        self.learner_graph.as_ref().unwrap_or(&self.graph)
+    }
+
     /// Checks value ranges; the message names the key.
     pub fn validate(&self) -> std::result::Result<(), String> {
         let positive = |key: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("{key} = {v}: expected a finite value > 0")) };
@@ -50,7 +63,11 @@ impl CorrespondenceConfig {
         non_negative("affinity.w_s", self.affinity.w_s)?;
         non_negative("distance.translation_weight", self.distance.translation_weight)?;
         non_negative("distance.rotation_weight", self.distance.rotation_weight)?;
-        non_negative("graph.min_link_mass", self.graph.min_link_mass)?;
+        for (key, g) in [("graph", Some(&self.graph)), ("expert_graph", self.expert_graph.as_ref()), ("learner_graph", self.learner_graph.as_ref())] {
+            if let Some(g) = g {
+                non_negative(&format!("{key}.min_link_mass"), g.min_link_mass)?;
+            }
+        }
         if self.distance.translation_weight == 0.0 && self.distance.rotation_weight == 0.0 {
             return Err("distance.translation_weight and distance.rotation_weight are both 0: d^v would vanish".into());
         }

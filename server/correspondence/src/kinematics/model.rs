@@ -153,6 +153,16 @@ impl KinematicModel {
         self.links.iter().map(|l| l.mass).sum()
     }
 
+    /// The same tree with every joint origin's translation multiplied by `factor` (a skeleton
+    /// described at another scale, or a person scaled to a robot). Masses are unchanged.
+    pub fn scaled(&self, factor: f64) -> Self {
+        let mut out = self.clone();
+        for j in &mut out.joints {
+            j.origin.translation.vector *= factor;
+        }
+        out
+    }
+
     /// Base at the world origin, all coordinates zero.
     pub fn zero_configuration(&self) -> Configuration {
         Configuration { base: Isometry3::identity(), q: vec![0.0; self.nq] }

@@ -1,0 +1,184 @@
+//! Calibration (the paper's Sec. 3): scale the person to the robot, align both at rest, solve X*
+//! once between the person's rest frame and the robot's rest pose, and keep it.
+
+use std::collections::BTreeMap;
+
+use kinecorr_correspondence::{
+    Configuration, Correspondence, CorrespondenceConfig, Embodiment, EmbodimentGraph, ForwardKinematics, KinematicModel, MatchResult,
+    Matcher,
+};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, invalid};
+use crate::motion::Motion;
+
+/// How the person is scaled to the robot.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ScaleRule {
+    /// By the ratio of leg lengths (`robot_leg` over `human_leg`, summed along the chain). Default.
+    #[default]
+    LegLength,
+    /// By `scale_factor`.
+    Fixed,
+}
+
+/// Calibration settings. Defaults fit the DeepMimic humanoid and the project's H1.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct CalibrationConfig {
+    /// Scaling rule. Default "leg_length".
+    pub scale: ScaleRule,
+    /// The factor for `scale = "fixed"`. Default 1.0.
+    pub scale_factor: f64,
+    /// First and last joint of the person's leg chain. Default ["left_hip", "left_ankle"].
+    pub human_leg: [String; 2],
+    /// First and last joint of the robot's leg chain. Default ["left_hip_pitch_joint", "left_ankle_joint"].
+    pub robot_leg: [String; 2],
+    /// Height of the robot's base (root link) at rest, metres. Default 0.98 (H1 standing).
+    pub robot_base_height: f64,
+    /// Joint values of the robot's rest pose (others 0). Default: H1 standing (hip pitch -0.4,
+    /// knee 0.8, ankle -0.4 on both legs).
+    pub robot_rest: BTreeMap<String, f64>,
+}
+
+impl Default for CalibrationConfig {
+    fn default() -> Self {
+        let mut robot_rest = BTreeMap::new();
+        for side in ["left", "right"] {
+            robot_rest.insert(format!("{side}_hip_pitch_joint"), -0.4);
+            robot_rest.insert(format!("{side}_knee_joint"), 0.8);
+            robot_rest.insert(format!("{side}_ankle_joint"), -0.4);
+        }
+        Self {
+            scale: ScaleRule::LegLength,
+            scale_factor: 1.0,
+            human_leg: ["left_hip".into(), "left_ankle".into()],
+            robot_leg: ["left_hip_pitch_joint".into(), "left_ankle_joint".into()],
+            robot_base_height: 0.98,
+            robot_rest,
+        }
+    }
+}
+
+/// Length of the kinematic chain from joint `from` down to joint `to` (sum of joint offsets).
+pub fn chain_length(model: &KinematicModel, from: &str, to: &str) -> Result<f64> {
+    let start = model.joint_index(from)?;
+    let mut j = model.joint_index(to)?;
+    let mut length = 0.0;
+    while j != start {
+        let joint = &model.joints()[j];
+        length += joint.origin.translation.vector.norm();
+        j = model.links()[joint.parent].parent_joint.ok_or_else(|| {
+            invalid("calibration leg", format!("joint {to:?} does not hang below joint {from:?} in {}", model.name()))
+        })?;
+    }
+    Ok(length)
+}
+
+/// A person calibrated to a robot: how to place the person's nodes in the robot's world, and X*.
+#[derive(Clone, Debug)]
+pub struct Calibration {
+    /// The person's embodiment (the motion's skeleton).
+    pub human: Embodiment,
+    /// The robot's embodiment.
+    pub robot: Embodiment,
+    /// Person-to-robot scale.
+    pub scale: f64,
+    /// Added to scaled person positions so that the roots coincide at rest.
+    pub offset: Vector3<f64>,
+    /// Per person node: rotation that makes its rest orientation the identity (robot frames are
+    /// identity at rest too), so d^v compares rotations relative to rest.
+    pub rest_alignment: Vec<UnitQuaternion<f64>>,
+    /// The robot's rest configuration.
+    pub robot_rest: Configuration,
+    /// X* and its rest-pose evaluation (objective, d_C, per-pair distances).
+    pub rest_match: MatchResult,
+    /// The correspondence settings used (d^v weights, graph rule).
+    pub config: CorrespondenceConfig,
+}
+
+impl Calibration {
+    /// Calibrates `motion`'s person to `robot` (a URDF model).
+    pub fn new(motion: &Motion, robot: KinematicModel, correspondence: &CorrespondenceConfig, cfg: &CalibrationConfig) -> Result<Self> {
+        let scale = match cfg.scale {
+            ScaleRule::Fixed => cfg.scale_factor,
+            ScaleRule::LegLength => {
+                let human = chain_length(&motion.skeleton, &cfg.human_leg[0], &cfg.human_leg[1])?;
+                let robot_leg = chain_length(&robot, &cfg.robot_leg[0], &cfg.robot_leg[1])?;
+                if human <= 0.0 {
+                    return Err(invalid("calibration.human_leg", format!("{:?} has length 0", cfg.human_leg)));
+                }
+                robot_leg / human
+            }
+        };
+        if !(scale.is_finite() && scale > 0.0) {
+            return Err(invalid("calibration scale", format!("{scale}: expected a finite value > 0")));
+        }
+        if !(cfg.robot_base_height.is_finite()) {
+            return Err(invalid("calibration.robot_base_height", "expected a finite number"));
+        }
+        let mut robot_rest = robot.zero_configuration();
+        robot_rest.base = Isometry3::translation(0.0, 0.0, cfg.robot_base_height);
+        for (name, value) in &cfg.robot_rest {
+            if !value.is_finite() {
+                return Err(invalid(format!("calibration.robot_rest.{name}"), "expected a finite number"));
+            }
+            robot.set_joint(&mut robot_rest, name, &[*value])?;
+        }
+        let human = Embodiment::new(motion.skeleton.clone(), correspondence.expert_graph())?;
+        let robot = Embodiment::new(robot, correspondence.learner_graph())?;
+        let raw_rest = human.graph(&motion.rest)?;
+        let offset = robot_rest.base.translation.vector - scale * motion.rest.base.translation.vector;
+        let rest_alignment = raw_rest.poses.iter().map(|p| p.rotation.inverse()).collect();
+        let mut me = Self {
+            human,
+            robot,
+            scale,
+            offset,
+            rest_alignment,
+            robot_rest,
+            rest_match: MatchResult { correspondence: Correspondence { pairs: vec![], n_expert: 0, n_learner: 0 }, distances: vec![], objective: 0.0, d_c: 0.0, iterations: 0 },
+            config: correspondence.clone(),
+        };
+        let expert = me.expert_graph(&motion.rest)?;
+        let learner = me.robot.graph(&me.robot_rest)?;
+        me.rest_match = Matcher::new(correspondence.clone()).solve(&expert, &learner);
+        Ok(me)
+    }
+
+    /// X*.
+    pub fn correspondence(&self) -> &Correspondence {
+        &self.rest_match.correspondence
+    }
+
+    /// The person's node poses for a skeleton configuration, placed in the robot's world
+    /// (scaled, offset, rotations relative to rest). `fk` and `out` are reused buffers.
+    pub fn expert_poses(&self, config: &Configuration, fk: &mut ForwardKinematics, out: &mut Vec<Isometry3<f64>>) {
+        fk.update(self.human.model(), config);
+        out.clear();
+        for (k, &link) in self.human.node_links().iter().enumerate() {
+            let p = fk.link_poses[link];
+            out.push(Isometry3::from_parts(
+                Translation3::from(p.translation.vector * self.scale + self.offset),
+                p.rotation * self.rest_alignment[k],
+            ));
+        }
+    }
+
+    /// The person's graph for a configuration, in the robot's world.
+    pub fn expert_graph(&self, config: &Configuration) -> Result<EmbodimentGraph> {
+        self.human.model().check_configuration(config)?;
+        let mut fk = ForwardKinematics::new(self.human.model());
+        let mut poses = Vec::new();
+        self.expert_poses(config, &mut fk, &mut poses);
+        Ok(EmbodimentGraph::new(self.human.topology().clone(), poses))
+    }
+
+    /// Matched pairs as (person node name, robot node name).
+    pub fn named_pairs(&self) -> Vec<(&str, &str)> {
+        let (h, r) = (&self.human.topology().names, &self.robot.topology().names);
+        self.correspondence().pairs.iter().map(|&(i, a)| (h[i].as_str(), r[a].as_str())).collect()
+    }
+}

@@ -1,0 +1,31 @@
+//! Human motion for Kinecorr: loading mocap (BVH, DeepMimic) into one convention, sampling it at
+//! any rate, calibrating a person to a robot (scale, rest alignment, X*), and retargeting a clip to
+//! robot joint trajectories by minimising the correspondence divergence.
+//!
+//! # Layout
+//! - [`motion`]: the `Motion` type, convention, interpolation, looping.
+//! - [`bvh`], [`deepmimic`]: loaders.
+//! - [`calibration`]: scaling, rest alignment, X* between the person and the robot.
+//! - [`retarget`]: per-frame minimisation of d_C over the robot's base and joints.
+//! - [`trajectory`]: the retargeted trajectory file.
+//! - [`settings`]: the retargeting configuration file.
+
+#![warn(missing_docs)]
+
+pub mod bvh;
+pub mod calibration;
+pub mod deepmimic;
+pub mod error;
+pub mod motion;
+pub mod retarget;
+pub mod settings;
+pub mod trajectory;
+
+pub use bvh::{BvhOptions, load_bvh, parse_bvh};
+pub use calibration::{Calibration, CalibrationConfig};
+pub use deepmimic::load_deepmimic;
+pub use error::{Error, Result};
+pub use motion::{Motion, UpAxis};
+pub use retarget::{RetargetConfig, Retargeter};
+pub use settings::RetargetingConfig;
+pub use trajectory::Trajectory;

@@ -1,0 +1,223 @@
+//! Kinematic retargeting: per frame, minimise d_C(G1^t, G2(q)) over the robot's floating base and
+//! joints within their limits, with the analytic gradient and a warm start from the previous frame.
+//!
+//! The optimiser is projected gradient descent with Barzilai-Borwein steps and a backtracking
+//! safeguard (spectral projected gradient): it needs only the gradient, handles the joint boxes by
+//! clamping, and converges in a few dozen steps from a warm start.
+
+use kinecorr_correspondence::{Configuration, ForwardKinematics, PoseMetric};
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::calibration::Calibration;
+use crate::error::{Result, invalid};
+use crate::motion::Motion;
+use crate::trajectory::Trajectory;
+
+/// Retargeting settings.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RetargetConfig {
+    /// Optimiser steps per frame at most. Default 200.
+    pub max_iterations: usize,
+    /// Stop when a step lowers the objective by less than this (metres). Default 1e-7.
+    pub tolerance: f64,
+    /// Weight (m / rad^2) of the squared change of joint angles since the previous frame. Default 0.01.
+    pub smoothness: f64,
+    /// Weight (m / rad^2) of the squared distance of joint angles from the robot's rest pose. Default 0.001.
+    pub rest_weight: f64,
+}
+
+impl Default for RetargetConfig {
+    fn default() -> Self {
+        Self { max_iterations: 200, tolerance: 1e-7, smoothness: 0.01, rest_weight: 0.001 }
+    }
+}
+
+impl RetargetConfig {
+    /// Checks ranges; the message names the key.
+    pub fn validate(&self) -> Result<()> {
+        if self.max_iterations == 0 {
+            return Err(invalid("retarget.max_iterations", "0: expected at least 1"));
+        }
+        for (key, v) in [("retarget.tolerance", self.tolerance), ("retarget.smoothness", self.smoothness), ("retarget.rest_weight", self.rest_weight)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(invalid(key, format!("{v}: expected a finite value >= 0")));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// One retargeted frame.
+#[derive(Clone, Debug)]
+pub struct RetargetedFrame {
+    /// The robot configuration.
+    pub config: Configuration,
+    /// d_C at the solution (metres, including the rotation term).
+    pub d_c: f64,
+    /// Mean distance between matched node positions, centimetres.
+    pub residual_cm: f64,
+    /// Optimiser steps taken.
+    pub iterations: usize,
+}
+
+/// Retargets frames of a calibrated person to the robot, keeping its buffers between frames.
+pub struct Retargeter<'a> {
+    calibration: &'a Calibration,
+    config: RetargetConfig,
+    metric: PoseMetric,
+    human_fk: ForwardKinematics,
+    robot_fk: ForwardKinematics,
+    expert: Vec<Isometry3<f64>>,
+    grad: Vec<f64>,
+    lower: Vec<f64>,
+    upper: Vec<f64>,
+    previous: Option<Configuration>,
+}
+
+impl<'a> Retargeter<'a> {
+    /// A retargeter for a calibration.
+    pub fn new(calibration: &'a Calibration, config: RetargetConfig) -> Result<Self> {
+        config.validate()?;
+        let robot = calibration.robot.model();
+        let mut lower = vec![f64::NEG_INFINITY; robot.nq()];
+        let mut upper = vec![f64::INFINITY; robot.nq()];
+        for j in robot.joints() {
+            if let Some(l) = j.limits {
+                for k in 0..j.kind.dof() {
+                    lower[j.q_offset + k] = l.lower;
+                    upper[j.q_offset + k] = l.upper;
+                }
+            }
+        }
+        Ok(Self {
+            calibration,
+            config,
+            metric: calibration.config.distance,
+            human_fk: ForwardKinematics::new(calibration.human.model()),
+            robot_fk: ForwardKinematics::new(robot),
+            expert: Vec::new(),
+            grad: vec![0.0; 6 + robot.nq()],
+            lower,
+            upper,
+            previous: None,
+        })
+    }
+
+    /// Objective and gradient at `c` (into `self.grad`).
+    fn evaluate(&mut self, c: &Configuration) -> f64 {
+        let cal = self.calibration;
+        let mut f = cal.correspondence().divergence_and_gradient(&self.metric, &self.expert, &cal.robot, c, &mut self.robot_fk, &mut self.grad);
+        let rest = &cal.robot_rest.q;
+        for k in 0..c.q.len() {
+            let dr = c.q[k] - rest[k];
+            f += self.config.rest_weight * dr * dr;
+            self.grad[6 + k] += 2.0 * self.config.rest_weight * dr;
+            if let Some(p) = &self.previous {
+                let ds = c.q[k] - p.q[k];
+                f += self.config.smoothness * ds * ds;
+                self.grad[6 + k] += 2.0 * self.config.smoothness * ds;
+            }
+        }
+        f
+    }
+
+    /// `c` moved by `-step * direction` in the tangent space, joints clamped to their limits.
+    fn step(&self, c: &Configuration, direction: &[f64], step: f64) -> Configuration {
+        let mut out = c.clone();
+        out.base.translation.vector -= Vector3::new(direction[0], direction[1], direction[2]) * step;
+        let w = Vector3::new(direction[3], direction[4], direction[5]) * -step;
+        // The gradient's angular part is about the base origin in the world frame.
+        out.base.rotation = UnitQuaternion::from_scaled_axis(w) * out.base.rotation;
+        for k in 0..out.q.len() {
+            out.q[k] = (out.q[k] - step * direction[6 + k]).clamp(self.lower[k], self.upper[k]);
+        }
+        out
+    }
+
+    /// Tangent difference b - a: [dp, dw, dq].
+    fn difference(a: &Configuration, b: &Configuration, out: &mut Vec<f64>) {
+        out.clear();
+        out.extend((b.base.translation.vector - a.base.translation.vector).iter());
+        out.extend((b.base.rotation * a.base.rotation.inverse()).scaled_axis().iter());
+        out.extend(b.q.iter().zip(&a.q).map(|(x, y)| x - y));
+    }
+
+    /// Retargets one person configuration, warm-started from the previous frame (or from the
+    /// robot's rest pose under the person's root for the first frame).
+    pub fn frame(&mut self, person: &Configuration) -> RetargetedFrame {
+        let cal = self.calibration;
+        cal.expert_poses(person, &mut self.human_fk, &mut self.expert);
+        let mut x = match &self.previous {
+            Some(p) => p.clone(),
+            None => {
+                let mut c = cal.robot_rest.clone();
+                let root = self.expert[0].translation.vector;
+                c.base.translation.vector.x = root.x;
+                c.base.translation.vector.y = root.y;
+                c
+            }
+        };
+        let mut f = self.evaluate(&x);
+        let mut g = self.grad.clone();
+        let mut alpha = 0.05;
+        let (mut s, mut y) = (Vec::new(), Vec::new());
+        let mut iterations = 0;
+        for _ in 0..self.config.max_iterations {
+            iterations += 1;
+            let mut accepted = None;
+            let mut a = alpha;
+            for _ in 0..30 {
+                let candidate = self.step(&x, &g, a);
+                let fc = self.evaluate(&candidate);
+                if fc < f {
+                    accepted = Some((candidate, fc));
+                    break;
+                }
+                a *= 0.5;
+            }
+            let Some((next, f_next)) = accepted else { break };
+            let gain = f - f_next;
+            Self::difference(&x, &next, &mut s);
+            y.clear();
+            y.extend(self.grad.iter().zip(&g).map(|(a, b)| a - b));
+            let sy: f64 = s.iter().zip(&y).map(|(a, b)| a * b).sum();
+            let ss: f64 = s.iter().map(|a| a * a).sum();
+            alpha = if sy > 1e-18 { (ss / sy).clamp(1e-5, 1.0) } else { (a * 2.0).min(1.0) };
+            x = next;
+            f = f_next;
+            g.copy_from_slice(&self.grad);
+            if gain < self.config.tolerance {
+                break;
+            }
+        }
+        let d_c = cal.correspondence().divergence_and_gradient(&self.metric, &self.expert, &cal.robot, &x, &mut self.robot_fk, &mut self.grad);
+        let residual_cm = self.residual_cm(&x);
+        self.previous = Some(x.clone());
+        RetargetedFrame { config: x, d_c, residual_cm, iterations }
+    }
+
+    /// Mean matched-node position error (cm) of the robot at `c` against the current expert frame.
+    fn residual_cm(&mut self, c: &Configuration) -> f64 {
+        let cal = self.calibration;
+        self.robot_fk.update(cal.robot.model(), c);
+        let links = cal.robot.node_links();
+        let pairs = &cal.correspondence().pairs;
+        let total: f64 = pairs.iter().map(|&(i, a)| (self.robot_fk.link_poses[links[a]].translation.vector - self.expert[i].translation.vector).norm()).sum();
+        100.0 * total / pairs.len().max(1) as f64
+    }
+
+    /// Retargets `motion` sampled at `rate` Hz for `duration` seconds into a trajectory.
+    pub fn run(&mut self, motion: &Motion, rate: f64, duration: f64) -> Result<Trajectory> {
+        let frames = motion.resample(rate, duration)?;
+        let robot = self.calibration.robot.model();
+        let mut t = Trajectory::new(robot, rate, &motion.name);
+        self.previous = None;
+        for person in &frames {
+            let r = self.frame(person);
+            t.push(&r.config, r.residual_cm);
+        }
+        Ok(t)
+    }
+}

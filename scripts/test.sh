@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# Runs every test: the Rust workspace, then the Python suite against the built binary.
+# Runs every test: the Rust workspace, then the Python suite against the built binary. Fetches the
+# default walk first (cached after the first run).
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 cd "$KINECORR_ROOT"
+kinecorr_fetch_motion >/dev/null
 cargo test --workspace --locked
 cargo build --locked -p kinecorr
 venv="$(kinecorr_venv venv-test tests/requirements.txt)"

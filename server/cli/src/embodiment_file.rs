@@ -1,22 +1,61 @@
-//! Loading an embodiment (its graph at rest) from a description file given on the command line.
+//! Loading an embodiment from a file named on the command line: a URDF (at its zero
+//! configuration), a BVH motion or a DeepMimic motion with its skeleton (at the motion's rest
+//! frame: the T-pose frame if the file has one, else the first frame). Either way the root sits at
+//! the world origin.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
-use anyhow::{Context, Result};
-use kinecorr_correspondence::{CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphConfig, KinematicModel};
+use anyhow::{Context, Result, bail};
+use kinecorr_correspondence::{Configuration, CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphConfig, KinematicModel};
+use kinecorr_motion::{BvhOptions, Motion, deepmimic};
+use nalgebra::Isometry3;
 
-/// A loaded description and its graph at the rest configuration (base at the origin, all joint
-/// coordinates zero).
+/// A loaded description and its graph at rest.
 pub struct LoadedEmbodiment {
     pub embodiment: Embodiment,
     pub graph: EmbodimentGraph,
 }
 
-/// Loads a URDF and builds its rest graph under `graph`.
-pub fn load(path: &Path, graph: &GraphConfig) -> Result<LoadedEmbodiment> {
-    let model = KinematicModel::from_urdf_file(path)?;
+/// What a path on the command line holds.
+pub enum Source {
+    Urdf(KinematicModel),
+    Motion(Motion),
+}
+
+/// Reads a URDF, a `.bvh` file, or a DeepMimic motion (any other extension; its skeleton is
+/// `skeleton`, or `humanoid.urdf` beside the motion).
+pub fn read(path: &Path, skeleton: Option<&Path>, bvh: &BvhOptions) -> Result<Source> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    Ok(match ext.as_deref() {
+        Some("urdf") | Some("xml") => Source::Urdf(KinematicModel::from_urdf_file(path)?),
+        Some("bvh") => Source::Motion(kinecorr_motion::load_bvh(path, bvh)?),
+        _ => {
+            let skeleton: PathBuf = match skeleton {
+                Some(s) => s.to_owned(),
+                None => path.with_file_name("humanoid.urdf"),
+            };
+            if !skeleton.exists() {
+                bail!("{} is read as a DeepMimic motion and needs its skeleton: pass --expert-skeleton / --learner-skeleton / --skeleton (looked for {})", path.display(), skeleton.display());
+            }
+            Source::Motion(kinecorr_motion::load_deepmimic(path, &skeleton, deepmimic::HUMANOID_SCALE)?)
+        }
+    })
+}
+
+/// Loads any [`read`]-able file and builds its rest graph under `graph`.
+pub fn load(path: &Path, skeleton: Option<&Path>, bvh: &BvhOptions, graph: &GraphConfig) -> Result<LoadedEmbodiment> {
+    let (model, rest) = match read(path, skeleton, bvh)? {
+        Source::Urdf(model) => {
+            let rest = model.zero_configuration();
+            (model, rest)
+        }
+        Source::Motion(motion) => {
+            let mut rest: Configuration = motion.rest.clone();
+            rest.base = Isometry3::from_parts(Default::default(), rest.base.rotation);
+            (motion.skeleton, rest)
+        }
+    };
     let embodiment = Embodiment::new(model, graph).with_context(|| format!("building the graph of {}", path.display()))?;
-    let rest = embodiment.model().zero_configuration();
     let graph = embodiment.graph(&rest)?;
     Ok(LoadedEmbodiment { embodiment, graph })
 }

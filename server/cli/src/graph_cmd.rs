@@ -10,8 +10,13 @@ use crate::embodiment_file;
 /// Arguments of `kinecorr graph`.
 #[derive(clap::Args, Debug)]
 pub struct GraphArgs {
-    /// The description (URDF).
+    /// The description: a URDF, a BVH motion, or a DeepMimic motion (at its rest frame).
     urdf: PathBuf,
+    /// Skeleton URDF of a DeepMimic motion (default: humanoid.urdf beside it).
+    #[arg(long)]
+    skeleton: Option<PathBuf>,
+    #[command(flatten)]
+    bvh: crate::bvh_args::BvhArgs,
     /// Correspondence configuration (TOML), for its `[graph]` rule.
     #[arg(long)]
     config: Option<PathBuf>,
@@ -43,7 +48,7 @@ struct Report<'a> {
 
 pub fn run(args: &GraphArgs) -> Result<()> {
     let config = embodiment_file::config(args.config.as_deref())?;
-    let loaded = embodiment_file::load(&args.urdf, &config.graph)?;
+    let loaded = embodiment_file::load(&args.urdf, args.skeleton.as_deref(), &args.bvh.options()?, &config.graph)?;
     let g = &loaded.graph;
     let t = &g.topology;
     let nodes: Vec<Node> = (0..g.len())

@@ -5,9 +5,11 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod bvh_args;
 mod embodiment_file;
 mod graph_cmd;
 mod match_cmd;
+mod retarget_cmd;
 
 /// Kinematics correspondence as inexact graph matching.
 #[derive(Parser, Debug)]
@@ -23,6 +25,8 @@ enum Command {
     Match(match_cmd::MatchArgs),
     /// Print the embodiment graph (nodes, degrees, edges, lengths) of one description.
     Graph(graph_cmd::GraphArgs),
+    /// Retarget a human motion to a robot: joint trajectories minimising d_C per frame.
+    Retarget(retarget_cmd::RetargetArgs),
 }
 
 fn main() -> ExitCode {
@@ -30,6 +34,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Match(args) => match_cmd::run(&args),
         Command::Graph(args) => graph_cmd::run(&args),
+        Command::Retarget(args) => retarget_cmd::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

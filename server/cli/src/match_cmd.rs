@@ -11,12 +11,20 @@ use crate::embodiment_file;
 /// Arguments of `kinecorr match`.
 #[derive(clap::Args, Debug)]
 pub struct MatchArgs {
-    /// The expert's description (URDF).
+    /// The expert: a URDF, a BVH motion, or a DeepMimic motion (matched at its rest frame).
     #[arg(long)]
     expert: PathBuf,
-    /// The learner's description (URDF).
+    /// The learner: a URDF, a BVH motion, or a DeepMimic motion.
     #[arg(long)]
     learner: PathBuf,
+    /// Skeleton URDF of a DeepMimic expert motion (default: humanoid.urdf beside it).
+    #[arg(long)]
+    expert_skeleton: Option<PathBuf>,
+    /// Skeleton URDF of a DeepMimic learner motion (default: humanoid.urdf beside it).
+    #[arg(long)]
+    learner_skeleton: Option<PathBuf>,
+    #[command(flatten)]
+    bvh: crate::bvh_args::BvhArgs,
     /// Correspondence configuration (TOML); documented defaults when omitted.
     #[arg(long)]
     config: Option<PathBuf>,
@@ -41,8 +49,9 @@ struct Report<'a> {
 
 pub fn run(args: &MatchArgs) -> Result<()> {
     let config = embodiment_file::config(args.config.as_deref())?;
-    let expert = embodiment_file::load(&args.expert, config.expert_graph())?;
-    let learner = embodiment_file::load(&args.learner, config.learner_graph())?;
+    let bvh = args.bvh.options()?;
+    let expert = embodiment_file::load(&args.expert, args.expert_skeleton.as_deref(), &bvh, config.expert_graph())?;
+    let learner = embodiment_file::load(&args.learner, args.learner_skeleton.as_deref(), &bvh, config.learner_graph())?;
     let mut matcher = Matcher::new(config);
     let result = matcher.solve(&expert.graph, &learner.graph);
     let (en, ln) = (&expert.graph.topology.names, &learner.graph.topology.names);

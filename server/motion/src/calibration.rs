@@ -105,8 +105,10 @@ impl Calibration {
         let scale = match cfg.scale {
             ScaleRule::Fixed => cfg.scale_factor,
             ScaleRule::LegLength => {
-                let human = chain_length(&motion.skeleton, &cfg.human_leg[0], &cfg.human_leg[1])?;
-                let robot_leg = chain_length(&robot, &cfg.robot_leg[0], &cfg.robot_leg[1])?;
+                let human = chain_length(&motion.skeleton, &cfg.human_leg[0], &cfg.human_leg[1])
+                    .map_err(|e| invalid("calibration.human_leg", format!("{e} (name the person's hip and ankle joints)")))?;
+                let robot_leg = chain_length(&robot, &cfg.robot_leg[0], &cfg.robot_leg[1])
+                    .map_err(|e| invalid("calibration.robot_leg", format!("{e} (name the robot's hip and ankle joints)")))?;
                 if human <= 0.0 {
                     return Err(invalid("calibration.human_leg", format!("{:?} has length 0", cfg.human_leg)));
                 }

@@ -106,6 +106,7 @@ pub fn parse_deepmimic(text: &str, origin: &str, skeleton: KinematicModel) -> Re
     });
     let rest = frames[0].clone();
     let mut motion = Motion { name: origin.to_owned(), skeleton, frames, frame_time: frame_time.unwrap_or(1.0 / 30.0), cycle_offset, rest };
+    motion.close_loop();
     motion.to_convention(UpAxis::Y);
     motion.validate()?;
     Ok(motion)

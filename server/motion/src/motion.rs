@@ -57,6 +57,40 @@ impl Motion {
         Ok(())
     }
 
+    /// Makes a looping clip's last frame exactly its first pose (the root advanced by the cycle
+    /// offset). Mocap cycles rarely close exactly (the default walk's last frame differs from its
+    /// first by up to 0.24 in a quaternion component); the remaining difference is spread linearly
+    /// over the cycle, so tiled cycles meet without a jump.
+    pub fn close_loop(&mut self) {
+        let Some(offset) = self.cycle_offset else { return };
+        let n = self.frames.len();
+        if n < 2 {
+            return;
+        }
+        let (first, last) = (self.frames[0].clone(), self.frames[n - 1].clone());
+        let base_delta = first.base.rotation * last.base.rotation.inverse();
+        let translation_delta = first.base.translation.vector + offset - last.base.translation.vector;
+        let joints: Vec<(JointKind, usize)> = self.skeleton.joints().iter().map(|j| (j.kind.clone(), j.q_offset)).collect();
+        for (k, frame) in self.frames.iter_mut().enumerate() {
+            let s = k as f64 / (n - 1) as f64;
+            frame.base.rotation = slerp(&UnitQuaternion::identity(), &base_delta, s) * frame.base.rotation;
+            frame.base.translation.vector += translation_delta * s;
+            for (kind, o) in &joints {
+                let o = *o;
+                match kind {
+                    JointKind::Fixed => {}
+                    JointKind::Spherical => {
+                        let rot = |c: &Configuration| UnitQuaternion::from_scaled_axis(Vector3::new(c.q[o], c.q[o + 1], c.q[o + 2]));
+                        let delta = rot(&first) * rot(&last).inverse();
+                        let r = (slerp(&UnitQuaternion::identity(), &delta, s) * rot(frame)).scaled_axis();
+                        frame.q[o..o + 3].copy_from_slice(r.as_slice());
+                    }
+                    _ => frame.q[o] += (first.q[o] - last.q[o]) * s,
+                }
+            }
+        }
+    }
+
     /// Length of the clip in seconds (one cycle for a looping clip).
     pub fn duration(&self) -> f64 {
         (self.frames.len().saturating_sub(1)) as f64 * self.frame_time

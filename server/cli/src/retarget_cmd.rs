@@ -1,0 +1,129 @@
+//! `kinecorr retarget`: a human clip to robot joint trajectories by minimising d_C per frame.
+
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Result, bail};
+use kinecorr_correspondence::KinematicModel;
+use kinecorr_motion::{Calibration, RetargetingConfig, Retargeter};
+use serde::Serialize;
+
+use crate::embodiment_file::{self, Source};
+
+/// Arguments of `kinecorr retarget`.
+#[derive(clap::Args, Debug)]
+pub struct RetargetArgs {
+    /// The motion: a BVH file or a DeepMimic motion. Default: the downloaded default walk
+    /// ($KINECORR_MOTION_DIR or ~/.cache/kinecorr/data/deepmimic).
+    #[arg(long)]
+    motion: Option<PathBuf>,
+    /// Skeleton URDF of a DeepMimic motion (default: humanoid.urdf beside it).
+    #[arg(long)]
+    skeleton: Option<PathBuf>,
+    /// The robot's URDF.
+    #[arg(long, default_value = "configs/robots/h1.urdf")]
+    robot: PathBuf,
+    /// Retargeting configuration (TOML: correspondence, calibration, retarget, bvh).
+    #[arg(long, default_value = "configs/retarget.toml")]
+    config: PathBuf,
+    /// Output rate in Hz (the control rate).
+    #[arg(long, default_value_t = 50.0)]
+    rate: f64,
+    /// Seconds to produce; looping clips tile. Default: the clip's length.
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Where to write the trajectory (JSON, see docs/motion.md).
+    #[arg(long)]
+    out: PathBuf,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    bvh: crate::bvh_args::BvhArgs,
+}
+
+#[derive(Serialize)]
+struct Pair<'a> {
+    expert: &'a str,
+    learner: &'a str,
+}
+
+#[derive(Serialize)]
+struct Report<'a> {
+    frames: usize,
+    rate_hz: f64,
+    duration_s: f64,
+    scale: f64,
+    pairs: Vec<Pair<'a>>,
+    residual_cm_mean: f64,
+    residual_cm_max: f64,
+    frames_per_second: f64,
+    out: &'a Path,
+}
+
+/// The default walk's folder: `$KINECORR_MOTION_DIR`, else the cache.
+pub fn default_motion_dir() -> PathBuf {
+    if let Some(d) = std::env::var_os("KINECORR_MOTION_DIR") {
+        return d.into();
+    }
+    let cache = std::env::var_os("KINECORR_CACHE").map(PathBuf::from).unwrap_or_else(|| {
+        PathBuf::from(std::env::var_os("HOME").unwrap_or_default()).join(".cache/kinecorr")
+    });
+    cache.join("data/deepmimic")
+}
+
+pub fn run(args: &RetargetArgs) -> Result<()> {
+    let cfg = RetargetingConfig::from_file(&args.config)?;
+    let bvh = args.bvh.apply(cfg.bvh)?;
+    let motion_path = match &args.motion {
+        Some(p) => p.clone(),
+        None => {
+            let p = default_motion_dir().join("humanoid3d_walk.txt");
+            if !p.exists() {
+                bail!("the default walk is not downloaded ({} is missing): run `python3 scripts/fetch_motion.py ~/.cache/kinecorr/data` (scripts/demo.sh and scripts/test.sh do it)", p.display());
+            }
+            p
+        }
+    };
+    let Source::Motion(motion) = embodiment_file::read(&motion_path, args.skeleton.as_deref(), &bvh)? else {
+        bail!("{} is a robot description; retarget takes a motion (BVH or DeepMimic)", motion_path.display());
+    };
+    let robot = KinematicModel::from_urdf_file(&args.robot)?;
+    let calibration = Calibration::new(&motion, robot, &cfg.correspondence, &cfg.calibration)?;
+    let mut retargeter = Retargeter::new(&calibration, cfg.retarget.clone())?;
+    let duration = args.duration.unwrap_or_else(|| motion.duration());
+    let start = Instant::now();
+    let trajectory = retargeter.run(&motion, args.rate, duration)?;
+    let seconds = start.elapsed().as_secs_f64();
+    trajectory.save(&args.out)?;
+    let n = trajectory.len();
+    let mean = trajectory.residual_cm.iter().sum::<f64>() / n as f64;
+    let max = trajectory.residual_cm.iter().copied().fold(0.0, f64::max);
+    let pairs: Vec<Pair> = calibration.named_pairs().into_iter().map(|(expert, learner)| Pair { expert, learner }).collect();
+    let report = Report {
+        frames: n,
+        rate_hz: args.rate,
+        duration_s: duration,
+        scale: calibration.scale,
+        pairs,
+        residual_cm_mean: mean,
+        residual_cm_max: max,
+        frames_per_second: n as f64 / seconds,
+        out: &args.out,
+    };
+    if args.json {
+        println!("{}", serde_json::to_string(&report)?);
+        return Ok(());
+    }
+    println!("motion:  {} ({} frames at {:.1} Hz{})", motion.name, motion.frames.len(), 1.0 / motion.frame_time, if motion.cycle_offset.is_some() { ", looping" } else { "" });
+    println!("robot:   {} from {}", calibration.robot.model().name(), args.robot.display());
+    println!("scale:   {:.4} (person to robot)", calibration.scale);
+    println!("X* at rest:");
+    for p in &report.pairs {
+        println!("  {:<18} -> {}", p.expert, p.learner);
+    }
+    println!("wrote {} frames ({:.2} s at {} Hz) to {}", n, duration, args.rate, args.out.display());
+    println!("residual (mean matched-node distance): mean {mean:.2} cm, max {max:.2} cm");
+    println!("speed: {:.0} frames/s", report.frames_per_second);
+    Ok(())
+}

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use anyhow::{Result, bail};
+use anyhow::{Context, Result, bail};
 use kinecorr_correspondence::KinematicModel;
 use kinecorr_motion::{Calibration, RetargetingConfig, Retargeter};
 use serde::Serialize;
@@ -35,11 +35,55 @@ pub struct RetargetArgs {
     /// Where to write the trajectory (JSON, see docs/motion.md).
     #[arg(long)]
     out: PathBuf,
+    /// Also write node positions per frame (person and robot, with edges and X*) for pictures.
+    #[arg(long)]
+    poses_out: Option<PathBuf>,
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
     #[command(flatten)]
     bvh: crate::bvh_args::BvhArgs,
+}
+
+#[derive(Serialize)]
+struct Body<'a> {
+    name: &'a str,
+    nodes: &'a [String],
+    edges: &'a [[usize; 2]],
+    rest: Vec<[f64; 3]>,
+    frames: Vec<Vec<[f64; 3]>>,
+}
+
+#[derive(Serialize)]
+struct Poses<'a> {
+    rate_hz: f64,
+    expert: Body<'a>,
+    learner: Body<'a>,
+    /// X* as (expert node, learner node).
+    pairs: &'a [(usize, usize)],
+}
+
+fn positions(poses: &[nalgebra::Isometry3<f64>]) -> Vec<[f64; 3]> {
+    poses.iter().map(|p| p.translation.vector.into()).collect()
+}
+
+/// Node positions of person and robot at rest and per frame, for `scripts/draw.py`.
+fn write_poses(path: &Path, calibration: &Calibration, motion: &kinecorr_motion::Motion, trajectory: &kinecorr_motion::Trajectory, rate: f64, duration: f64) -> Result<()> {
+    let people = motion.resample(rate, duration)?;
+    let mut expert_frames = Vec::with_capacity(people.len());
+    let mut learner_frames = Vec::with_capacity(people.len());
+    for (k, person) in people.iter().enumerate() {
+        expert_frames.push(positions(&calibration.expert_graph(person)?.poses));
+        learner_frames.push(positions(&calibration.robot.graph(&trajectory.configuration(k))?.poses));
+    }
+    let (h, r) = (&calibration.human, &calibration.robot);
+    let poses = Poses {
+        rate_hz: rate,
+        expert: Body { name: &motion.name, nodes: &h.topology().names, edges: &h.topology().edges, rest: positions(&calibration.expert_graph(&motion.rest)?.poses), frames: expert_frames },
+        learner: Body { name: r.model().name(), nodes: &r.topology().names, edges: &r.topology().edges, rest: positions(&r.graph(&calibration.robot_rest)?.poses), frames: learner_frames },
+        pairs: &calibration.correspondence().pairs,
+    };
+    std::fs::write(path, serde_json::to_string(&poses)?).with_context(|| format!("writing {}", path.display()))
 }
 
 #[derive(Serialize)]
@@ -96,6 +140,9 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
     let trajectory = retargeter.run(&motion, args.rate, duration)?;
     let seconds = start.elapsed().as_secs_f64();
     trajectory.save(&args.out)?;
+    if let Some(p) = &args.poses_out {
+        write_poses(p, &calibration, &motion, &trajectory, args.rate, duration)?;
+    }
     let n = trajectory.len();
     let mean = trajectory.residual_cm.iter().sum::<f64>() / n as f64;
     let max = trajectory.residual_cm.iter().copied().fold(0.0, f64::max);

@@ -24,12 +24,30 @@ pub enum ScaleRule {
     Fixed,
 }
 
+/// How the scaled person is placed on the robot at rest.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Alignment {
+    /// Roots coincide horizontally; the person's lowest node meets the robot's lowest node, so both
+    /// stand on the same ground. Default.
+    #[default]
+    Feet,
+    /// Roots coincide in all three axes.
+    Root,
+}
+
 /// Calibration settings. Defaults fit the DeepMimic humanoid and the project's H1.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CalibrationConfig {
     /// Scaling rule. Default "leg_length".
     pub scale: ScaleRule,
+    /// Where the person is placed for d_C (retargeting, rewards). Default "feet".
+    pub align: Alignment,
+    /// Where the person is placed while X* is solved. Default "root": the bodies superimposed at
+    /// their centres, which pairs torso with torso even when the robot's pelvis sits higher above
+    /// its hips than a person's.
+    pub match_align: Alignment,
     /// The factor for `scale = "fixed"`. Default 1.0.
     pub scale_factor: f64,
     /// First and last joint of the person's leg chain. Default ["left_hip", "left_ankle"].
@@ -53,6 +71,8 @@ impl Default for CalibrationConfig {
         }
         Self {
             scale: ScaleRule::LegLength,
+            align: Alignment::Feet,
+            match_align: Alignment::Root,
             scale_factor: 1.0,
             human_leg: ["left_hip".into(), "left_ankle".into()],
             robot_leg: ["left_hip_pitch_joint".into(), "left_ankle_joint".into()],
@@ -93,7 +113,8 @@ pub struct Calibration {
     pub rest_alignment: Vec<UnitQuaternion<f64>>,
     /// The robot's rest configuration.
     pub robot_rest: Configuration,
-    /// X* and its rest-pose evaluation (objective, d_C, per-pair distances).
+    /// X* and its rest-pose evaluation: the objective where X* was solved (`match_align`), d_C and
+    /// per-pair distances where the person stands for d_C (`align`).
     pub rest_match: MatchResult,
     /// The correspondence settings used (d^v weights, graph rule).
     pub config: CorrespondenceConfig,
@@ -132,7 +153,17 @@ impl Calibration {
         let human = Embodiment::new(motion.skeleton.clone(), correspondence.expert_graph())?;
         let robot = Embodiment::new(robot, correspondence.learner_graph())?;
         let raw_rest = human.graph(&motion.rest)?;
-        let offset = robot_rest.base.translation.vector - scale * motion.rest.base.translation.vector;
+        let robot_low = robot.graph(&robot_rest)?.poses.iter().map(|p| p.translation.vector.z).fold(f64::INFINITY, f64::min);
+        let person_low = raw_rest.poses.iter().map(|p| p.translation.vector.z).fold(f64::INFINITY, f64::min);
+        let robot_base = robot_rest.base.translation.vector;
+        let offset_for = |align: Alignment| {
+            let mut o = robot_base - scale * motion.rest.base.translation.vector;
+            if align == Alignment::Feet {
+                o.z = robot_low - scale * person_low;
+            }
+            o
+        };
+        let offset = offset_for(cfg.match_align);
         let rest_alignment = raw_rest.poses.iter().map(|p| p.rotation.inverse()).collect();
         let mut me = Self {
             human,
@@ -147,6 +178,11 @@ impl Calibration {
         let expert = me.expert_graph(&motion.rest)?;
         let learner = me.robot.graph(&me.robot_rest)?;
         me.rest_match = Matcher::new(correspondence.clone()).solve(&expert, &learner);
+        // X* is fixed now; from here on the person stands where d_C is evaluated.
+        me.offset = offset_for(cfg.align);
+        let expert = me.expert_graph(&motion.rest)?;
+        me.rest_match.distances = me.rest_match.correspondence.pairs.iter().map(|&(i, a)| correspondence.distance.distance(&expert.poses[i], &learner.poses[a])).collect();
+        me.rest_match.d_c = me.rest_match.distances.iter().sum();
         Ok(me)
     }
 

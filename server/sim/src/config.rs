@@ -1,0 +1,98 @@
+//! Physics settings: time step, solver passes, ground friction, PD gains per joint, collisions.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result};
+
+/// PD gains for the joints whose name contains `pattern` (the first matching entry wins).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Gains {
+    /// Stiffness, N m / rad.
+    pub kp: f64,
+    /// Damping, N m s / rad.
+    pub kd: f64,
+}
+
+/// How the robot is simulated.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PhysicsConfig {
+    /// Physics time step, seconds. Default 0.005.
+    pub dt: f64,
+    /// Physics steps per control step (50 Hz control at dt 0.005 needs 4). Default 4.
+    pub decimation: usize,
+    /// rapier substeps per physics step (`num_solver_iterations`). Default 1.
+    pub substeps: usize,
+    /// PGS passes per substep (`num_internal_pgs_iterations`). Default 4.
+    pub pgs_iterations: usize,
+    /// Ground friction coefficient. Default 1.0.
+    pub friction: f64,
+    /// Let the robot's links collide with each other. Default false (robot against ground only).
+    pub self_collision: bool,
+    /// PD gains by joint-name pattern, e.g. `hip = { kp = 150, kd = 2 }`. Defaults: the public
+    /// H1 RL gains (hip 150/2, knee 200/4, ankle 40/2, torso 300/6, shoulder 150/2, elbow 100/2).
+    pub gains: BTreeMap<String, Gains>,
+    /// Multiplies every joint's effort limit from the URDF. Default 1.0.
+    pub torque_limit_scale: f64,
+}
+
+impl Default for PhysicsConfig {
+    fn default() -> Self {
+        let g = |kp: f64, kd: f64| Gains { kp, kd };
+        let gains = BTreeMap::from([
+            ("hip".to_string(), g(150.0, 2.0)),
+            ("knee".to_string(), g(200.0, 4.0)),
+            ("ankle".to_string(), g(40.0, 2.0)),
+            ("torso".to_string(), g(300.0, 6.0)),
+            ("shoulder".to_string(), g(150.0, 2.0)),
+            ("elbow".to_string(), g(100.0, 2.0)),
+        ]);
+        Self { dt: 0.005, decimation: 4, substeps: 1, pgs_iterations: 4, friction: 1.0, self_collision: false, gains, torque_limit_scale: 1.0 }
+    }
+}
+
+impl PhysicsConfig {
+    /// The documented stiff "stand" set, for tests of the physics: kp 5000 N m/rad and kd 50 on
+    /// every joint, torque limits x10. Passive PD then holds the standing pose (at kp 1000 the
+    /// knees sag 0.04 rad and the robot tips backwards within 2 s).
+    pub fn stand() -> Self {
+        let gains = BTreeMap::from([(String::new(), Gains { kp: 5000.0, kd: 50.0 })]);
+        Self { gains, torque_limit_scale: 10.0, ..Self::default() }
+    }
+
+    /// Checks ranges; the message names the key.
+    pub fn validate(&self) -> Result<()> {
+        let bad = |key: &str, message: String| Err(Error::Config { key: key.into(), message });
+        if !(self.dt.is_finite() && self.dt > 0.0) {
+            return bad("dt", format!("{}: expected a finite value > 0", self.dt));
+        }
+        if self.decimation == 0 || self.substeps == 0 || self.pgs_iterations == 0 {
+            return bad("decimation/substeps/pgs_iterations", "expected at least 1 each".into());
+        }
+        if !(self.friction.is_finite() && self.friction >= 0.0) {
+            return bad("friction", format!("{}: expected a finite value >= 0", self.friction));
+        }
+        if !(self.torque_limit_scale.is_finite() && self.torque_limit_scale > 0.0) {
+            return bad("torque_limit_scale", format!("{}: expected a finite value > 0", self.torque_limit_scale));
+        }
+        for (k, g) in &self.gains {
+            if !(g.kp.is_finite() && g.kp >= 0.0 && g.kd.is_finite() && g.kd >= 0.0) {
+                return bad(&format!("gains.{k}"), format!("kp {} kd {}: expected finite values >= 0", g.kp, g.kd));
+            }
+        }
+        Ok(())
+    }
+
+    /// Gains for a joint: the entry with the longest pattern contained in its name.
+    pub fn gains_for(&self, joint: &str) -> Option<&Gains> {
+        self.gains.iter().filter(|(p, _)| joint.contains(p.as_str())).max_by_key(|(p, _)| p.len()).map(|(_, g)| g)
+    }
+
+    /// Control period, seconds.
+    pub fn control_dt(&self) -> f64 {
+        self.dt * self.decimation as f64
+    }
+}

@@ -1,0 +1,16 @@
+//! Kinecorr's physics: a URDF robot (the Unitree H1 by default) as a rapier3d multibody with
+//! force-based PD motors on a ground plane.
+//!
+//! # Layout
+//! - [`config`]: time step, solver passes, friction, gains, collisions.
+//! - [`robot_world`]: building the world from a URDF, stepping it, reading the state.
+
+#![warn(missing_docs)]
+
+pub mod config;
+pub mod error;
+pub mod robot_world;
+
+pub use config::{Gains, PhysicsConfig};
+pub use error::{Error, Result};
+pub use robot_world::{RobotState, RobotWorld};

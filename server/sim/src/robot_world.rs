@@ -1,0 +1,289 @@
+//! A URDF robot as a rapier3d multibody (reduced coordinates) on a ground plane, driven by
+//! force-based PD motors. One `RobotWorld` is one environment; batches hold many.
+
+use kinecorr_correspondence::kinematics::JointKind;
+use kinecorr_correspondence::{Configuration, ForwardKinematics, KinematicModel};
+use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use rapier3d::prelude::*;
+
+use crate::config::PhysicsConfig;
+use crate::error::{Error, Result};
+
+/// One motor-driven joint.
+#[derive(Clone, Debug)]
+struct Actuator {
+    handle: MultibodyJointHandle,
+    q_offset: usize,
+    kp: f32,
+    kd: f32,
+    effort: f32,
+    lower: f64,
+    upper: f64,
+}
+
+/// Robot state read back from the simulation.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RobotState {
+    /// Base pose and joint positions.
+    pub config: Configuration,
+    /// Base linear velocity, world frame (m/s).
+    pub base_linear_velocity: Vector3<f64>,
+    /// Base angular velocity, world frame (rad/s).
+    pub base_angular_velocity: Vector3<f64>,
+    /// Joint velocities (rad/s), in configuration order.
+    pub joint_velocities: Vec<f64>,
+}
+
+/// A robot in its own physics world.
+pub struct RobotWorld {
+    world: PhysicsWorld,
+    model: KinematicModel,
+    root: RigidBodyHandle,
+    actuators: Vec<Actuator>,
+    config: PhysicsConfig,
+}
+
+fn v3(v: &Vector3<f64>) -> Vector {
+    Vector::new(v.x as f32, v.y as f32, v.z as f32)
+}
+
+fn pose(p: &Isometry3<f64>) -> Pose {
+    let q = p.rotation.quaternion();
+    Pose::from_parts(v3(&p.translation.vector), Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize())
+}
+
+fn isometry(p: &Pose) -> Isometry3<f64> {
+    let (t, r) = (p.translation, p.rotation);
+    Isometry3::from_parts(
+        Translation3::new(t.x as f64, t.y as f64, t.z as f64),
+        UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r.w as f64, r.x as f64, r.y as f64, r.z as f64)),
+    )
+}
+
+fn urdf_pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+    let [x, y, z] = p.xyz.0;
+    let [r, pi, ya] = p.rpy.0;
+    Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_euler_angles(r, pi, ya))
+}
+
+/// The rotation taking +X to `axis` (rapier's revolute joints turn about their frames' X).
+fn x_to(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
+    UnitQuaternion::rotation_between(&Vector3::x(), axis).unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI))
+}
+
+const ROBOT: Group = Group::GROUP_1;
+const GROUND: Group = Group::GROUP_2;
+
+impl RobotWorld {
+    /// Builds the world: the robot from `model` (tree, joints, limits) and `robot` (the same URDF's
+    /// inertials and collision shapes) at configuration `init`, and a ground plane at z = 0.
+    pub fn new(model: &KinematicModel, robot: &urdf_rs::Robot, config: &PhysicsConfig, init: &Configuration) -> Result<Self> {
+        config.validate()?;
+        model.check_configuration(init)?;
+        let unsupported = |message: String| Error::Unsupported { model: model.name().to_owned(), message };
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -9.81);
+        let ip = &mut world.integration_parameters;
+        ip.dt = config.dt as f32;
+        ip.num_solver_iterations = config.substeps;
+        ip.num_internal_pgs_iterations = config.pgs_iterations;
+
+        let ground = world.bodies.insert(RigidBodyBuilder::fixed());
+        let ground_collider = ColliderBuilder::halfspace(rapier3d::na::Unit::new_unchecked(Vector::Z))
+            .friction(config.friction as f32)
+            .collision_groups(InteractionGroups::new(GROUND, ROBOT, InteractionTestMode::And))
+            .build();
+        world.colliders.insert_with_parent(ground_collider, ground, &mut world.bodies);
+
+        let mut fk = ForwardKinematics::new(model);
+        fk.update(model, init);
+        let robot_filter = if config.self_collision { ROBOT | GROUND } else { GROUND };
+        let mut bodies: Vec<Option<RigidBodyHandle>> = vec![None; model.links().len()];
+        for (l, link) in model.links().iter().enumerate() {
+            let urdf = robot.links.iter().find(|u| u.name == link.name).ok_or_else(|| unsupported(format!("link {:?} is not in the URDF given", link.name)))?;
+            let has_shape = !urdf.collision.is_empty();
+            if link.mass <= 0.0 && !has_shape {
+                continue; // a massless frame (sensor, helper): nothing to simulate
+            }
+            let inertial = &urdf.inertial;
+            let frame = urdf_pose(&inertial.origin);
+            let i = &inertial.inertia;
+            let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+            let r = frame.rotation.to_rotation_matrix();
+            let inertia = r.matrix() * tensor * r.matrix().transpose();
+            let inertia = Matrix::from_cols_array(&std::array::from_fn::<f32, 9, _>(|k| inertia[(k % 3, k / 3)] as f32));
+            let mass = MassProperties::with_inertia_matrix(v3(&frame.translation.vector), link.mass.max(1e-3) as f32, inertia);
+            let body = RigidBodyBuilder::dynamic().pose(pose(&fk.link_poses[l])).additional_mass_properties(mass).can_sleep(false).build();
+            let handle = world.bodies.insert(body);
+            for c in &urdf.collision {
+                let at = urdf_pose(&c.origin);
+                let (shape, local) = match &c.geometry {
+                    urdf_rs::Geometry::Box { size } => {
+                        let [x, y, z] = size.0;
+                        (ColliderBuilder::cuboid(x as f32 / 2.0, y as f32 / 2.0, z as f32 / 2.0), at)
+                    }
+                    // rapier's cylinders run along Y, URDF's along Z.
+                    urdf_rs::Geometry::Cylinder { radius, length } => (
+                        ColliderBuilder::cylinder(*length as f32 / 2.0, *radius as f32),
+                        at * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
+                    ),
+                    urdf_rs::Geometry::Capsule { radius, length } => (ColliderBuilder::capsule_z(*length as f32 / 2.0, *radius as f32), at),
+                    urdf_rs::Geometry::Sphere { radius } => (ColliderBuilder::ball(*radius as f32), at),
+                    urdf_rs::Geometry::Mesh { .. } => continue, // meshes are not simulated; primitives only
+                };
+                let collider = shape
+                    .position(pose(&local))
+                    .density(0.0)
+                    .friction(config.friction as f32)
+                    .collision_groups(InteractionGroups::new(ROBOT, robot_filter, InteractionTestMode::And))
+                    .build();
+                world.colliders.insert_with_parent(collider, handle, &mut world.bodies);
+            }
+            // Mass properties are otherwise only computed at the first step.
+            world.bodies[handle].recompute_mass_properties_from_colliders(&world.colliders);
+            bodies[l] = Some(handle);
+        }
+        let root = bodies[model.root()].ok_or_else(|| unsupported("the root link has no mass and no shape".into()))?;
+
+        let mut actuators = Vec::new();
+        let mut displacements = Vec::new();
+        for joint in model.joints() {
+            let Some(child) = bodies[joint.child] else {
+                if joint.kind.dof() > 0 {
+                    return Err(unsupported(format!("joint {:?} moves link {:?}, which has no mass and no shape", joint.name, model.links()[joint.child].name)));
+                }
+                continue;
+            };
+            // Walk up past skipped (massless) links to the nearest simulated ancestor.
+            let mut parent_link = joint.parent;
+            let mut offset = joint.origin;
+            while bodies[parent_link].is_none() {
+                let j = model.links()[parent_link].parent_joint.expect("the root is simulated");
+                offset = model.joints()[j].origin * offset;
+                parent_link = model.joints()[j].parent;
+            }
+            let parent = bodies[parent_link].expect("found above");
+            let data = match &joint.kind {
+                JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
+                    let turn = x_to(&axis.into_inner());
+                    let mut b = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
+                        .local_frame1(pose(&(offset * turn)))
+                        .local_frame2(pose(&Isometry3::from_parts(Translation3::identity(), turn)))
+                        .motor_model(JointAxis::AngX, MotorModel::ForceBased);
+                    if let (JointKind::Revolute { .. }, Some(l)) = (&joint.kind, joint.limits) {
+                        b = b.limits(JointAxis::AngX, [l.lower as f32, l.upper as f32]);
+                    }
+                    b.build()
+                }
+                JointKind::Fixed => GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES).local_frame1(pose(&offset)).build(),
+                other => return Err(unsupported(format!("joint {:?} is {other:?}; the simulation drives revolute, continuous and fixed joints", joint.name))),
+            };
+            let handle = world
+                .multibody_joints
+                .insert(parent, child, data, true)
+                .ok_or_else(|| unsupported(format!("joint {:?} closes a loop", joint.name)))?;
+            if joint.kind.dof() == 1 {
+                let gains = config.gains_for(&joint.name).ok_or_else(|| Error::Config { key: "gains".into(), message: format!("no entry matches joint {:?}", joint.name) })?;
+                let limits = joint.limits.unwrap_or(kinecorr_correspondence::kinematics::JointLimits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, effort: f64::INFINITY, velocity: f64::INFINITY });
+                actuators.push(Actuator {
+                    handle,
+                    q_offset: joint.q_offset,
+                    kp: gains.kp as f32,
+                    kd: gains.kd as f32,
+                    effort: (limits.effort * config.torque_limit_scale) as f32,
+                    lower: limits.lower,
+                    upper: limits.upper,
+                });
+                displacements.push((handle, init.q[joint.q_offset] as f32));
+            }
+        }
+        let mut me = Self { world, model: model.clone(), root, actuators, config: config.clone() };
+        // Joints start at zero in rapier: move them to the initial configuration.
+        for (handle, angle) in displacements {
+            if let Some((mb, link)) = me.world.multibody_joints.get_mut(handle) {
+                mb.link_mut(link).expect("link of its own joint").joint.apply_displacement(&[angle]);
+            }
+        }
+        me.refresh_kinematics();
+        let targets: Vec<f64> = init.q.clone();
+        me.set_targets(&targets);
+        Ok(me)
+    }
+
+    /// Recomputes every body pose from the root pose and joint coordinates.
+    fn refresh_kinematics(&mut self) {
+        let w = &mut self.world;
+        let link = *w.multibody_joints.rigid_body_link(self.root).expect("the root is in the multibody");
+        if let Some(mb) = w.multibody_joints.get_multibody_mut(link.multibody) {
+            mb.forward_kinematics(&w.bodies, true);
+            mb.update_rigid_bodies(&mut w.bodies, false);
+        }
+    }
+
+    /// The settings in use.
+    pub fn config(&self) -> &PhysicsConfig {
+        &self.config
+    }
+    /// The kinematic model.
+    pub fn model(&self) -> &KinematicModel {
+        &self.model
+    }
+
+    /// Sets PD position targets (radians, configuration order), clipped to the joint limits.
+    pub fn set_targets(&mut self, targets: &[f64]) {
+        for a in &self.actuators {
+            let t = targets[a.q_offset].clamp(a.lower, a.upper) as f32;
+            if let Some((mb, link)) = self.world.multibody_joints.get_mut(a.handle) {
+                let data = &mut mb.link_mut(link).expect("link of its own joint").joint.data;
+                data.set_motor_position(JointAxis::AngX, t, a.kp, a.kd);
+                data.set_motor_max_force(JointAxis::AngX, a.effort);
+            }
+        }
+    }
+
+    /// Advances one control step (`decimation` physics steps).
+    pub fn step(&mut self) {
+        for _ in 0..self.config.decimation {
+            self.world.step();
+        }
+    }
+
+    /// Total simulated mass, kg.
+    pub fn mass(&self) -> f64 {
+        self.world.bodies.iter().filter(|(_, b)| b.is_dynamic()).map(|(_, b)| b.mass() as f64).sum()
+    }
+
+    /// Whole-body centre of mass, world frame.
+    pub fn center_of_mass(&self) -> Vector3<f64> {
+        let (mut m, mut c) = (0.0f64, Vector3::zeros());
+        for (_, b) in self.world.bodies.iter() {
+            if b.is_dynamic() {
+                let p = b.center_of_mass();
+                c += Vector3::new(p.x as f64, p.y as f64, p.z as f64) * b.mass() as f64;
+                m += b.mass() as f64;
+            }
+        }
+        c / m
+    }
+
+    /// Reads the robot's state.
+    pub fn state(&self) -> RobotState {
+        let body = &self.world.bodies[self.root];
+        let (lv, av) = (body.linvel(), body.angvel());
+        let mut q = vec![0.0; self.model.nq()];
+        let mut qd = vec![0.0; self.model.nq()];
+        for a in &self.actuators {
+            if let Some((mb, link)) = self.world.multibody_joints.get(a.handle) {
+                let l = mb.link(link).expect("link of its own joint");
+                q[a.q_offset] = l.joint().coords()[3] as f64;
+                qd[a.q_offset] = mb.joint_velocity(l)[0] as f64;
+            }
+        }
+        RobotState {
+            config: Configuration { base: isometry(body.position()), q },
+            base_linear_velocity: Vector3::new(lv.x as f64, lv.y as f64, lv.z as f64),
+            base_angular_velocity: Vector3::new(av.x as f64, av.y as f64, av.z as f64),
+            joint_velocities: qd,
+        }
+    }
+}

@@ -1,0 +1,99 @@
+//! The H1 in rapier: model facts, standing with the stiff set, falling with the real gains,
+//! determinism and configuration errors.
+
+use kinecorr_correspondence::{Configuration, KinematicModel};
+use kinecorr_sim::{PhysicsConfig, RobotWorld};
+use nalgebra::Isometry3;
+
+fn h1() -> (KinematicModel, urdf_rs::Robot) {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/robots/h1.urdf");
+    (KinematicModel::from_urdf_file(&path).unwrap(), urdf_rs::read_file(&path).unwrap())
+}
+
+/// H1 standing (hip pitch -0.4, knee 0.8, ankle -0.4) with its soles 2 mm above the ground.
+fn standing(model: &KinematicModel) -> Configuration {
+    let mut c = model.zero_configuration();
+    for side in ["left", "right"] {
+        model.set_joint(&mut c, &format!("{side}_hip_pitch_joint"), &[-0.4]).unwrap();
+        model.set_joint(&mut c, &format!("{side}_knee_joint"), &[0.8]).unwrap();
+        model.set_joint(&mut c, &format!("{side}_ankle_joint"), &[-0.4]).unwrap();
+    }
+    c.base = Isometry3::translation(0.0, 0.0, 0.975);
+    c
+}
+
+#[test]
+fn the_simulated_h1_has_19_motors_and_its_mass() {
+    let (model, urdf) = h1();
+    let init = standing(&model);
+    let w = RobotWorld::new(&model, &urdf, &PhysicsConfig::default(), &init).unwrap();
+    assert!((w.mass() - 59.338).abs() < 0.01, "mass {}", w.mass());
+    let s = w.state();
+    assert_eq!(s.config.q.len(), 19);
+    let err = s.config.q.iter().zip(&init.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    assert!(err < 1e-6, "joints start where asked: {err}");
+    assert!((s.config.base.translation.vector - init.base.translation.vector).norm() < 1e-6);
+}
+
+#[test]
+fn with_the_stand_gains_h1_stands_still_for_20_seconds() {
+    let (model, urdf) = h1();
+    let init = standing(&model);
+    let mut w = RobotWorld::new(&model, &urdf, &PhysicsConfig::stand(), &init).unwrap();
+    w.step();
+    let start = w.state().config.base.translation.vector;
+    for _ in 0..1000 {
+        w.step(); // 50 Hz: 20 s
+    }
+    let s = w.state();
+    let end = s.config.base.translation.vector;
+    assert!((end - start).xy().norm() < 0.03, "drifted {:.3} m", (end - start).xy().norm());
+    assert!((end.z - start.z).abs() < 0.02, "pelvis moved {:.3} m vertically", end.z - start.z);
+    assert!(s.base_linear_velocity.norm() < 0.05, "still moving at {:.3} m/s", s.base_linear_velocity.norm());
+}
+
+#[test]
+fn with_the_real_gains_and_torque_limits_passive_pd_falls() {
+    // An inverted pendulum this tall needs active balance (MuJoCo's H1 tips over too).
+    let (model, urdf) = h1();
+    let init = standing(&model);
+    let mut w = RobotWorld::new(&model, &urdf, &PhysicsConfig::default(), &init).unwrap();
+    for _ in 0..150 {
+        w.step(); // 3 s
+    }
+    assert!(w.state().config.base.translation.vector.z < 0.5, "pelvis at {}", w.state().config.base.translation.vector.z);
+}
+
+#[test]
+fn the_same_start_gives_the_same_trajectory_bit_for_bit() {
+    let (model, urdf) = h1();
+    let init = standing(&model);
+    let run = || {
+        let mut w = RobotWorld::new(&model, &urdf, &PhysicsConfig::default(), &init).unwrap();
+        let mut targets = init.q.clone();
+        let mut out = Vec::new();
+        for k in 0..100 {
+            targets[3] = 0.8 + 0.2 * (k as f64 * 0.1).sin();
+            w.set_targets(&targets);
+            w.step();
+            out.push(w.state());
+        }
+        out
+    };
+    assert_eq!(run(), run());
+}
+
+#[test]
+fn bad_physics_settings_are_rejected_by_key() {
+    let (model, urdf) = h1();
+    let init = standing(&model);
+    let err = |c: PhysicsConfig| RobotWorld::new(&model, &urdf, &c, &init).err().expect("rejected").to_string();
+    assert!(err(PhysicsConfig { dt: 0.0, ..Default::default() }).contains("dt"));
+    assert!(err(PhysicsConfig { friction: -1.0, ..Default::default() }).contains("friction"));
+    let mut no_gains = PhysicsConfig::default();
+    no_gains.gains.remove("elbow");
+    assert!(err(no_gains).contains("no entry matches joint \"left_elbow_joint\""));
+    let mut wrong = init.clone();
+    wrong.q.pop();
+    assert!(RobotWorld::new(&model, &urdf, &PhysicsConfig::default(), &wrong).err().unwrap().to_string().contains("expected 19"));
+}

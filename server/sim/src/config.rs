@@ -37,6 +37,8 @@ pub struct PhysicsConfig {
     pub gains: BTreeMap<String, Gains>,
     /// Multiplies every joint's effort limit from the URDF. Default 1.0.
     pub torque_limit_scale: f64,
+    /// Multiplies every link's mass and inertia (domain randomisation). Default 1.0.
+    pub mass_scale: f64,
 }
 
 impl Default for PhysicsConfig {
@@ -50,7 +52,7 @@ impl Default for PhysicsConfig {
             ("shoulder".to_string(), g(150.0, 2.0)),
             ("elbow".to_string(), g(100.0, 2.0)),
         ]);
-        Self { dt: 0.005, decimation: 4, substeps: 1, pgs_iterations: 4, friction: 1.0, self_collision: false, gains, torque_limit_scale: 1.0 }
+        Self { dt: 0.005, decimation: 4, substeps: 1, pgs_iterations: 4, friction: 1.0, self_collision: false, gains, torque_limit_scale: 1.0, mass_scale: 1.0 }
     }
 }
 
@@ -74,6 +76,9 @@ impl PhysicsConfig {
         }
         if !(self.friction.is_finite() && self.friction >= 0.0) {
             return bad("friction", format!("{}: expected a finite value >= 0", self.friction));
+        }
+        if !(self.mass_scale.is_finite() && self.mass_scale > 0.0) {
+            return bad("mass_scale", format!("{}: expected a finite value > 0", self.mass_scale));
         }
         if !(self.torque_limit_scale.is_finite() && self.torque_limit_scale > 0.0) {
             return bad("torque_limit_scale", format!("{}: expected a finite value > 0", self.torque_limit_scale));

@@ -111,8 +111,9 @@ impl RobotWorld {
             let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
             let r = frame.rotation.to_rotation_matrix();
             let inertia = r.matrix() * tensor * r.matrix().transpose();
+            let inertia = inertia * config.mass_scale;
             let inertia = Matrix::from_cols_array(&std::array::from_fn::<f32, 9, _>(|k| inertia[(k % 3, k / 3)] as f32));
-            let mass = MassProperties::with_inertia_matrix(v3(&frame.translation.vector), link.mass.max(1e-3) as f32, inertia);
+            let mass = MassProperties::with_inertia_matrix(v3(&frame.translation.vector), (link.mass.max(1e-3) * config.mass_scale) as f32, inertia);
             let body = RigidBodyBuilder::dynamic().pose(pose(&fk.link_poses[l])).additional_mass_properties(mass).can_sleep(false).build();
             let handle = world.bodies.insert(body);
             for c in &urdf.collision {
@@ -264,6 +265,26 @@ impl RobotWorld {
             }
         }
         c / m
+    }
+
+    /// Joint torques the PD motors command for the current targets and state (clipped to the
+    /// effort limits), configuration order. Used for torque penalties.
+    pub fn pd_torques(&self, targets: &[f64], state: &RobotState, out: &mut [f64]) {
+        for a in &self.actuators {
+            let k = a.q_offset;
+            let t = targets[k].clamp(a.lower, a.upper);
+            let tau = a.kp as f64 * (t - state.config.q[k]) - a.kd as f64 * state.joint_velocities[k];
+            out[k] = tau.clamp(-(a.effort as f64), a.effort as f64);
+        }
+    }
+
+    /// Joint limits (lower, upper) in configuration order.
+    pub fn joint_limits(&self) -> Vec<(f64, f64)> {
+        let mut out = vec![(f64::NEG_INFINITY, f64::INFINITY); self.model.nq()];
+        for a in &self.actuators {
+            out[a.q_offset] = (a.lower, a.upper);
+        }
+        out
     }
 
     /// Reads the robot's state.

@@ -1,0 +1,166 @@
+//! N environments stepped in parallel (rayon), one call for all, with automatic resets.
+//!
+//! Auto-reset (gymnasium's SAME_STEP): when an env terminates or truncates, it is reset inside
+//! the same `step` call; the returned observation is the new episode's first, and the finished
+//! episode's last observation is in `final_observation` for that env.
+
+use std::sync::Arc;
+
+use kinecorr_correspondence::KinematicModel;
+use kinecorr_motion::{Motion, RetargetingConfig};
+use rayon::prelude::*;
+
+use crate::config::TaskConfig;
+use crate::env::{Env, EnvParams, Shared, observation_size};
+use crate::error::{Error, Result};
+use crate::reference::Reference;
+use crate::reward::TERMS;
+
+/// Everything one batched step returns; arrays are row-major, one row per env.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct StepOutput {
+    /// Observations, N x obs_size.
+    pub observation: Vec<f32>,
+    /// Rewards, N.
+    pub reward: Vec<f32>,
+    /// Per-term rewards (unweighted), N x TERMS.len().
+    pub terms: Vec<f32>,
+    /// Ended early, N.
+    pub terminated: Vec<bool>,
+    /// Reached the episode length, N.
+    pub truncated: Vec<bool>,
+    /// The finished episode's last observation where terminated or truncated (zeros elsewhere).
+    pub final_observation: Vec<f32>,
+    /// The env's physics went non-finite and it was reset (it is also `terminated`).
+    pub physics_error: Vec<bool>,
+}
+
+/// A batch of imitation envs.
+pub struct BatchEnv {
+    shared: Arc<Shared>,
+    envs: Vec<Env>,
+    obs_size: usize,
+}
+
+impl BatchEnv {
+    /// Builds the reference (calibration and retargeting of `motion`) and `n` envs seeded
+    /// `seed, seed + 1, ...`.
+    pub fn new(config: TaskConfig, motion: &Motion, model: KinematicModel, urdf: urdf_rs::Robot, retargeting: &RetargetingConfig, n: usize, seed: u64) -> Result<Self> {
+        config.validate()?;
+        if n == 0 {
+            return Err(Error::Config { key: "num_envs".into(), message: "0: expected at least 1".into() });
+        }
+        let rate = 1.0 / config.physics.control_dt();
+        let lookahead = config.reference_lookahead.iter().copied().max().unwrap_or(0);
+        let cycle = ((motion.duration() * rate).round() as usize).max(1);
+        let frames = cycle + config.episode_steps() + lookahead + 2;
+        let reference = Reference::build(motion, model.clone(), retargeting, rate, frames)?;
+        let mut standing = retargeting.calibration.robot_rest.iter().fold(model.zero_configuration(), |mut c, (name, v)| {
+            let _ = model.set_joint(&mut c, name, &[*v]);
+            c
+        });
+        standing.base = nalgebra::Isometry3::identity();
+        let matched_expert = reference.calibration.correspondence().pairs.iter().map(|p| p.0).collect::<Vec<_>>();
+        let obs_size = observation_size(model.nq(), matched_expert.len(), config.reference_lookahead.len());
+        let shared = Arc::new(Shared { config, reference, model, urdf, standing: standing.q, matched_expert });
+        let envs = (0..n).into_par_iter().map(|k| Env::new(shared.clone(), seed.wrapping_add(k as u64))).collect::<Result<Vec<_>>>()?;
+        Ok(Self { shared, envs, obs_size })
+    }
+
+    /// Number of envs.
+    pub fn num_envs(&self) -> usize {
+        self.envs.len()
+    }
+    /// Values per observation.
+    pub fn observation_size(&self) -> usize {
+        self.obs_size
+    }
+    /// Values per action (one per actuated joint).
+    pub fn action_size(&self) -> usize {
+        self.shared.model.nq()
+    }
+    /// The shared task data.
+    pub fn shared(&self) -> &Shared {
+        &self.shared
+    }
+    /// One env, for inspection.
+    pub fn env(&self, index: usize) -> Result<&Env> {
+        self.envs.get(index).ok_or(Error::EnvIndex { index, envs: self.envs.len() })
+    }
+
+    /// Current observations of all envs, N x obs_size.
+    pub fn observations(&self) -> Vec<f32> {
+        let mut out = vec![0.0; self.envs.len() * self.obs_size];
+        out.par_chunks_mut(self.obs_size).zip(&self.envs).for_each(|(o, e)| e.observe(o));
+        out
+    }
+
+    /// Resets the envs at `indices` (new episodes; `params` overrides their randomised physical
+    /// parameters, one entry per index; `frame` starts them all at that reference frame instead
+    /// of a random phase). Other envs are untouched.
+    pub fn reset(&mut self, indices: &[usize], params: Option<&[EnvParams]>, frame: Option<usize>) -> Result<()> {
+        let n = self.envs.len();
+        if let Some(&index) = indices.iter().find(|&&i| i >= n) {
+            return Err(Error::EnvIndex { index, envs: n });
+        }
+        if let Some(p) = params
+            && p.len() != indices.len()
+        {
+            return Err(Error::Config { key: "params".into(), message: format!("{} entries for {} envs", p.len(), indices.len()) });
+        }
+        for (k, &i) in indices.iter().enumerate() {
+            self.envs[i].reset(params.map(|p| p[k]), frame)?;
+        }
+        Ok(())
+    }
+
+    /// Steps every env with its row of `actions` (N x action_size); rejects the whole call, with
+    /// nothing stepped, if the shape is wrong or a value is not finite.
+    pub fn step(&mut self, actions: &[f32]) -> Result<StepOutput> {
+        let (n, a) = (self.envs.len(), self.action_size());
+        if actions.len() != n * a {
+            return Err(Error::ActionShape { expected: n * a, envs: n, per_env: a, got: actions.len() });
+        }
+        if let Some(k) = actions.iter().position(|v| !v.is_finite()) {
+            return Err(Error::NonFiniteAction { env: k / a, joint: k % a, value: actions[k] });
+        }
+        let obs = self.obs_size;
+        let mut out = StepOutput {
+            observation: vec![0.0; n * obs],
+            reward: vec![0.0; n],
+            terms: vec![0.0; n * TERMS.len()],
+            terminated: vec![false; n],
+            truncated: vec![false; n],
+            final_observation: vec![0.0; n * obs],
+            physics_error: vec![false; n],
+        };
+        let results: Vec<Result<()>> = self
+            .envs
+            .par_iter_mut()
+            .zip(actions.par_chunks(a))
+            .zip(out.observation.par_chunks_mut(obs))
+            .zip(out.final_observation.par_chunks_mut(obs))
+            .zip(out.terms.par_chunks_mut(TERMS.len()))
+            .zip(out.reward.par_iter_mut())
+            .zip(out.terminated.par_iter_mut().zip(out.truncated.par_iter_mut()).zip(out.physics_error.par_iter_mut()))
+            .map(|((((((env, action), o), f), terms), reward), ((term, trunc), err))| {
+                let r = env.step(action);
+                *reward = r.reward as f32;
+                for (t, v) in terms.iter_mut().zip(r.terms) {
+                    *t = v as f32;
+                }
+                (*term, *trunc, *err) = (r.terminated, r.truncated, r.physics_error);
+                if r.terminated || r.truncated {
+                    if !r.physics_error {
+                        env.observe(f);
+                    }
+                    env.reset(None, None)?;
+                }
+                env.observe(o);
+                Ok(())
+            })
+            .collect();
+        results.into_iter().collect::<Result<()>>()?;
+        Ok(out)
+    }
+}

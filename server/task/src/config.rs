@@ -1,0 +1,155 @@
+//! The task configuration (`configs/h1_imitation.toml`): physics, reward terms and weights,
+//! termination, episodes, actions, observations, domain randomisation. Unknown keys are errors.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use kinecorr_sim::PhysicsConfig;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Result, config};
+use crate::reward::TERMS;
+
+/// Reward settings: r = sum over terms of weight * term.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RewardConfig {
+    /// sigma of the paper's exp(-d_C / sigma), metres. Default 2.0.
+    pub sigma: f64,
+    /// Weight per term (see `reward::TERMS`); terms left out have weight 0. Default: the paper's
+    /// reward alone, `correspondence = 1.0`.
+    pub weights: BTreeMap<String, f64>,
+}
+
+impl Default for RewardConfig {
+    fn default() -> Self {
+        Self { sigma: 2.0, weights: BTreeMap::from([("correspondence".to_string(), 1.0)]) }
+    }
+}
+
+/// When an episode ends early.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TerminationConfig {
+    /// Fall: pelvis below this height, metres. Default 0.6.
+    pub min_base_height: f64,
+    /// Fall: torso tilt (angle between the base's up axis and the world's) above this, radians. Default 1.0.
+    pub max_tilt: f64,
+    /// Lost the reference: d_C above this, metres (none by default).
+    pub max_d_c: Option<f64>,
+}
+
+impl Default for TerminationConfig {
+    fn default() -> Self {
+        Self { min_base_height: 0.6, max_tilt: 1.0, max_d_c: None }
+    }
+}
+
+/// Domain randomisation ranges, drawn per env at every reset ([low, high]; equal ends disable).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RandomizationConfig {
+    /// Ground friction. Default [1.0, 1.0].
+    pub friction: [f64; 2],
+    /// Multiplies every link's mass. Default [1.0, 1.0].
+    pub mass_scale: [f64; 2],
+    /// Multiplies every PD gain. Default [1.0, 1.0].
+    pub gain_scale: [f64; 2],
+}
+
+impl Default for RandomizationConfig {
+    fn default() -> Self {
+        Self { friction: [1.0, 1.0], mass_scale: [1.0, 1.0], gain_scale: [1.0, 1.0] }
+    }
+}
+
+/// The whole task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TaskConfig {
+    /// Physics (dt, decimation, solver, friction, gains).
+    pub physics: PhysicsConfig,
+    /// Reward terms.
+    pub reward: RewardConfig,
+    /// Early termination.
+    pub termination: TerminationConfig,
+    /// Episode length, seconds (truncation). Default 20.
+    pub episode_length_s: f64,
+    /// Targets = standing pose + action_scale * action, radians. Default 0.25.
+    pub action_scale: f64,
+    /// Reference frames ahead whose matched node positions enter the observation (control steps).
+    /// Default [1, 5].
+    pub reference_lookahead: Vec<usize>,
+    /// Uniform noise on joint angles at reset (reference state initialisation), radians. Default 0.02.
+    pub reset_joint_noise: f64,
+    /// Domain randomisation.
+    pub randomization: RandomizationConfig,
+}
+
+impl Default for TaskConfig {
+    fn default() -> Self {
+        Self {
+            physics: PhysicsConfig::default(),
+            reward: RewardConfig::default(),
+            termination: TerminationConfig::default(),
+            episode_length_s: 20.0,
+            action_scale: 0.25,
+            reference_lookahead: vec![1, 5],
+            reset_joint_noise: 0.02,
+            randomization: RandomizationConfig::default(),
+        }
+    }
+}
+
+impl TaskConfig {
+    /// Reads and validates a TOML file.
+    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| config(path.display().to_string(), e.to_string()))?;
+        Self::from_toml_str(&text, &path.display().to_string())
+    }
+
+    /// Parses and validates TOML text.
+    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
+        let cfg: Self = toml::from_str(text).map_err(|e| config(origin, e.to_string().trim_end().to_owned()))?;
+        cfg.validate()?;
+        Ok(cfg)
+    }
+
+    /// Checks ranges and term names; the message names the key.
+    pub fn validate(&self) -> Result<()> {
+        self.physics.validate()?;
+        if !(self.reward.sigma.is_finite() && self.reward.sigma > 0.0) {
+            return Err(config("reward.sigma", format!("{}: expected a finite value > 0", self.reward.sigma)));
+        }
+        for (name, w) in &self.reward.weights {
+            if !TERMS.contains(&name.as_str()) {
+                return Err(config(format!("reward.weights.{name}"), format!("unknown term; expected one of {TERMS:?}")));
+            }
+            if !w.is_finite() {
+                return Err(config(format!("reward.weights.{name}"), "expected a finite number"));
+            }
+        }
+        let positive = |key: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(config(key, format!("{v}: expected a finite value > 0"))) };
+        positive("episode_length_s", self.episode_length_s)?;
+        positive("action_scale", self.action_scale)?;
+        positive("termination.max_tilt", self.termination.max_tilt)?;
+        if let Some(d) = self.termination.max_d_c {
+            positive("termination.max_d_c", d)?;
+        }
+        if !(self.reset_joint_noise.is_finite() && self.reset_joint_noise >= 0.0) {
+            return Err(config("reset_joint_noise", "expected a finite value >= 0"));
+        }
+        for (key, [lo, hi]) in [("randomization.friction", self.randomization.friction), ("randomization.mass_scale", self.randomization.mass_scale), ("randomization.gain_scale", self.randomization.gain_scale)] {
+            if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
+                return Err(config(key, format!("[{lo}, {hi}]: expected 0 < low <= high")));
+            }
+        }
+        Ok(())
+    }
+
+    /// Control steps per episode.
+    pub fn episode_steps(&self) -> usize {
+        (self.episode_length_s / self.physics.control_dt()).round() as usize
+    }
+}

@@ -1,0 +1,236 @@
+//! One imitation environment: a robot world following the reference from a random phase.
+
+use std::sync::Arc;
+
+use kinecorr_correspondence::{ForwardKinematics, KinematicModel};
+use kinecorr_sim::{RobotState, RobotWorld};
+use nalgebra::{Isometry3, Vector3};
+use rand::{RngExt, SeedableRng};
+use rand_pcg::Pcg64;
+
+use crate::config::TaskConfig;
+use crate::error::Result;
+use crate::reference::Reference;
+use crate::reward::{self, TERMS};
+
+/// Per-env physical parameters, drawn at reset (domain randomisation) or set by the caller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct EnvParams {
+    /// Ground friction coefficient.
+    pub friction: f64,
+    /// Multiplies every link's mass and inertia.
+    pub mass_scale: f64,
+    /// Multiplies every PD gain.
+    pub gain_scale: f64,
+}
+
+/// What the batch shares between its envs (read-only).
+pub struct Shared {
+    /// The task settings.
+    pub config: TaskConfig,
+    /// The imitated reference.
+    pub reference: Reference,
+    /// The robot's kinematic model.
+    pub model: KinematicModel,
+    /// The robot's URDF (inertials, collisions).
+    pub urdf: urdf_rs::Robot,
+    /// Standing joint angles (the action's zero).
+    pub standing: Vec<f64>,
+    /// Expert nodes that X* matches, in pair order.
+    pub matched_expert: Vec<usize>,
+}
+
+/// Outcome of one env step.
+pub struct StepResult {
+    /// Weighted sum of the terms.
+    pub reward: f64,
+    /// Each term's unweighted value, in `TERMS` order.
+    pub terms: [f64; TERMS.len()],
+    /// The episode ended early (fall, lost reference, non-finite physics).
+    pub terminated: bool,
+    /// The episode reached its length.
+    pub truncated: bool,
+    /// The physics state went non-finite; the env was reset.
+    pub physics_error: bool,
+}
+
+/// One environment.
+pub struct Env {
+    shared: Arc<Shared>,
+    world: RobotWorld,
+    rng: Pcg64,
+    /// Reference frame of the current step.
+    frame: usize,
+    steps: usize,
+    last_action: Vec<f32>,
+    targets: Vec<f64>,
+    state: RobotState,
+    fk: ForwardKinematics,
+    poses: Vec<Isometry3<f64>>,
+    torques: Vec<f64>,
+    limits: Vec<(f64, f64)>,
+    params: EnvParams,
+}
+
+impl Env {
+    /// An env seeded with `seed`, reset once.
+    pub fn new(shared: Arc<Shared>, seed: u64) -> Result<Self> {
+        let mut rng = Pcg64::seed_from_u64(seed);
+        let params = Self::draw_params(&shared, &mut rng);
+        let (world, frame) = Self::start(&shared, &mut rng, &params, None)?;
+        let state = world.state();
+        let nq = shared.model.nq();
+        let limits = world.joint_limits();
+        let fk = ForwardKinematics::new(&shared.model);
+        let targets = state.config.q.clone();
+        Ok(Self { world, rng, frame, steps: 0, last_action: vec![0.0; nq], targets, state, fk, poses: Vec::new(), torques: vec![0.0; nq], limits, params, shared })
+    }
+
+    fn draw_params(shared: &Shared, rng: &mut Pcg64) -> EnvParams {
+        let r = &shared.config.randomization;
+        let mut draw = |[lo, hi]: [f64; 2]| if lo < hi { rng.random_range(lo..hi) } else { lo };
+        EnvParams { friction: draw(r.friction), mass_scale: draw(r.mass_scale), gain_scale: draw(r.gain_scale) }
+    }
+
+    /// A fresh world at reference frame `frame`, or a random phase (reference state initialisation).
+    fn start(shared: &Shared, rng: &mut Pcg64, params: &EnvParams, frame: Option<usize>) -> Result<(RobotWorld, usize)> {
+        let cfg = &shared.config;
+        let frame = match frame {
+            Some(f) if f < shared.reference.cycle_steps => f,
+            Some(f) => return Err(crate::error::config("reset frame", format!("{f}: expected below {} (one cycle)", shared.reference.cycle_steps))),
+            None => rng.random_range(0..shared.reference.cycle_steps),
+        };
+        let mut init = shared.reference.robot[frame].clone();
+        for q in init.q.iter_mut() {
+            if cfg.reset_joint_noise > 0.0 {
+                *q += rng.random_range(-cfg.reset_joint_noise..cfg.reset_joint_noise);
+            }
+        }
+        let mut physics = cfg.physics.clone();
+        physics.friction = params.friction;
+        physics.mass_scale = params.mass_scale;
+        for g in physics.gains.values_mut() {
+            g.kp *= params.gain_scale;
+            g.kd *= params.gain_scale;
+        }
+        Ok((RobotWorld::new(&shared.model, &shared.urdf, &physics, &init)?, frame))
+    }
+
+    /// Starts a new episode; `params` overrides the randomised physical parameters and `frame`
+    /// the random start phase.
+    pub fn reset(&mut self, params: Option<EnvParams>, frame: Option<usize>) -> Result<()> {
+        self.params = params.unwrap_or_else(|| Self::draw_params(&self.shared, &mut self.rng));
+        let (world, frame) = Self::start(&self.shared, &mut self.rng, &self.params, frame)?;
+        self.world = world;
+        self.frame = frame;
+        self.steps = 0;
+        self.last_action.iter_mut().for_each(|a| *a = 0.0);
+        self.state = self.world.state();
+        self.targets.clone_from(&self.state.config.q);
+        Ok(())
+    }
+
+    /// The parameters of the current episode.
+    pub fn params(&self) -> EnvParams {
+        self.params
+    }
+    /// The robot's current state.
+    pub fn state(&self) -> &RobotState {
+        &self.state
+    }
+    /// Reference frame index of the current step.
+    pub fn frame(&self) -> usize {
+        self.frame
+    }
+
+    /// d_C between the robot's current state and the reference frame `frame`.
+    fn d_c(&mut self) -> f64 {
+        let cal = &self.shared.reference.calibration;
+        self.fk.update(&self.shared.model, &self.state.config);
+        cal.robot.node_poses(&self.fk, &mut self.poses);
+        cal.correspondence().divergence(&cal.config.distance, &self.shared.reference.expert[self.frame], &self.poses)
+    }
+
+    /// One control step with an already validated, finite action. Does not reset; the batch does.
+    pub fn step(&mut self, action: &[f32]) -> StepResult {
+        let shared = self.shared.clone();
+        let cfg = &shared.config;
+        for (k, t) in self.targets.iter_mut().enumerate() {
+            *t = self.shared.standing[k] + cfg.action_scale * action[k] as f64;
+        }
+        self.world.set_targets(&self.targets);
+        self.world.step();
+        self.state = self.world.state();
+        self.frame += 1;
+        self.steps += 1;
+        let finite = self.state.config.q.iter().chain(&self.state.joint_velocities).all(|v| v.is_finite())
+            && self.state.config.base.translation.vector.iter().all(|v| v.is_finite())
+            && self.state.base_linear_velocity.iter().chain(self.state.base_angular_velocity.iter()).all(|v| v.is_finite());
+        if !finite {
+            return StepResult { reward: 0.0, terms: [0.0; TERMS.len()], terminated: true, truncated: false, physics_error: true };
+        }
+        let d_c = self.d_c();
+        self.world.pd_torques(&self.targets, &self.state, &mut self.torques);
+        let terms = [
+            reward::correspondence(d_c, cfg.reward.sigma),
+            reward::alive(),
+            reward::action_rate(action, &self.last_action),
+            reward::torque(&self.torques),
+            reward::joint_limit(&self.state.config.q, &self.limits),
+        ];
+        let reward = TERMS.iter().zip(&terms).map(|(name, v)| cfg.reward.weights.get(*name).copied().unwrap_or(0.0) * v).sum();
+        self.last_action.copy_from_slice(action);
+        let base = &self.state.config.base;
+        let up = base.rotation * Vector3::z();
+        let tilt = up.z.clamp(-1.0, 1.0).acos();
+        let t = &cfg.termination;
+        let terminated = base.translation.vector.z < t.min_base_height || tilt > t.max_tilt || t.max_d_c.is_some_and(|m| d_c > m);
+        let truncated = !terminated && self.steps >= cfg.episode_steps();
+        StepResult { reward, terms, terminated, truncated, physics_error: false }
+    }
+
+    /// Writes the observation (see `docs/task.md` for the layout).
+    pub fn observe(&self, out: &mut [f32]) {
+        let s = &self.state;
+        let base = &s.config.base;
+        let inv = base.rotation.inverse();
+        let mut k = 0;
+        let mut put = |v: f64| {
+            out[k] = v as f32;
+            k += 1;
+        };
+        put(base.translation.vector.z);
+        for v in (inv * Vector3::new(0.0, 0.0, -1.0)).iter() {
+            put(*v);
+        }
+        for v in (inv * s.base_linear_velocity).iter().chain((inv * s.base_angular_velocity).iter()) {
+            put(*v);
+        }
+        for (q, q0) in s.config.q.iter().zip(&self.shared.standing) {
+            put(q - q0);
+        }
+        for v in &s.joint_velocities {
+            put(*v);
+        }
+        for a in &self.last_action {
+            put(*a as f64);
+        }
+        let phase = 2.0 * std::f64::consts::PI * (self.frame % self.shared.reference.cycle_steps) as f64 / self.shared.reference.cycle_steps as f64;
+        put(phase.sin());
+        put(phase.cos());
+        let last = self.shared.reference.len() - 1;
+        for &ahead in &self.shared.config.reference_lookahead {
+            let frame = &self.shared.reference.expert[(self.frame + ahead).min(last)];
+            for &i in &self.shared.matched_expert {
+                for v in (inv * (frame[i].translation.vector - base.translation.vector)).iter() {
+                    put(*v);
+                }
+            }
+        }
+    }
+}
+
+/// Observation size for a task.
+pub fn observation_size(nq: usize, matched: usize, lookahead: usize) -> usize {
+    1 + 3 + 3 + 3 + 3 * nq + 2 + 3 * matched * lookahead
+}

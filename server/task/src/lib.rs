@@ -1,0 +1,25 @@
+//! The H1 imitation task (the paper's Sec. 3, inverse RL): batched rapier environments that
+//! follow a retargeted human walk and are rewarded by exp(-d_C / sigma), plus optional shaping
+//! terms whose weights are configuration.
+//!
+//! # Layout
+//! - [`config`]: the task file (physics, reward weights, termination, episodes, randomisation).
+//! - [`reference`]: the calibrated person and the retargeted robot trajectory per control step.
+//! - [`reward`]: the reward terms.
+//! - [`env`]: one environment (reset with reference state initialisation, step, observation).
+//! - [`batch`]: N envs stepped in parallel with auto-reset.
+
+#![warn(missing_docs)]
+
+pub mod batch;
+pub mod config;
+pub mod env;
+pub mod error;
+pub mod reference;
+pub mod reward;
+
+pub use batch::{BatchEnv, StepOutput};
+pub use config::TaskConfig;
+pub use env::EnvParams;
+pub use error::{Error, Result};
+pub use reward::TERMS;

@@ -1,0 +1,100 @@
+"""MuJoCo stepping the project's H1 (configs/robots/h1.urdf with a free joint added) with the same
+PD law and 50 Hz control as the Kinecorr task; prints env-steps per second as JSON.
+
+MuJoCo imports the URDF with the pelvis welded to the world; this script wraps the pelvis and
+its subtree in a body with a free joint, adds a floor (robot geoms collide with the floor only,
+as in Kinecorr) and position actuators with the task's kp, kd and the URDF effort limits (PD inside
+MuJoCo, which favours MuJoCo over a Python PD). Falls (pelvis below 0.6 m) reset to standing.
+
+Usage: mujoco_h1.py URDF TASK_TOML --dt 0.002 --substeps 10 [--seconds 3]
+"""
+
+import argparse
+import json
+import time
+import tomllib
+import xml.etree.ElementTree as ET
+
+import mujoco
+import numpy as np
+
+STANDING = {"hip_pitch": -0.4, "knee": 0.8, "ankle": -0.4}
+
+
+def build(urdf_path, gains, dt):
+    m = mujoco.MjModel.from_xml_string(open(urdf_path).read())
+    mujoco.mj_saveLastXML("/tmp/kinecorr_h1_mj.xml", m)
+    root = ET.parse("/tmp/kinecorr_h1_mj.xml").getroot()
+    world = root.find("worldbody")
+    pelvis = ET.Element("body", name="pelvis", pos="0 0 0.975")
+    ET.SubElement(pelvis, "freejoint", name="root")
+    # The pelvis link's inertial, from the URDF (MuJoCo merged it into the world).
+    urdf = ET.parse(urdf_path).getroot()
+    link = next(l for l in urdf.findall("link") if l.get("name") == "pelvis")
+    inertial = link.find("inertial")
+    i = inertial.find("inertia").attrib
+    ET.SubElement(pelvis, "inertial", pos=inertial.find("origin").get("xyz"), mass=inertial.find("mass").get("value"),
+                  fullinertia=" ".join(i[k] for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")))
+    for child in list(world):
+        world.remove(child)
+        pelvis.append(child)
+    world.append(pelvis)
+    ET.SubElement(world, "geom", name="floor", type="plane", size="0 0 1", contype="0", conaffinity="1", friction="1 0.005 0.0001")
+    for g in pelvis.iter("geom"):
+        g.set("contype", "1")
+        g.set("conaffinity", "0")
+    act = ET.SubElement(root, "actuator")
+    for j in pelvis.iter("joint"):
+        name = j.get("name")
+        pattern = max((p for p in gains if p in name), key=len)
+        lo, hi = j.get("actuatorfrcrange", "-1000 1000").split()
+        ET.SubElement(act, "position", joint=name, kp=str(gains[pattern]["kp"]), kv=str(gains[pattern]["kd"]),
+                      forcerange=f"{lo} {hi}", forcelimited="true", ctrlrange=j.get("range"), ctrllimited="true")
+    opt = root.find("option")
+    if opt is None:
+        opt = ET.SubElement(root, "option")
+    opt.set("timestep", str(dt))
+    model = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
+    return model
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("urdf")
+    ap.add_argument("task")
+    ap.add_argument("--dt", type=float, default=0.002)
+    ap.add_argument("--substeps", type=int, default=10)
+    ap.add_argument("--seconds", type=float, default=3.0)
+    args = ap.parse_args()
+    cfg = tomllib.load(open(args.task, "rb"))
+    gains = cfg["physics"]["gains"]
+    scale = cfg.get("action_scale", 0.25)
+    m = build(args.urdf, gains, args.dt)
+    d = mujoco.MjData(m)
+    names = [m.joint(k).name for k in range(1, m.njnt)]
+    standing = np.array([next((v for p, v in STANDING.items() if p in n), 0.0) for n in names])
+
+    def reset():
+        mujoco.mj_resetData(m, d)
+        d.qpos[2] = 0.975
+        d.qpos[7:] = standing
+        d.ctrl[:] = standing
+
+    reset()
+    k, steps, resets = 0, 0, 0
+    start = time.perf_counter()
+    while time.perf_counter() - start < args.seconds:
+        action = np.sin((k * m.nu + np.arange(m.nu)) * 0.618) * 0.3
+        d.ctrl[:] = standing + scale * action
+        mujoco.mj_step(m, d, nstep=args.substeps)
+        if d.qpos[2] < 0.6:
+            reset()
+            resets += 1
+        k += 1
+        steps += 1
+    rate = steps / (time.perf_counter() - start)
+    print(json.dumps({"env_steps_per_s": rate, "dt": args.dt, "substeps": args.substeps, "resets": resets, "nq": m.nq, "nu": m.nu, "mujoco": mujoco.__version__}))
+
+
+if __name__ == "__main__":
+    main()

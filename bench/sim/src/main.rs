@@ -1,0 +1,90 @@
+//! Env-steps per second of the batched H1 imitation task (physics, reward and observation
+//! included, auto-resets counted) on 1 and 2 threads, plus a breakdown of one step. Prints one
+//! JSON object; `run.sh` puts it next to MuJoCo measured in the same run.
+//!
+//! Usage: bench-sim MOTION_DIR [envs (16)] [seconds per measurement (3)]
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use kinecorr_correspondence::KinematicModel;
+use kinecorr_motion::{RetargetingConfig, load_deepmimic};
+use kinecorr_sim::RobotWorld;
+use kinecorr_task::{BatchEnv, TaskConfig};
+
+fn actions(n: usize, k: usize) -> Vec<f32> {
+    // Small deterministic wiggles: the robot moves and, unbalanced, falls and resets now and then.
+    (0..n).map(|j| (((k * n + j) as f32) * 0.618).sin() * 0.3).collect()
+}
+
+fn main() {
+    let mut args = std::env::args().skip(1);
+    let dir = PathBuf::from(args.next().expect("usage: bench-sim MOTION_DIR [envs] [seconds]"));
+    let envs: usize = args.next().map(|s| s.parse().expect("envs")).unwrap_or(16);
+    let seconds: f64 = args.next().map(|s| s.parse().expect("seconds")).unwrap_or(3.0);
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let motion = load_deepmimic(dir.join("humanoid3d_walk.txt"), dir.join("humanoid.urdf"), 0.25).expect("default walk");
+    let path = root.join("configs/robots/h1.urdf");
+    let model = KinematicModel::from_urdf_file(&path).expect("h1");
+    let urdf = urdf_rs::read_file(&path).expect("h1");
+    let rc = RetargetingConfig::from_file(root.join("configs/retarget.toml")).expect("retarget.toml");
+    let cfg = TaskConfig::from_file(root.join("configs/h1_imitation.toml")).expect("h1_imitation.toml");
+
+    let mut report = serde_json::Map::new();
+    for threads in [1usize, 2] {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+        let (rate, resets) = pool.install(|| {
+            let mut b = BatchEnv::new(cfg.clone(), &motion, model.clone(), urdf.clone(), &rc, envs, 1).expect("batch");
+            let a = b.action_size() * envs;
+            let (mut steps, mut resets, mut k) = (0usize, 0usize, 0usize);
+            let start = Instant::now();
+            while start.elapsed().as_secs_f64() < seconds {
+                let out = b.step(&actions(a, k)).expect("step");
+                resets += out.terminated.iter().chain(&out.truncated).filter(|&&d| d).count();
+                steps += envs;
+                k += 1;
+            }
+            (steps as f64 / start.elapsed().as_secs_f64(), resets)
+        });
+        report.insert(format!("env_steps_per_s_{threads}_threads"), rate.into());
+        report.insert(format!("resets_{threads}_threads"), resets.into());
+    }
+
+    // Breakdown on one thread, one env: physics alone, the whole step, observations alone.
+    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
+    pool.install(|| {
+        let mut b = BatchEnv::new(cfg.clone(), &motion, model.clone(), urdf.clone(), &rc, 1, 1).expect("batch");
+        let reps = 2000;
+        let start = Instant::now();
+        for k in 0..reps {
+            b.step(&actions(19, k)).expect("step");
+        }
+        let step_us = start.elapsed().as_secs_f64() * 1e6 / reps as f64;
+        let start = Instant::now();
+        for _ in 0..reps {
+            std::hint::black_box(b.observations());
+        }
+        let obs_us = start.elapsed().as_secs_f64() * 1e6 / reps as f64;
+        let init = b.shared().reference.robot[0].clone();
+        let mut w = RobotWorld::new(&model, &urdf, &cfg.physics, &init).expect("world");
+        let start = Instant::now();
+        for _ in 0..reps {
+            w.step();
+        }
+        let physics_us = start.elapsed().as_secs_f64() * 1e6 / reps as f64;
+        let start = Instant::now();
+        for _ in 0..50 {
+            std::hint::black_box(RobotWorld::new(&model, &urdf, &cfg.physics, &init).expect("world"));
+        }
+        let reset_us = start.elapsed().as_secs_f64() * 1e6 / 50.0;
+        report.insert("step_us".into(), step_us.into());
+        report.insert("physics_us".into(), physics_us.into());
+        report.insert("observation_us".into(), obs_us.into());
+        report.insert("reward_and_rest_us".into(), (step_us - physics_us - obs_us).into());
+        report.insert("world_rebuild_us".into(), reset_us.into());
+    });
+    report.insert("envs".into(), envs.into());
+    report.insert("dt".into(), cfg.physics.dt.into());
+    report.insert("decimation".into(), cfg.physics.decimation.into());
+    println!("{}", serde_json::Value::Object(report));
+}

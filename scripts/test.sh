@@ -7,4 +7,4 @@ kinecorr_fetch_motion >/dev/null
 cargo test --workspace --locked
 cargo build --locked -p kinecorr
 venv="$(kinecorr_venv venv-test tests/requirements.txt)"
-KINECORR_BIN="$CARGO_TARGET_DIR/debug/kinecorr" "$venv/bin/python" -m pytest -q tests
+KINECORR_BIN="$CARGO_TARGET_DIR/debug/kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py" "$venv/bin/python" -m pytest -q tests

@@ -10,6 +10,8 @@ mod embodiment_file;
 mod graph_cmd;
 mod match_cmd;
 mod retarget_cmd;
+mod serve_cmd;
+mod service;
 
 /// Kinematics correspondence as inexact graph matching.
 #[derive(Parser, Debug)]
@@ -27,6 +29,8 @@ enum Command {
     Graph(graph_cmd::GraphArgs),
     /// Retarget a human motion to a robot: joint trajectories minimising d_C per frame.
     Retarget(retarget_cmd::RetargetArgs),
+    /// Serve the imitation task over Zenoh (sessions of batched envs; see docs/protocol.md).
+    Serve(serve_cmd::ServeArgs),
 }
 
 fn main() -> ExitCode {
@@ -35,6 +39,7 @@ fn main() -> ExitCode {
         Command::Match(args) => match_cmd::run(&args),
         Command::Graph(args) => graph_cmd::run(&args),
         Command::Retarget(args) => retarget_cmd::run(&args),
+        Command::Serve(args) => serve_cmd::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,19 @@
+"""Thin Python client of the Kinecorr imitation server.
+
+Importing it registers `kinecorr/H1Imitation-v0` with Gymnasium (`gym.make("kinecorr_client:kinecorr/H1Imitation-v0")` works too).
+"""
+
+import gymnasium as gym
+
+from .client import KinecorrTimeout, Session
+from .protocol import KinecorrError
+from .server import LocalServer
+
+if "kinecorr/H1Imitation-v0" not in gym.registry:
+    gym.register(
+        id="kinecorr/H1Imitation-v0",
+        entry_point="kinecorr_client.envs:H1ImitationEnv",
+        vector_entry_point="kinecorr_client.envs:RemoteVecEnv",
+    )
+
+__all__ = ["KinecorrError", "KinecorrTimeout", "LocalServer", "Session"]

@@ -1,0 +1,74 @@
+"""A session on a Kinecorr server over Zenoh (loopback by default, scouting off)."""
+
+import random
+
+import numpy as np
+import zenoh
+
+from . import protocol
+
+
+class KinecorrTimeout(TimeoutError):
+    """The server did not answer in time (or nothing serves that key)."""
+
+
+def zenoh_session(endpoint: str) -> "zenoh.Session":
+    conf = zenoh.Config()
+    conf.insert_json5("mode", '"peer"')
+    conf.insert_json5("connect/endpoints", f'["{endpoint}"]')
+    conf.insert_json5("listen/endpoints", "[]")
+    conf.insert_json5("scouting/multicast/enabled", "false")
+    conf.insert_json5("scouting/gossip/enabled", "false")
+    return zenoh.open(conf)
+
+
+class Session:
+    """One session of batched envs on a server: open, step, reset, close."""
+
+    def __init__(self, endpoint: str, num_envs: int, seed: int = 0, task_overrides: str = "", server_id: str = "kinecorr", timeout: float = 30.0):
+        self.endpoint, self.server_id, self.timeout = endpoint, server_id, timeout
+        self.zenoh = zenoh_session(endpoint)
+        self.client = random.getrandbits(63)
+        _, info = self.request(f"kinecorr/{server_id}/open", protocol.open_request(self.client, num_envs, seed, task_overrides), timeout=max(timeout, 60.0))
+        self.info = info
+        self.id = info["session"]
+        self.num_envs, self.observation_size, self.action_size = info["num_envs"], info["observation_size"], info["action_size"]
+        self.terms = info["terms"]
+        self.first_observation = info["observation"].reshape(self.num_envs, self.observation_size)
+
+    def request(self, key: str, payload: bytes, timeout: float | None = None):
+        replies = self.zenoh.get(key, payload=payload, timeout=timeout or self.timeout)
+        for reply in replies:
+            if reply.ok is None:
+                raise KinecorrTimeout(f"{key}: {reply.err.payload.to_string()}")
+            return protocol.decode_reply(reply.ok.payload.to_bytes())
+        raise KinecorrTimeout(f"no server answered {key} on {self.endpoint} within {timeout or self.timeout} s")
+
+    @property
+    def key(self) -> str:
+        return f"kinecorr/{self.server_id}/session/{self.id}"
+
+    def step(self, actions) -> dict:
+        actions = np.asarray(actions, dtype=np.float32)
+        if actions.shape != (self.num_envs, self.action_size):
+            raise ValueError(f"actions of shape {actions.shape}; expected ({self.num_envs}, {self.action_size})")
+        _, out = self.request(self.key, protocol.step_request(self.id, self.client, actions))
+        n, o = self.num_envs, self.observation_size
+        out["observation"] = out["observation"].reshape(n, o)
+        out["final_observation"] = out["final_observation"].reshape(n, o)
+        out["terms"] = out["terms"].reshape(n, len(self.terms))
+        out["terminated"] = out["terminated"].astype(bool)
+        out["truncated"] = out["truncated"].astype(bool)
+        return out
+
+    def reset(self, envs=()) -> np.ndarray:
+        _, out = self.request(self.key, protocol.reset_request(self.id, self.client, envs))
+        return out["observation"].reshape(self.num_envs, self.observation_size)
+
+    def close(self):
+        try:
+            self.request(self.key, protocol.close_request(self.id, self.client), timeout=5.0)
+        except (protocol.KinecorrError, KinecorrTimeout):
+            pass
+        finally:
+            self.zenoh.close()

@@ -1,0 +1,122 @@
+"""Gymnasium environments backed by a Kinecorr server.
+
+`gym.make("kinecorr/H1Imitation-v0", endpoint=...)` gives one env; `gym.make_vec(...,
+num_envs=N, vectorization_mode="vector_entry_point")` a vectorised env whose N envs live in one
+server session and step in one request. With no endpoint a local server is started (the
+`kinecorr` binary from $KINECORR_BIN or PATH) and stopped on close.
+"""
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.vector.utils import batch_space
+
+from .client import Session
+from .server import LocalServer
+
+ACTION_BOUND = 5.0  # actions are offsets in units of action_scale (0.25 rad by default)
+
+
+class _Remote:
+    """A session plus, when no endpoint is given, the local server it runs on."""
+
+    def __init__(self, endpoint, num_envs, seed, task_overrides, server_args):
+        self.server = None
+        if endpoint is None:
+            self.server = LocalServer(*server_args)
+            endpoint = self.server.endpoint
+        self.endpoint, self.num_envs, self.task_overrides = endpoint, num_envs, task_overrides
+        self.session = Session(endpoint, num_envs, seed or 0, task_overrides)
+
+    def reopen(self, seed):
+        self.session.close()
+        self.session = Session(self.endpoint, self.num_envs, seed, self.task_overrides)
+
+    def close(self):
+        if self.session is not None:
+            self.session.close()
+            self.session = None
+        if self.server is not None:
+            self.server.close()
+            self.server = None
+
+
+def _spaces(session):
+    obs = gym.spaces.Box(-np.inf, np.inf, (session.observation_size,), np.float32)
+    act = gym.spaces.Box(-ACTION_BOUND, ACTION_BOUND, (session.action_size,), np.float32)
+    return obs, act
+
+
+class H1ImitationEnv(gym.Env):
+    """Unitree H1 imitating a human walk; reward exp(-d_C / sigma) (docs/task.md).
+
+    Observation: 159 float32 (docs/task.md). Action: 19 joint target offsets in units of the
+    task's action_scale. Episodes end on falls (terminated) or at the episode length (truncated).
+    `info["terms"]` holds each reward term's value.
+    """
+
+    metadata = {"render_modes": []}
+
+    def __init__(self, endpoint: str | None = None, seed: int = 0, task_overrides: str = "", server_args: tuple = ()):
+        self._remote = _Remote(endpoint, 1, seed, task_overrides, server_args)
+        self.observation_space, self.action_space = _spaces(self._remote.session)
+        self._pending = None
+
+    def reset(self, *, seed=None, options=None):
+        super().reset(seed=seed)
+        if seed is not None:
+            self._remote.reopen(seed)
+            obs = self._remote.session.first_observation[0]
+        elif self._pending is not None:
+            obs = self._pending  # the server already began the next episode
+        else:
+            obs = self._remote.session.reset()[0]
+        self._pending = None
+        return obs.copy(), {}
+
+    def step(self, action):
+        out = self._remote.session.step(np.asarray(action, np.float32).reshape(1, -1))
+        terminated, truncated = bool(out["terminated"][0]), bool(out["truncated"][0])
+        obs = out["observation"][0]
+        if terminated or truncated:
+            self._pending = obs.copy()
+            obs = out["final_observation"][0]
+        info = {"terms": dict(zip(self._remote.session.terms, out["terms"][0].tolist()))}
+        return obs.copy(), float(out["reward"][0]), terminated, truncated, info
+
+    def close(self):
+        self._remote.close()
+
+
+class RemoteVecEnv(gym.vector.VectorEnv):
+    """N envs in one server session, stepped with one request.
+
+    Auto-reset mode SAME_STEP: an env that finishes is reset inside the step; the returned
+    observation is its new episode's first, the finished episode's last is in
+    `info["final_obs"]` (masked by `info["_final_obs"]`). `info["terms"]` is N x terms.
+    """
+
+    metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
+
+    def __init__(self, num_envs: int = 1, endpoint: str | None = None, seed: int = 0, task_overrides: str = "", server_args: tuple = (), **kwargs):
+        self._remote = _Remote(endpoint, num_envs, seed, task_overrides, server_args)
+        s = self._remote.session
+        self.num_envs = num_envs
+        self.single_observation_space, self.single_action_space = _spaces(s)
+        self.observation_space = batch_space(self.single_observation_space, num_envs)
+        self.action_space = batch_space(self.single_action_space, num_envs)
+        self.term_names = s.terms
+
+    def reset(self, *, seed=None, options=None):
+        if seed is not None:
+            self._remote.reopen(int(seed if np.isscalar(seed) else seed[0]))
+            return self._remote.session.first_observation.copy(), {}
+        return self._remote.session.reset().copy(), {}
+
+    def step(self, actions):
+        out = self._remote.session.step(actions)
+        done = out["terminated"] | out["truncated"]
+        info = {"terms": out["terms"], "final_obs": out["final_observation"], "_final_obs": done}
+        return out["observation"], out["reward"], out["terminated"], out["truncated"], info
+
+    def close_extras(self, **kwargs):
+        self._remote.close()

@@ -1,0 +1,204 @@
+//! Kinecorr's wire protocol (see `docs/protocol.md`): Zenoh key expressions and the request and
+//! reply messages, serde structs encoded in bincode's classic layout: little-endian fixed-width
+//! integers, a u32 tag before each enum variant, a u64 length before each sequence or string.
+//! That layout lets the Python client read arrays with `numpy.frombuffer`, no per-element work.
+
+#![warn(missing_docs)]
+
+use serde::{Deserialize, Serialize};
+
+/// Checked when a session is opened; a client speaking another version is refused.
+pub const PROTOCOL_VERSION: u32 = 1;
+
+/// Largest request the server decodes, bytes (configurable on the server; this is the default).
+pub const DEFAULT_MAX_MESSAGE_BYTES: usize = 16 << 20;
+
+/// Key expressions: everything of server `id` lives under `kinecorr/<id>/`.
+pub mod keys {
+    /// Opening sessions (and server info).
+    pub fn open(server: &str) -> String {
+        format!("kinecorr/{server}/open")
+    }
+    /// Requests of one session.
+    pub fn session(server: &str, session: u64) -> String {
+        format!("kinecorr/{server}/session/{session}")
+    }
+    /// The queryable a server declares: all of its keys.
+    pub fn server(server: &str) -> String {
+        format!("kinecorr/{server}/**")
+    }
+    /// Liveliness token announcing a server; the last chunk is its free env capacity at start.
+    pub fn announce(server: &str, capacity: usize) -> String {
+        format!("kinecorr/announce/{server}/{capacity}")
+    }
+}
+
+/// A request from a client.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Request {
+    /// Open a session with its own envs.
+    Open(Open),
+    /// Step every env of a session.
+    Step(Step),
+    /// Reset some envs of a session.
+    Reset(Reset),
+    /// Close a session and free its envs.
+    Close(Close),
+}
+
+/// Open a session.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Open {
+    /// Must equal [`PROTOCOL_VERSION`].
+    pub protocol_version: u32,
+    /// A random number the client picks; later requests must carry it.
+    pub client: u64,
+    /// Envs in the session.
+    pub num_envs: u32,
+    /// Env k is seeded `seed + k`.
+    pub seed: u64,
+    /// TOML merged over the server's task config for this session only (reward-shaping
+    /// experiments without a restart); empty for none.
+    pub task_overrides: String,
+}
+
+/// Step all envs of a session.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Step {
+    /// The session.
+    pub session: u64,
+    /// The client that opened it.
+    pub client: u64,
+    /// num_envs x action_size values, row-major.
+    pub actions: Vec<f32>,
+}
+
+/// Reset envs of a session.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Reset {
+    /// The session.
+    pub session: u64,
+    /// The client that opened it.
+    pub client: u64,
+    /// Env indices to reset; empty resets all.
+    pub envs: Vec<u32>,
+}
+
+/// Close a session.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Close {
+    /// The session.
+    pub session: u64,
+    /// The client that opened it.
+    pub client: u64,
+}
+
+/// A reply from the server.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub enum Reply {
+    /// The session is open.
+    Opened(Opened),
+    /// One step of every env.
+    Stepped(Stepped),
+    /// Observations of all envs after a reset.
+    Observations(Observations),
+    /// The session is closed.
+    Closed,
+    /// The request failed.
+    Error(ErrorReply),
+}
+
+/// A new session's facts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Opened {
+    /// Its id.
+    pub session: u64,
+    /// Envs.
+    pub num_envs: u32,
+    /// Values per observation.
+    pub observation_size: u32,
+    /// Values per action.
+    pub action_size: u32,
+    /// Control steps per episode (truncation).
+    pub episode_steps: u32,
+    /// Reward term names, the column order of `Stepped::terms`.
+    pub terms: Vec<String>,
+    /// The session is freed after this many seconds without a request.
+    pub lease_s: f64,
+    /// Observations of all envs at the start.
+    pub observation: Vec<f32>,
+}
+
+/// One batched step (see `docs/task.md` for auto-reset semantics).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Stepped {
+    /// num_envs x observation_size.
+    pub observation: Vec<f32>,
+    /// num_envs.
+    pub reward: Vec<f32>,
+    /// num_envs x terms.
+    pub terms: Vec<f32>,
+    /// num_envs, 0 or 1.
+    pub terminated: Vec<u8>,
+    /// num_envs, 0 or 1.
+    pub truncated: Vec<u8>,
+    /// num_envs x observation_size: the finished episode's last observation where done.
+    pub final_observation: Vec<f32>,
+}
+
+/// Observations of all envs.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Observations {
+    /// num_envs x observation_size.
+    pub observation: Vec<f32>,
+}
+
+/// Error codes. Recoverable errors leave the session as it was; fatal ones mean the session (or
+/// the request's target) is gone and a new session is needed.
+pub mod codes {
+    /// Undecodable bytes (recoverable: fix the request).
+    pub const MALFORMED: u32 = 1;
+    /// Larger than the server's message limit (recoverable).
+    pub const TOO_LARGE: u32 = 2;
+    /// Another protocol version (fatal for that client).
+    pub const VERSION: u32 = 3;
+    /// No such session, or its lease expired (fatal: open a new one).
+    pub const UNKNOWN_SESSION: u32 = 4;
+    /// The session belongs to another client (recoverable for the right client).
+    pub const NOT_YOURS: u32 = 5;
+    /// Bad actions, indices or options (recoverable).
+    pub const BAD_REQUEST: u32 = 6;
+    /// Server limits reached: sessions or envs (recoverable later).
+    pub const CAPACITY: u32 = 7;
+    /// The server failed (fatal for the session).
+    pub const INTERNAL: u32 = 8;
+}
+
+/// A failed request.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ErrorReply {
+    /// One of [`codes`].
+    pub code: u32,
+    /// Whether the session is unusable after this.
+    pub fatal: bool,
+    /// What was wrong and what was expected.
+    pub message: String,
+}
+
+fn config() -> bincode::config::Configuration<bincode::config::LittleEndian, bincode::config::Fixint, bincode::config::NoLimit> {
+    bincode::config::legacy()
+}
+
+/// Encodes a message.
+pub fn encode<T: Serialize>(message: &T) -> Vec<u8> {
+    bincode::serde::encode_to_vec(message, config()).expect("protocol messages always encode")
+}
+
+/// Decodes a message that must use all the bytes.
+pub fn decode<T: for<'de> Deserialize<'de>>(bytes: &[u8]) -> Result<T, String> {
+    let (value, used) = bincode::serde::decode_from_slice(bytes, config()).map_err(|e| e.to_string())?;
+    if used != bytes.len() {
+        return Err(format!("{} trailing bytes after the message", bytes.len() - used));
+    }
+    Ok(value)
+}

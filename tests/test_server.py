@@ -1,0 +1,156 @@
+"""`kinecorr serve` and the Python client end to end: the real server binary on a free loopback
+port, real Zenoh sessions, Gymnasium's checker, and every bad input of the protocol."""
+
+import subprocess
+import sys
+import time
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+from conftest import ROOT
+
+sys.path.insert(0, str(ROOT / "client_py"))
+import kinecorr_client  # noqa: E402  (registers the env ids)
+from kinecorr_client import KinecorrError, LocalServer, Session, protocol  # noqa: E402
+
+
+@pytest.fixture(scope="module")
+def server(kinecorr_bin):
+    with LocalServer("--max-sessions", "4", "--lease-s", "2", cwd=str(ROOT)) as s:
+        yield s
+
+
+def test_gym_make_runs_an_episode_through_the_server(server):
+    env = gym.make("kinecorr/H1Imitation-v0", endpoint=server.endpoint)
+    obs, _ = env.reset(seed=1)
+    assert obs.shape == (159,) and obs.dtype == np.float32
+    for _ in range(20):
+        obs, reward, terminated, truncated, info = env.step(np.zeros(19, np.float32))
+        assert 0.0 < reward <= 1.0
+        assert set(info["terms"]) == {"correspondence", "alive", "action_rate", "torque", "joint_limit"}
+        if terminated or truncated:
+            obs, _ = env.reset()
+    env.close()
+
+
+def test_the_module_id_form_and_check_env(server):
+    env = gym.make("kinecorr_client:kinecorr/H1Imitation-v0", endpoint=server.endpoint)
+    check_env(env.unwrapped, skip_render_check=True)
+    env.close()
+
+
+def test_the_vector_env_steps_all_envs_in_one_request(server):
+    v = gym.make_vec("kinecorr/H1Imitation-v0", num_envs=4, vectorization_mode="vector_entry_point", endpoint=server.endpoint)
+    obs, _ = v.reset(seed=2)
+    assert obs.shape == (4, 159)
+    obs, reward, terminated, truncated, info = v.step(np.zeros((4, 19), np.float32))
+    assert reward.shape == (4,) and terminated.dtype == bool and info["terms"].shape == (4, 5)
+    assert v.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
+    v.close()
+
+
+def test_the_same_seed_gives_the_same_observation_bytes(server):
+    def run():
+        s = Session(server.endpoint, 2, seed=11)
+        frames = [s.first_observation.tobytes()]
+        for k in range(10):
+            frames.append(s.step(np.full((2, 19), 0.1 * np.sin(k), np.float32))["observation"].tobytes())
+        s.close()
+        return frames
+    assert run() == run()
+
+
+def test_two_clients_are_isolated(server):
+    a = Session(server.endpoint, 1, seed=5)
+    b = Session(server.endpoint, 1, seed=5)
+    for k in range(10):
+        oa = a.step(np.zeros((1, 19), np.float32))["observation"]
+        ob = b.step(np.full((1, 19), 3.0 if k % 2 else -3.0, np.float32))["observation"]
+    assert not np.array_equal(oa, ob)
+    # b's wild actions did not touch a: a fresh session with a's seed and actions matches it.
+    c = Session(server.endpoint, 1, seed=5)
+    for _ in range(10):
+        oc = c.step(np.zeros((1, 19), np.float32))["observation"]
+    assert np.array_equal(oa, oc)
+    # Nobody steps another client's session.
+    with pytest.raises(KinecorrError) as e:
+        b.request(a.key, protocol.step_request(a.id, b.client, np.zeros((1, 19))))
+    assert e.value.code == 5 and "belongs to another client" in e.value.message
+    for s in (a, b, c):
+        s.close()
+
+
+def expect_error(session, payload, code, text, key=None):
+    with pytest.raises(KinecorrError) as e:
+        session.request(key or session.key, payload)
+    assert e.value.code == code, e.value
+    assert text in e.value.message, e.value.message
+
+
+def test_bad_inputs_get_clear_errors_and_the_server_keeps_serving(server):
+    s = Session(server.endpoint, 2, seed=3)
+    expect_error(s, protocol.step_request(s.id, s.client, np.zeros(37)), 6, "expected 38 values (2 envs x 19), got 37")
+    bad = np.zeros((2, 19), np.float32)
+    bad[1, 4] = np.nan
+    expect_error(s, protocol.step_request(s.id, s.client, bad), 6, "env 1 joint 4 is NaN")
+    expect_error(s, protocol.step_request(999, s.client, np.zeros(38)), 4, "no session 999")
+    expect_error(s, b"\xff\xff\xff\xff garbage", 1, "undecodable request")
+    expect_error(s, protocol.open_request(1, 1, 0, version=99), 3, "protocol version 99; this server speaks 1", key="kinecorr/kinecorr/open")
+    expect_error(s, protocol.open_request(1, 100000, 0), 7, "a session may have 1 to", key="kinecorr/kinecorr/open")
+    expect_error(s, protocol.open_request(1, 1, 0, "[reward]\nsigma = -1\n"), 6, "reward.sigma", key="kinecorr/kinecorr/open")
+    expect_error(s, protocol.reset_request(s.id, s.client, [7]), 6, "env index 7 out of range")
+    with pytest.raises(ValueError, match="expected \\(2, 19\\)"):
+        s.step(np.zeros((3, 19)))
+    # After all that, the session still steps.
+    out = s.step(np.zeros((2, 19), np.float32))
+    assert out["observation"].shape == (2, 159)
+    s.close()
+
+
+def test_an_oversized_message_is_refused(kinecorr_bin):
+    with LocalServer("--max-message-bytes", "1000", cwd=str(ROOT)) as small:
+        s = Session(small.endpoint, 1)
+        expect_error(s, protocol.step_request(s.id, s.client, np.zeros(5000)), 2, "limit is 1000")
+        assert s.step(np.zeros((1, 19), np.float32))["reward"].shape == (1,)
+        s.close()
+
+
+def test_a_reward_shaping_experiment_is_a_session_option(server):
+    s = Session(server.endpoint, 1, seed=1, task_overrides="[reward.weights]\ncorrespondence = 0.0\nalive = 2.0\n")
+    out = s.step(np.zeros((1, 19), np.float32))
+    assert out["reward"][0] == pytest.approx(2.0)
+    s.close()
+
+
+def test_a_vanished_clients_session_is_freed_after_its_lease(kinecorr_bin):
+    with LocalServer("--max-sessions", "1", "--lease-s", "1", cwd=str(ROOT)) as one:
+        code = f"import sys; sys.path.insert(0, {str(ROOT / 'client_py')!r}); from kinecorr_client import Session; s = Session({one.endpoint!r}, 1); print(s.id, flush=True); import time; time.sleep(60)"
+        child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+        assert child.stdout.readline().strip()
+        with pytest.raises(KinecorrError) as e:
+            Session(one.endpoint, 1)
+        assert e.value.code == 7  # the only slot is taken
+        child.kill()
+        child.wait()
+        time.sleep(2.5)
+        s = Session(one.endpoint, 1)  # the lease ran out: the slot is free again
+        s.close()
+
+
+def test_without_an_endpoint_the_client_starts_and_stops_a_local_server(kinecorr_bin):
+    env = gym.make("kinecorr/H1Imitation-v0", server_args=())
+    proc = env.unwrapped._remote.server.proc
+    env.reset(seed=0)
+    env.step(np.zeros(19, np.float32))
+    env.close()
+    assert proc.poll() is not None, "the local server stops on close"
+
+
+def test_a_missing_binary_is_a_clear_error(monkeypatch):
+    monkeypatch.setenv("KINECORR_BIN", "/nonexistent/kinecorr")
+    monkeypatch.setenv("PATH", "/nonexistent")
+    with pytest.raises(FileNotFoundError, match="set KINECORR_BIN"):
+        LocalServer()

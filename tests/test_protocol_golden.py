@@ -1,0 +1,40 @@
+"""The Python client's encoders and decoders against the golden byte vectors the Rust suite pins."""
+
+import json
+
+import numpy as np
+import pytest
+
+from conftest import ROOT
+from kinecorr_client import protocol
+
+GOLDEN = {k: bytes.fromhex(v) for k, v in json.loads((ROOT / "tests/golden/protocol.json").read_text()).items()}
+
+
+def test_requests_encode_to_the_golden_bytes():
+    assert protocol.open_request(0x0102030405060708, 2, 42, "a") == GOLDEN["open"]
+    assert protocol.step_request(7, 9, np.array([1.0, -0.5])) == GOLDEN["step"]
+    assert protocol.reset_request(7, 9, [0, 3]) == GOLDEN["reset"]
+    assert protocol.close_request(7, 9) == GOLDEN["close"]
+
+
+def test_replies_decode_from_the_golden_bytes():
+    tag, o = protocol.decode_reply(GOLDEN["opened"])
+    assert tag == protocol.OPENED
+    assert (o["session"], o["num_envs"], o["observation_size"], o["action_size"], o["episode_steps"]) == (7, 1, 2, 1, 1000)
+    assert o["terms"] == ["correspondence"] and o["lease_s"] == 30.0
+    assert o["observation"].tolist() == [0.25, 2.0]
+    tag, s = protocol.decode_reply(GOLDEN["stepped"])
+    assert tag == protocol.STEPPED
+    assert s["observation"].tolist() == [1.0] and s["reward"].tolist() == [0.5]
+    assert s["terminated"].tolist() == [1] and s["truncated"].tolist() == [0] and s["final_observation"].tolist() == [-1.0]
+    assert protocol.decode_reply(GOLDEN["observations"])[1]["observation"].tolist() == [3.0]
+    assert protocol.decode_reply(GOLDEN["closed"]) == (protocol.CLOSED, {})
+    with pytest.raises(protocol.KinecorrError) as e:
+        protocol.decode_reply(GOLDEN["error"])
+    assert e.value.code == 4 and e.value.fatal and e.value.message == "gone"
+
+
+def test_arrays_are_read_without_copies():
+    _, s = protocol.decode_reply(GOLDEN["stepped"])
+    assert s["observation"].base is not None, "numpy views into the reply buffer"

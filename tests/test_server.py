@@ -154,3 +154,25 @@ def test_a_missing_binary_is_a_clear_error(monkeypatch):
     monkeypatch.setenv("PATH", "/nonexistent")
     with pytest.raises(FileNotFoundError, match="set KINECORR_BIN"):
         LocalServer()
+
+
+def test_two_servers_feed_one_vector_env(server, kinecorr_bin):
+    with LocalServer(cwd=str(ROOT)) as second:
+        v = gym.make_vec("kinecorr/H1Imitation-v0", num_envs=5, vectorization_mode="vector_entry_point", endpoint=[server.endpoint, second.endpoint], seed=3)
+        remotes = v.unwrapped._remotes if hasattr(v, "unwrapped") else v._remotes
+        assert [r.session.num_envs for r in remotes] == [3, 2]
+        assert [r.endpoint for r in remotes] == [server.endpoint, second.endpoint]
+        obs, _ = v.reset()
+        assert obs.shape == (5, 159)
+        obs, reward, terminated, truncated, info = v.step(np.zeros((5, 19), np.float32))
+        assert obs.shape == (5, 159) and reward.shape == (5,) and info["terms"].shape == (5, 5)
+        v.close()
+    # Env j keeps seed + j wherever it lives: envs 3 and 4 (second server) match a one-server batch.
+    single = gym.make_vec("kinecorr/H1Imitation-v0", num_envs=5, vectorization_mode="vector_entry_point", endpoint=server.endpoint, seed=3)
+    o1, _ = single.reset(seed=3)
+    single.close()
+    with LocalServer(cwd=str(ROOT)) as second:
+        split = gym.make_vec("kinecorr/H1Imitation-v0", num_envs=5, vectorization_mode="vector_entry_point", endpoint=[server.endpoint, second.endpoint], seed=3)
+        o2, _ = split.reset(seed=3)
+        split.close()
+    assert np.array_equal(o1, o2)

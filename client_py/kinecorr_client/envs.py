@@ -6,6 +6,8 @@ server session and step in one request. With no endpoint a local server is start
 `kinecorr` binary from $KINECORR_BIN or PATH) and stopped on close.
 """
 
+from concurrent.futures import ThreadPoolExecutor
+
 import gymnasium as gym
 import numpy as np
 from gymnasium.vector.utils import batch_space
@@ -88,8 +90,10 @@ class H1ImitationEnv(gym.Env):
 
 
 class RemoteVecEnv(gym.vector.VectorEnv):
-    """N envs in one server session, stepped with one request.
+    """N envs in server sessions, each session stepped with one request.
 
+    `endpoint` may be a list: the envs are spread over one session per server (as evenly as
+    possible) and all sessions step concurrently, so two servers give one trainer twice the envs.
     Auto-reset mode SAME_STEP: an env that finishes is reset inside the step; the returned
     observation is its new episode's first, the finished episode's last is in
     `info["final_obs"]` (masked by `info["_final_obs"]`). `info["terms"]` is N x terms.
@@ -97,26 +101,44 @@ class RemoteVecEnv(gym.vector.VectorEnv):
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
 
-    def __init__(self, num_envs: int = 1, endpoint: str | None = None, seed: int = 0, task_overrides: str = "", server_args: tuple = (), **kwargs):
-        self._remote = _Remote(endpoint, num_envs, seed, task_overrides, server_args)
-        s = self._remote.session
+    def __init__(self, num_envs: int = 1, endpoint=None, seed: int = 0, task_overrides: str = "", server_args: tuple = (), **kwargs):
+        endpoints = endpoint if isinstance(endpoint, (list, tuple)) else [endpoint]
+        if len(endpoints) > num_envs:
+            raise ValueError(f"{len(endpoints)} servers for {num_envs} envs: expected at least one env per server")
+        shares = [num_envs // len(endpoints) + (k < num_envs % len(endpoints)) for k in range(len(endpoints))]
+        # Env j of the whole batch keeps seed + j wherever it lives.
+        offsets = np.concatenate([[0], np.cumsum(shares)[:-1]]).astype(int)
+        self._remotes = [_Remote(e, n, seed + int(o), task_overrides, server_args) for e, n, o in zip(endpoints, shares, offsets)]
+        self._pool = ThreadPoolExecutor(max_workers=len(self._remotes)) if len(self._remotes) > 1 else None
+        s = self._remotes[0].session
         self.num_envs = num_envs
         self.single_observation_space, self.single_action_space = _spaces(s)
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.term_names = s.terms
+        self._bounds = np.concatenate([[0], np.cumsum(shares)]).astype(int)
+
+    def _each(self, fn):
+        if self._pool is None:
+            return [fn(0, self._remotes[0])]
+        return list(self._pool.map(lambda kr: fn(*kr), enumerate(self._remotes)))
 
     def reset(self, *, seed=None, options=None):
         if seed is not None:
-            self._remote.reopen(int(seed if np.isscalar(seed) else seed[0]))
-            return self._remote.session.first_observation.copy(), {}
-        return self._remote.session.reset().copy(), {}
+            base = int(seed if np.isscalar(seed) else seed[0])
+            self._each(lambda k, r: r.reopen(base + int(self._bounds[k])))
+            return np.concatenate([r.session.first_observation for r in self._remotes]), {}
+        return np.concatenate(self._each(lambda k, r: r.session.reset())), {}
 
     def step(self, actions):
-        out = self._remote.session.step(actions)
-        done = out["terminated"] | out["truncated"]
-        info = {"terms": out["terms"], "final_obs": out["final_observation"], "_final_obs": done}
-        return out["observation"], out["reward"], out["terminated"], out["truncated"], info
+        actions = np.asarray(actions, np.float32)
+        outs = self._each(lambda k, r: r.session.step(actions[self._bounds[k] : self._bounds[k + 1]]))
+        cat = {key: np.concatenate([o[key] for o in outs]) for key in outs[0]}
+        done = cat["terminated"] | cat["truncated"]
+        info = {"terms": cat["terms"], "final_obs": cat["final_observation"], "_final_obs": done}
+        return cat["observation"], cat["reward"], cat["terminated"], cat["truncated"], info
 
     def close_extras(self, **kwargs):
-        self._remote.close()
+        self._each(lambda k, r: r.close())
+        if self._pool is not None:
+            self._pool.shutdown()

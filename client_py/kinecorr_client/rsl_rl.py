@@ -1,0 +1,52 @@
+"""An rsl-rl (rsl-rl-lib 5.5) environment over Kinecorr servers.
+
+`RslRlVecEnv` implements rsl_rl's `VecEnv` contract: TensorDict observations with "policy" and
+"critic" groups, `step` resetting finished envs itself, `extras["time_outs"]` for bootstrapping
+on truncation, and per-term reward means in `extras["log"]` (logged as `Episode_Reward/<term>`).
+"""
+
+import numpy as np
+import torch
+from rsl_rl.env import VecEnv
+from tensordict import TensorDict
+
+from .envs import RemoteVecEnv
+
+
+class RslRlVecEnv(VecEnv):
+    """`num_envs` H1 imitation envs on one or more servers (`endpoint`: a string or a list)."""
+
+    def __init__(self, num_envs: int, endpoint=None, seed: int = 0, task_overrides: str = "", device: str = "cpu", server_args: tuple = ()):
+        self.vec = RemoteVecEnv(num_envs=num_envs, endpoint=endpoint, seed=seed, task_overrides=task_overrides, server_args=server_args)
+        self.num_envs = num_envs
+        self.num_actions = self.vec.single_action_space.shape[0]
+        session = self.vec._remotes[0].session
+        self.max_episode_length = int(session.info["episode_steps"])
+        self.device = torch.device(device)
+        self.cfg = {"num_envs": num_envs, "endpoint": endpoint, "seed": seed, "task_overrides": task_overrides}
+        self.episode_length_buf = torch.zeros(num_envs, dtype=torch.long, device=self.device)
+        self._obs = torch.as_tensor(np.concatenate([r.session.first_observation for r in self.vec._remotes]), device=self.device)
+        self.term_names = self.vec.term_names
+
+    def _wrap(self, obs: torch.Tensor) -> TensorDict:
+        return TensorDict({"policy": obs, "critic": obs}, batch_size=[self.num_envs], device=self.device)
+
+    def get_observations(self) -> TensorDict:
+        return self._wrap(self._obs)
+
+    def step(self, actions: torch.Tensor):
+        a = actions.detach().to("cpu", torch.float32).numpy()
+        obs, reward, terminated, truncated, info = self.vec.step(a)
+        self._obs = torch.as_tensor(obs, device=self.device)
+        dones = terminated | truncated
+        self.episode_length_buf += 1
+        self.episode_length_buf[torch.as_tensor(dones, device=self.device)] = 0
+        terms = info["terms"]
+        extras = {
+            "time_outs": torch.as_tensor(truncated, device=self.device),
+            "log": {f"Episode_Reward/{name}": float(terms[:, k].mean()) for k, name in enumerate(self.term_names)},
+        }
+        return self._wrap(self._obs), torch.as_tensor(reward, device=self.device), torch.as_tensor(dones, device=self.device).long(), extras
+
+    def close(self):
+        self.vec.close()

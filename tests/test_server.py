@@ -176,3 +176,19 @@ def test_two_servers_feed_one_vector_env(server, kinecorr_bin):
         o2, _ = split.reset(seed=3)
         split.close()
     assert np.array_equal(o1, o2)
+
+
+def test_a_dead_server_raises_a_timeout_and_a_new_one_can_be_used(kinecorr_bin):
+    from kinecorr_client import KinecorrTimeout
+
+    first = LocalServer(cwd=str(ROOT))
+    s = Session(first.endpoint, 1, timeout=2.0)
+    s.step(np.zeros((1, 19), np.float32))
+    first.close()
+    with pytest.raises(KinecorrTimeout):
+        s.step(np.zeros((1, 19), np.float32))
+    s.zenoh.close()
+    with LocalServer(cwd=str(ROOT)) as again:  # a restart: same Python process, new session
+        t = Session(again.endpoint, 1)
+        assert t.step(np.zeros((1, 19), np.float32))["reward"].shape == (1,)
+        t.close()

@@ -17,9 +17,42 @@ fn actions(n: usize, k: usize) -> Vec<f32> {
     (0..n).map(|j| (((k * n + j) as f32) * 0.618).sin() * 0.3).collect()
 }
 
+/// `bench-sim MOTION_DIR inprocess ENVS STEPS`: median microseconds per batched step of ENVS envs
+/// (the in-process side of the transport benchmark).
+fn inprocess(dir: &std::path::Path, envs: usize, steps: usize) {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let motion = load_deepmimic(dir.join("humanoid3d_walk.txt"), dir.join("humanoid.urdf"), 0.25).expect("default walk");
+    let path = root.join("configs/robots/h1.urdf");
+    let model = KinematicModel::from_urdf_file(&path).expect("h1");
+    let urdf = urdf_rs::read_file(&path).expect("h1");
+    let rc = RetargetingConfig::from_file(root.join("configs/retarget.toml")).expect("retarget.toml");
+    let cfg = TaskConfig::from_file(root.join("configs/h1_imitation.toml")).expect("h1_imitation.toml");
+    let mut b = BatchEnv::new(cfg, &motion, model, urdf, &rc, envs, 0).expect("batch");
+    let a = b.action_size() * envs;
+    let zero = vec![0.0f32; a];
+    for _ in 0..3 {
+        b.step(&zero).expect("step");
+    }
+    let mut times: Vec<f64> = (0..steps)
+        .map(|_| {
+            let t = Instant::now();
+            std::hint::black_box(b.step(&zero).expect("step"));
+            t.elapsed().as_secs_f64() * 1e6
+        })
+        .collect();
+    times.sort_by(f64::total_cmp);
+    println!("{}", serde_json::json!({"envs": envs, "median_step_us": times[times.len() / 2]}));
+}
+
 fn main() {
+    let all: Vec<String> = std::env::args().collect();
+    if all.get(2).map(String::as_str) == Some("inprocess") {
+        let envs = all.get(3).and_then(|s| s.parse().ok()).expect("envs");
+        let steps = all.get(4).and_then(|s| s.parse().ok()).expect("steps");
+        return inprocess(std::path::Path::new(&all[1]), envs, steps);
+    }
     let mut args = std::env::args().skip(1);
-    let dir = PathBuf::from(args.next().expect("usage: bench-sim MOTION_DIR [envs] [seconds]"));
+    let dir = PathBuf::from(args.next().expect("usage: bench-sim MOTION_DIR [envs] [seconds] | bench-sim MOTION_DIR inprocess ENVS STEPS"));
     let envs: usize = args.next().map(|s| s.parse().expect("envs")).unwrap_or(16);
     let seconds: f64 = args.next().map(|s| s.parse().expect("seconds")).unwrap_or(3.0);
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");

@@ -1,0 +1,81 @@
+"""Remote batched stepping through `kinecorr serve` against the same envs stepped in-process, for
+1, 16, 64 and 256 envs per request, plus the per-request overhead; gymnasium's AsyncVectorEnv
+overhead (no-op envs with H1-sized spaces, shared memory) is the anchor, measured in the same run.
+
+Usage: bench.py KINECORR_BIN BENCH_SIM_BIN MOTION_DIR [--sizes 1 16 64 256]
+"""
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import time
+
+import gymnasium as gym
+import numpy as np
+
+sys.path.insert(0, "client_py")
+from kinecorr_client import LocalServer, Session  # noqa: E402
+
+
+class NoOp(gym.Env):
+    observation_space = gym.spaces.Box(-np.inf, np.inf, (159,), np.float32)
+    action_space = gym.spaces.Box(-5, 5, (19,), np.float32)
+
+    def reset(self, *, seed=None, options=None):
+        return np.zeros(159, np.float32), {}
+
+    def step(self, action):
+        return np.zeros(159, np.float32), 0.0, False, False, {}
+
+
+def async_overhead_us(workers=2, steps=2000):
+    v = gym.vector.AsyncVectorEnv([NoOp for _ in range(workers)], shared_memory=True)
+    v.reset()
+    a = np.zeros((workers, 19), np.float32)
+    times = []
+    for _ in range(steps):
+        t = time.perf_counter()
+        v.step(a)
+        times.append(time.perf_counter() - t)
+    v.close()
+    return 1e6 * statistics.median(times)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("kinecorr")
+    ap.add_argument("bench_sim")
+    ap.add_argument("motion_dir")
+    ap.add_argument("--sizes", type=int, nargs="+", default=[1, 16, 64, 256])
+    args = ap.parse_args()
+    import os
+    os.environ["KINECORR_BIN"] = args.kinecorr
+    rows = []
+    with LocalServer() as server:
+        for n in args.sizes:
+            steps = max(10, 2000 // n)
+            s = Session(server.endpoint, n, seed=0)
+            zero = np.zeros((n, 19), np.float32)
+            for _ in range(3):
+                s.step(zero)
+            times = []
+            for _ in range(steps):
+                t = time.perf_counter()
+                s.step(zero)
+                times.append(time.perf_counter() - t)
+            s.close()
+            remote = 1e6 * statistics.median(times)
+            local = json.loads(subprocess.run([args.bench_sim, args.motion_dir, "inprocess", str(n), str(steps)], capture_output=True, text=True, check=True).stdout)["median_step_us"]
+            rows.append((n, remote, local))
+    anchor = async_overhead_us()
+    print(f"gymnasium AsyncVectorEnv overhead (2 no-op workers, H1-sized spaces): {anchor:.0f} us per vector step")
+    print("| envs per request | remote step (us) | in-process step (us) | remote throughput / in-process | overhead per request (us) | overhead / AsyncVectorEnv |")
+    print("|---|---|---|---|---|---|")
+    for n, remote, local in rows:
+        print(f"| {n} | {remote:.0f} | {local:.0f} | {100 * local / remote:.1f}% | {remote - local:.0f} | {(remote - local) / anchor:.2f}x |")
+
+
+if __name__ == "__main__":
+    main()

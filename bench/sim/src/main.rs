@@ -17,19 +17,33 @@ fn actions(n: usize, k: usize) -> Vec<f32> {
     (0..n).map(|j| (((k * n + j) as f32) * 0.618).sin() * 0.3).collect()
 }
 
+/// The default walk, H1 and the project's configs.
+struct Assets {
+    motion: kinecorr_motion::Motion,
+    model: KinematicModel,
+    urdf: urdf_rs::Robot,
+    rc: RetargetingConfig,
+    cfg: TaskConfig,
+}
+
+fn load(dir: &std::path::Path) -> Assets {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let path = root.join("configs/robots/h1.urdf");
+    Assets {
+        motion: load_deepmimic(dir.join("humanoid3d_walk.txt"), dir.join("humanoid.urdf"), 0.25).expect("default walk"),
+        model: KinematicModel::from_urdf_file(&path).expect("h1"),
+        urdf: urdf_rs::read_file(&path).expect("h1"),
+        rc: RetargetingConfig::from_file(root.join("configs/retarget.toml")).expect("retarget.toml"),
+        cfg: TaskConfig::from_file(root.join("configs/h1_imitation.toml")).expect("h1_imitation.toml"),
+    }
+}
+
 /// `bench-sim MOTION_DIR inprocess ENVS STEPS`: median microseconds per batched step of ENVS envs
 /// (the in-process side of the transport benchmark).
 fn inprocess(dir: &std::path::Path, envs: usize, steps: usize) {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let motion = load_deepmimic(dir.join("humanoid3d_walk.txt"), dir.join("humanoid.urdf"), 0.25).expect("default walk");
-    let path = root.join("configs/robots/h1.urdf");
-    let model = KinematicModel::from_urdf_file(&path).expect("h1");
-    let urdf = urdf_rs::read_file(&path).expect("h1");
-    let rc = RetargetingConfig::from_file(root.join("configs/retarget.toml")).expect("retarget.toml");
-    let cfg = TaskConfig::from_file(root.join("configs/h1_imitation.toml")).expect("h1_imitation.toml");
-    let mut b = BatchEnv::new(cfg, &motion, model, urdf, &rc, envs, 0).expect("batch");
-    let a = b.action_size() * envs;
-    let zero = vec![0.0f32; a];
+    let a = load(dir);
+    let mut b = BatchEnv::new(a.cfg, &a.motion, a.model, a.urdf, &a.rc, envs, 0).expect("batch");
+    let zero = vec![0.0f32; b.action_size() * envs];
     for _ in 0..3 {
         b.step(&zero).expect("step");
     }
@@ -55,13 +69,7 @@ fn main() {
     let dir = PathBuf::from(args.next().expect("usage: bench-sim MOTION_DIR [envs] [seconds] | bench-sim MOTION_DIR inprocess ENVS STEPS"));
     let envs: usize = args.next().map(|s| s.parse().expect("envs")).unwrap_or(16);
     let seconds: f64 = args.next().map(|s| s.parse().expect("seconds")).unwrap_or(3.0);
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let motion = load_deepmimic(dir.join("humanoid3d_walk.txt"), dir.join("humanoid.urdf"), 0.25).expect("default walk");
-    let path = root.join("configs/robots/h1.urdf");
-    let model = KinematicModel::from_urdf_file(&path).expect("h1");
-    let urdf = urdf_rs::read_file(&path).expect("h1");
-    let rc = RetargetingConfig::from_file(root.join("configs/retarget.toml")).expect("retarget.toml");
-    let cfg = TaskConfig::from_file(root.join("configs/h1_imitation.toml")).expect("h1_imitation.toml");
+    let Assets { motion, model, urdf, rc, cfg } = load(&dir);
 
     let mut report = serde_json::Map::new();
     for threads in [1usize, 2] {

@@ -366,6 +366,8 @@ impl Solver {
         let nc = aff.n2;
         let eps = 1e-12;
         let mut moved = false;
+        self.refresh_free_gain(nc);
+        let max_ke = aff.ke.iter().copied().fold(0.0, f64::max);
         for j in 0..aff.n1 {
             let nbrs = &aff.adj1[aff.adj1_start[j]..aff.adj1_start[j + 1]];
             // Pairs (j, neighbour) and (neighbour, neighbour) around j; each adjacent pair is
@@ -376,7 +378,10 @@ impl Solver {
                     if y == nbrs.len() && k < j {
                         continue;
                     }
-                    moved |= self.try_compound(aff, i, k, nc, eps);
+                    if self.try_compound(aff, i, k, nc, eps, max_ke) {
+                        moved = true;
+                        self.refresh_free_gain(nc);
+                    }
                 }
             }
         }
@@ -412,12 +417,25 @@ impl Solver {
 
     /// Swap rows i and k, then relocate the neighbour of either that gains most; undo unless the
     /// two moves together gain.
-    fn try_compound(&mut self, aff: &Affinity, i: usize, k: usize, nc: usize, eps: f64) -> bool {
+    fn try_compound(&mut self, aff: &Affinity, i: usize, k: usize, nc: usize, eps: f64, max_ke: f64) -> bool {
         let (a, b) = (self.best[i], self.best[k]);
         let s = |me: &Self, r: usize, c: usize| me.scores[r * nc + c];
         let mut delta = s(self, i, b) + s(self, k, a) - s(self, i, a) - s(self, k, b);
         if let Some(c) = Self::edge1_between(aff, i, k) {
             delta += 2.0 * Self::edge_term(aff, c, a, b);
+        }
+        // Bound the follow-up without trying it: a neighbour's gain from a free column changes
+        // only through its edges to i and k, each worth at most 2 K^e before and after the swap.
+        let mut bound = f64::NEG_INFINITY;
+        for r in [i, k] {
+            for &(j, _) in &aff.adj1[aff.adj1_start[r]..aff.adj1_start[r + 1]] {
+                if j != i && j != k {
+                    bound = bound.max(self.free_gain[j] + 8.0 * max_ke);
+                }
+            }
+        }
+        if delta + bound <= eps {
+            return false;
         }
         self.move_row(aff, k, a);
         self.move_row(aff, i, b);

@@ -37,11 +37,14 @@ pub struct SolverConfig {
     /// of nodes), hill-climb again and keep the result if it is better. Deterministic (fixed
     /// seed). Default 0.
     pub kicks: usize,
+    /// Also try depth-two moves (a losing swap of nearby nodes repaired by moving a neighbour to
+    /// a free node). Better objectives on some skeleton pairs for about 6 us more. Default false.
+    pub deep_moves: bool,
 }
 
 impl Default for SolverConfig {
     fn default() -> Self {
-        Self { max_iterations: 50, starts: vec![Start::NodeAffinity, Start::Uniform], local_search: true, kicks: 0 }
+        Self { max_iterations: 50, starts: vec![Start::NodeAffinity, Start::Uniform], local_search: true, kicks: 0, deep_moves: false }
     }
 }
 
@@ -486,7 +489,7 @@ impl Solver {
         self.free.extend((0..nc).filter(|&c| self.owner[c] == UNMATCHED));
         self.fill_scores(aff);
         for _ in 0..100 {
-            if !self.sweep(aff) && !self.compound_sweep(aff) {
+            if !self.sweep(aff) && !(self.config.deep_moves && self.compound_sweep(aff)) {
                 break;
             }
         }

@@ -42,7 +42,7 @@ fn check_constraints(m: &kinecorr_correspondence::Matching, n1: usize, n2: usize
 #[test]
 fn objective_equals_brute_force_optimum_on_small_graphs() {
     let cfg = AffinityConfig { sigma_v: 0.05, sigma_e: 0.01, w_v: 1.0, w_s: 0.01 };
-    let mut solver = Solver::new(SolverConfig::default());
+    let mut solver = Solver::new(SolverConfig { deep_moves: true, ..SolverConfig::default() });
     let mut checked = 0;
     for seed in 0..300u64 {
         let mut rng = common::rng(seed);

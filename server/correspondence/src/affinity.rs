@@ -28,7 +28,12 @@ pub struct AffinityConfig {
 
 impl Default for AffinityConfig {
     fn default() -> Self {
-        Self { sigma_v: 0.05, sigma_e: 0.002, w_v: 1.0, w_s: 0.005 }
+        Self {
+            sigma_v: 0.05,
+            sigma_e: 0.002,
+            w_v: 1.0,
+            w_s: 0.005,
+        }
     }
 }
 
@@ -65,9 +70,19 @@ const CUTOFF: f64 = 50.0;
 /// cheaper than libm's, and far below the resolution of the Gaussian affinity.
 #[inline]
 fn acos_unit(x: f64) -> f64 {
-    const C: [f64; 8] = [1.5707963050, -0.2145988016, 0.0889789874, -0.0501743046, 0.0308918810, -0.0170881256, 0.0066700901, -0.0012624911];
+    const C: [f64; 8] = [
+        1.5707963050,
+        -0.2145988016,
+        0.0889789874,
+        -0.0501743046,
+        0.0308918810,
+        -0.0170881256,
+        0.0066700901,
+        -0.0012624911,
+    ];
     // Plain Horner: `mul_add` becomes a library call on targets built without FMA.
-    let p = ((((((C[7] * x + C[6]) * x + C[5]) * x + C[4]) * x + C[3]) * x + C[2]) * x + C[1]) * x + C[0];
+    let p = ((((((C[7] * x + C[6]) * x + C[5]) * x + C[4]) * x + C[3]) * x + C[2]) * x + C[1]) * x
+        + C[0];
     (1.0 - x).sqrt() * p
 }
 
@@ -93,7 +108,12 @@ fn csr(n: usize, edges: &[[usize; 2]]) -> (Vec<usize>, Vec<(usize, usize)>) {
 
 impl Affinity {
     /// Eq. 3 for two graphs under the given hyperparameters and node metric.
-    pub fn new(g1: &EmbodimentGraph, g2: &EmbodimentGraph, cfg: &AffinityConfig, metric: &PoseMetric) -> Self {
+    pub fn new(
+        g1: &EmbodimentGraph,
+        g2: &EmbodimentGraph,
+        cfg: &AffinityConfig,
+        metric: &PoseMetric,
+    ) -> Self {
         let (n1, n2) = (g1.len(), g2.len());
         let (t1, t2) = (&g1.topology, &g2.topology);
         let mut kv = vec![0.0; n1 * n2];
@@ -129,7 +149,14 @@ impl Affinity {
     }
 
     /// An affinity from given K^v (row-major n1 x n2), K^e (row-major m1 x m2) and edge lists.
-    pub fn from_parts(n1: usize, n2: usize, kv: Vec<f64>, ke: Vec<f64>, edges1: Vec<[usize; 2]>, edges2: Vec<[usize; 2]>) -> Self {
+    pub fn from_parts(
+        n1: usize,
+        n2: usize,
+        kv: Vec<f64>,
+        ke: Vec<f64>,
+        edges1: Vec<[usize; 2]>,
+        edges2: Vec<[usize; 2]>,
+    ) -> Self {
         assert_eq!(kv.len(), n1 * n2, "K^v must be n1 x n2");
         assert_eq!(ke.len(), edges1.len() * edges2.len(), "K^e must be m1 x m2");
         let (adj1_start, adj1) = csr(n1, &edges1);
@@ -139,7 +166,19 @@ impl Affinity {
             edge2_of[a * n2 + b] = d as u32;
             edge2_of[b * n2 + a] = d as u32;
         }
-        Self { n1, n2, kv, ke, edges1, edges2, adj1_start, adj1, edge2_of, adj2_start, adj2 }
+        Self {
+            n1,
+            n2,
+            kv,
+            ke,
+            edges1,
+            edges2,
+            adj1_start,
+            adj1,
+            edge2_of,
+            adj2_start,
+            adj2,
+        }
     }
 
     /// Number of nodes of graph 1 (rows) and graph 2 (columns).
@@ -170,7 +209,14 @@ impl Affinity {
                 ke[d * m1 + c] = self.ke[c * m2 + d];
             }
         }
-        Self::from_parts(self.n2, self.n1, kv, ke, self.edges2.clone(), self.edges1.clone())
+        Self::from_parts(
+            self.n2,
+            self.n1,
+            kv,
+            ke,
+            self.edges2.clone(),
+            self.edges1.clone(),
+        )
     }
 
     /// y = K x for a row-major n1 x n2 assignment x.
@@ -228,7 +274,12 @@ impl Affinity {
     pub fn objective_assignment(&self, cols: &[usize]) -> f64 {
         let n2 = self.n2;
         let m2 = self.edges2.len();
-        let mut total: f64 = cols.iter().enumerate().filter(|&(_, &a)| a != usize::MAX).map(|(i, &a)| self.kv[i * n2 + a]).sum();
+        let mut total: f64 = cols
+            .iter()
+            .enumerate()
+            .filter(|&(_, &a)| a != usize::MAX)
+            .map(|(i, &a)| self.kv[i * n2 + a])
+            .sum();
         for (c, &[i, j]) in self.edges1.iter().enumerate() {
             let (a, b) = (cols[i], cols[j]);
             if a != usize::MAX && b != usize::MAX {
@@ -265,9 +316,11 @@ impl Affinity {
         let kv = DMatrix::from_row_slice(n1, n2, &self.kv);
         let mut l = DMatrix::zeros(m1 + n1, m2 + n2);
         l.view_mut((0, 0), (m1, m2)).copy_from(&ke);
-        l.view_mut((0, m2), (m1, n2)).copy_from(&(-&ke * g2.transpose()));
+        l.view_mut((0, m2), (m1, n2))
+            .copy_from(&(-&ke * g2.transpose()));
         l.view_mut((m1, 0), (n1, m2)).copy_from(&(-&g1 * &ke));
-        l.view_mut((m1, m2), (n1, n2)).copy_from(&(&g1 * &ke * g2.transpose() + kv));
+        l.view_mut((m1, m2), (n1, n2))
+            .copy_from(&(&g1 * &ke * g2.transpose() + kv));
         let hk = h2.kronecker(&h1);
         let vec_l = DMatrix::from_diagonal(&nalgebra::DVector::from_column_slice(l.as_slice()));
         &hk * vec_l * hk.transpose()

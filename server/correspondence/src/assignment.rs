@@ -45,7 +45,13 @@ impl LinearAssignment {
         // peaked, so most rows are placed here.
         for r in 0..nr {
             let row = &score[r * nc..(r + 1) * nc];
-            let (best, value) = row.iter().enumerate().fold((0, f64::NEG_INFINITY), |acc, (c, &v)| if v > acc.1 { (c, v) } else { acc });
+            let (best, value) =
+                row.iter()
+                    .enumerate()
+                    .fold(
+                        (0, f64::NEG_INFINITY),
+                        |acc, (c, &v)| if v > acc.1 { (c, v) } else { acc },
+                    );
             self.u[r] = -value;
             if self.row4col[best] == NONE {
                 self.row4col[best] = r;
@@ -145,7 +151,9 @@ mod tests {
         let mut lap = LinearAssignment::default();
         let mut state = 12345u64;
         let mut next = || {
-            state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((state >> 11) as f64) / ((1u64 << 53) as f64)
         };
         for nr in 1..=5 {
@@ -158,7 +166,11 @@ mod tests {
                     seen.sort();
                     seen.dedup();
                     assert_eq!(seen.len(), nr, "columns must be distinct");
-                    let got: f64 = cols.iter().enumerate().map(|(r, &c)| score[r * nc + c]).sum();
+                    let got: f64 = cols
+                        .iter()
+                        .enumerate()
+                        .map(|(r, &c)| score[r * nc + c])
+                        .sum();
                     assert!((got - brute(&score, nr, nc)).abs() < 1e-9, "{nr}x{nc}");
                 }
             }

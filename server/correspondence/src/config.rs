@@ -33,14 +33,23 @@ impl CorrespondenceConfig {
     /// Reads and validates a TOML file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_owned(),
+            source,
+        })?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
     /// Parses and validates TOML text; `origin` names it in errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
-        let cfg: Self = toml::from_str(text).map_err(|e| Error::Config { origin: origin.to_owned(), message: e.to_string().trim_end().to_owned() })?;
-        cfg.validate().map_err(|message| Error::Config { origin: origin.to_owned(), message })?;
+        let cfg: Self = toml::from_str(text).map_err(|e| Error::Config {
+            origin: origin.to_owned(),
+            message: e.to_string().trim_end().to_owned(),
+        })?;
+        cfg.validate().map_err(|message| Error::Config {
+            origin: origin.to_owned(),
+            message,
+        })?;
         Ok(cfg)
     }
 
@@ -55,15 +64,34 @@ impl CorrespondenceConfig {
 
     /// Checks value ranges; the message names the key.
     pub fn validate(&self) -> std::result::Result<(), String> {
-        let positive = |key: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(format!("{key} = {v}: expected a finite value > 0")) };
-        let non_negative = |key: &str, v: f64| if v.is_finite() && v >= 0.0 { Ok(()) } else { Err(format!("{key} = {v}: expected a finite value >= 0")) };
+        let positive = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{key} = {v}: expected a finite value > 0"))
+            }
+        };
+        let non_negative = |key: &str, v: f64| {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{key} = {v}: expected a finite value >= 0"))
+            }
+        };
         positive("affinity.sigma_v", self.affinity.sigma_v)?;
         positive("affinity.sigma_e", self.affinity.sigma_e)?;
         non_negative("affinity.w_v", self.affinity.w_v)?;
         non_negative("affinity.w_s", self.affinity.w_s)?;
-        non_negative("distance.translation_weight", self.distance.translation_weight)?;
+        non_negative(
+            "distance.translation_weight",
+            self.distance.translation_weight,
+        )?;
         non_negative("distance.rotation_weight", self.distance.rotation_weight)?;
-        for (key, g) in [("graph", Some(&self.graph)), ("expert_graph", self.expert_graph.as_ref()), ("learner_graph", self.learner_graph.as_ref())] {
+        for (key, g) in [
+            ("graph", Some(&self.graph)),
+            ("expert_graph", self.expert_graph.as_ref()),
+            ("learner_graph", self.learner_graph.as_ref()),
+        ] {
             if let Some(g) = g {
                 non_negative(&format!("{key}.min_link_mass"), g.min_link_mass)?;
             }
@@ -75,7 +103,10 @@ impl CorrespondenceConfig {
             return Err("solver.max_iterations = 0: expected at least 1".into());
         }
         if self.solver.starts.is_empty() {
-            return Err("solver.starts is empty: expected at least one of \"node_affinity\", \"uniform\"".into());
+            return Err(
+                "solver.starts is empty: expected at least one of \"node_affinity\", \"uniform\""
+                    .into(),
+            );
         }
         Ok(())
     }

@@ -22,8 +22,17 @@ pub struct Correspondence {
 impl Correspondence {
     /// X* from a matching of the expert (graph 1) to the learner (graph 2).
     pub fn from_matching(m: &Matching, n_learner: usize) -> Self {
-        let pairs = m.assignment.iter().enumerate().filter_map(|(i, a)| a.map(|a| (i, a))).collect();
-        Self { pairs, n_expert: m.assignment.len(), n_learner }
+        let pairs = m
+            .assignment
+            .iter()
+            .enumerate()
+            .filter_map(|(i, a)| a.map(|a| (i, a)))
+            .collect();
+        Self {
+            pairs,
+            n_expert: m.assignment.len(),
+            n_learner,
+        }
     }
 
     /// X* as a dense 0/1 matrix (expert rows, learner columns).
@@ -36,8 +45,16 @@ impl Correspondence {
     }
 
     /// d_C = tr(X* D^T) = sum over matched pairs of d^v(T1_i, T2_a).
-    pub fn divergence(&self, metric: &PoseMetric, expert: &[Isometry3<f64>], learner: &[Isometry3<f64>]) -> f64 {
-        self.pairs.iter().map(|&(i, a)| metric.distance(&expert[i], &learner[a])).sum()
+    pub fn divergence(
+        &self,
+        metric: &PoseMetric,
+        expert: &[Isometry3<f64>],
+        learner: &[Isometry3<f64>],
+    ) -> f64 {
+        self.pairs
+            .iter()
+            .map(|&(i, a)| metric.distance(&expert[i], &learner[a]))
+            .sum()
     }
 
     /// d_C at the learner configuration `config` and its gradient, laid out as
@@ -59,7 +76,13 @@ impl Correspondence {
         for &(i, a) in &self.pairs {
             let (d, g) = metric.distance_and_gradient(&expert[i], &fk.link_poses[links[a]]);
             total += d;
-            fk.add_gradient(links[a], LinkGradient { linear: g.linear, angular: g.angular });
+            fk.add_gradient(
+                links[a],
+                LinkGradient {
+                    linear: g.linear,
+                    angular: g.angular,
+                },
+            );
         }
         fk.backpropagate(model, config, gradient);
         total

@@ -41,7 +41,12 @@ pub struct GraphConfig {
 
 impl Default for GraphConfig {
     fn default() -> Self {
-        Self { fixed_joints: FixedJointRule::FoldMassless, min_link_mass: 1e-3, include: Vec::new(), exclude: Vec::new() }
+        Self {
+            fixed_joints: FixedJointRule::FoldMassless,
+            min_link_mass: 1e-3,
+            include: Vec::new(),
+            exclude: Vec::new(),
+        }
     }
 }
 
@@ -63,12 +68,21 @@ impl GraphTopology {
         let mut degrees = vec![0u32; n];
         for (k, &[i, j]) in edges.iter().enumerate() {
             if i >= n || j >= n || i == j {
-                return Err(Error::InvalidTree { origin: "graph".into(), message: format!("edge {k} = ({i}, {j}) is not between two distinct of the {n} nodes") });
+                return Err(Error::InvalidTree {
+                    origin: "graph".into(),
+                    message: format!(
+                        "edge {k} = ({i}, {j}) is not between two distinct of the {n} nodes"
+                    ),
+                });
             }
             degrees[i] += 1;
             degrees[j] += 1;
         }
-        Ok(Self { names, edges, degrees })
+        Ok(Self {
+            names,
+            edges,
+            degrees,
+        })
     }
 
     /// Number of nodes.
@@ -106,7 +120,9 @@ impl EmbodimentGraph {
     }
     /// d^e: the length of each edge at the current poses.
     pub fn edge_lengths(&self) -> impl Iterator<Item = f64> + '_ {
-        self.topology.edges.iter().map(|&[i, j]| (self.poses[i].translation.vector - self.poses[j].translation.vector).norm())
+        self.topology.edges.iter().map(|&[i, j]| {
+            (self.poses[i].translation.vector - self.poses[j].translation.vector).norm()
+        })
     }
 }
 
@@ -128,7 +144,12 @@ impl Embodiment {
         for name in &config.include {
             let j = &model.joints()[model.joint_index(name)?];
             if j.kind != JointKind::Fixed {
-                return Err(Error::Config { origin: "graph.include".into(), message: format!("{name:?} is a moving joint; include lists fixed joints (moving joints are always nodes)") });
+                return Err(Error::Config {
+                    origin: "graph.include".into(),
+                    message: format!(
+                        "{name:?} is a moving joint; include lists fixed joints (moving joints are always nodes)"
+                    ),
+                });
             }
         }
         let is_node = |j: usize| {
@@ -143,7 +164,10 @@ impl Embodiment {
                 FixedJointRule::FoldAll => false,
                 FixedJointRule::KeepAll => true,
                 FixedJointRule::FoldMassless => {
-                    let (parent, child) = (model.links()[joint.parent].mass, model.links()[joint.child].mass);
+                    let (parent, child) = (
+                        model.links()[joint.parent].mass,
+                        model.links()[joint.child].mass,
+                    );
                     parent.min(child) >= config.min_link_mass
                 }
             }
@@ -168,7 +192,11 @@ impl Embodiment {
             }
         }
         let topology = Arc::new(GraphTopology::new(names, edges)?);
-        Ok(Self { model, topology, node_links })
+        Ok(Self {
+            model,
+            topology,
+            node_links,
+        })
     }
 
     /// The kinematic model.

@@ -41,11 +41,26 @@ impl Matcher {
 
     /// Solves X* between `expert` (graph 1) and `learner` (graph 2) and evaluates d_C.
     pub fn solve(&mut self, expert: &EmbodimentGraph, learner: &EmbodimentGraph) -> MatchResult {
-        let m = self.solver.solve_graphs(expert, learner, &self.config.affinity, &self.config.distance);
+        let m = self.solver.solve_graphs(
+            expert,
+            learner,
+            &self.config.affinity,
+            &self.config.distance,
+        );
         let correspondence = Correspondence::from_matching(&m, learner.len());
         let metric = &self.config.distance;
-        let distances: Vec<f64> = correspondence.pairs.iter().map(|&(i, a)| metric.distance(&expert.poses[i], &learner.poses[a])).collect();
+        let distances: Vec<f64> = correspondence
+            .pairs
+            .iter()
+            .map(|&(i, a)| metric.distance(&expert.poses[i], &learner.poses[a]))
+            .collect();
         let d_c = distances.iter().sum();
-        MatchResult { correspondence, distances, objective: m.objective, d_c, iterations: m.iterations }
+        MatchResult {
+            correspondence,
+            distances,
+            objective: m.objective,
+            d_c,
+            iterations: m.iterations,
+        }
     }
 }

@@ -18,7 +18,10 @@ pub struct PoseMetric {
 
 impl Default for PoseMetric {
     fn default() -> Self {
-        Self { translation_weight: 1.0, rotation_weight: 0.1 }
+        Self {
+            translation_weight: 1.0,
+            rotation_weight: 0.1,
+        }
     }
 }
 
@@ -45,7 +48,11 @@ impl PoseMetric {
 
     /// d^v(a, b) and its gradient with respect to b. At coincident points the translation term
     /// uses the zero subgradient; likewise the rotation term at equal orientations.
-    pub fn distance_and_gradient(&self, a: &Isometry3<f64>, b: &Isometry3<f64>) -> (f64, PoseGradient) {
+    pub fn distance_and_gradient(
+        &self,
+        a: &Isometry3<f64>,
+        b: &Isometry3<f64>,
+    ) -> (f64, PoseGradient) {
         let dp = b.translation.vector - a.translation.vector;
         let t = dp.norm();
         let mut grad = PoseGradient::default();
@@ -57,7 +64,11 @@ impl PoseMetric {
             // rel = R1^T R2 = exp(theta u); d theta / d w2 = R1 u (= R2 u).
             let rel = a.rotation.inverse() * b.rotation;
             let q = rel.quaternion();
-            let (w, v) = if q.w < 0.0 { (-q.w, -q.imag()) } else { (q.w, q.imag()) };
+            let (w, v) = if q.w < 0.0 {
+                (-q.w, -q.imag())
+            } else {
+                (q.w, q.imag())
+            };
             let s = v.norm();
             let theta = 2.0 * s.atan2(w);
             d += self.rotation_weight * theta;
@@ -87,9 +98,18 @@ mod tests {
 
     #[test]
     fn distance_is_zero_on_equal_poses_and_symmetric() {
-        let m = PoseMetric { translation_weight: 2.0, rotation_weight: 0.5 };
-        let a = Isometry3::from_parts(Translation3::new(0.1, 0.2, 0.3), UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3));
-        let b = Isometry3::from_parts(Translation3::new(0.4, -0.2, 0.3), UnitQuaternion::from_euler_angles(-0.3, 0.2, 1.0));
+        let m = PoseMetric {
+            translation_weight: 2.0,
+            rotation_weight: 0.5,
+        };
+        let a = Isometry3::from_parts(
+            Translation3::new(0.1, 0.2, 0.3),
+            UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3),
+        );
+        let b = Isometry3::from_parts(
+            Translation3::new(0.4, -0.2, 0.3),
+            UnitQuaternion::from_euler_angles(-0.3, 0.2, 1.0),
+        );
         assert_eq!(m.distance(&a, &a), 0.0);
         assert!((m.distance(&a, &b) - m.distance(&b, &a)).abs() < 1e-12);
         let expected = 2.0 * 0.5 + 0.5 * a.rotation.angle_to(&b.rotation);
@@ -98,20 +118,44 @@ mod tests {
 
     #[test]
     fn gradient_matches_finite_differences() {
-        let m = PoseMetric { translation_weight: 1.5, rotation_weight: 0.7 };
-        let a = Isometry3::from_parts(Translation3::new(0.1, 0.2, 0.3), UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3));
-        let b = Isometry3::from_parts(Translation3::new(0.4, -0.2, 0.5), UnitQuaternion::from_euler_angles(-0.3, 0.2, 1.0));
+        let m = PoseMetric {
+            translation_weight: 1.5,
+            rotation_weight: 0.7,
+        };
+        let a = Isometry3::from_parts(
+            Translation3::new(0.1, 0.2, 0.3),
+            UnitQuaternion::from_euler_angles(0.1, 0.2, 0.3),
+        );
+        let b = Isometry3::from_parts(
+            Translation3::new(0.4, -0.2, 0.5),
+            UnitQuaternion::from_euler_angles(-0.3, 0.2, 1.0),
+        );
         let (_, g) = m.distance_and_gradient(&a, &b);
         let h = 1e-6;
         for k in 0..3 {
             let mut e = Vector3::zeros();
             e[k] = h;
-            let shift = |s: f64| Isometry3::from_parts(Translation3::from(b.translation.vector + e * s), b.rotation);
+            let shift = |s: f64| {
+                Isometry3::from_parts(Translation3::from(b.translation.vector + e * s), b.rotation)
+            };
             let fd = (m.distance(&a, &shift(1.0)) - m.distance(&a, &shift(-1.0))) / (2.0 * h);
-            assert!((fd - g.linear[k]).abs() < 1e-6, "linear {k}: {fd} vs {}", g.linear[k]);
-            let turn = |s: f64| Isometry3::from_parts(b.translation, UnitQuaternion::from_scaled_axis(e * s) * b.rotation);
+            assert!(
+                (fd - g.linear[k]).abs() < 1e-6,
+                "linear {k}: {fd} vs {}",
+                g.linear[k]
+            );
+            let turn = |s: f64| {
+                Isometry3::from_parts(
+                    b.translation,
+                    UnitQuaternion::from_scaled_axis(e * s) * b.rotation,
+                )
+            };
             let fd = (m.distance(&a, &turn(1.0)) - m.distance(&a, &turn(-1.0))) / (2.0 * h);
-            assert!((fd - g.angular[k]).abs() < 1e-6, "angular {k}: {fd} vs {}", g.angular[k]);
+            assert!(
+                (fd - g.angular[k]).abs() < 1e-6,
+                "angular {k}: {fd} vs {}",
+                g.angular[k]
+            );
         }
     }
 }

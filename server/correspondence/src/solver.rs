@@ -8,9 +8,9 @@
 use serde::{Deserialize, Serialize};
 
 use crate::affinity::{Affinity, AffinityConfig, NO_EDGE};
+use crate::assignment::LinearAssignment;
 use crate::graph::EmbodimentGraph;
 use crate::se3::PoseMetric;
-use crate::assignment::LinearAssignment;
 
 /// Where an IPFP run starts.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -44,7 +44,13 @@ pub struct SolverConfig {
 
 impl Default for SolverConfig {
     fn default() -> Self {
-        Self { max_iterations: 50, starts: vec![Start::NodeAffinity, Start::Uniform], local_search: true, kicks: 0, deep_moves: false }
+        Self {
+            max_iterations: 50,
+            starts: vec![Start::NodeAffinity, Start::Uniform],
+            local_search: true,
+            kicks: 0,
+            deep_moves: false,
+        }
     }
 }
 
@@ -86,7 +92,10 @@ const UNMATCHED: usize = usize::MAX;
 impl Solver {
     /// A solver with these settings.
     pub fn new(config: SolverConfig) -> Self {
-        Self { config, ..Self::default() }
+        Self {
+            config,
+            ..Self::default()
+        }
     }
 
     /// Solves Eq. 1: the smaller graph's nodes are each matched exactly once, the larger graph's
@@ -94,11 +103,19 @@ impl Solver {
     pub fn solve(&mut self, aff: &Affinity) -> Matching {
         let (n1, n2) = aff.shape();
         if n1 == 0 || n2 == 0 {
-            return Matching { assignment: vec![None; n1], objective: 0.0, iterations: 0 };
+            return Matching {
+                assignment: vec![None; n1],
+                objective: 0.0,
+                iterations: 0,
+            };
         }
         if n1 <= n2 {
             let (cols, objective, iterations) = self.solve_oriented(aff);
-            Matching { assignment: cols.iter().map(|&c| Some(c)).collect(), objective, iterations }
+            Matching {
+                assignment: cols.iter().map(|&c| Some(c)).collect(),
+                objective,
+                iterations,
+            }
         } else {
             let t = aff.transposed();
             let (cols, objective, iterations) = self.solve_oriented(&t);
@@ -106,13 +123,23 @@ impl Solver {
             for (r, &c) in cols.iter().enumerate() {
                 assignment[c] = Some(r);
             }
-            Matching { assignment, objective, iterations }
+            Matching {
+                assignment,
+                objective,
+                iterations,
+            }
         }
     }
 
     /// Builds the affinity of two graphs (Eq. 3) and solves it, like `solve(&Affinity::new(..))`
     /// but with the affinity laid out smaller graph first, so nothing is transposed.
-    pub fn solve_graphs(&mut self, g1: &EmbodimentGraph, g2: &EmbodimentGraph, cfg: &AffinityConfig, metric: &PoseMetric) -> Matching {
+    pub fn solve_graphs(
+        &mut self,
+        g1: &EmbodimentGraph,
+        g2: &EmbodimentGraph,
+        cfg: &AffinityConfig,
+        metric: &PoseMetric,
+    ) -> Matching {
         if g1.len() <= g2.len() {
             return self.solve(&Affinity::new(g1, g2, cfg, metric));
         }
@@ -123,7 +150,11 @@ impl Solver {
         for (r, &c) in cols.iter().enumerate() {
             assignment[c] = Some(r);
         }
-        Matching { assignment, objective, iterations }
+        Matching {
+            assignment,
+            objective,
+            iterations,
+        }
     }
 
     /// Rows (graph 1) are no more than columns here.
@@ -241,7 +272,11 @@ impl Solver {
     #[inline]
     fn edge_term(aff: &Affinity, c: usize, x: usize, y: usize) -> f64 {
         let e = aff.edge2_of[x * aff.n2 + y];
-        if e == NO_EDGE { 0.0 } else { 2.0 * aff.ke[c * aff.edges2.len() + e as usize] }
+        if e == NO_EDGE {
+            0.0
+        } else {
+            2.0 * aff.ke[c * aff.edges2.len() + e as usize]
+        }
     }
 
     /// Fills `self.scores[i * nc + a]`: the objective terms of row i were it at column a, every
@@ -264,7 +299,10 @@ impl Solver {
 
     /// The graph-1 edge joining rows i and j, if any.
     fn edge1_between(aff: &Affinity, i: usize, j: usize) -> Option<usize> {
-        aff.adj1[aff.adj1_start[i]..aff.adj1_start[i + 1]].iter().find(|&&(k, _)| k == j).map(|&(_, c)| c)
+        aff.adj1[aff.adj1_start[i]..aff.adj1_start[i + 1]]
+            .iter()
+            .find(|&&(k, _)| k == j)
+            .map(|&(_, c)| c)
     }
 
     /// Moves row i from its column to `to`, keeping `owner` and the neighbours' scores current.
@@ -335,7 +373,10 @@ impl Solver {
                 }
                 // Without an i-j edge the ejection gain separates: i's gain from taking j's
                 // column plus j's best gain from a free column. Skip the pair when that is <= 0.
-                if link.is_none() && s(self, i, self.best[j]) - s(self, i, self.best[i]) + self.free_gain[j] <= eps {
+                if link.is_none()
+                    && s(self, i, self.best[j]) - s(self, i, self.best[i]) + self.free_gain[j]
+                        <= eps
+                {
                     continue;
                 }
                 for k in 0..self.free.len() {
@@ -343,7 +384,8 @@ impl Solver {
                     let (a, b) = (self.best[i], self.best[j]);
                     let mut delta = s(self, i, b) - s(self, i, a) - s(self, j, b) + s(self, j, f);
                     if let Some(c) = link {
-                        delta += Self::edge_term(aff, c, b, f) + Self::edge_term(aff, c, a, b) - Self::edge_term(aff, c, a, f);
+                        delta += Self::edge_term(aff, c, b, f) + Self::edge_term(aff, c, a, b)
+                            - Self::edge_term(aff, c, a, f);
                     }
                     if delta > eps {
                         self.move_row(aff, j, f);
@@ -377,7 +419,13 @@ impl Solver {
             // visited from its lower end only.
             for x in 0..nbrs.len() {
                 for y in x..=nbrs.len() {
-                    let (i, k) = if y == nbrs.len() { (j, nbrs[x].0) } else if y == x { continue } else { (nbrs[x].0, nbrs[y].0) };
+                    let (i, k) = if y == nbrs.len() {
+                        (j, nbrs[x].0)
+                    } else if y == x {
+                        continue;
+                    } else {
+                        (nbrs[x].0, nbrs[y].0)
+                    };
                     if y == nbrs.len() && k < j {
                         continue;
                     }
@@ -398,7 +446,9 @@ impl Solver {
                     if f1 == f2 {
                         continue;
                     }
-                    let stale = self.scores[i * nc + f1] - self.scores[i * nc + a] + self.scores[k * nc + f2] - self.scores[k * nc + b];
+                    let stale = self.scores[i * nc + f1] - self.scores[i * nc + a]
+                        + self.scores[k * nc + f2]
+                        - self.scores[k * nc + b];
                     let delta = stale + p(f1, f2) + p(a, b) - p(f1, b) - p(a, f2);
                     if delta > eps {
                         found = Some((f1, f2));
@@ -420,7 +470,15 @@ impl Solver {
 
     /// Swap rows i and k, then relocate the neighbour of either that gains most; undo unless the
     /// two moves together gain.
-    fn try_compound(&mut self, aff: &Affinity, i: usize, k: usize, nc: usize, eps: f64, max_ke: f64) -> bool {
+    fn try_compound(
+        &mut self,
+        aff: &Affinity,
+        i: usize,
+        k: usize,
+        nc: usize,
+        eps: f64,
+        max_ke: f64,
+    ) -> bool {
         let (a, b) = (self.best[i], self.best[k]);
         let s = |me: &Self, r: usize, c: usize| me.scores[r * nc + c];
         let mut delta = s(self, i, b) + s(self, k, a) - s(self, i, a) - s(self, k, b);
@@ -472,7 +530,11 @@ impl Solver {
         self.free_gain.clear();
         for j in 0..nr {
             let cur = self.scores[j * nc + self.best[j]];
-            let best = self.free.iter().map(|&f| self.scores[j * nc + f]).fold(f64::NEG_INFINITY, f64::max);
+            let best = self
+                .free
+                .iter()
+                .map(|&f| self.scores[j * nc + f])
+                .fold(f64::NEG_INFINITY, f64::max);
             self.free_gain.push(best - cur);
         }
     }
@@ -486,7 +548,8 @@ impl Solver {
             self.owner[c] = r;
         }
         self.free.clear();
-        self.free.extend((0..nc).filter(|&c| self.owner[c] == UNMATCHED));
+        self.free
+            .extend((0..nc).filter(|&c| self.owner[c] == UNMATCHED));
         self.fill_scores(aff);
         for _ in 0..100 {
             if !self.sweep(aff) && !(self.config.deep_moves && self.compound_sweep(aff)) {

@@ -17,14 +17,26 @@ pub fn random_tree(rng: &mut impl Rng, n: usize, lengths: Range<f64>) -> Embodim
     let mut edges = Vec::with_capacity(n.saturating_sub(1));
     for i in 1..n {
         let parent = rng.random_range(0..i);
-        let dir = Vector3::new(rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0), rng.random_range(-1.0..1.0)).normalize();
+        let dir = Vector3::new(
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+            rng.random_range(-1.0..1.0),
+        )
+        .normalize();
         let p = poses[parent].translation.vector + dir * rng.random_range(lengths.clone());
-        let r = UnitQuaternion::from_euler_angles(rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3), rng.random_range(-0.3..0.3));
+        let r = UnitQuaternion::from_euler_angles(
+            rng.random_range(-0.3..0.3),
+            rng.random_range(-0.3..0.3),
+            rng.random_range(-0.3..0.3),
+        );
         poses.push(Isometry3::from_parts(Translation3::from(p), r));
         edges.push([parent, i]);
     }
     let names = (0..n).map(|i| format!("n{i}")).collect();
-    EmbodimentGraph::new(Arc::new(GraphTopology::new(names, edges).expect("tree edges are valid")), poses)
+    EmbodimentGraph::new(
+        Arc::new(GraphTopology::new(names, edges).expect("tree edges are valid")),
+        poses,
+    )
 }
 
 /// A uniformly random permutation of `0..n` (Fisher-Yates).

@@ -13,7 +13,12 @@ fn instances() -> Vec<(Affinity, u64)> {
         let n1 = 3 + (seed as usize % 4);
         let g1 = common::random_tree(&mut rng, n1);
         let g2 = common::random_tree(&mut rng, n1 + (seed as usize % 3));
-        let cfg = AffinityConfig { sigma_v: 0.05, sigma_e: 0.01, w_v: 1.0, w_s: 0.01 };
+        let cfg = AffinityConfig {
+            sigma_v: 0.05,
+            sigma_e: 0.01,
+            w_v: 1.0,
+            w_s: 0.01,
+        };
         out.push((Affinity::new(&g1, &g2, &cfg, &PoseMetric::default()), seed));
     }
     out
@@ -37,7 +42,10 @@ fn product_matches_dense_eq2() {
         let fast = vec_col_major(&y, n1, n2);
         assert!((dense - fast).amax() < 1e-12, "seed {seed}");
         let obj_dense = vec_col_major(&x, n1, n2).dot(&(&k * vec_col_major(&x, n1, n2)));
-        assert!((obj_dense - aff.objective(&x)).abs() < 1e-10 * obj_dense.abs().max(1.0), "seed {seed}");
+        assert!(
+            (obj_dense - aff.objective(&x)).abs() < 1e-10 * obj_dense.abs().max(1.0),
+            "seed {seed}"
+        );
     }
 }
 
@@ -56,9 +64,15 @@ fn discrete_product_and_objective_match_dense() {
         let mut y = vec![0.0; n1 * n2];
         aff.product_assignment(&cols, &mut y);
         let dense = &k * vec_col_major(&x, n1, n2);
-        assert!((dense - vec_col_major(&y, n1, n2)).amax() < 1e-12, "seed {seed}");
+        assert!(
+            (dense - vec_col_major(&y, n1, n2)).amax() < 1e-12,
+            "seed {seed}"
+        );
         let obj = vec_col_major(&x, n1, n2).dot(&(&k * vec_col_major(&x, n1, n2)));
-        assert!((obj - aff.objective_assignment(&cols)).abs() < 1e-10, "seed {seed}");
+        assert!(
+            (obj - aff.objective_assignment(&cols)).abs() < 1e-10,
+            "seed {seed}"
+        );
     }
 }
 
@@ -74,9 +88,16 @@ fn dense_k_has_node_affinity_on_the_diagonal_and_edge_affinity_between_edge_pair
             assert!((k[(a * n1 + i, a * n1 + i)] - aff.node_affinity()[i * n2 + a]).abs() < 1e-12);
         }
     }
-    let nonzero_offdiag = (0..k.nrows()).flat_map(|r| (0..k.ncols()).map(move |c| (r, c))).filter(|&(r, c)| r != c && k[(r, c)].abs() > 1e-14).count();
+    let nonzero_offdiag = (0..k.nrows())
+        .flat_map(|r| (0..k.ncols()).map(move |c| (r, c)))
+        .filter(|&(r, c)| r != c && k[(r, c)].abs() > 1e-14)
+        .count();
     let (m1, m2) = (n1 - 1, n2 - 1); // trees
-    assert_eq!(nonzero_offdiag, 4 * m1 * m2, "each edge pair gives 4 entries (two orientations, symmetric)");
+    assert_eq!(
+        nonzero_offdiag,
+        4 * m1 * m2,
+        "each edge pair gives 4 entries (two orientations, symmetric)"
+    );
 }
 
 #[test]

@@ -4,24 +4,39 @@
 use kinecorr_correspondence::CorrespondenceConfig;
 
 fn err(text: &str) -> String {
-    CorrespondenceConfig::from_toml_str(text, "test.toml").unwrap_err().to_string()
+    CorrespondenceConfig::from_toml_str(text, "test.toml")
+        .unwrap_err()
+        .to_string()
 }
 
 #[test]
 fn shipped_config_is_the_default() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/correspondence.toml");
-    assert_eq!(CorrespondenceConfig::from_file(path).unwrap(), CorrespondenceConfig::default());
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/correspondence.toml");
+    assert_eq!(
+        CorrespondenceConfig::from_file(path).unwrap(),
+        CorrespondenceConfig::default()
+    );
 }
 
 #[test]
 fn unknown_keys_and_bad_values_are_rejected() {
-    assert!(err("[affinity]\nsigma = 1.0\n").contains("unknown field `sigma`"), "{}", err("[affinity]\nsigma = 1.0\n"));
+    assert!(
+        err("[affinity]\nsigma = 1.0\n").contains("unknown field `sigma`"),
+        "{}",
+        err("[affinity]\nsigma = 1.0\n")
+    );
     assert!(err("[solvr]\n").contains("unknown field `solvr`"));
     assert!(err("[affinity]\nsigma_v = -1.0\n").contains("affinity.sigma_v = -1"));
-    assert!(err("[affinity]\nsigma_e = 0.0\n").contains("affinity.sigma_e = 0: expected a finite value > 0"));
+    assert!(
+        err("[affinity]\nsigma_e = 0.0\n")
+            .contains("affinity.sigma_e = 0: expected a finite value > 0")
+    );
     assert!(err("[affinity]\nsigma_v = \"wide\"\n").contains("invalid type"));
     assert!(err("[solver]\nstarts = [\"random\"]\n").contains("unknown variant `random`"));
     assert!(err("[solver]\nstarts = []\n").contains("solver.starts is empty"));
     assert!(err("[graph]\nfixed_joints = \"fold_some\"\n").contains("unknown variant `fold_some`"));
-    assert!(err("[distance]\ntranslation_weight = 0.0\nrotation_weight = 0.0\n").contains("both 0"));
+    assert!(
+        err("[distance]\ntranslation_weight = 0.0\nrotation_weight = 0.0\n").contains("both 0")
+    );
 }

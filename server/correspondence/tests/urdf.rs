@@ -1,6 +1,8 @@
 //! Loading descriptions: the hand-written H1, awkward but valid URDFs, and broken ones.
 
-use kinecorr_correspondence::{Embodiment, Error, FixedJointRule, ForwardKinematics, GraphConfig, KinematicModel};
+use kinecorr_correspondence::{
+    Embodiment, Error, FixedJointRule, ForwardKinematics, GraphConfig, KinematicModel,
+};
 use nalgebra::{Point3, Vector3};
 
 fn root() -> std::path::PathBuf {
@@ -13,9 +15,17 @@ fn h1_has_19_actuated_joints_and_its_published_mass() {
     assert_eq!(h1.actuated_joints().count(), 19);
     assert_eq!(h1.nq(), 19);
     assert_eq!(h1.links()[h1.root()].name, "pelvis");
-    assert!((h1.total_mass() - 59.338).abs() < 1e-9, "mass {}", h1.total_mass());
+    assert!(
+        (h1.total_mass() - 59.338).abs() < 1e-9,
+        "mass {}",
+        h1.total_mass()
+    );
     let g = Embodiment::new(h1, &GraphConfig::default()).unwrap();
-    assert_eq!(g.topology().len(), 20, "root + 19 joints; the massless IMU frame is folded");
+    assert_eq!(
+        g.topology().len(),
+        20,
+        "root + 19 joints; the massless IMU frame is folded"
+    );
     assert!(!g.topology().names.iter().any(|n| n == "imu_joint"));
 }
 
@@ -25,9 +35,12 @@ fn h1_standing_pose_puts_the_pelvis_0_97_m_above_the_soles() {
     let h1 = KinematicModel::from_urdf_file(&path).unwrap();
     let mut stand = h1.zero_configuration();
     for side in ["left", "right"] {
-        h1.set_joint(&mut stand, &format!("{side}_hip_pitch_joint"), &[-0.4]).unwrap();
-        h1.set_joint(&mut stand, &format!("{side}_knee_joint"), &[0.8]).unwrap();
-        h1.set_joint(&mut stand, &format!("{side}_ankle_joint"), &[-0.4]).unwrap();
+        h1.set_joint(&mut stand, &format!("{side}_hip_pitch_joint"), &[-0.4])
+            .unwrap();
+        h1.set_joint(&mut stand, &format!("{side}_knee_joint"), &[0.8])
+            .unwrap();
+        h1.set_joint(&mut stand, &format!("{side}_ankle_joint"), &[-0.4])
+            .unwrap();
     }
     let mut fk = ForwardKinematics::new(&h1);
     fk.update(&h1, &stand);
@@ -35,19 +48,35 @@ fn h1_standing_pose_puts_the_pelvis_0_97_m_above_the_soles() {
     let robot = urdf_rs::read_file(&path).unwrap();
     let mut lowest = f64::INFINITY;
     for side in ["left", "right"] {
-        let link = robot.links.iter().find(|l| l.name == format!("{side}_ankle_link")).unwrap();
+        let link = robot
+            .links
+            .iter()
+            .find(|l| l.name == format!("{side}_ankle_link"))
+            .unwrap();
         let col = &link.collision[0];
-        let urdf_rs::Geometry::Box { size } = &col.geometry else { panic!("foot is a box") };
+        let urdf_rs::Geometry::Box { size } = &col.geometry else {
+            panic!("foot is a box")
+        };
         let [x, y, z] = col.origin.xyz.0;
         let pose = fk.link_poses[h1.link_index(&link.name).unwrap()];
         for corner in 0..8 {
             let s = |bit: usize, half: f64| if corner & bit == 0 { -half } else { half };
-            let p = Point3::from(Vector3::new(x, y, z) + Vector3::new(s(1, size.0[0] / 2.0), s(2, size.0[1] / 2.0), s(4, size.0[2] / 2.0)));
+            let p = Point3::from(
+                Vector3::new(x, y, z)
+                    + Vector3::new(
+                        s(1, size.0[0] / 2.0),
+                        s(2, size.0[1] / 2.0),
+                        s(4, size.0[2] / 2.0),
+                    ),
+            );
             lowest = lowest.min((pose * p).z);
         }
     }
     let height = -lowest;
-    assert!((0.97..=0.98).contains(&height), "pelvis {height} m above the soles");
+    assert!(
+        (0.97..=0.98).contains(&height),
+        "pelvis {height} m above the soles"
+    );
 }
 
 const AWKWARD: &str = r#"<?xml version="1.0"?>
@@ -76,19 +105,76 @@ fn package_meshes_sensor_frames_and_links_without_inertia_load() {
     assert_eq!(model.nq(), 1);
     assert_eq!(model.links()[model.link_index("base").unwrap()].mass, 0.0);
     let names = |rule, include: &[&str], exclude: &[&str]| {
-        let cfg = GraphConfig { fixed_joints: rule, include: include.iter().map(|s| s.to_string()).collect(), exclude: exclude.iter().map(|s| s.to_string()).collect(), ..Default::default() };
-        Embodiment::new(model.clone(), &cfg).unwrap().topology().names.clone()
+        let cfg = GraphConfig {
+            fixed_joints: rule,
+            include: include.iter().map(|s| s.to_string()).collect(),
+            exclude: exclude.iter().map(|s| s.to_string()).collect(),
+            ..Default::default()
+        };
+        Embodiment::new(model.clone(), &cfg)
+            .unwrap()
+            .topology()
+            .names
+            .clone()
     };
-    assert_eq!(names(FixedJointRule::FoldMassless, &[], &[]), ["base", "shoulder", "tool_joint"], "massless frames fold, the tool with mass stays");
-    assert_eq!(names(FixedJointRule::FoldAll, &[], &[]), ["base", "shoulder"]);
-    assert_eq!(names(FixedJointRule::KeepAll, &[], &[]), ["base", "shoulder", "camera_joint", "tool_joint", "tip_joint"]);
-    assert_eq!(names(FixedJointRule::FoldAll, &["tip_joint"], &[]), ["base", "shoulder", "tip_joint"]);
-    let folded = Embodiment::new(model.clone(), &GraphConfig { fixed_joints: FixedJointRule::FoldAll, include: vec!["tip_joint".into()], ..Default::default() }).unwrap();
-    assert_eq!(folded.topology().edges, [[0, 1], [1, 2]], "the tip hangs from the shoulder once the tool is folded");
-    assert_eq!(names(FixedJointRule::FoldMassless, &[], &["shoulder"]), ["base", "tool_joint"]);
-    let err = Embodiment::new(model.clone(), &GraphConfig { exclude: vec!["elbow".into()], ..Default::default() }).unwrap_err();
+    assert_eq!(
+        names(FixedJointRule::FoldMassless, &[], &[]),
+        ["base", "shoulder", "tool_joint"],
+        "massless frames fold, the tool with mass stays"
+    );
+    assert_eq!(
+        names(FixedJointRule::FoldAll, &[], &[]),
+        ["base", "shoulder"]
+    );
+    assert_eq!(
+        names(FixedJointRule::KeepAll, &[], &[]),
+        [
+            "base",
+            "shoulder",
+            "camera_joint",
+            "tool_joint",
+            "tip_joint"
+        ]
+    );
+    assert_eq!(
+        names(FixedJointRule::FoldAll, &["tip_joint"], &[]),
+        ["base", "shoulder", "tip_joint"]
+    );
+    let folded = Embodiment::new(
+        model.clone(),
+        &GraphConfig {
+            fixed_joints: FixedJointRule::FoldAll,
+            include: vec!["tip_joint".into()],
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(
+        folded.topology().edges,
+        [[0, 1], [1, 2]],
+        "the tip hangs from the shoulder once the tool is folded"
+    );
+    assert_eq!(
+        names(FixedJointRule::FoldMassless, &[], &["shoulder"]),
+        ["base", "tool_joint"]
+    );
+    let err = Embodiment::new(
+        model.clone(),
+        &GraphConfig {
+            exclude: vec!["elbow".into()],
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("unknown joint \"elbow\""), "{err}");
-    let err = Embodiment::new(model, &GraphConfig { include: vec!["shoulder".into()], ..Default::default() }).unwrap_err();
+    let err = Embodiment::new(
+        model,
+        &GraphConfig {
+            include: vec!["shoulder".into()],
+            ..Default::default()
+        },
+    )
+    .unwrap_err();
     assert!(err.to_string().contains("moving joint"), "{err}");
 }
 
@@ -99,26 +185,50 @@ fn error_of(text: &str) -> String {
 
 #[test]
 fn broken_urdfs_are_errors_that_name_the_problem() {
-    assert!(error_of("<robot name=\"x\"><link name=\"a\"></robot>").starts_with("malformed URDF <test>"));
+    assert!(
+        error_of("<robot name=\"x\"><link name=\"a\"></robot>")
+            .starts_with("malformed URDF <test>")
+    );
     assert!(error_of("not xml at all").starts_with("malformed URDF"));
     let e = KinematicModel::from_urdf_str("<robot name=\"empty\"></robot>", "<test>").unwrap_err();
     assert!(matches!(e, Error::EmptyGraph { .. }), "{e}");
     let two_roots = r#"<robot name="r"><link name="a"/><link name="b"/></robot>"#;
-    assert!(error_of(two_roots).contains("have no parent joint"), "{}", error_of(two_roots));
+    assert!(
+        error_of(two_roots).contains("have no parent joint"),
+        "{}",
+        error_of(two_roots)
+    );
     let dangling = r#"<robot name="r"><link name="a"/><joint name="j" type="fixed"><parent link="a"/><child link="ghost"/></joint></robot>"#;
-    assert!(error_of(dangling).contains("joint \"j\" names child link \"ghost\""), "{}", error_of(dangling));
+    assert!(
+        error_of(dangling).contains("joint \"j\" names child link \"ghost\""),
+        "{}",
+        error_of(dangling)
+    );
     let cycle = r#"<robot name="r"><link name="a"/><link name="b"/>
         <joint name="j1" type="fixed"><parent link="a"/><child link="b"/></joint>
         <joint name="j2" type="fixed"><parent link="b"/><child link="a"/></joint></robot>"#;
     assert!(error_of(cycle).contains("cycle"), "{}", error_of(cycle));
     let zero_axis = r#"<robot name="r"><link name="a"/><link name="b"/>
         <joint name="j" type="continuous"><parent link="a"/><child link="b"/><axis xyz="0 0 0"/></joint></robot>"#;
-    assert!(error_of(zero_axis).contains("joint \"j\" has axis"), "{}", error_of(zero_axis));
+    assert!(
+        error_of(zero_axis).contains("joint \"j\" has axis"),
+        "{}",
+        error_of(zero_axis)
+    );
     let planar = r#"<robot name="r"><link name="a"/><link name="b"/>
         <joint name="j" type="planar"><parent link="a"/><child link="b"/></joint></robot>"#;
-    assert!(error_of(planar).contains("type Planar"), "{}", error_of(planar));
+    assert!(
+        error_of(planar).contains("type Planar"),
+        "{}",
+        error_of(planar)
+    );
     let missing = KinematicModel::from_urdf_file("/nonexistent/robot.urdf").unwrap_err();
-    assert!(missing.to_string().starts_with("cannot read /nonexistent/robot.urdf"), "{missing}");
+    assert!(
+        missing
+            .to_string()
+            .starts_with("cannot read /nonexistent/robot.urdf"),
+        "{missing}"
+    );
 }
 
 #[test]

@@ -28,13 +28,18 @@ pub struct ForwardKinematics {
 fn joint_motion(kind: &JointKind, q: &[f64]) -> Isometry3<f64> {
     match kind {
         JointKind::Fixed => Isometry3::identity(),
-        JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
-            Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(axis, q[0]))
-        }
-        JointKind::Prismatic { axis } => Isometry3::from_parts(Translation3::from(axis.into_inner() * q[0]), UnitQuaternion::identity()),
-        JointKind::Spherical => {
-            Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_scaled_axis(Vector3::new(q[0], q[1], q[2])))
-        }
+        JointKind::Revolute { axis } | JointKind::Continuous { axis } => Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(axis, q[0]),
+        ),
+        JointKind::Prismatic { axis } => Isometry3::from_parts(
+            Translation3::from(axis.into_inner() * q[0]),
+            UnitQuaternion::identity(),
+        ),
+        JointKind::Spherical => Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_scaled_axis(Vector3::new(q[0], q[1], q[2])),
+        ),
     }
 }
 
@@ -46,7 +51,9 @@ fn so3_left_jacobian(r: &Vector3<f64>) -> Matrix3<f64> {
         return Matrix3::identity() + k * 0.5 + k * k / 6.0;
     }
     let theta = theta2.sqrt();
-    Matrix3::identity() + k * ((1.0 - theta.cos()) / theta2) + k * k * ((theta - theta.sin()) / (theta2 * theta))
+    Matrix3::identity()
+        + k * ((1.0 - theta.cos()) / theta2)
+        + k * k * ((theta - theta.sin()) / (theta2 * theta))
 }
 
 impl ForwardKinematics {
@@ -62,7 +69,8 @@ impl ForwardKinematics {
     /// ([`KinematicModel::check_configuration`]); this is the hot path and does not check again.
     pub fn update(&mut self, model: &KinematicModel, config: &Configuration) {
         debug_assert_eq!(config.q.len(), model.nq());
-        self.link_poses.resize(model.links().len(), Isometry3::identity());
+        self.link_poses
+            .resize(model.links().len(), Isometry3::identity());
         self.link_poses[model.root()] = config.base;
         for joint in model.joints() {
             let q = &config.q[joint.q_offset..joint.q_offset + joint.kind.dof()];
@@ -74,7 +82,8 @@ impl ForwardKinematics {
     /// Starts a reverse pass: forgets the gradients added so far.
     pub fn clear_gradients(&mut self, model: &KinematicModel) {
         self.wrench.clear();
-        self.wrench.resize(model.links().len(), (Vector3::zeros(), Vector3::zeros()));
+        self.wrench
+            .resize(model.links().len(), (Vector3::zeros(), Vector3::zeros()));
     }
 
     /// Adds a world-frame gradient on the pose of `link` ([`Self::update`] must have run), stored as
@@ -89,8 +98,17 @@ impl ForwardKinematics {
     /// Maps the gradients added since [`Self::clear_gradients`] to the configuration gradient, laid
     /// out as `[base linear (3), base angular (3, world frame, about the base origin), dq (nq)]`.
     /// Consumes the accumulated wrenches; allocation-free.
-    pub fn backpropagate(&mut self, model: &KinematicModel, config: &Configuration, out: &mut [f64]) {
-        assert_eq!(out.len(), 6 + model.nq(), "gradient buffer must hold 6 + nq values");
+    pub fn backpropagate(
+        &mut self,
+        model: &KinematicModel,
+        config: &Configuration,
+        out: &mut [f64],
+    ) {
+        assert_eq!(
+            out.len(),
+            6 + model.nq(),
+            "gradient buffer must hold 6 + nq values"
+        );
         let dq = &mut out[6..];
         for joint in model.joints().iter().rev() {
             let (force, moment) = self.wrench[joint.child];
@@ -111,8 +129,13 @@ impl ForwardKinematics {
                     dq[joint.q_offset] = (pre.rotation * axis.into_inner()).dot(&force);
                 }
                 JointKind::Spherical => {
-                    let r = Vector3::new(config.q[joint.q_offset], config.q[joint.q_offset + 1], config.q[joint.q_offset + 2]);
-                    let columns = pre.rotation.to_rotation_matrix().matrix() * so3_left_jacobian(&r);
+                    let r = Vector3::new(
+                        config.q[joint.q_offset],
+                        config.q[joint.q_offset + 1],
+                        config.q[joint.q_offset + 2],
+                    );
+                    let columns =
+                        pre.rotation.to_rotation_matrix().matrix() * so3_left_jacobian(&r);
                     let g = columns.transpose() * about_joint;
                     dq[joint.q_offset..joint.q_offset + 3].copy_from_slice(g.as_slice());
                 }

@@ -2,7 +2,9 @@
 //! the reverse pass that turns per-link pose gradients into configuration gradients.
 
 pub use self::fk::{ForwardKinematics, LinkGradient};
-pub use self::model::{Configuration, Joint, JointKind, JointLimits, KinematicModel, Link, ModelBuilder};
+pub use self::model::{
+    Configuration, Joint, JointKind, JointLimits, KinematicModel, Link, ModelBuilder,
+};
 
 mod fk;
 mod model;

@@ -105,7 +105,11 @@ pub struct Configuration {
 
 impl KinematicModel {
     /// Starts a model with its first link (any link; [`ModelBuilder::build`] finds the root).
-    pub fn builder(name: impl Into<String>, first_link: impl Into<String>, first_mass: f64) -> ModelBuilder {
+    pub fn builder(
+        name: impl Into<String>,
+        first_link: impl Into<String>,
+        first_mass: f64,
+    ) -> ModelBuilder {
         ModelBuilder {
             name: name.into(),
             links: vec![(first_link.into(), first_mass)],
@@ -139,10 +143,13 @@ impl KinematicModel {
     }
     /// Index of the joint called `name`.
     pub fn joint_index(&self, name: &str) -> Result<usize> {
-        self.joints.iter().position(|j| j.name == name).ok_or_else(|| Error::UnknownJoint {
-            model: self.name.clone(),
-            name: name.to_owned(),
-        })
+        self.joints
+            .iter()
+            .position(|j| j.name == name)
+            .ok_or_else(|| Error::UnknownJoint {
+                model: self.name.clone(),
+                name: name.to_owned(),
+            })
     }
     /// Index of the link called `name`.
     pub fn link_index(&self, name: &str) -> Option<usize> {
@@ -165,20 +172,41 @@ impl KinematicModel {
 
     /// Base at the world origin, all coordinates zero.
     pub fn zero_configuration(&self) -> Configuration {
-        Configuration { base: Isometry3::identity(), q: vec![0.0; self.nq] }
+        Configuration {
+            base: Isometry3::identity(),
+            q: vec![0.0; self.nq],
+        }
     }
 
     /// Checks that a configuration fits this model and holds only finite numbers.
     pub fn check_configuration(&self, config: &Configuration) -> Result<()> {
         if config.q.len() != self.nq {
-            return Err(Error::ConfigurationLength { model: self.name.clone(), expected: self.nq, got: config.q.len() });
+            return Err(Error::ConfigurationLength {
+                model: self.name.clone(),
+                expected: self.nq,
+                got: config.q.len(),
+            });
         }
         if let Some(k) = config.q.iter().position(|v| !v.is_finite()) {
-            return Err(Error::InvalidConfiguration { model: self.name.clone(), message: format!("coordinate {k} is {}; expected a finite number", config.q[k]) });
+            return Err(Error::InvalidConfiguration {
+                model: self.name.clone(),
+                message: format!(
+                    "coordinate {k} is {}; expected a finite number",
+                    config.q[k]
+                ),
+            });
         }
-        let mut base = config.base.translation.vector.iter().chain(config.base.rotation.coords.iter());
+        let mut base = config
+            .base
+            .translation
+            .vector
+            .iter()
+            .chain(config.base.rotation.coords.iter());
         if base.any(|v| !v.is_finite()) {
-            return Err(Error::InvalidConfiguration { model: self.name.clone(), message: "the base pose is not finite".into() });
+            return Err(Error::InvalidConfiguration {
+                model: self.name.clone(),
+                message: "the base pose is not finite".into(),
+            });
         }
         Ok(())
     }
@@ -187,7 +215,11 @@ impl KinematicModel {
     pub fn set_joint(&self, config: &mut Configuration, name: &str, values: &[f64]) -> Result<()> {
         let joint = &self.joints[self.joint_index(name)?];
         if values.len() != joint.kind.dof() {
-            return Err(Error::ConfigurationLength { model: format!("{} joint {name}", self.name), expected: joint.kind.dof(), got: values.len() });
+            return Err(Error::ConfigurationLength {
+                model: format!("{} joint {name}", self.name),
+                expected: joint.kind.dof(),
+                got: values.len(),
+            });
         }
         config.q[joint.q_offset..joint.q_offset + values.len()].copy_from_slice(values);
         Ok(())
@@ -200,7 +232,14 @@ impl KinematicModel {
 pub struct ModelBuilder {
     name: String,
     links: Vec<(String, f64)>,
-    joints: Vec<(String, JointKind, String, String, Isometry3<f64>, Option<JointLimits>)>,
+    joints: Vec<(
+        String,
+        JointKind,
+        String,
+        String,
+        Isometry3<f64>,
+        Option<JointLimits>,
+    )>,
 }
 
 impl ModelBuilder {
@@ -220,7 +259,14 @@ impl ModelBuilder {
         origin: Isometry3<f64>,
         limits: Option<JointLimits>,
     ) -> Self {
-        self.joints.push((name.into(), kind, parent.into(), child.into(), origin, limits));
+        self.joints.push((
+            name.into(),
+            kind,
+            parent.into(),
+            child.into(),
+            origin,
+            limits,
+        ));
         self
     }
 
@@ -229,54 +275,91 @@ impl ModelBuilder {
     /// first link given is only a hint used when a single-link model has no joints.
     pub fn build(self) -> Result<KinematicModel> {
         let origin = self.name.clone();
-        let bad = |message: String| Error::InvalidTree { origin: origin.clone(), message };
+        let bad = |message: String| Error::InvalidTree {
+            origin: origin.clone(),
+            message,
+        };
         let mut links: Vec<Link> = Vec::with_capacity(self.links.len());
         for (name, mass) in &self.links {
             if links.iter().any(|l| &l.name == name) {
                 return Err(bad(format!("link {name:?} is defined twice")));
             }
             if !mass.is_finite() || *mass < 0.0 {
-                return Err(bad(format!("link {name:?} has mass {mass}; expected a finite value >= 0")));
+                return Err(bad(format!(
+                    "link {name:?} has mass {mass}; expected a finite value >= 0"
+                )));
             }
-            links.push(Link { name: name.clone(), mass: *mass, parent_joint: None });
+            links.push(Link {
+                name: name.clone(),
+                mass: *mass,
+                parent_joint: None,
+            });
         }
         let find = |name: &str, joint: &str, role: &str| {
-            links.iter().position(|l| l.name == name).ok_or_else(|| bad(format!("joint {joint:?} names {role} link {name:?}, which does not exist")))
+            links.iter().position(|l| l.name == name).ok_or_else(|| {
+                bad(format!(
+                    "joint {joint:?} names {role} link {name:?}, which does not exist"
+                ))
+            })
         };
         let mut raw = Vec::with_capacity(self.joints.len());
         for (name, kind, parent, child, pose, limits) in &self.joints {
-            if raw.iter().any(|(n, ..): &(String, _, _, _, _, _)| n == name) {
+            if raw
+                .iter()
+                .any(|(n, ..): &(String, _, _, _, _, _)| n == name)
+            {
                 return Err(bad(format!("joint {name:?} is defined twice")));
             }
             let p = find(parent, name, "parent")?;
             let c = find(child, name, "child")?;
             if p == c {
-                return Err(bad(format!("joint {name:?} joins link {parent:?} to itself")));
+                return Err(bad(format!(
+                    "joint {name:?} joins link {parent:?} to itself"
+                )));
             }
-            let finite = pose.translation.vector.iter().chain(pose.rotation.coords.iter()).all(|v| v.is_finite());
+            let finite = pose
+                .translation
+                .vector
+                .iter()
+                .chain(pose.rotation.coords.iter())
+                .all(|v| v.is_finite());
             if !finite {
                 return Err(bad(format!("joint {name:?} has a non-finite origin")));
             }
             if let Some(l) = limits
                 && (l.lower.is_nan() || l.upper.is_nan() || l.lower > l.upper)
             {
-                return Err(bad(format!("joint {name:?} has limits [{}, {}]; expected lower <= upper", l.lower, l.upper)));
+                return Err(bad(format!(
+                    "joint {name:?} has limits [{}, {}]; expected lower <= upper",
+                    l.lower, l.upper
+                )));
             }
             raw.push((name.clone(), kind.clone(), p, c, *pose, *limits));
         }
         for (j, (name, _, _, c, _, _)) in raw.iter().enumerate() {
             if let Some(other) = links[*c].parent_joint {
-                return Err(bad(format!("link {:?} is the child of both {:?} and {name:?}", links[*c].name, raw[other].0)));
+                return Err(bad(format!(
+                    "link {:?} is the child of both {:?} and {name:?}",
+                    links[*c].name, raw[other].0
+                )));
             }
             links[*c].parent_joint = Some(j);
         }
-        let roots: Vec<usize> = (0..links.len()).filter(|&l| links[l].parent_joint.is_none()).collect();
+        let roots: Vec<usize> = (0..links.len())
+            .filter(|&l| links[l].parent_joint.is_none())
+            .collect();
         let root = match roots.as_slice() {
             [r] => *r,
-            [] => return Err(bad("every link is some joint's child: the joints form a cycle".into())),
+            [] => {
+                return Err(bad(
+                    "every link is some joint's child: the joints form a cycle".into(),
+                ));
+            }
             many => {
                 let names: Vec<&str> = many.iter().map(|&l| links[l].name.as_str()).collect();
-                return Err(bad(format!("links {names:?} have no parent joint; expected exactly one root")));
+                return Err(bad(format!(
+                    "links {names:?} have no parent joint; expected exactly one root"
+                )));
             }
         };
         // Order joints parents first, otherwise keeping file order (so node order follows the file).
@@ -298,7 +381,9 @@ impl ModelBuilder {
             }
         }
         if order.len() != raw.len() {
-            return Err(bad("some joints are not reachable from the root: the joints form a cycle".into()));
+            return Err(bad(
+                "some joints are not reachable from the root: the joints form a cycle".into(),
+            ));
         }
         let mut joints = Vec::with_capacity(raw.len());
         let mut nq = 0;
@@ -306,9 +391,23 @@ impl ModelBuilder {
             let (name, kind, parent, child, origin, limits) = raw[j].clone();
             links[child].parent_joint = Some(new_index);
             let dof = kind.dof();
-            joints.push(Joint { name, kind, parent, child, origin, limits, q_offset: nq });
+            joints.push(Joint {
+                name,
+                kind,
+                parent,
+                child,
+                origin,
+                limits,
+                q_offset: nq,
+            });
             nq += dof;
         }
-        Ok(KinematicModel { name: self.name, links, joints, root, nq })
+        Ok(KinematicModel {
+            name: self.name,
+            links,
+            joints,
+            root,
+            nq,
+        })
     }
 }

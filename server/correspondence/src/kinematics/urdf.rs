@@ -12,7 +12,10 @@ impl KinematicModel {
     /// Reads a URDF file.
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_owned(),
+            source,
+        })?;
         Self::from_urdf_str(&text, &path.display().to_string())
     }
 
@@ -22,21 +25,40 @@ impl KinematicModel {
         let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text));
         let robot = match parsed {
             Ok(Ok(robot)) => robot,
-            Ok(Err(e)) => return Err(Error::MalformedUrdf { origin: origin.to_owned(), message: e.to_string() }),
-            Err(_) => return Err(Error::MalformedUrdf { origin: origin.to_owned(), message: "the XML parser gave up on this input".into() }),
+            Ok(Err(e)) => {
+                return Err(Error::MalformedUrdf {
+                    origin: origin.to_owned(),
+                    message: e.to_string(),
+                });
+            }
+            Err(_) => {
+                return Err(Error::MalformedUrdf {
+                    origin: origin.to_owned(),
+                    message: "the XML parser gave up on this input".into(),
+                });
+            }
         };
         Self::from_urdf(&robot, origin)
     }
 
     /// Converts a parsed URDF robot.
     pub fn from_urdf(robot: &urdf_rs::Robot, origin: &str) -> Result<Self> {
-        let bad = |message: String| Error::InvalidTree { origin: origin.to_owned(), message };
+        let bad = |message: String| Error::InvalidTree {
+            origin: origin.to_owned(),
+            message,
+        };
         if robot.links.is_empty() {
-            return Err(Error::EmptyGraph { model: format!("{} ({origin})", robot.name) });
+            return Err(Error::EmptyGraph {
+                model: format!("{} ({origin})", robot.name),
+            });
         }
         // The builder finds the root itself; the first link is only a placeholder for it.
         let first = &robot.links[0];
-        let mut builder = KinematicModel::builder(robot.name.clone(), first.name.clone(), first.inertial.mass.value);
+        let mut builder = KinematicModel::builder(
+            robot.name.clone(),
+            first.name.clone(),
+            first.inertial.mass.value,
+        );
         for link in &robot.links[1..] {
             builder = builder.link(link.name.clone(), link.inertial.mass.value);
         }
@@ -46,7 +68,12 @@ impl KinematicModel {
                 let a = Vector3::from(joint.axis.xyz.0);
                 Unit::try_new(a, 1e-12)
                     .filter(|_| a.iter().all(|v| v.is_finite()))
-                    .ok_or_else(|| bad(format!("joint {name:?} has axis {:?}; expected a finite non-zero vector", joint.axis.xyz.0)))
+                    .ok_or_else(|| {
+                        bad(format!(
+                            "joint {name:?} has axis {:?}; expected a finite non-zero vector",
+                            joint.axis.xyz.0
+                        ))
+                    })
             };
             let limits = JointLimits {
                 lower: joint.limit.lower,
@@ -56,9 +83,13 @@ impl KinematicModel {
             };
             let (kind, limits) = match joint.joint_type {
                 urdf_rs::JointType::Fixed => (JointKind::Fixed, None),
-                urdf_rs::JointType::Revolute => (JointKind::Revolute { axis: axis()? }, Some(limits)),
+                urdf_rs::JointType::Revolute => {
+                    (JointKind::Revolute { axis: axis()? }, Some(limits))
+                }
                 urdf_rs::JointType::Continuous => (JointKind::Continuous { axis: axis()? }, None),
-                urdf_rs::JointType::Prismatic => (JointKind::Prismatic { axis: axis()? }, Some(limits)),
+                urdf_rs::JointType::Prismatic => {
+                    (JointKind::Prismatic { axis: axis()? }, Some(limits))
+                }
                 urdf_rs::JointType::Spherical => (JointKind::Spherical, None),
                 ref other => {
                     return Err(bad(format!(
@@ -66,10 +97,20 @@ impl KinematicModel {
                     )));
                 }
             };
-            builder = builder.joint(name.clone(), kind, joint.parent.link.clone(), joint.child.link.clone(), pose(&joint.origin), limits);
+            builder = builder.joint(
+                name.clone(),
+                kind,
+                joint.parent.link.clone(),
+                joint.child.link.clone(),
+                pose(&joint.origin),
+                limits,
+            );
         }
         builder.build().map_err(|e| match e {
-            Error::InvalidTree { message, .. } => Error::InvalidTree { origin: origin.to_owned(), message },
+            Error::InvalidTree { message, .. } => Error::InvalidTree {
+                origin: origin.to_owned(),
+                message,
+            },
             other => other,
         })
     }
@@ -79,5 +120,8 @@ impl KinematicModel {
 pub(crate) fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let [x, y, z] = p.xyz.0;
     let [r, pi, ya] = p.rpy.0;
-    Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_euler_angles(r, pi, ya))
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(r, pi, ya),
+    )
 }

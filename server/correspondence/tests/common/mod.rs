@@ -19,19 +19,33 @@ pub fn random_tree(rng: &mut Pcg64, n: usize) -> EmbodimentGraph {
 
 /// The graph with node `perm[k]` of the result being node `k` of `g`, each position jittered by
 /// up to `jitter` metres per axis.
-pub fn permuted(rng: &mut Pcg64, g: &EmbodimentGraph, perm: &[usize], jitter: f64) -> EmbodimentGraph {
+pub fn permuted(
+    rng: &mut Pcg64,
+    g: &EmbodimentGraph,
+    perm: &[usize],
+    jitter: f64,
+) -> EmbodimentGraph {
     let n = g.len();
     let mut poses = vec![Isometry3::identity(); n];
     let mut names = vec![String::new(); n];
     for k in 0..n {
         let mut p = g.poses[k];
         if jitter > 0.0 {
-            p.translation.vector += Vector3::new(rng.random_range(-jitter..jitter), rng.random_range(-jitter..jitter), rng.random_range(-jitter..jitter));
+            p.translation.vector += Vector3::new(
+                rng.random_range(-jitter..jitter),
+                rng.random_range(-jitter..jitter),
+                rng.random_range(-jitter..jitter),
+            );
         }
         poses[perm[k]] = p;
         names[perm[k]] = g.topology.names[k].clone();
     }
-    let edges = g.topology.edges.iter().map(|&[i, j]| [perm[i], perm[j]]).collect();
+    let edges = g
+        .topology
+        .edges
+        .iter()
+        .map(|&[i, j]| [perm[i], perm[j]])
+        .collect();
     EmbodimentGraph::new(Arc::new(GraphTopology::new(names, edges).unwrap()), poses)
 }
 
@@ -49,15 +63,39 @@ pub fn without_leaves(g: &EmbodimentGraph, k: usize) -> EmbodimentGraph {
         if removed == k {
             break;
         }
-        let leaf = g.topology.edges.iter().filter(|e| keep[e[0]] && keep[e[1]] && (e[0] == i || e[1] == i)).count() == 1;
+        let leaf = g
+            .topology
+            .edges
+            .iter()
+            .filter(|e| keep[e[0]] && keep[e[1]] && (e[0] == i || e[1] == i))
+            .count()
+            == 1;
         if keep[i] && leaf {
             keep[i] = false;
             removed += 1;
         }
     }
-    let index: Vec<usize> = keep.iter().scan(0, |c, &k| { let v = *c; if k { *c += 1; } Some(v) }).collect();
-    let names = (0..n).filter(|&i| keep[i]).map(|i| g.topology.names[i].clone()).collect();
+    let index: Vec<usize> = keep
+        .iter()
+        .scan(0, |c, &k| {
+            let v = *c;
+            if k {
+                *c += 1;
+            }
+            Some(v)
+        })
+        .collect();
+    let names = (0..n)
+        .filter(|&i| keep[i])
+        .map(|i| g.topology.names[i].clone())
+        .collect();
     let poses = (0..n).filter(|&i| keep[i]).map(|i| g.poses[i]).collect();
-    let edges = g.topology.edges.iter().filter(|e| keep[e[0]] && keep[e[1]]).map(|e| [index[e[0]], index[e[1]]]).collect();
+    let edges = g
+        .topology
+        .edges
+        .iter()
+        .filter(|e| keep[e[0]] && keep[e[1]])
+        .map(|e| [index[e[0]], index[e[1]]])
+        .collect();
     EmbodimentGraph::new(Arc::new(GraphTopology::new(names, edges).unwrap()), poses)
 }

@@ -117,17 +117,22 @@ impl Solver {
                 iterations,
             }
         } else {
-            let t = aff.transposed();
-            let (cols, objective, iterations) = self.solve_oriented(&t);
-            let mut assignment = vec![None; n1];
-            for (r, &c) in cols.iter().enumerate() {
-                assignment[c] = Some(r);
-            }
-            Matching {
-                assignment,
-                objective,
-                iterations,
-            }
+            self.solve_swapped(&aff.transposed(), n1)
+        }
+    }
+
+    /// Solves a problem whose rows are graph 2 (the smaller) and maps the answer back to the
+    /// `n1` nodes of graph 1.
+    fn solve_swapped(&mut self, swapped: &Affinity, n1: usize) -> Matching {
+        let (cols, objective, iterations) = self.solve_oriented(swapped);
+        let mut assignment = vec![None; n1];
+        for (r, &c) in cols.iter().enumerate() {
+            assignment[c] = Some(r);
+        }
+        Matching {
+            assignment,
+            objective,
+            iterations,
         }
     }
 
@@ -144,17 +149,7 @@ impl Solver {
             return self.solve(&Affinity::new(g1, g2, cfg, metric));
         }
         // Eq. 3 is symmetric in the two graphs: the swapped affinity is the transposed one.
-        let aff = Affinity::new(g2, g1, cfg, metric);
-        let (cols, objective, iterations) = self.solve_oriented(&aff);
-        let mut assignment = vec![None; g1.len()];
-        for (r, &c) in cols.iter().enumerate() {
-            assignment[c] = Some(r);
-        }
-        Matching {
-            assignment,
-            objective,
-            iterations,
-        }
+        self.solve_swapped(&Affinity::new(g2, g1, cfg, metric), g1.len())
     }
 
     /// Rows (graph 1) are no more than columns here.

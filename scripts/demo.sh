@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# The main job on the embedded default. Today: the correspondence between the project's human
-# skeleton and the Unitree H1 at rest (the paper's Figure 1 pair), then the default human walk
-# (DeepMimic, downloaded once) calibrated and retargeted to H1 for 20 s at the 50 Hz control rate.
-# Later issues grow this into the H1 walking training demo.
+# The main job on the embedded default: the correspondence between the project's human skeleton
+# and the Unitree H1 at rest (the paper's Figure 1 pair); the default human walk (DeepMimic,
+# downloaded once) calibrated and retargeted to H1; then a short PPO training run on the H1 walking
+# task through a local server that the client starts itself.
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 cd "$KINECORR_ROOT"
 kinecorr_fetch_motion >/dev/null
@@ -12,4 +12,8 @@ kinecorr="$CARGO_TARGET_DIR/release/kinecorr"
 echo
 out="$KINECORR_CACHE/out"
 mkdir -p "$out"
-"$kinecorr" retarget --config configs/retarget.toml --robot configs/robots/h1.urdf --duration 20 --out "$out/h1_walk.json" "$@"
+"$kinecorr" retarget --config configs/retarget.toml --robot configs/robots/h1.urdf --duration 20 --out "$out/h1_walk.json"
+echo
+venv="$(kinecorr_venv venv-test tests/requirements.txt)"
+KINECORR_BIN="$kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py" "$venv/bin/python" training/train.py \
+    --config configs/train.toml --log-dir "$out/train" "$@"

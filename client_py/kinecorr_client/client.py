@@ -42,7 +42,7 @@ class Session:
             if reply.ok is None:
                 raise KinecorrTimeout(f"{key}: {reply.err.payload.to_string()}")
             return protocol.decode_reply(reply.ok.payload.to_bytes())
-        raise KinecorrTimeout(f"no server answered {key} on {self.endpoint} within {timeout or self.timeout} s")
+        raise KinecorrTimeout(f"no server answered {key} on {self.endpoint} (none reachable, or it did not reply in {timeout or self.timeout} s)")
 
     @property
     def key(self) -> str:

@@ -48,7 +48,7 @@ def figure(poses, out):
     img.save(out)
 
 
-def gif(poses, out, fps=25):
+def gif(poses, out, fps=25, robot="H1 (retargeted)"):
     e, r = poses["expert"], poses["learner"]
     step = max(1, round(poses["rate_hz"] / fps))
     frames = []
@@ -66,7 +66,7 @@ def gif(poses, out, fps=25):
             d.line([pe[i], pr[a]], fill=MATCH, width=1)
         body(d, pr, r["edges"], ROBOT, width=5)
         body(d, pe, e["edges"], PERSON, width=3, radius=4)
-        d.text((20, 16), f"t = {k / poses['rate_hz']:5.2f} s   blue: reference person   grey: H1 (retargeted)   yellow: X*", fill="black", font=font)
+        d.text((20, 16), f"t = {k / poses['rate_hz']:5.2f} s   blue: reference person   grey: {robot}   yellow: X*", fill="black", font=font)
         frames.append(img.convert("P", palette=Image.Palette.ADAPTIVE, colors=32))
     frames[0].save(out, save_all=True, append_images=frames[1:], duration=int(1000 * step / poses["rate_hz"]), loop=0, optimize=True)
 

@@ -63,6 +63,28 @@ def test_the_same_seed_gives_the_same_observation_bytes(server):
     assert run() == run()
 
 
+def test_inspect_reports_the_world_state_that_the_reward_saw(server):
+    s = Session(server.endpoint, 3, seed=4, task_overrides='action_offset = "reference"')
+    first = s.inspect()
+    assert first["envs"].tolist() == [0, 1, 2] and first["steps"].tolist() == [0, 0, 0]
+    assert first["base"].shape == (3, 7) and first["q"].shape == (3, 19)
+    assert np.allclose(np.linalg.norm(first["base"][:, 3:], axis=1), 1.0, atol=1e-5), "unit quaternions"
+    # The robot starts on the reference: its base where the retargeted reference's is.
+    assert np.allclose(first["base"][:, :3], first["reference_base"], atol=1e-4)
+    assert first["pairs"].shape == (15, 2) and first["robot_edges"].shape[1] == 2
+    assert first["robot_nodes"].shape[0] == 3 and first["reference_nodes"].shape[2] == 3
+    out = s.step(np.zeros((3, 19), np.float32))
+    now = s.inspect([2, 0])
+    assert now["envs"].tolist() == [2, 0] and now["steps"].tolist() == [1, 1]
+    assert (now["frame"] == first["frame"][[2, 0]] + 1).all()
+    # d_C of the inspected state is the one in the reward: exp(-d_C / sigma), sigma = 2.
+    assert np.allclose(np.exp(-now["d_c"] / 2.0), out["terms"][[2, 0], 0], rtol=1e-5)
+    # The robot moved with the reference's velocity (forward, +X).
+    assert (now["base"][:, 0] > first["base"][[2, 0], 0]).all()
+    expect_error(s, protocol.inspect_request(s.id, s.client, [3]), 6, "env index 3 out of range")
+    s.close()
+
+
 def test_two_clients_are_isolated(server):
     a = Session(server.endpoint, 1, seed=5)
     b = Session(server.endpoint, 1, seed=5)
@@ -98,7 +120,7 @@ def test_bad_inputs_get_clear_errors_and_the_server_keeps_serving(server):
     expect_error(s, protocol.step_request(s.id, s.client, bad), 6, "env 1 joint 4 is NaN")
     expect_error(s, protocol.step_request(999, s.client, np.zeros(38)), 4, "no session 999")
     expect_error(s, b"\xff\xff\xff\xff garbage", 1, "undecodable request")
-    expect_error(s, protocol.open_request(1, 1, 0, version=99), 3, "protocol version 99; this server speaks 1", key="kinecorr/kinecorr/open")
+    expect_error(s, protocol.open_request(1, 1, 0, version=99), 3, "protocol version 99; this server speaks 2", key="kinecorr/kinecorr/open")
     expect_error(s, protocol.open_request(1, 100000, 0), 7, "a session may have 1 to", key="kinecorr/kinecorr/open")
     expect_error(s, protocol.open_request(1, 1, 0, "[reward]\nsigma = -1\n"), 6, "reward.sigma", key="kinecorr/kinecorr/open")
     expect_error(s, protocol.reset_request(s.id, s.client, [7]), 6, "env index 7 out of range")

@@ -1,43 +1,100 @@
-"""training/train.py through a real local server: a smoke run that writes a checkpoint and the
-exported policy, a resume from it, and the bad inputs that must fail before any long work."""
+"""training/ through a real local server: a smoke run that writes checkpoints, exports, the
+evaluation and its pictures; a resume; playing a checkpoint (reproducible metrics); the sweep on
+two tiny settings; and the bad inputs that must fail before any long work."""
 
+import json
 import subprocess
 import sys
 
 from conftest import ROOT
 
-TRAIN = [sys.executable, str(ROOT / "training/train.py")]
+PY = sys.executable
 
 
-def run(*args, timeout=300):
-    return subprocess.run([*TRAIN, *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+def run(script, *args, timeout=300):
+    return subprocess.run([PY, str(ROOT / "training" / script), *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout)
 
 
-def test_a_smoke_run_writes_checkpoints_and_exports_and_resumes(tmp_path, kinecorr_bin):
-    out = run("--iterations", "2", "--num-envs", "2", "--log-dir", str(tmp_path))
+def test_a_smoke_run_writes_checkpoints_exports_and_evaluation_then_resumes_and_plays(tmp_path, kinecorr_bin):
+    out = run("train.py", "--iterations", "2", "--num-envs", "2", "--log-dir", str(tmp_path))
     assert out.returncode == 0, out.stderr[-3000:]
-    assert "evaluation over 100 steps: mean reward" in out.stdout
-    for name in ("model_1.pt", "policy.pt", "policy.onnx"):
+    for name in ("model_1.pt", "policy.pt", "policy.onnx", "train_config.json", "metrics.json", "rollout.gif", "curves.png"):
         assert (tmp_path / name).exists(), name
+    assert "evaluation: seconds walked" in out.stdout
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert 0 < m["seconds_walked"] <= m["horizon_s"] == 20.0
+    assert m["falls"] <= m["envs"] == 8
+    # Every env starts on the reference at a random phase of a forward walk.
+    assert m["reference_distance_m"] > 0.1
+    assert m["joint_error_cm"] > 5.0 and m["d_c_m"] > 1.0 and 0 < m["reward_per_step"] < 0.3
+
     resumed = tmp_path / "resumed"
-    out = run("--iterations", "1", "--num-envs", "2", "--log-dir", str(resumed), "--resume", str(tmp_path / "model_1.pt"))
+    out = run("train.py", "--iterations", "1", "--num-envs", "2", "--log-dir", str(resumed), "--resume", str(tmp_path / "model_1.pt"), "--no-eval")
     assert out.returncode == 0, out.stderr[-3000:]
     # rsl-rl continues from the checkpoint's iteration (1) instead of starting at 0.
     assert "to iteration 1" in out.stdout, out.stdout
     assert (resumed / "model_1.pt").exists() and not (resumed / "model_0.pt").exists()
+    assert not (resumed / "metrics.json").exists()
+
+    # Playing is deterministic: the same checkpoint and seed give the same metrics.
+    plays = []
+    for k in range(2):
+        o = tmp_path / f"play{k}"
+        out = run("play.py", str(tmp_path / "model_1.pt"), "--envs", "3", "--seconds", "2", "--out", str(o))
+        assert out.returncode == 0, out.stderr[-3000:]
+        plays.append(json.loads((o / "metrics.json").read_text()))
+        assert (o / "rollout.gif").exists() and (o / "curves.png").exists()
+    assert plays[0] == plays[1]
+    assert plays[0]["envs"] == 3 and plays[0]["horizon_s"] == 2.0
+
+
+def test_a_checkpoint_of_another_layout_is_refused(tmp_path, kinecorr_bin):
+    out = run("train.py", "--iterations", "1", "--num-envs", "2", "--log-dir", str(tmp_path), "--no-eval")
+    assert out.returncode == 0, out.stderr[-3000:]
+    other = tmp_path / "other.toml"
+    other.write_text("[env]\nnum_envs = 2\ntask_overrides = 'reference_lookahead = [1]'\n")  # 114 observations instead of 159
+    out = run("play.py", str(tmp_path / "model_0.pt"), "--config", str(other), "--envs", "1")
+    assert out.returncode != 0 and "does not fit this observation/action layout" in out.stderr, out.stderr[-2000:]
+    out = run("play.py", str(tmp_path / "none.pt"))
+    assert out.returncode != 0 and "no such file" in out.stderr
+
+
+def test_the_sweep_trains_and_evaluates_each_setting_in_its_own_session(tmp_path, kinecorr_bin):
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(
+        'train_config = "configs/train.toml"\niterations = 1\neval_envs = 2\neval_seconds = 1.0\n'
+        '[[setting]]\nname = "sigma-1"\ntask = { reward = { sigma = 1.0 } }\n'
+        '[[setting]]\nname = "alive"\ntask = { reward = { weights = { correspondence = 1.0, alive = 0.5 } } }\n'
+    )
+    out = run("sweep.py", "--sweep", str(sweep), "--out", str(tmp_path / "out"), "--num-envs", "2")
+    assert out.returncode == 0, out.stderr[-3000:]
+    rows = (tmp_path / "out/sweep.csv").read_text().strip().splitlines()
+    assert rows[0].startswith("setting,") and [r.split(",")[0] for r in rows[1:]] == ["sigma-1", "alive"]
+    for name in ("sigma-1", "alive"):
+        m = json.loads((tmp_path / "out" / name / "metrics.json").read_text())
+        assert m["envs"] == 2 and 0 < m["seconds_walked"] <= 1.0
+    # The alive bonus of 0.5 per step is in the second setting's reward, not in the first's.
+    alive = json.loads((tmp_path / "out/alive/metrics.json").read_text())["reward_per_step"]
+    sigma = json.loads((tmp_path / "out/sigma-1/metrics.json").read_text())["reward_per_step"]
+    assert alive > 0.5 > sigma
+    assert "| sigma-1 |" in (tmp_path / "out/sweep.md").read_text()
 
 
 def test_bad_inputs_fail_before_training(tmp_path, kinecorr_bin):
     bad = tmp_path / "bad.toml"
     bad.write_text("[runner]\nmax_iteration = 3\n")
-    out = run("--config", str(bad))
+    out = run("train.py", "--config", str(bad))
     assert out.returncode != 0 and "unknown key 'runner.max_iteration'" in out.stderr
     bad.write_text("[policy]\nhidden_dims = \"big\"\n")
-    out = run("--config", str(bad))
+    out = run("train.py", "--config", str(bad))
     assert out.returncode != 0 and "policy.hidden_dims" in out.stderr
-    out = run("--resume", str(tmp_path / "none.pt"))
+    out = run("train.py", "--resume", str(tmp_path / "none.pt"))
     assert out.returncode != 0 and "no such checkpoint" in out.stderr
     dead = tmp_path / "dead.toml"
     dead.write_text("[env]\nendpoints = [\"tcp/127.0.0.1:1\"]\nnum_envs = 2\n")
-    out = run("--config", str(dead), timeout=120)
+    out = run("train.py", "--config", str(dead), timeout=120)
     assert out.returncode != 0 and "cannot reach the server" in out.stderr
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text('train_config = "configs/train.toml"\niterations = 1\n[[setting]]\nname = "a"\ntsk = {}\n')
+    out = run("sweep.py", "--sweep", str(sweep), "--out", str(tmp_path / "s"))
+    assert out.returncode != 0 and "unknown key 'tsk'" in out.stderr

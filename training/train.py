@@ -1,14 +1,16 @@
 """PPO (rsl-rl's OnPolicyRunner) on the Kinecorr H1 imitation task through the remote env.
 
 Usage: train.py [--config configs/train.toml] [--log-dir DIR] [--resume CHECKPOINT]
-                [--iterations N] [--num-envs N]
+                [--iterations N] [--num-envs N] [--no-eval]
 
-Writes TensorBoard logs and checkpoints (`model_<it>.pt`, observation normalisation included)
-into the log dir, then exports the policy to TorchScript (`policy.pt`) and ONNX (`policy.onnx`)
-and prints a short evaluation (mean reward per step, mean episode length).
+Writes TensorBoard logs, the resolved config (`train_config.json`) and checkpoints
+(`model_<it>.pt`, observation normalisation included) into the log dir, exports the policy to
+TorchScript (`policy.pt`) and ONNX (`policy.onnx`), then evaluates the final checkpoint the way
+play.py does (metrics, rollout GIF, training curves PNG) unless --no-eval.
 """
 
 import argparse
+import json
 import pathlib
 import sys
 import tomllib
@@ -21,6 +23,8 @@ sys.path.insert(0, str(ROOT / "client_py"))
 from kinecorr_client import KinecorrTimeout  # noqa: E402
 
 TEMPLATE = tomllib.loads((ROOT / "configs/train.toml").read_text())
+TASK_CONFIG = ROOT / "configs/h1_imitation.toml"
+DEFAULT_OUT = pathlib.Path.home() / ".cache/kinecorr/out"
 
 
 def check(cfg: dict, template: dict = TEMPLATE, where: str = "") -> None:
@@ -40,9 +44,15 @@ def check(cfg: dict, template: dict = TEMPLATE, where: str = "") -> None:
             raise SystemExit(f"train config: {name} = {value!r}: expected a {type(expected).__name__}")
 
 
-def merged(cfg: dict) -> dict:
+def load_config(path) -> dict:
+    """The checked config at `path` over configs/train.toml's values."""
+    path = pathlib.Path(path)
+    if not path.exists():
+        raise SystemExit(f"train config {path}: no such file")
+    raw = tomllib.loads(path.read_text())
+    check(raw)
     out = {k: dict(v) for k, v in TEMPLATE.items()}
-    for k, v in cfg.items():
+    for k, v in raw.items():
         out[k].update(v)
     return out
 
@@ -62,17 +72,65 @@ def runner_config(c: dict) -> dict:
     }
 
 
+def make_env(c: dict, num_envs: int | None = None, seed: int | None = None, endpoint=None):
+    """The rsl-rl env of config `c` (a local server when no endpoint is configured or given)."""
+    from kinecorr_client.rsl_rl import RslRlVecEnv
+
+    e = c["env"]
+    endpoint = endpoint or e["endpoints"] or None
+    try:
+        return RslRlVecEnv(num_envs or e["num_envs"], endpoint=endpoint, seed=e["seed"] if seed is None else seed, task_overrides=e["task_overrides"],
+                           device=c["runner"]["device"], server_args=("--config", str(TASK_CONFIG)))
+    except KinecorrTimeout as err:
+        raise SystemExit(f"cannot reach the server at {endpoint}: {err}")
+
+
+def make_runner(env, c: dict, log_dir=None):
+    from rsl_rl.runners import OnPolicyRunner
+
+    return OnPolicyRunner(env, runner_config(c), log_dir=None if log_dir is None else str(log_dir), device=c["runner"]["device"])
+
+
+def load_checkpoint(runner, path) -> None:
+    if not pathlib.Path(path).exists():
+        raise SystemExit(f"checkpoint {path}: no such file")
+    try:
+        runner.load(str(path))
+    except (RuntimeError, KeyError) as err:
+        raise SystemExit(f"checkpoint {path} does not fit this observation/action layout or network ({err})")
+
+
+def train(c: dict, log_dir, resume=None, endpoint=None) -> pathlib.Path:
+    """Trains `c["runner"]["max_iterations"]` iterations; returns the final checkpoint's path."""
+    log_dir = pathlib.Path(log_dir)
+    log_dir.mkdir(parents=True, exist_ok=True)
+    (log_dir / "train_config.json").write_text(json.dumps(c, indent=1))
+    env = make_env(c, endpoint=endpoint)
+    try:
+        runner = make_runner(env, c, log_dir)
+        if resume:
+            load_checkpoint(runner, resume)
+        runner.learn(num_learning_iterations=c["runner"]["max_iterations"])
+        final = log_dir / f"model_{runner.current_learning_iteration}.pt"
+        runner.save(str(final))
+        runner.export_policy_to_jit(str(log_dir))
+        runner.export_policy_to_onnx(str(log_dir))
+        print(f"trained {c['runner']['max_iterations']} iterations (to iteration {runner.current_learning_iteration}); logs and checkpoints in {log_dir}")
+        return final
+    finally:
+        env.close()
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--config", default=str(ROOT / "configs/train.toml"))
-    ap.add_argument("--log-dir", default=str(pathlib.Path.home() / ".cache/kinecorr/out/train"))
+    ap.add_argument("--log-dir", default=str(DEFAULT_OUT / "train"))
     ap.add_argument("--resume")
     ap.add_argument("--iterations", type=int)
     ap.add_argument("--num-envs", type=int)
+    ap.add_argument("--no-eval", action="store_true", help="skip the evaluation of the final checkpoint")
     args = ap.parse_args()
-    raw = tomllib.loads(pathlib.Path(args.config).read_text())
-    check(raw)
-    c = merged(raw)
+    c = load_config(args.config)
     if args.iterations is not None:
         c["runner"]["max_iterations"] = args.iterations
     if args.num_envs is not None:
@@ -80,44 +138,11 @@ def main() -> None:
     if args.resume and not pathlib.Path(args.resume).exists():
         raise SystemExit(f"--resume {args.resume}: no such checkpoint")
     torch.set_num_threads(1)
+    final = train(c, args.log_dir, resume=args.resume)
+    if not args.no_eval:
+        import play
 
-    from rsl_rl.runners import OnPolicyRunner
-
-    from kinecorr_client.rsl_rl import RslRlVecEnv
-
-    e = c["env"]
-    endpoint = e["endpoints"] or None
-    try:
-        env = RslRlVecEnv(e["num_envs"], endpoint=endpoint, seed=e["seed"], task_overrides=e["task_overrides"], device=c["runner"]["device"], server_args=("--config", str(ROOT / "configs/h1_imitation.toml")))
-    except KinecorrTimeout as err:
-        raise SystemExit(f"cannot reach the server at {endpoint}: {err}")
-    try:
-        runner = OnPolicyRunner(env, runner_config(c), log_dir=args.log_dir, device=c["runner"]["device"])
-        if args.resume:
-            try:
-                runner.load(args.resume)
-            except RuntimeError as err:
-                raise SystemExit(f"--resume {args.resume}: the checkpoint does not fit this observation/action layout ({err})")
-        runner.learn(num_learning_iterations=c["runner"]["max_iterations"])
-        runner.save(str(pathlib.Path(args.log_dir) / f"model_{runner.current_learning_iteration}.pt"))
-        runner.export_policy_to_jit(args.log_dir)
-        runner.export_policy_to_onnx(args.log_dir)
-        policy = runner.get_inference_policy(device=c["runner"]["device"])
-        obs, total, lengths, done_count = env.get_observations(), 0.0, [], 0
-        steps = torch.zeros(env.num_envs)
-        with torch.inference_mode():
-            for _ in range(100):
-                obs, reward, dones, _ = env.step(policy(obs))
-                total += float(reward.mean())
-                steps += 1
-                for k in torch.nonzero(dones).flatten().tolist():
-                    lengths.append(float(steps[k]) * 0.02)
-                    steps[k] = 0
-        mean_len = sum(lengths) / len(lengths) if lengths else float(steps.mean()) * 0.02
-        print(f"trained {c['runner']['max_iterations']} iterations (to iteration {runner.current_learning_iteration}); logs and checkpoints in {args.log_dir}")
-        print(f"evaluation over 100 steps: mean reward {total / 100:.4f} per step, mean episode {mean_len:.2f} s")
-    finally:
-        env.close()
+        play.report(play.evaluate(final, c), pathlib.Path(args.log_dir))
 
 
 if __name__ == "__main__":

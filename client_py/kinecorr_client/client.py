@@ -65,6 +65,20 @@ class Session:
         _, out = self.request(self.key, protocol.reset_request(self.id, self.client, envs))
         return out["observation"].reshape(self.num_envs, self.observation_size)
 
+    def inspect(self, envs=()) -> dict:
+        """The state of some envs (all when `envs` is empty), world coordinates: base pose,
+        joint angles, d_C, the reference's base, both graphs' nodes, their edges and X*."""
+        _, out = self.request(self.key, protocol.inspect_request(self.id, self.client, envs))
+        n = len(out["envs"])
+        out["base"] = out["base"].reshape(n, 7)
+        out["q"] = out["q"].reshape(n, self.action_size)
+        out["reference_base"] = out["reference_base"].reshape(n, 3)
+        out["robot_nodes"] = out["robot_nodes"].reshape(n, -1, 3)
+        out["reference_nodes"] = out["reference_nodes"].reshape(n, -1, 3)
+        for k in ("robot_edges", "reference_edges", "pairs"):
+            out[k] = out[k].reshape(-1, 2)
+        return out
+
     def close(self):
         try:
             self.request(self.key, protocol.close_request(self.id, self.client), timeout=5.0)

@@ -138,6 +138,21 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         info = {"terms": cat["terms"], "final_obs": cat["final_observation"], "_final_obs": done}
         return cat["observation"], cat["reward"], cat["terminated"], cat["truncated"], info
 
+    @property
+    def control_dt(self) -> float:
+        """Seconds per step."""
+        return float(self._remotes[0].session.info["control_dt"])
+
+    def inspect(self) -> dict:
+        """The world state of all N envs (`Session.inspect`), rows in env order; the graph
+        structure (`robot_edges`, `reference_edges`, `pairs`) is the first server's."""
+        outs = self._each(lambda k, r: r.session.inspect())
+        cat = {key: np.concatenate([o[key] for o in outs]) for key in ("steps", "frame", "base", "q", "d_c", "reference_base", "robot_nodes", "reference_nodes")}
+        cat["envs"] = np.concatenate([o["envs"] + self._bounds[k] for k, o in enumerate(outs)])
+        for key in ("robot_edges", "reference_edges", "pairs"):
+            cat[key] = outs[0][key]
+        return cat
+
     def close_extras(self, **kwargs):
         self._each(lambda k, r: r.close())
         if self._pool is not None:

@@ -8,11 +8,11 @@ import struct
 
 import numpy as np
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
 
 # Request and reply variant tags, in the order of the Rust enums.
-OPEN, STEP, RESET, CLOSE = range(4)
-OPENED, STEPPED, OBSERVATIONS, CLOSED, ERROR = range(5)
+OPEN, STEP, RESET, CLOSE, INSPECT = range(5)
+OPENED, STEPPED, OBSERVATIONS, CLOSED, ERROR, INSPECTED = range(6)
 
 CODES = {1: "MALFORMED", 2: "TOO_LARGE", 3: "VERSION", 4: "UNKNOWN_SESSION", 5: "NOT_YOURS", 6: "BAD_REQUEST", 7: "CAPACITY", 8: "INTERNAL"}
 
@@ -52,6 +52,15 @@ def close_request(session: int, client: int) -> bytes:
     return struct.pack("<IQQ", CLOSE, session, client)
 
 
+def inspect_request(session: int, client: int, envs=()) -> bytes:
+    e = np.asarray(envs, dtype="<u4")
+    return struct.pack("<IQQQ", INSPECT, session, client, e.size) + e.tobytes()
+
+
+INSPECTED_FIELDS = (("envs", "<u4"), ("steps", "<u4"), ("frame", "<u4"), ("base", "<f4"), ("q", "<f4"), ("d_c", "<f4"), ("reference_base", "<f4"),
+                    ("robot_nodes", "<f4"), ("reference_nodes", "<f4"), ("robot_edges", "<u4"), ("reference_edges", "<u4"), ("pairs", "<u4"))
+
+
 class _Reader:
     def __init__(self, data: bytes):
         self.data, self.at = memoryview(data), 0
@@ -79,17 +88,19 @@ def decode_reply(data: bytes) -> tuple[int, dict]:
     r = _Reader(data)
     (tag,) = r.unpack("<I")
     if tag == OPENED:
-        session, num_envs, obs, act, steps = r.unpack("<QIIII")
+        session, num_envs, obs, act, steps, control_dt = r.unpack("<QIIIId")
         (n_terms,) = r.unpack("<Q")
         terms = [r.string() for _ in range(n_terms)]
         (lease,) = r.unpack("<d")
-        fields = dict(session=session, num_envs=num_envs, observation_size=obs, action_size=act, episode_steps=steps, terms=terms, lease_s=lease, observation=r.array("<f4"))
+        fields = dict(session=session, num_envs=num_envs, observation_size=obs, action_size=act, episode_steps=steps, control_dt=control_dt, terms=terms, lease_s=lease, observation=r.array("<f4"))
     elif tag == STEPPED:
         fields = dict(observation=r.array("<f4"), reward=r.array("<f4"), terms=r.array("<f4"), terminated=r.array("u1"), truncated=r.array("u1"), final_observation=r.array("<f4"))
     elif tag == OBSERVATIONS:
         fields = dict(observation=r.array("<f4"))
     elif tag == CLOSED:
         fields = {}
+    elif tag == INSPECTED:
+        fields = {name: r.array(dtype) for name, dtype in INSPECTED_FIELDS}
     elif tag == ERROR:
         code, fatal = r.unpack("<I?")
         raise KinecorrError(code, fatal, r.string())

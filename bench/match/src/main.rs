@@ -10,7 +10,10 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use kinecorr_correspondence::{synthetic, Affinity, CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphTopology, KinematicModel, Matcher};
+use kinecorr_correspondence::{
+    Affinity, CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphTopology, KinematicModel,
+    Matcher, synthetic,
+};
 use nalgebra::{Isometry3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
@@ -51,28 +54,53 @@ struct Output {
 
 fn to_json(g: &EmbodimentGraph) -> GraphJson {
     GraphJson {
-        positions: g.poses.iter().map(|p| p.translation.vector.into()).collect(),
-        quaternions: g.poses.iter().map(|p| {
-            let q = p.rotation.quaternion();
-            [q.w, q.i, q.j, q.k]
-        }).collect(),
+        positions: g
+            .poses
+            .iter()
+            .map(|p| p.translation.vector.into())
+            .collect(),
+        quaternions: g
+            .poses
+            .iter()
+            .map(|p| {
+                let q = p.rotation.quaternion();
+                [q.w, q.i, q.j, q.k]
+            })
+            .collect(),
         degrees: g.topology.degrees.clone(),
         edges: g.topology.edges.clone(),
     }
 }
 
-fn graph(names: Vec<String>, edges: Vec<[usize; 2]>, poses: Vec<Isometry3<f64>>) -> EmbodimentGraph {
-    EmbodimentGraph::new(Arc::new(GraphTopology::new(names, edges).expect("valid edges")), poses)
+fn graph(
+    names: Vec<String>,
+    edges: Vec<[usize; 2]>,
+    poses: Vec<Isometry3<f64>>,
+) -> EmbodimentGraph {
+    EmbodimentGraph::new(
+        Arc::new(GraphTopology::new(names, edges).expect("valid edges")),
+        poses,
+    )
 }
 
 /// A jittered, permuted copy of `g` without up to `drop` leaves; returns it and the truth map.
-fn partner(rng: &mut Pcg64, g: &EmbodimentGraph, jitter: f64, drop: usize) -> (EmbodimentGraph, Vec<i64>) {
+fn partner(
+    rng: &mut Pcg64,
+    g: &EmbodimentGraph,
+    jitter: f64,
+    drop: usize,
+) -> (EmbodimentGraph, Vec<i64>) {
     let n = g.len();
     let mut keep = vec![true; n];
     let mut dropped = 0;
     while dropped < drop {
         let i = rng.random_range(1..n);
-        let degree = g.topology.edges.iter().filter(|e| (e[0] == i || e[1] == i) && keep[e[0]] && keep[e[1]]).count();
+        let degree = g
+            .topology
+            .edges
+            .iter()
+            .filter(|e| (e[0] == i || e[1] == i) && keep[e[0]] && keep[e[1]])
+            .count();
         if keep[i] && degree == 1 {
             keep[i] = false;
             dropped += 1;
@@ -85,11 +113,28 @@ fn partner(rng: &mut Pcg64, g: &EmbodimentGraph, jitter: f64, drop: usize) -> (E
     for (k, &i) in kept.iter().enumerate() {
         truth[i] = perm[k] as i64;
         let mut p = g.poses[i];
-        p.translation.vector += Vector3::new(rng.random_range(-jitter..jitter), rng.random_range(-jitter..jitter), rng.random_range(-jitter..jitter));
+        p.translation.vector += Vector3::new(
+            rng.random_range(-jitter..jitter),
+            rng.random_range(-jitter..jitter),
+            rng.random_range(-jitter..jitter),
+        );
         poses[perm[k]] = p;
     }
-    let edges = g.topology.edges.iter().filter(|e| keep[e[0]] && keep[e[1]]).map(|e| [truth[e[0]] as usize, truth[e[1]] as usize]).collect();
-    (graph((0..kept.len()).map(|i| format!("m{i}")).collect(), edges, poses), truth)
+    let edges = g
+        .topology
+        .edges
+        .iter()
+        .filter(|e| keep[e[0]] && keep[e[1]])
+        .map(|e| [truth[e[0]] as usize, truth[e[1]] as usize])
+        .collect();
+    (
+        graph(
+            (0..kept.len()).map(|i| format!("m{i}")).collect(),
+            edges,
+            poses,
+        ),
+        truth,
+    )
 }
 
 /// The embodiment's graph at small random joint angles (and an overall scale).
@@ -118,12 +163,21 @@ fn median(mut v: Vec<f64>) -> f64 {
     v[v.len() / 2]
 }
 
-fn time_solve(cfg: &CorrespondenceConfig, g1: &EmbodimentGraph, g2: &EmbodimentGraph, reps: usize) -> Timed {
-    let affinity_seconds = median((0..reps).map(|_| {
-        let t0 = Instant::now();
-        std::hint::black_box(Affinity::new(g1, g2, &cfg.affinity, &cfg.distance));
-        t0.elapsed().as_secs_f64()
-    }).collect());
+fn time_solve(
+    cfg: &CorrespondenceConfig,
+    g1: &EmbodimentGraph,
+    g2: &EmbodimentGraph,
+    reps: usize,
+) -> Timed {
+    let affinity_seconds = median(
+        (0..reps)
+            .map(|_| {
+                let t0 = Instant::now();
+                std::hint::black_box(Affinity::new(g1, g2, &cfg.affinity, &cfg.distance));
+                t0.elapsed().as_secs_f64()
+            })
+            .collect(),
+    );
     let mut matcher = Matcher::new(cfg.clone());
     let mut times = Vec::with_capacity(reps);
     let mut last = None;
@@ -138,25 +192,53 @@ fn time_solve(cfg: &CorrespondenceConfig, g1: &EmbodimentGraph, g2: &EmbodimentG
     for &(i, a) in &r.correspondence.pairs {
         assignment[i] = a as i64;
     }
-    Timed { assignment, objective: r.objective, seconds: median(times), affinity_seconds, iterations: r.iterations }
+    Timed {
+        assignment,
+        objective: r.objective,
+        seconds: median(times),
+        affinity_seconds,
+        iterations: r.iterations,
+    }
 }
 
 fn main() {
     let mut args = std::env::args().skip(1);
     let out: PathBuf = args.next().unwrap_or_else(|| "match.json".into()).into();
-    let per_family: usize = args.next().map(|s| s.parse().expect("instances per family")).unwrap_or(100);
+    let per_family: usize = args
+        .next()
+        .map(|s| s.parse().expect("instances per family"))
+        .unwrap_or(100);
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
-    let cfg_path = args.next().map(PathBuf::from).unwrap_or_else(|| root.join("configs/correspondence.toml"));
+    let cfg_path = args
+        .next()
+        .map(PathBuf::from)
+        .unwrap_or_else(|| root.join("configs/correspondence.toml"));
     let cfg = CorrespondenceConfig::from_file(&cfg_path).unwrap_or_else(|e| panic!("{e}"));
-    let load = |f: &str| Embodiment::new(KinematicModel::from_urdf_file(root.join("configs/robots").join(f)).expect("description"), &cfg.graph).expect("graph");
+    let load = |f: &str| {
+        Embodiment::new(
+            KinematicModel::from_urdf_file(root.join("configs/robots").join(f))
+                .expect("description"),
+            &cfg.graph,
+        )
+        .expect("graph")
+    };
     let (human, h1) = (load("human24.urdf"), load("h1.urdf"));
     let mut instances = Vec::new();
     let mut rng = Pcg64::seed_from_u64(20261214);
-    for (family, jitter) in [("tree_2cm", 0.02), ("tree_5cm", 0.05), ("tree_10cm", 0.10), ("skeleton_h1", 0.0)] {
+    for (family, jitter) in [
+        ("tree_2cm", 0.02),
+        ("tree_5cm", 0.05),
+        ("tree_10cm", 0.10),
+        ("skeleton_h1", 0.0),
+    ] {
         for _ in 0..per_family {
             let (g1, g2, truth) = if family == "skeleton_h1" {
                 let scale = rng.random_range(0.9..1.1);
-                (perturbed(&mut rng, &human, 0.15, scale), perturbed(&mut rng, &h1, 0.15, 1.0), None)
+                (
+                    perturbed(&mut rng, &human, 0.15, scale),
+                    perturbed(&mut rng, &h1, 0.15, 1.0),
+                    None,
+                )
             } else {
                 let n = rng.random_range(20..=24);
                 let g = synthetic::random_tree(&mut rng, n, 0.1..0.4);
@@ -178,7 +260,11 @@ fn main() {
             });
         }
     }
-    let text = serde_json::to_string(&Output { config: cfg, instances }).expect("serialisable");
+    let text = serde_json::to_string(&Output {
+        config: cfg,
+        instances,
+    })
+    .expect("serialisable");
     std::fs::write(&out, text).unwrap_or_else(|e| panic!("writing {}: {e}", out.display()));
     eprintln!("wrote {} instances to {}", 4 * per_family, out.display());
 }

@@ -14,7 +14,9 @@ use kinecorr_task::{BatchEnv, TaskConfig};
 
 fn actions(n: usize, k: usize) -> Vec<f32> {
     // Small deterministic wiggles: the robot moves and, unbalanced, falls and resets now and then.
-    (0..n).map(|j| (((k * n + j) as f32) * 0.618).sin() * 0.3).collect()
+    (0..n)
+        .map(|j| (((k * n + j) as f32) * 0.618).sin() * 0.3)
+        .collect()
 }
 
 /// The default walk, H1 and the project's configs.
@@ -30,11 +32,18 @@ fn load(dir: &std::path::Path) -> Assets {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..");
     let path = root.join("configs/robots/h1.urdf");
     Assets {
-        motion: load_deepmimic(dir.join("humanoid3d_walk.txt"), dir.join("humanoid.urdf"), 0.25).expect("default walk"),
+        motion: load_deepmimic(
+            dir.join("humanoid3d_walk.txt"),
+            dir.join("humanoid.urdf"),
+            0.25,
+        )
+        .expect("default walk"),
         model: KinematicModel::from_urdf_file(&path).expect("h1"),
         urdf: urdf_rs::read_file(&path).expect("h1"),
-        rc: RetargetingConfig::from_file(root.join("configs/retarget.toml")).expect("retarget.toml"),
-        cfg: TaskConfig::from_file(root.join("configs/h1_imitation.toml")).expect("h1_imitation.toml"),
+        rc: RetargetingConfig::from_file(root.join("configs/retarget.toml"))
+            .expect("retarget.toml"),
+        cfg: TaskConfig::from_file(root.join("configs/h1_imitation.toml"))
+            .expect("h1_imitation.toml"),
     }
 }
 
@@ -55,7 +64,10 @@ fn inprocess(dir: &std::path::Path, envs: usize, steps: usize) {
         })
         .collect();
     times.sort_by(f64::total_cmp);
-    println!("{}", serde_json::json!({"envs": envs, "median_step_us": times[times.len() / 2]}));
+    println!(
+        "{}",
+        serde_json::json!({"envs": envs, "median_step_us": times[times.len() / 2]})
+    );
 }
 
 fn main() {
@@ -66,22 +78,50 @@ fn main() {
         return inprocess(std::path::Path::new(&all[1]), envs, steps);
     }
     let mut args = std::env::args().skip(1);
-    let dir = PathBuf::from(args.next().expect("usage: bench-sim MOTION_DIR [envs] [seconds] | bench-sim MOTION_DIR inprocess ENVS STEPS"));
+    let dir = PathBuf::from(args.next().expect(
+        "usage: bench-sim MOTION_DIR [envs] [seconds] | bench-sim MOTION_DIR inprocess ENVS STEPS",
+    ));
     let envs: usize = args.next().map(|s| s.parse().expect("envs")).unwrap_or(16);
-    let seconds: f64 = args.next().map(|s| s.parse().expect("seconds")).unwrap_or(3.0);
-    let Assets { motion, model, urdf, rc, cfg } = load(&dir);
+    let seconds: f64 = args
+        .next()
+        .map(|s| s.parse().expect("seconds"))
+        .unwrap_or(3.0);
+    let Assets {
+        motion,
+        model,
+        urdf,
+        rc,
+        cfg,
+    } = load(&dir);
 
     let mut report = serde_json::Map::new();
     for threads in [1usize, 2] {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().expect("pool");
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .expect("pool");
         let (rate, resets) = pool.install(|| {
-            let mut b = BatchEnv::new(cfg.clone(), &motion, model.clone(), urdf.clone(), &rc, envs, 1).expect("batch");
+            let mut b = BatchEnv::new(
+                cfg.clone(),
+                &motion,
+                model.clone(),
+                urdf.clone(),
+                &rc,
+                envs,
+                1,
+            )
+            .expect("batch");
             let a = b.action_size() * envs;
             let (mut steps, mut resets, mut k) = (0usize, 0usize, 0usize);
             let start = Instant::now();
             while start.elapsed().as_secs_f64() < seconds {
                 let out = b.step(&actions(a, k)).expect("step");
-                resets += out.terminated.iter().chain(&out.truncated).filter(|&&d| d).count();
+                resets += out
+                    .terminated
+                    .iter()
+                    .chain(&out.truncated)
+                    .filter(|&&d| d)
+                    .count();
                 steps += envs;
                 k += 1;
             }
@@ -92,9 +132,13 @@ fn main() {
     }
 
     // Breakdown on one thread, one env: physics alone, the whole step, observations alone.
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("pool");
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .expect("pool");
     pool.install(|| {
-        let mut b = BatchEnv::new(cfg.clone(), &motion, model.clone(), urdf.clone(), &rc, 1, 1).expect("batch");
+        let mut b = BatchEnv::new(cfg.clone(), &motion, model.clone(), urdf.clone(), &rc, 1, 1)
+            .expect("batch");
         let reps = 2000;
         let start = Instant::now();
         for k in 0..reps {
@@ -115,13 +159,18 @@ fn main() {
         let physics_us = start.elapsed().as_secs_f64() * 1e6 / reps as f64;
         let start = Instant::now();
         for _ in 0..50 {
-            std::hint::black_box(RobotWorld::new(&model, &urdf, &cfg.physics, &init).expect("world"));
+            std::hint::black_box(
+                RobotWorld::new(&model, &urdf, &cfg.physics, &init).expect("world"),
+            );
         }
         let reset_us = start.elapsed().as_secs_f64() * 1e6 / 50.0;
         report.insert("step_us".into(), step_us.into());
         report.insert("physics_us".into(), physics_us.into());
         report.insert("observation_us".into(), obs_us.into());
-        report.insert("reward_and_rest_us".into(), (step_us - physics_us - obs_us).into());
+        report.insert(
+            "reward_and_rest_us".into(),
+            (step_us - physics_us - obs_us).into(),
+        );
         report.insert("world_rebuild_us".into(), reset_us.into());
     });
     report.insert("envs".into(), envs.into());

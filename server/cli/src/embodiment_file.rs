@@ -6,7 +6,9 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};
-use kinecorr_correspondence::{Configuration, CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphConfig, KinematicModel};
+use kinecorr_correspondence::{
+    Configuration, CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphConfig, KinematicModel,
+};
 use kinecorr_motion::{BvhOptions, Motion, deepmimic};
 use nalgebra::Isometry3;
 
@@ -25,7 +27,10 @@ pub enum Source {
 /// Reads a URDF, a `.bvh` file, or a DeepMimic motion (any other extension; its skeleton is
 /// `skeleton`, or `humanoid.urdf` beside the motion).
 pub fn read(path: &Path, skeleton: Option<&Path>, bvh: &BvhOptions) -> Result<Source> {
-    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
     Ok(match ext.as_deref() {
         Some("urdf") | Some("xml") => Source::Urdf(KinematicModel::from_urdf_file(path)?),
         Some("bvh") => Source::Motion(kinecorr_motion::load_bvh(path, bvh)?),
@@ -35,15 +40,28 @@ pub fn read(path: &Path, skeleton: Option<&Path>, bvh: &BvhOptions) -> Result<So
                 None => path.with_file_name("humanoid.urdf"),
             };
             if !skeleton.exists() {
-                bail!("{} is read as a DeepMimic motion and needs its skeleton: pass --expert-skeleton / --learner-skeleton / --skeleton (looked for {})", path.display(), skeleton.display());
+                bail!(
+                    "{} is read as a DeepMimic motion and needs its skeleton: pass --expert-skeleton / --learner-skeleton / --skeleton (looked for {})",
+                    path.display(),
+                    skeleton.display()
+                );
             }
-            Source::Motion(kinecorr_motion::load_deepmimic(path, &skeleton, deepmimic::HUMANOID_SCALE)?)
+            Source::Motion(kinecorr_motion::load_deepmimic(
+                path,
+                &skeleton,
+                deepmimic::HUMANOID_SCALE,
+            )?)
         }
     })
 }
 
 /// Loads any [`read`]-able file and builds its rest graph under `graph`.
-pub fn load(path: &Path, skeleton: Option<&Path>, bvh: &BvhOptions, graph: &GraphConfig) -> Result<LoadedEmbodiment> {
+pub fn load(
+    path: &Path,
+    skeleton: Option<&Path>,
+    bvh: &BvhOptions,
+    graph: &GraphConfig,
+) -> Result<LoadedEmbodiment> {
     let (model, rest) = match read(path, skeleton, bvh)? {
         Source::Urdf(model) => {
             let rest = model.zero_configuration();
@@ -55,7 +73,8 @@ pub fn load(path: &Path, skeleton: Option<&Path>, bvh: &BvhOptions, graph: &Grap
             (motion.skeleton, rest)
         }
     };
-    let embodiment = Embodiment::new(model, graph).with_context(|| format!("building the graph of {}", path.display()))?;
+    let embodiment = Embodiment::new(model, graph)
+        .with_context(|| format!("building the graph of {}", path.display()))?;
     let graph = embodiment.graph(&rest)?;
     Ok(LoadedEmbodiment { embodiment, graph })
 }

@@ -48,23 +48,56 @@ struct Report<'a> {
 
 pub fn run(args: &GraphArgs) -> Result<()> {
     let config = embodiment_file::config(args.config.as_deref())?;
-    let loaded = embodiment_file::load(&args.urdf, args.skeleton.as_deref(), &args.bvh.options()?, &config.graph)?;
+    let loaded = embodiment_file::load(
+        &args.urdf,
+        args.skeleton.as_deref(),
+        &args.bvh.options()?,
+        &config.graph,
+    )?;
     let g = &loaded.graph;
     let t = &g.topology;
     let nodes: Vec<Node> = (0..g.len())
         .map(|i| {
             let p = g.poses[i].translation.vector;
-            Node { name: &t.names[i], degree: t.degrees[i], position: [p.x, p.y, p.z] }
+            Node {
+                name: &t.names[i],
+                degree: t.degrees[i],
+                position: [p.x, p.y, p.z],
+            }
         })
         .collect();
-    let edges: Vec<Edge> = t.edges.iter().zip(g.edge_lengths()).map(|(&[i, j], length)| Edge { from: &t.names[i], to: &t.names[j], length }).collect();
+    let edges: Vec<Edge> = t
+        .edges
+        .iter()
+        .zip(g.edge_lengths())
+        .map(|(&[i, j], length)| Edge {
+            from: &t.names[i],
+            to: &t.names[j],
+            length,
+        })
+        .collect();
     if args.json {
-        println!("{}", serde_json::to_string(&Report { name: loaded.embodiment.model().name(), nodes, edges })?);
+        println!(
+            "{}",
+            serde_json::to_string(&Report {
+                name: loaded.embodiment.model().name(),
+                nodes,
+                edges
+            })?
+        );
         return Ok(());
     }
-    println!("{}: {} nodes, {} edges (rest configuration)", loaded.embodiment.model().name(), nodes.len(), edges.len());
+    println!(
+        "{}: {} nodes, {} edges (rest configuration)",
+        loaded.embodiment.model().name(),
+        nodes.len(),
+        edges.len()
+    );
     for n in &nodes {
-        println!("  {:<28} degree {}  at ({:+.4}, {:+.4}, {:+.4})", n.name, n.degree, n.position[0], n.position[1], n.position[2]);
+        println!(
+            "  {:<28} degree {}  at ({:+.4}, {:+.4}, {:+.4})",
+            n.name, n.degree, n.position[0], n.position[1], n.position[2]
+        );
     }
     for e in &edges {
         println!("  {:<28} -> {:<28} {:.4} m", e.from, e.to, e.length);

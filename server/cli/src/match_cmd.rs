@@ -50,8 +50,18 @@ struct Report<'a> {
 pub fn run(args: &MatchArgs) -> Result<()> {
     let config = embodiment_file::config(args.config.as_deref())?;
     let bvh = args.bvh.options()?;
-    let expert = embodiment_file::load(&args.expert, args.expert_skeleton.as_deref(), &bvh, config.expert_graph())?;
-    let learner = embodiment_file::load(&args.learner, args.learner_skeleton.as_deref(), &bvh, config.learner_graph())?;
+    let expert = embodiment_file::load(
+        &args.expert,
+        args.expert_skeleton.as_deref(),
+        &bvh,
+        config.expert_graph(),
+    )?;
+    let learner = embodiment_file::load(
+        &args.learner,
+        args.learner_skeleton.as_deref(),
+        &bvh,
+        config.learner_graph(),
+    )?;
     let mut matcher = Matcher::new(config);
     let result = matcher.solve(&expert.graph, &learner.graph);
     let (en, ln) = (&expert.graph.topology.names, &learner.graph.topology.names);
@@ -60,26 +70,55 @@ pub fn run(args: &MatchArgs) -> Result<()> {
         .pairs
         .iter()
         .zip(&result.distances)
-        .map(|(&(i, a), &distance)| Pair { expert: &en[i], learner: &ln[a], distance })
+        .map(|(&(i, a), &distance)| Pair {
+            expert: &en[i],
+            learner: &ln[a],
+            distance,
+        })
         .collect();
     if args.json {
-        let report = Report { pairs, objective: result.objective, d_c: result.d_c };
+        let report = Report {
+            pairs,
+            objective: result.objective,
+            d_c: result.d_c,
+        };
         println!("{}", serde_json::to_string(&report)?);
         return Ok(());
     }
     let (em, lm) = (expert.embodiment.model(), learner.embodiment.model());
-    println!("expert:  {} ({} nodes, {} edges) from {}", em.name(), en.len(), expert.graph.topology.edges.len(), args.expert.display());
-    println!("learner: {} ({} nodes, {} edges) from {}", lm.name(), ln.len(), learner.graph.topology.edges.len(), args.learner.display());
+    println!(
+        "expert:  {} ({} nodes, {} edges) from {}",
+        em.name(),
+        en.len(),
+        expert.graph.topology.edges.len(),
+        args.expert.display()
+    );
+    println!(
+        "learner: {} ({} nodes, {} edges) from {}",
+        lm.name(),
+        ln.len(),
+        learner.graph.topology.edges.len(),
+        args.learner.display()
+    );
     let width = en.iter().map(|n| n.len()).max().unwrap_or(6).max(6);
     let lwidth = ln.iter().map(|n| n.len()).max().unwrap_or(7).max(7);
-    println!("\n{:<width$}  {:<lwidth$}  {:>10}", "expert", "learner", "d^v (m)");
+    println!(
+        "\n{:<width$}  {:<lwidth$}  {:>10}",
+        "expert", "learner", "d^v (m)"
+    );
     for p in &pairs {
-        println!("{:<width$}  {:<lwidth$}  {:>10.4}", p.expert, p.learner, p.distance);
+        println!(
+            "{:<width$}  {:<lwidth$}  {:>10.4}",
+            p.expert, p.learner, p.distance
+        );
     }
     let matched_e: Vec<usize> = result.correspondence.pairs.iter().map(|p| p.0).collect();
     let matched_l: Vec<usize> = result.correspondence.pairs.iter().map(|p| p.1).collect();
     let unmatched = |names: &[String], matched: &[usize]| -> Vec<String> {
-        (0..names.len()).filter(|k| !matched.contains(k)).map(|k| names[k].clone()).collect()
+        (0..names.len())
+            .filter(|k| !matched.contains(k))
+            .map(|k| names[k].clone())
+            .collect()
     };
     for (side, names, matched) in [("expert", en, &matched_e), ("learner", ln, &matched_l)] {
         let u = unmatched(names, matched);

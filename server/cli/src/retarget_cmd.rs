@@ -5,7 +5,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use kinecorr_correspondence::KinematicModel;
-use kinecorr_motion::{Calibration, RetargetingConfig, Retargeter};
+use kinecorr_motion::{Calibration, Retargeter, RetargetingConfig};
 use serde::Serialize;
 
 use crate::embodiment_file::{self, Source};
@@ -68,22 +68,44 @@ fn positions(poses: &[nalgebra::Isometry3<f64>]) -> Vec<[f64; 3]> {
 }
 
 /// Node positions of person and robot at rest and per frame, for `scripts/draw.py`.
-fn write_poses(path: &Path, calibration: &Calibration, motion: &kinecorr_motion::Motion, trajectory: &kinecorr_motion::Trajectory, rate: f64, duration: f64) -> Result<()> {
+fn write_poses(
+    path: &Path,
+    calibration: &Calibration,
+    motion: &kinecorr_motion::Motion,
+    trajectory: &kinecorr_motion::Trajectory,
+    rate: f64,
+    duration: f64,
+) -> Result<()> {
     let people = motion.resample(rate, duration)?;
     let mut expert_frames = Vec::with_capacity(people.len());
     let mut learner_frames = Vec::with_capacity(people.len());
     for (k, person) in people.iter().enumerate() {
         expert_frames.push(positions(&calibration.expert_graph(person)?.poses));
-        learner_frames.push(positions(&calibration.robot.graph(&trajectory.configuration(k))?.poses));
+        learner_frames.push(positions(
+            &calibration.robot.graph(&trajectory.configuration(k))?.poses,
+        ));
     }
     let (h, r) = (&calibration.human, &calibration.robot);
     let poses = Poses {
         rate_hz: rate,
-        expert: Body { name: &motion.name, nodes: &h.topology().names, edges: &h.topology().edges, rest: positions(&calibration.expert_graph(&motion.rest)?.poses), frames: expert_frames },
-        learner: Body { name: r.model().name(), nodes: &r.topology().names, edges: &r.topology().edges, rest: positions(&r.graph(&calibration.robot_rest)?.poses), frames: learner_frames },
+        expert: Body {
+            name: &motion.name,
+            nodes: &h.topology().names,
+            edges: &h.topology().edges,
+            rest: positions(&calibration.expert_graph(&motion.rest)?.poses),
+            frames: expert_frames,
+        },
+        learner: Body {
+            name: r.model().name(),
+            nodes: &r.topology().names,
+            edges: &r.topology().edges,
+            rest: positions(&r.graph(&calibration.robot_rest)?.poses),
+            frames: learner_frames,
+        },
         pairs: &calibration.correspondence().pairs,
     };
-    std::fs::write(path, serde_json::to_string(&poses)?).with_context(|| format!("writing {}", path.display()))
+    std::fs::write(path, serde_json::to_string(&poses)?)
+        .with_context(|| format!("writing {}", path.display()))
 }
 
 #[derive(Serialize)]
@@ -110,9 +132,11 @@ pub fn default_motion_dir() -> PathBuf {
     if let Some(d) = std::env::var_os("KINECORR_MOTION_DIR") {
         return d.into();
     }
-    let cache = std::env::var_os("KINECORR_CACHE").map(PathBuf::from).unwrap_or_else(|| {
-        PathBuf::from(std::env::var_os("HOME").unwrap_or_default()).join(".cache/kinecorr")
-    });
+    let cache = std::env::var_os("KINECORR_CACHE")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| {
+            PathBuf::from(std::env::var_os("HOME").unwrap_or_default()).join(".cache/kinecorr")
+        });
     cache.join("data/deepmimic")
 }
 
@@ -124,13 +148,21 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
         None => {
             let p = default_motion_dir().join("humanoid3d_walk.txt");
             if !p.exists() {
-                bail!("the default walk is not downloaded ({} is missing): run `python3 scripts/fetch_motion.py ~/.cache/kinecorr/data` (scripts/demo.sh and scripts/test.sh do it)", p.display());
+                bail!(
+                    "the default walk is not downloaded ({} is missing): run `python3 scripts/fetch_motion.py ~/.cache/kinecorr/data` (scripts/demo.sh and scripts/test.sh do it)",
+                    p.display()
+                );
             }
             p
         }
     };
-    let Source::Motion(motion) = embodiment_file::read(&motion_path, args.skeleton.as_deref(), &bvh)? else {
-        bail!("{} is a robot description; retarget takes a motion (BVH or DeepMimic)", motion_path.display());
+    let Source::Motion(motion) =
+        embodiment_file::read(&motion_path, args.skeleton.as_deref(), &bvh)?
+    else {
+        bail!(
+            "{} is a robot description; retarget takes a motion (BVH or DeepMimic)",
+            motion_path.display()
+        );
     };
     let robot = KinematicModel::from_urdf_file(&args.robot)?;
     let calibration = Calibration::new(&motion, robot, &cfg.correspondence, &cfg.calibration)?;
@@ -146,7 +178,11 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
     let n = trajectory.len();
     let mean = trajectory.residual_cm.iter().sum::<f64>() / n as f64;
     let max = trajectory.residual_cm.iter().copied().fold(0.0, f64::max);
-    let pairs: Vec<Pair> = calibration.named_pairs().into_iter().map(|(expert, learner)| Pair { expert, learner }).collect();
+    let pairs: Vec<Pair> = calibration
+        .named_pairs()
+        .into_iter()
+        .map(|(expert, learner)| Pair { expert, learner })
+        .collect();
     let report = Report {
         frames: n,
         rate_hz: args.rate,
@@ -162,14 +198,34 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
         println!("{}", serde_json::to_string(&report)?);
         return Ok(());
     }
-    println!("motion:  {} ({} frames at {:.1} Hz{})", motion.name, motion.frames.len(), 1.0 / motion.frame_time, if motion.cycle_offset.is_some() { ", looping" } else { "" });
-    println!("robot:   {} from {}", calibration.robot.model().name(), args.robot.display());
+    println!(
+        "motion:  {} ({} frames at {:.1} Hz{})",
+        motion.name,
+        motion.frames.len(),
+        1.0 / motion.frame_time,
+        if motion.cycle_offset.is_some() {
+            ", looping"
+        } else {
+            ""
+        }
+    );
+    println!(
+        "robot:   {} from {}",
+        calibration.robot.model().name(),
+        args.robot.display()
+    );
     println!("scale:   {:.4} (person to robot)", calibration.scale);
     println!("X* at rest:");
     for p in &report.pairs {
         println!("  {:<18} -> {}", p.expert, p.learner);
     }
-    println!("wrote {} frames ({:.2} s at {} Hz) to {}", n, duration, args.rate, args.out.display());
+    println!(
+        "wrote {} frames ({:.2} s at {} Hz) to {}",
+        n,
+        duration,
+        args.rate,
+        args.out.display()
+    );
     println!("residual (mean matched-node distance): mean {mean:.2} cm, max {max:.2} cm");
     println!("speed: {:.0} frames/s", report.frames_per_second);
     Ok(())

@@ -55,50 +55,100 @@ pub struct ServeArgs {
 }
 
 pub fn run(args: &ServeArgs) -> Result<()> {
-    tracing_subscriber::fmt().with_env_filter(tracing_subscriber::EnvFilter::try_from_default_env().unwrap_or_else(|_| "info,zenoh=warn".into())).with_writer(std::io::stderr).init();
+    tracing_subscriber::fmt()
+        .with_env_filter(
+            tracing_subscriber::EnvFilter::try_from_default_env()
+                .unwrap_or_else(|_| "info,zenoh=warn".into()),
+        )
+        .with_writer(std::io::stderr)
+        .init();
     if !(args.lease_s.is_finite() && args.lease_s > 0.0) {
         bail!("--lease-s {}: expected a finite value > 0", args.lease_s);
     }
     if args.max_sessions == 0 || args.max_envs == 0 {
         bail!("--max-sessions and --max-envs must be at least 1");
     }
-    let text = std::fs::read_to_string(&args.config).with_context(|| format!("reading {}", args.config.display()))?;
+    let text = std::fs::read_to_string(&args.config)
+        .with_context(|| format!("reading {}", args.config.display()))?;
     let task = TaskConfig::from_toml_str(&text, &args.config.display().to_string())?;
     let task_toml: toml::Table = toml::from_str(&text)?;
     let retargeting = RetargetingConfig::from_file(&args.retarget_config)?;
-    let motion_path = args.motion.clone().unwrap_or_else(|| crate::retarget_cmd::default_motion_dir().join("humanoid3d_walk.txt"));
-    let Source::Motion(motion) = embodiment_file::read(&motion_path, None, &retargeting.bvh)? else {
+    let motion_path = args
+        .motion
+        .clone()
+        .unwrap_or_else(|| crate::retarget_cmd::default_motion_dir().join("humanoid3d_walk.txt"));
+    let Source::Motion(motion) = embodiment_file::read(&motion_path, None, &retargeting.bvh)?
+    else {
         bail!("{} is not a motion", motion_path.display());
     };
     let model = KinematicModel::from_urdf_file(&args.robot)?;
-    let urdf = urdf_rs::read_file(&args.robot).map_err(|e| anyhow!("{}: {e}", args.robot.display()))?;
+    let urdf =
+        urdf_rs::read_file(&args.robot).map_err(|e| anyhow!("{}: {e}", args.robot.display()))?;
     let limits = Limits {
         max_sessions: args.max_sessions,
         max_envs_per_session: args.max_envs,
         max_message_bytes: args.max_message_bytes,
         lease: Duration::from_secs_f64(args.lease_s),
     };
-    let mut service = Service::new(Assets { task, task_toml, motion, model, urdf, retargeting }, limits);
+    let mut service = Service::new(
+        Assets {
+            task,
+            task_toml,
+            motion,
+            model,
+            urdf,
+            retargeting,
+        },
+        limits,
+    );
 
     let mut config = zenoh::Config::default();
-    let set = |c: &mut zenoh::Config, key: &str, value: &str| c.insert_json5(key, value).map_err(|e| anyhow!("zenoh config {key}: {e}"));
+    let set = |c: &mut zenoh::Config, key: &str, value: &str| {
+        c.insert_json5(key, value)
+            .map_err(|e| anyhow!("zenoh config {key}: {e}"))
+    };
     set(&mut config, "mode", "\"peer\"")?;
-    set(&mut config, "listen/endpoints", &format!("[\"{}\"]", args.listen))?;
-    set(&mut config, "scouting/multicast/enabled", if args.scouting { "true" } else { "false" })?;
-    set(&mut config, "scouting/gossip/enabled", if args.scouting { "true" } else { "false" })?;
-    let session = zenoh::open(config).wait().map_err(|e| anyhow!("opening Zenoh on {}: {e}", args.listen))?;
-    let queryable = session.declare_queryable(keys::server(&args.id)).wait().map_err(|e| anyhow!("{e}"))?;
-    let _token = session.liveliness().declare_token(keys::announce(&args.id, service.capacity())).wait().map_err(|e| anyhow!("{e}"))?;
+    set(
+        &mut config,
+        "listen/endpoints",
+        &format!("[\"{}\"]", args.listen),
+    )?;
+    set(
+        &mut config,
+        "scouting/multicast/enabled",
+        if args.scouting { "true" } else { "false" },
+    )?;
+    set(
+        &mut config,
+        "scouting/gossip/enabled",
+        if args.scouting { "true" } else { "false" },
+    )?;
+    let session = zenoh::open(config)
+        .wait()
+        .map_err(|e| anyhow!("opening Zenoh on {}: {e}", args.listen))?;
+    let queryable = session
+        .declare_queryable(keys::server(&args.id))
+        .wait()
+        .map_err(|e| anyhow!("{e}"))?;
+    let _token = session
+        .liveliness()
+        .declare_token(keys::announce(&args.id, service.capacity()))
+        .wait()
+        .map_err(|e| anyhow!("{e}"))?;
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
-    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst)).context("installing the SIGINT/SIGTERM handler")?;
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
+        .context("installing the SIGINT/SIGTERM handler")?;
     tracing::info!(listen = %args.listen, id = %args.id, "serving");
     // The readiness line scripts and tests wait for.
     println!("kinecorr: serving {} on {}", args.id, args.listen);
     while !stop.load(Ordering::SeqCst) {
         match queryable.recv_timeout(Duration::from_millis(200)) {
             Ok(Some(query)) => {
-                let bytes = query.payload().map(|p| p.to_bytes().into_owned()).unwrap_or_default();
+                let bytes = query
+                    .payload()
+                    .map(|p| p.to_bytes().into_owned())
+                    .unwrap_or_default();
                 let reply = service.handle(&bytes);
                 if let Err(e) = query.reply(query.key_expr().clone(), reply).wait() {
                     tracing::warn!("reply failed: {e}");

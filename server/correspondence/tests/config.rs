@@ -12,7 +12,8 @@ fn err(text: &str) -> String {
 #[test]
 fn shipped_config_is_the_default() {
     let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/correspondence.toml");
+        std::path::Path::new(&std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test"))
+            .join("../../configs/correspondence.toml");
     assert_eq!(
         CorrespondenceConfig::from_file(path).unwrap(),
         CorrespondenceConfig::default()

@@ -9,7 +9,8 @@ use kinecorr_correspondence::{
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
 fn root() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    std::path::Path::new(&std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test"))
+        .join("../..")
 }
 
 fn embodiment(file: &str) -> Embodiment {

@@ -6,7 +6,8 @@ use kinecorr_correspondence::{
 use nalgebra::{Point3, Vector3};
 
 fn root() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+    std::path::Path::new(&std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test"))
+        .join("../..")
 }
 
 #[test]

@@ -25,7 +25,11 @@ pub struct BvhOptions {
 
 impl Default for BvhOptions {
     fn default() -> Self {
-        Self { scale: 1.0, tpose_frame: false, up: UpAxis::Y }
+        Self {
+            scale: 1.0,
+            tpose_frame: false,
+            up: UpAxis::Y,
+        }
     }
 }
 
@@ -52,46 +56,95 @@ struct Parser<'a> {
 
 impl<'a> Parser<'a> {
     fn err(&self, line: usize, message: impl Into<String>) -> Error {
-        Error::Bvh { origin: self.origin.to_owned(), line, message: message.into() }
+        Error::Bvh {
+            origin: self.origin.to_owned(),
+            line,
+            message: message.into(),
+        }
     }
     fn last_line(&self) -> usize {
         self.lines.last().map_or(1, |l| l.0)
     }
     fn next(&mut self, what: &str) -> Result<(usize, Vec<&'a str>)> {
-        let l = self.lines.get(self.at).cloned().ok_or_else(|| self.err(self.last_line(), format!("file ends early: expected {what}")))?;
+        let l = self.lines.get(self.at).cloned().ok_or_else(|| {
+            self.err(
+                self.last_line(),
+                format!("file ends early: expected {what}"),
+            )
+        })?;
         self.at += 1;
         Ok(l)
     }
     fn expect(&mut self, word: &str) -> Result<usize> {
         let (line, tokens) = self.next(word)?;
         if tokens.first().map(|t| t.eq_ignore_ascii_case(word)) != Some(true) {
-            return Err(self.err(line, format!("expected {word:?}, found {:?}", tokens.join(" "))));
+            return Err(self.err(
+                line,
+                format!("expected {word:?}, found {:?}", tokens.join(" ")),
+            ));
         }
         Ok(line)
     }
     fn offset(&mut self, scale: f64) -> Result<Vector3<f64>> {
         let (line, t) = self.next("OFFSET")?;
         if t.len() != 4 || !t[0].eq_ignore_ascii_case("OFFSET") {
-            return Err(self.err(line, format!("expected \"OFFSET x y z\", found {:?}", t.join(" "))));
+            return Err(self.err(
+                line,
+                format!("expected \"OFFSET x y z\", found {:?}", t.join(" ")),
+            ));
         }
         let mut v = [0.0; 3];
         for k in 0..3 {
-            v[k] = t[k + 1].parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(|| self.err(line, format!("OFFSET value {:?} is not a finite number", t[k + 1])))?;
+            v[k] = t[k + 1]
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .ok_or_else(|| {
+                    self.err(
+                        line,
+                        format!("OFFSET value {:?} is not a finite number", t[k + 1]),
+                    )
+                })?;
         }
         Ok(Vector3::from(v) * scale)
     }
 
     /// Parses `{ OFFSET, CHANNELS, children }` of the joint just named.
-    fn joint_body(&mut self, joints: &mut Vec<BvhJoint>, name: String, parent: Option<usize>, line: usize, scale: f64) -> Result<()> {
+    fn joint_body(
+        &mut self,
+        joints: &mut Vec<BvhJoint>,
+        name: String,
+        parent: Option<usize>,
+        line: usize,
+        scale: f64,
+    ) -> Result<()> {
         self.expect("{")?;
         let offset = self.offset(scale)?;
         let (cline, t) = self.next("CHANNELS")?;
-        if !t.first().is_some_and(|w| w.eq_ignore_ascii_case("CHANNELS")) {
-            return Err(self.err(cline, format!("expected \"CHANNELS n ...\" for joint {name:?}, found {:?}", t.join(" "))));
+        if !t
+            .first()
+            .is_some_and(|w| w.eq_ignore_ascii_case("CHANNELS"))
+        {
+            return Err(self.err(
+                cline,
+                format!(
+                    "expected \"CHANNELS n ...\" for joint {name:?}, found {:?}",
+                    t.join(" ")
+                ),
+            ));
         }
-        let n: usize = t.get(1).and_then(|s| s.parse().ok()).ok_or_else(|| self.err(cline, "CHANNELS needs a count"))?;
+        let n: usize = t
+            .get(1)
+            .and_then(|s| s.parse().ok())
+            .ok_or_else(|| self.err(cline, "CHANNELS needs a count"))?;
         if t.len() != n + 2 {
-            return Err(self.err(cline, format!("joint {name:?} declares {n} channels but lists {}", t.len().saturating_sub(2))));
+            return Err(self.err(
+                cline,
+                format!(
+                    "joint {name:?} declares {n} channels but lists {}",
+                    t.len().saturating_sub(2)
+                ),
+            ));
         }
         let mut channels = Vec::with_capacity(n);
         for word in &t[2..] {
@@ -99,30 +152,58 @@ impl<'a> Parser<'a> {
                 Some('x') => 0,
                 Some('y') => 1,
                 Some('z') => 2,
-                _ => return Err(self.err(cline, format!("unknown channel {word:?}; expected X/Y/Z position or rotation"))),
+                _ => {
+                    return Err(self.err(
+                        cline,
+                        format!("unknown channel {word:?}; expected X/Y/Z position or rotation"),
+                    ));
+                }
             };
             let kind = word[1..].to_ascii_lowercase();
             channels.push(match kind.as_str() {
                 "position" => Channel::Position(axis),
                 "rotation" => Channel::Rotation(axis),
-                _ => return Err(self.err(cline, format!("unknown channel {word:?}; expected X/Y/Z position or rotation"))),
+                _ => {
+                    return Err(self.err(
+                        cline,
+                        format!("unknown channel {word:?}; expected X/Y/Z position or rotation"),
+                    ));
+                }
             });
         }
         if parent.is_some() && channels.iter().any(|c| matches!(c, Channel::Position(_))) {
-            return Err(self.err(cline, format!("joint {name:?} has position channels; only the root may translate")));
+            return Err(self.err(
+                cline,
+                format!("joint {name:?} has position channels; only the root may translate"),
+            ));
         }
-        let rotations = channels.iter().filter(|c| matches!(c, Channel::Rotation(_))).count();
+        let rotations = channels
+            .iter()
+            .filter(|c| matches!(c, Channel::Rotation(_)))
+            .count();
         if rotations != 0 && rotations != 3 {
-            return Err(self.err(cline, format!("joint {name:?} has {rotations} rotation channels; expected 0 or 3")));
+            return Err(self.err(
+                cline,
+                format!("joint {name:?} has {rotations} rotation channels; expected 0 or 3"),
+            ));
         }
         let me = joints.len();
-        joints.push(BvhJoint { name, parent, offset, channels, line });
+        joints.push(BvhJoint {
+            name,
+            parent,
+            offset,
+            channels,
+            line,
+        });
         loop {
             let (l, t) = self.next("JOINT, End Site or }")?;
             match t.first().map(|w| w.to_ascii_uppercase()).as_deref() {
                 Some("}") => return Ok(()),
                 Some("JOINT") => {
-                    let child = t.get(1).ok_or_else(|| self.err(l, "JOINT needs a name"))?.to_string();
+                    let child = t
+                        .get(1)
+                        .ok_or_else(|| self.err(l, "JOINT needs a name"))?
+                        .to_string();
                     self.joint_body(joints, child, Some(me), l, scale)?;
                 }
                 Some("END") => {
@@ -130,9 +211,24 @@ impl<'a> Parser<'a> {
                     self.expect("{")?;
                     let offset = self.offset(scale)?;
                     self.expect("}")?;
-                    joints.push(BvhJoint { name, parent: Some(me), offset, channels: Vec::new(), line: l });
+                    joints.push(BvhJoint {
+                        name,
+                        parent: Some(me),
+                        offset,
+                        channels: Vec::new(),
+                        line: l,
+                    });
                 }
-                _ => return Err(self.err(l, format!("expected JOINT, End Site or }} in joint {:?}, found {:?}", joints[me].name, t.join(" ")))),
+                _ => {
+                    return Err(self.err(
+                        l,
+                        format!(
+                            "expected JOINT, End Site or }} in joint {:?}, found {:?}",
+                            joints[me].name,
+                            t.join(" ")
+                        ),
+                    ));
+                }
             }
         }
     }
@@ -141,14 +237,23 @@ impl<'a> Parser<'a> {
 /// Reads a BVH file into a motion in our convention (metres, Z up, walking along +X).
 pub fn load_bvh(path: impl AsRef<Path>, options: &BvhOptions) -> Result<Motion> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+    let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+        path: path.to_owned(),
+        source,
+    })?;
     parse_bvh(&text, &path.display().to_string(), options)
 }
 
 /// Parses BVH text; `origin` names it in errors.
 pub fn parse_bvh(text: &str, origin: &str, options: &BvhOptions) -> Result<Motion> {
     if !(options.scale.is_finite() && options.scale > 0.0) {
-        return Err(invalid("bvh.scale", format!("{}: expected a finite value > 0 (metres per file unit)", options.scale)));
+        return Err(invalid(
+            "bvh.scale",
+            format!(
+                "{}: expected a finite value > 0 (metres per file unit)",
+                options.scale
+            ),
+        ));
     }
     let lines: Vec<(usize, Vec<&str>)> = text
         .lines()
@@ -156,64 +261,144 @@ pub fn parse_bvh(text: &str, origin: &str, options: &BvhOptions) -> Result<Motio
         .map(|(k, l)| (k + 1, l.split_whitespace().collect::<Vec<_>>()))
         .filter(|(_, t)| !t.is_empty())
         .collect();
-    let mut p = Parser { origin, lines, at: 0 };
+    let mut p = Parser {
+        origin,
+        lines,
+        at: 0,
+    };
     p.expect("HIERARCHY")?;
     let (rline, t) = p.next("ROOT")?;
     if !t.first().is_some_and(|w| w.eq_ignore_ascii_case("ROOT")) || t.len() < 2 {
-        return Err(p.err(rline, format!("expected \"ROOT name\", found {:?}", t.join(" "))));
+        return Err(p.err(
+            rline,
+            format!("expected \"ROOT name\", found {:?}", t.join(" ")),
+        ));
     }
     let mut joints = Vec::new();
     p.joint_body(&mut joints, t[1].to_string(), None, rline, options.scale)?;
     p.expect("MOTION")?;
     let (fline, t) = p.next("Frames:")?;
     let frames: usize = match t.as_slice() {
-        [w, n] if w.eq_ignore_ascii_case("Frames:") => n.parse().map_err(|_| p.err(fline, format!("frame count {n:?} is not a whole number")))?,
-        _ => return Err(p.err(fline, format!("expected \"Frames: N\", found {:?}", t.join(" ")))),
+        [w, n] if w.eq_ignore_ascii_case("Frames:") => n
+            .parse()
+            .map_err(|_| p.err(fline, format!("frame count {n:?} is not a whole number")))?,
+        _ => {
+            return Err(p.err(
+                fline,
+                format!("expected \"Frames: N\", found {:?}", t.join(" ")),
+            ));
+        }
     };
     let (tline, t) = p.next("Frame Time:")?;
     let frame_time: f64 = match t.as_slice() {
-        [a, b, v] if a.eq_ignore_ascii_case("Frame") && b.eq_ignore_ascii_case("Time:") => v.parse().map_err(|_| p.err(tline, format!("frame time {v:?} is not a number")))?,
-        _ => return Err(p.err(tline, format!("expected \"Frame Time: seconds\", found {:?}", t.join(" ")))),
+        [a, b, v] if a.eq_ignore_ascii_case("Frame") && b.eq_ignore_ascii_case("Time:") => v
+            .parse()
+            .map_err(|_| p.err(tline, format!("frame time {v:?} is not a number")))?,
+        _ => {
+            return Err(p.err(
+                tline,
+                format!("expected \"Frame Time: seconds\", found {:?}", t.join(" ")),
+            ));
+        }
     };
     if !(frame_time.is_finite() && frame_time > 0.0) {
-        return Err(p.err(tline, format!("frame time {frame_time}: expected a finite value > 0")));
+        return Err(p.err(
+            tline,
+            format!("frame time {frame_time}: expected a finite value > 0"),
+        ));
     }
     let needed = if options.tpose_frame { 2 } else { 1 };
     if frames < needed {
-        return Err(p.err(fline, format!("{frames} frames: expected at least {needed}{}", if options.tpose_frame { " (a T-pose and one motion frame)" } else { "" })));
+        return Err(p.err(
+            fline,
+            format!(
+                "{frames} frames: expected at least {needed}{}",
+                if options.tpose_frame {
+                    " (a T-pose and one motion frame)"
+                } else {
+                    ""
+                }
+            ),
+        ));
     }
     // Which joint each value belongs to, for messages.
-    let owners: Vec<usize> = joints.iter().enumerate().flat_map(|(j, b)| std::iter::repeat_n(j, b.channels.len())).collect();
+    let owners: Vec<usize> = joints
+        .iter()
+        .enumerate()
+        .flat_map(|(j, b)| std::iter::repeat_n(j, b.channels.len()))
+        .collect();
     let width = owners.len();
     let skeleton = skeleton_of(&joints, origin)?;
     // Where each BVH joint's coordinates live in a configuration (ball joints only).
     let q_offsets: Vec<usize> = joints
         .iter()
-        .map(|j| skeleton.joint_index(&j.name).map_or(usize::MAX, |k| skeleton.joints()[k].q_offset))
+        .map(|j| {
+            skeleton
+                .joint_index(&j.name)
+                .map_or(usize::MAX, |k| skeleton.joints()[k].q_offset)
+        })
         .collect();
     let mut configs = Vec::with_capacity(frames);
     let mut values = vec![0.0; width];
     for f in 0..frames {
-        let (line, t) = p.lines.get(p.at).cloned().ok_or_else(|| p.err(p.last_line(), format!("file ends after {f} of {frames} frames")))?;
+        let (line, t) = p.lines.get(p.at).cloned().ok_or_else(|| {
+            p.err(
+                p.last_line(),
+                format!("file ends after {f} of {frames} frames"),
+            )
+        })?;
         p.at += 1;
         if t.len() != width {
-            return Err(p.err(line, format!("frame {f} has {} values; the hierarchy has {width} channels", t.len())));
+            return Err(p.err(
+                line,
+                format!(
+                    "frame {f} has {} values; the hierarchy has {width} channels",
+                    t.len()
+                ),
+            ));
         }
         for (k, word) in t.iter().enumerate() {
-            values[k] = word.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| {
-                p.err(line, format!("value {} ({word:?}) of joint {:?} is not a finite number", k + 1, joints[owners[k]].name))
-            })?;
+            values[k] = word
+                .parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| {
+                    p.err(
+                        line,
+                        format!(
+                            "value {} ({word:?}) of joint {:?} is not a finite number",
+                            k + 1,
+                            joints[owners[k]].name
+                        ),
+                    )
+                })?;
         }
-        configs.push(configuration(&joints, &q_offsets, &skeleton, &values, options.scale));
+        configs.push(configuration(
+            &joints,
+            &q_offsets,
+            &skeleton,
+            &values,
+            options.scale,
+        ));
     }
     if let Some((line, _)) = p.lines.get(p.at) {
-        return Err(p.err(*line, format!("more data after the {frames} frames the header announces")));
+        return Err(p.err(
+            *line,
+            format!("more data after the {frames} frames the header announces"),
+        ));
     }
     let rest = configs[0].clone();
     if options.tpose_frame {
         configs.remove(0);
     }
-    let mut motion = Motion { name: origin.to_owned(), skeleton, frames: configs, frame_time, cycle_offset: None, rest };
+    let mut motion = Motion {
+        name: origin.to_owned(),
+        skeleton,
+        frames: configs,
+        frame_time,
+        cycle_offset: None,
+        rest,
+    };
     motion.to_convention(options.up);
     motion.validate()?;
     Ok(motion)
@@ -229,10 +414,25 @@ fn skeleton_of(joints: &[BvhJoint], origin: &str) -> Result<KinematicModel> {
     }
     for j in &joints[1..] {
         let parent = &joints[j.parent.expect("non-root joints have parents")];
-        let kind = if j.channels.is_empty() { JointKind::Fixed } else { JointKind::Spherical };
-        b = b.joint(j.name.clone(), kind, parent.name.clone(), j.name.clone(), Isometry3::translation(j.offset.x, j.offset.y, j.offset.z), None);
+        let kind = if j.channels.is_empty() {
+            JointKind::Fixed
+        } else {
+            JointKind::Spherical
+        };
+        b = b.joint(
+            j.name.clone(),
+            kind,
+            parent.name.clone(),
+            j.name.clone(),
+            Isometry3::translation(j.offset.x, j.offset.y, j.offset.z),
+            None,
+        );
     }
-    b.build().map_err(|e| Error::Bvh { origin: origin.to_owned(), line: joints[0].line, message: e.to_string() })
+    b.build().map_err(|e| Error::Bvh {
+        origin: origin.to_owned(),
+        line: joints[0].line,
+        message: e.to_string(),
+    })
 }
 
 /// Euler angles in degrees applied in channel order: R = R_c1 R_c2 R_c3.
@@ -247,7 +447,13 @@ fn rotation(channels: &[Channel], values: &[f64]) -> UnitQuaternion<f64> {
     r
 }
 
-fn configuration(joints: &[BvhJoint], q_offsets: &[usize], skeleton: &KinematicModel, values: &[f64], scale: f64) -> Configuration {
+fn configuration(
+    joints: &[BvhJoint],
+    q_offsets: &[usize],
+    skeleton: &KinematicModel,
+    values: &[f64],
+    scale: f64,
+) -> Configuration {
     let mut c = skeleton.zero_configuration();
     let mut at = 0;
     for (k, j) in joints.iter().enumerate() {

@@ -4,8 +4,8 @@
 use std::collections::BTreeMap;
 
 use kinecorr_correspondence::{
-    Configuration, Correspondence, CorrespondenceConfig, Embodiment, EmbodimentGraph, ForwardKinematics, KinematicModel, MatchResult,
-    Matcher,
+    Configuration, Correspondence, CorrespondenceConfig, Embodiment, EmbodimentGraph,
+    ForwardKinematics, KinematicModel, MatchResult, Matcher,
 };
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
@@ -91,7 +91,13 @@ pub fn chain_length(model: &KinematicModel, from: &str, to: &str) -> Result<f64>
         let joint = &model.joints()[j];
         length += joint.origin.translation.vector.norm();
         j = model.links()[joint.parent].parent_joint.ok_or_else(|| {
-            invalid("calibration leg", format!("joint {to:?} does not hang below joint {from:?} in {}", model.name()))
+            invalid(
+                "calibration leg",
+                format!(
+                    "joint {to:?} does not hang below joint {from:?} in {}",
+                    model.name()
+                ),
+            )
         })?;
     }
     Ok(length)
@@ -122,39 +128,75 @@ pub struct Calibration {
 
 impl Calibration {
     /// Calibrates `motion`'s person to `robot` (a URDF model).
-    pub fn new(motion: &Motion, robot: KinematicModel, correspondence: &CorrespondenceConfig, cfg: &CalibrationConfig) -> Result<Self> {
+    pub fn new(
+        motion: &Motion,
+        robot: KinematicModel,
+        correspondence: &CorrespondenceConfig,
+        cfg: &CalibrationConfig,
+    ) -> Result<Self> {
         let scale = match cfg.scale {
             ScaleRule::Fixed => cfg.scale_factor,
             ScaleRule::LegLength => {
                 let human = chain_length(&motion.skeleton, &cfg.human_leg[0], &cfg.human_leg[1])
-                    .map_err(|e| invalid("calibration.human_leg", format!("{e} (name the person's hip and ankle joints)")))?;
+                    .map_err(|e| {
+                        invalid(
+                            "calibration.human_leg",
+                            format!("{e} (name the person's hip and ankle joints)"),
+                        )
+                    })?;
                 let robot_leg = chain_length(&robot, &cfg.robot_leg[0], &cfg.robot_leg[1])
-                    .map_err(|e| invalid("calibration.robot_leg", format!("{e} (name the robot's hip and ankle joints)")))?;
+                    .map_err(|e| {
+                        invalid(
+                            "calibration.robot_leg",
+                            format!("{e} (name the robot's hip and ankle joints)"),
+                        )
+                    })?;
                 if human <= 0.0 {
-                    return Err(invalid("calibration.human_leg", format!("{:?} has length 0", cfg.human_leg)));
+                    return Err(invalid(
+                        "calibration.human_leg",
+                        format!("{:?} has length 0", cfg.human_leg),
+                    ));
                 }
                 robot_leg / human
             }
         };
         if !(scale.is_finite() && scale > 0.0) {
-            return Err(invalid("calibration scale", format!("{scale}: expected a finite value > 0")));
+            return Err(invalid(
+                "calibration scale",
+                format!("{scale}: expected a finite value > 0"),
+            ));
         }
         if !(cfg.robot_base_height.is_finite()) {
-            return Err(invalid("calibration.robot_base_height", "expected a finite number"));
+            return Err(invalid(
+                "calibration.robot_base_height",
+                "expected a finite number",
+            ));
         }
         let mut robot_rest = robot.zero_configuration();
         robot_rest.base = Isometry3::translation(0.0, 0.0, cfg.robot_base_height);
         for (name, value) in &cfg.robot_rest {
             if !value.is_finite() {
-                return Err(invalid(format!("calibration.robot_rest.{name}"), "expected a finite number"));
+                return Err(invalid(
+                    format!("calibration.robot_rest.{name}"),
+                    "expected a finite number",
+                ));
             }
             robot.set_joint(&mut robot_rest, name, &[*value])?;
         }
         let human = Embodiment::new(motion.skeleton.clone(), correspondence.expert_graph())?;
         let robot = Embodiment::new(robot, correspondence.learner_graph())?;
         let raw_rest = human.graph(&motion.rest)?;
-        let robot_low = robot.graph(&robot_rest)?.poses.iter().map(|p| p.translation.vector.z).fold(f64::INFINITY, f64::min);
-        let person_low = raw_rest.poses.iter().map(|p| p.translation.vector.z).fold(f64::INFINITY, f64::min);
+        let robot_low = robot
+            .graph(&robot_rest)?
+            .poses
+            .iter()
+            .map(|p| p.translation.vector.z)
+            .fold(f64::INFINITY, f64::min);
+        let person_low = raw_rest
+            .poses
+            .iter()
+            .map(|p| p.translation.vector.z)
+            .fold(f64::INFINITY, f64::min);
         let robot_base = robot_rest.base.translation.vector;
         let offset_for = |align: Alignment| {
             let mut o = robot_base - scale * motion.rest.base.translation.vector;
@@ -164,7 +206,11 @@ impl Calibration {
             o
         };
         let offset = offset_for(cfg.match_align);
-        let rest_alignment = raw_rest.poses.iter().map(|p| p.rotation.inverse()).collect();
+        let rest_alignment = raw_rest
+            .poses
+            .iter()
+            .map(|p| p.rotation.inverse())
+            .collect();
         let mut me = Self {
             human,
             robot,
@@ -172,7 +218,17 @@ impl Calibration {
             offset,
             rest_alignment,
             robot_rest,
-            rest_match: MatchResult { correspondence: Correspondence { pairs: vec![], n_expert: 0, n_learner: 0 }, distances: vec![], objective: 0.0, d_c: 0.0, iterations: 0 },
+            rest_match: MatchResult {
+                correspondence: Correspondence {
+                    pairs: vec![],
+                    n_expert: 0,
+                    n_learner: 0,
+                },
+                distances: vec![],
+                objective: 0.0,
+                d_c: 0.0,
+                iterations: 0,
+            },
             config: correspondence.clone(),
         };
         let expert = me.expert_graph(&motion.rest)?;
@@ -181,7 +237,17 @@ impl Calibration {
         // X* is fixed now; from here on the person stands where d_C is evaluated.
         me.offset = offset_for(cfg.align);
         let expert = me.expert_graph(&motion.rest)?;
-        me.rest_match.distances = me.rest_match.correspondence.pairs.iter().map(|&(i, a)| correspondence.distance.distance(&expert.poses[i], &learner.poses[a])).collect();
+        me.rest_match.distances = me
+            .rest_match
+            .correspondence
+            .pairs
+            .iter()
+            .map(|&(i, a)| {
+                correspondence
+                    .distance
+                    .distance(&expert.poses[i], &learner.poses[a])
+            })
+            .collect();
         me.rest_match.d_c = me.rest_match.distances.iter().sum();
         Ok(me)
     }
@@ -193,7 +259,12 @@ impl Calibration {
 
     /// The person's node poses for a skeleton configuration, placed in the robot's world
     /// (scaled, offset, rotations relative to rest). `fk` and `out` are reused buffers.
-    pub fn expert_poses(&self, config: &Configuration, fk: &mut ForwardKinematics, out: &mut Vec<Isometry3<f64>>) {
+    pub fn expert_poses(
+        &self,
+        config: &Configuration,
+        fk: &mut ForwardKinematics,
+        out: &mut Vec<Isometry3<f64>>,
+    ) {
         fk.update(self.human.model(), config);
         out.clear();
         for (k, &link) in self.human.node_links().iter().enumerate() {
@@ -217,6 +288,10 @@ impl Calibration {
     /// Matched pairs as (person node name, robot node name).
     pub fn named_pairs(&self) -> Vec<(&str, &str)> {
         let (h, r) = (&self.human.topology().names, &self.robot.topology().names);
-        self.correspondence().pairs.iter().map(|&(i, a)| (h[i].as_str(), r[a].as_str())).collect()
+        self.correspondence()
+            .pairs
+            .iter()
+            .map(|&(i, a)| (h[i].as_str(), r[a].as_str()))
+            .collect()
     }
 }

@@ -3,8 +3,8 @@
 
 use std::path::Path;
 
-use kinecorr_correspondence::kinematics::JointKind;
 use kinecorr_correspondence::KinematicModel;
+use kinecorr_correspondence::kinematics::JointKind;
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde::Deserialize;
 
@@ -14,8 +14,18 @@ use crate::motion::{Motion, UpAxis};
 /// The frame layout of DeepMimic's humanoid: joint names in order; quaternions (w, x, y, z) for
 /// ball joints, one angle for hinges.
 pub const HUMANOID_LAYOUT: [&str; 12] = [
-    "chest", "neck", "right_hip", "right_knee", "right_ankle", "right_shoulder", "right_elbow", "left_hip", "left_knee", "left_ankle",
-    "left_shoulder", "left_elbow",
+    "chest",
+    "neck",
+    "right_hip",
+    "right_knee",
+    "right_ankle",
+    "right_shoulder",
+    "right_elbow",
+    "left_hip",
+    "left_knee",
+    "left_ankle",
+    "left_shoulder",
+    "left_elbow",
 ];
 
 /// The DeepMimic humanoid URDF is written at four times human size.
@@ -30,26 +40,51 @@ struct File {
 }
 
 /// Reads a DeepMimic motion and its skeleton (scaled by `skeleton_scale`, 0.25 for the humanoid).
-pub fn load_deepmimic(motion: impl AsRef<Path>, skeleton: impl AsRef<Path>, skeleton_scale: f64) -> Result<Motion> {
+pub fn load_deepmimic(
+    motion: impl AsRef<Path>,
+    skeleton: impl AsRef<Path>,
+    skeleton_scale: f64,
+) -> Result<Motion> {
     let (motion, skeleton) = (motion.as_ref(), skeleton.as_ref());
-    let text = std::fs::read_to_string(motion).map_err(|source| Error::Io { path: motion.to_owned(), source })?;
+    let text = std::fs::read_to_string(motion).map_err(|source| Error::Io {
+        path: motion.to_owned(),
+        source,
+    })?;
     let model = KinematicModel::from_urdf_file(skeleton)?;
-    parse_deepmimic(&text, &motion.display().to_string(), model.scaled(skeleton_scale))
+    parse_deepmimic(
+        &text,
+        &motion.display().to_string(),
+        model.scaled(skeleton_scale),
+    )
 }
 
 /// Parses DeepMimic motion text against a skeleton already in metres.
 pub fn parse_deepmimic(text: &str, origin: &str, skeleton: KinematicModel) -> Result<Motion> {
-    let bad = |message: String| Error::DeepMimic { origin: origin.to_owned(), message };
-    let file: File = serde_json::from_str(text).map_err(|e| bad(format!("not a DeepMimic motion: {e}")))?;
+    let bad = |message: String| Error::DeepMimic {
+        origin: origin.to_owned(),
+        message,
+    };
+    let file: File =
+        serde_json::from_str(text).map_err(|e| bad(format!("not a DeepMimic motion: {e}")))?;
     let mut layout = Vec::with_capacity(HUMANOID_LAYOUT.len());
     let mut width = 8;
     for name in HUMANOID_LAYOUT {
-        let index = skeleton.joint_index(name).map_err(|_| bad(format!("the motion's joint {name:?} is not in the skeleton {:?}", skeleton.name())))?;
+        let index = skeleton.joint_index(name).map_err(|_| {
+            bad(format!(
+                "the motion's joint {name:?} is not in the skeleton {:?}",
+                skeleton.name()
+            ))
+        })?;
         let joint = &skeleton.joints()[index];
         let (values, kind) = match joint.kind {
             JointKind::Spherical => (4, "ball"),
             JointKind::Revolute { .. } | JointKind::Continuous { .. } => (1, "hinge"),
-            _ => return Err(bad(format!("skeleton joint {name:?} is {:?}; the motion needs a ball or hinge joint", joint.kind))),
+            _ => {
+                return Err(bad(format!(
+                    "skeleton joint {name:?} is {:?}; the motion needs a ball or hinge joint",
+                    joint.kind
+                )));
+            }
         };
         layout.push((joint.q_offset, values, kind, name));
         width += values;
@@ -60,13 +95,20 @@ pub fn parse_deepmimic(text: &str, origin: &str, skeleton: KinematicModel) -> Re
     let cycle = match file.looping.as_deref() {
         Some("wrap") => true,
         None | Some("none") => false,
-        Some(other) => return Err(bad(format!("Loop {other:?}: expected \"wrap\" or \"none\""))),
+        Some(other) => {
+            return Err(bad(format!(
+                "Loop {other:?}: expected \"wrap\" or \"none\""
+            )));
+        }
     };
     let mut frames = Vec::with_capacity(file.frames.len());
     let mut frame_time = None;
     for (f, v) in file.frames.iter().enumerate() {
         if v.len() != width {
-            return Err(bad(format!("frame {f} has {} values; the skeleton's layout needs {width}", v.len())));
+            return Err(bad(format!(
+                "frame {f} has {} values; the skeleton's layout needs {width}",
+                v.len()
+            )));
         }
         if let Some(k) = v.iter().position(|x| !x.is_finite()) {
             return Err(bad(format!("frame {f} value {k} is not a finite number")));
@@ -77,14 +119,21 @@ pub fn parse_deepmimic(text: &str, origin: &str, skeleton: KinematicModel) -> Re
                 None if v[0] > 0.0 => frame_time = Some(v[0]),
                 None => return Err(bad(format!("frame {f} lasts {} s: expected > 0", v[0]))),
                 Some(dt) if (v[0] - dt).abs() > 1e-6 => {
-                    return Err(bad(format!("frame {f} lasts {} s, frame 0 {dt} s: expected uniformly spaced frames", v[0])));
+                    return Err(bad(format!(
+                        "frame {f} lasts {} s, frame 0 {dt} s: expected uniformly spaced frames",
+                        v[0]
+                    )));
                 }
                 _ => {}
             }
         }
         let quat = |k: usize, what: &str| {
             let q = Quaternion::new(v[k], v[k + 1], v[k + 2], v[k + 3]);
-            if q.norm() < 1e-6 { Err(bad(format!("frame {f}: {what} has a zero quaternion"))) } else { Ok(UnitQuaternion::from_quaternion(q)) }
+            if q.norm() < 1e-6 {
+                Err(bad(format!("frame {f}: {what} has a zero quaternion")))
+            } else {
+                Ok(UnitQuaternion::from_quaternion(q))
+            }
         };
         let mut c = skeleton.zero_configuration();
         c.base = Isometry3::from_parts(Translation3::new(v[1], v[2], v[3]), quat(4, "the root")?);
@@ -101,11 +150,21 @@ pub fn parse_deepmimic(text: &str, origin: &str, skeleton: KinematicModel) -> Re
         frames.push(c);
     }
     let cycle_offset = cycle.then(|| {
-        let (a, b) = (&frames[0].base.translation.vector, &frames[frames.len() - 1].base.translation.vector);
+        let (a, b) = (
+            &frames[0].base.translation.vector,
+            &frames[frames.len() - 1].base.translation.vector,
+        );
         Vector3::new(b.x - a.x, b.y - a.y, b.z - a.z)
     });
     let rest = frames[0].clone();
-    let mut motion = Motion { name: origin.to_owned(), skeleton, frames, frame_time: frame_time.unwrap_or(1.0 / 30.0), cycle_offset, rest };
+    let mut motion = Motion {
+        name: origin.to_owned(),
+        skeleton,
+        frames,
+        frame_time: frame_time.unwrap_or(1.0 / 30.0),
+        cycle_offset,
+        rest,
+    };
     motion.close_loop();
     motion.to_convention(UpAxis::Y);
     motion.validate()?;

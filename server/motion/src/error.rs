@@ -48,5 +48,8 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 pub(crate) fn invalid(what: impl Into<String>, message: impl Into<String>) -> Error {
-    Error::Invalid { what: what.into(), message: message.into() }
+    Error::Invalid {
+        what: what.into(),
+        message: message.into(),
+    }
 }

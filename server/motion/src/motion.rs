@@ -43,16 +43,35 @@ impl Motion {
     /// numbers, configurations that fit the skeleton.
     pub fn validate(&self) -> Result<()> {
         if self.frames.is_empty() {
-            return Err(invalid(&self.name, "the motion has no frames; expected at least one"));
+            return Err(invalid(
+                &self.name,
+                "the motion has no frames; expected at least one",
+            ));
         }
         if !(self.frame_time.is_finite() && self.frame_time > 0.0) {
-            return Err(invalid(&self.name, format!("frame time {}: expected a finite value > 0", self.frame_time)));
+            return Err(invalid(
+                &self.name,
+                format!(
+                    "frame time {}: expected a finite value > 0",
+                    self.frame_time
+                ),
+            ));
         }
         if self.cycle_offset.is_some() && self.frames.len() < 2 {
-            return Err(invalid(&self.name, "a looping clip needs at least two frames"));
+            return Err(invalid(
+                &self.name,
+                "a looping clip needs at least two frames",
+            ));
         }
-        for (k, f) in self.frames.iter().chain(std::iter::once(&self.rest)).enumerate() {
-            self.skeleton.check_configuration(f).map_err(|e| invalid(format!("{} frame {k}", self.name), e.to_string()))?;
+        for (k, f) in self
+            .frames
+            .iter()
+            .chain(std::iter::once(&self.rest))
+            .enumerate()
+        {
+            self.skeleton
+                .check_configuration(f)
+                .map_err(|e| invalid(format!("{} frame {k}", self.name), e.to_string()))?;
         }
         Ok(())
     }
@@ -62,27 +81,43 @@ impl Motion {
     /// first by up to 0.24 in a quaternion component); the remaining difference is spread linearly
     /// over the cycle, so tiled cycles meet without a jump.
     pub fn close_loop(&mut self) {
-        let Some(offset) = self.cycle_offset else { return };
+        let Some(offset) = self.cycle_offset else {
+            return;
+        };
         let n = self.frames.len();
         if n < 2 {
             return;
         }
         let (first, last) = (self.frames[0].clone(), self.frames[n - 1].clone());
         let base_delta = first.base.rotation * last.base.rotation.inverse();
-        let translation_delta = first.base.translation.vector + offset - last.base.translation.vector;
-        let joints: Vec<(JointKind, usize)> = self.skeleton.joints().iter().map(|j| (j.kind.clone(), j.q_offset)).collect();
+        let translation_delta =
+            first.base.translation.vector + offset - last.base.translation.vector;
+        let joints: Vec<(JointKind, usize)> = self
+            .skeleton
+            .joints()
+            .iter()
+            .map(|j| (j.kind.clone(), j.q_offset))
+            .collect();
         for (k, frame) in self.frames.iter_mut().enumerate() {
             let s = k as f64 / (n - 1) as f64;
-            frame.base.rotation = slerp(&UnitQuaternion::identity(), &base_delta, s) * frame.base.rotation;
+            frame.base.rotation =
+                slerp(&UnitQuaternion::identity(), &base_delta, s) * frame.base.rotation;
             frame.base.translation.vector += translation_delta * s;
             for (kind, o) in &joints {
                 let o = *o;
                 match kind {
                     JointKind::Fixed => {}
                     JointKind::Spherical => {
-                        let rot = |c: &Configuration| UnitQuaternion::from_scaled_axis(Vector3::new(c.q[o], c.q[o + 1], c.q[o + 2]));
+                        let rot = |c: &Configuration| {
+                            UnitQuaternion::from_scaled_axis(Vector3::new(
+                                c.q[o],
+                                c.q[o + 1],
+                                c.q[o + 2],
+                            ))
+                        };
                         let delta = rot(&first) * rot(&last).inverse();
-                        let r = (slerp(&UnitQuaternion::identity(), &delta, s) * rot(frame)).scaled_axis();
+                        let r = (slerp(&UnitQuaternion::identity(), &delta, s) * rot(frame))
+                            .scaled_axis();
                         frame.q[o..o + 3].copy_from_slice(r.as_slice());
                     }
                     _ => frame.q[o] += (first.q[o] - last.q[o]) * s,
@@ -122,10 +157,16 @@ impl Motion {
     /// Samples `duration` seconds at `rate` Hz, starting at 0 (`rate * duration + 1` frames).
     pub fn resample(&self, rate: f64, duration: f64) -> Result<Vec<Configuration>> {
         if !(rate.is_finite() && rate > 0.0) {
-            return Err(invalid("rate", format!("{rate} Hz: expected a finite value > 0")));
+            return Err(invalid(
+                "rate",
+                format!("{rate} Hz: expected a finite value > 0"),
+            ));
         }
         if !(duration.is_finite() && duration >= 0.0) {
-            return Err(invalid("duration", format!("{duration} s: expected a finite value >= 0")));
+            return Err(invalid(
+                "duration",
+                format!("{duration} s: expected a finite value >= 0"),
+            ));
         }
         let count = (duration * rate).round() as usize + 1;
         Ok((0..count).map(|k| self.sample(k as f64 / rate)).collect())
@@ -135,16 +176,26 @@ impl Motion {
     /// overall displacement along +X (a clip that does not move keeps its heading).
     pub fn to_convention(&mut self, up: UpAxis) {
         let lift = match up {
-            UpAxis::Y => UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
+            UpAxis::Y => {
+                UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2)
+            }
             UpAxis::Z => UnitQuaternion::identity(),
         };
         let first = lift * self.frames[0].base.translation.vector;
         let last = lift * self.frames[self.frames.len() - 1].base.translation.vector;
         let travel = self.cycle_offset.map(|o| lift * o).unwrap_or(last - first);
-        let yaw = if travel.xy().norm() > 0.01 { travel.y.atan2(travel.x) } else { 0.0 };
+        let yaw = if travel.xy().norm() > 0.01 {
+            travel.y.atan2(travel.x)
+        } else {
+            0.0
+        };
         let w = UnitQuaternion::from_axis_angle(&Vector3::z_axis(), -yaw) * lift;
         let turn = Isometry3::from_parts(Translation3::identity(), w);
-        for c in self.frames.iter_mut().chain(std::iter::once(&mut self.rest)) {
+        for c in self
+            .frames
+            .iter_mut()
+            .chain(std::iter::once(&mut self.rest))
+        {
             c.base = turn * c.base;
         }
         if let Some(o) = self.cycle_offset.as_mut() {
@@ -154,9 +205,19 @@ impl Motion {
 }
 
 /// Blends two configurations of `model`: positions linearly, rotations (base, ball joints) by slerp.
-pub fn interpolate(model: &KinematicModel, a: &Configuration, b: &Configuration, t: f64) -> Configuration {
+pub fn interpolate(
+    model: &KinematicModel,
+    a: &Configuration,
+    b: &Configuration,
+    t: f64,
+) -> Configuration {
     let base = Isometry3::from_parts(
-        Translation3::from(a.base.translation.vector.lerp(&b.base.translation.vector, t)),
+        Translation3::from(
+            a.base
+                .translation
+                .vector
+                .lerp(&b.base.translation.vector, t),
+        ),
         slerp(&a.base.rotation, &b.base.rotation, t),
     );
     let mut q = a.q.clone();
@@ -165,8 +226,10 @@ pub fn interpolate(model: &KinematicModel, a: &Configuration, b: &Configuration,
         match joint.kind {
             JointKind::Fixed => {}
             JointKind::Spherical => {
-                let ra = UnitQuaternion::from_scaled_axis(Vector3::new(a.q[o], a.q[o + 1], a.q[o + 2]));
-                let rb = UnitQuaternion::from_scaled_axis(Vector3::new(b.q[o], b.q[o + 1], b.q[o + 2]));
+                let ra =
+                    UnitQuaternion::from_scaled_axis(Vector3::new(a.q[o], a.q[o + 1], a.q[o + 2]));
+                let rb =
+                    UnitQuaternion::from_scaled_axis(Vector3::new(b.q[o], b.q[o + 1], b.q[o + 2]));
                 let r = slerp(&ra, &rb, t).scaled_axis();
                 q[o..o + 3].copy_from_slice(r.as_slice());
             }

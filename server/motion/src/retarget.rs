@@ -30,7 +30,12 @@ pub struct RetargetConfig {
 
 impl Default for RetargetConfig {
     fn default() -> Self {
-        Self { max_iterations: 200, tolerance: 1e-7, smoothness: 0.01, rest_weight: 0.001 }
+        Self {
+            max_iterations: 200,
+            tolerance: 1e-7,
+            smoothness: 0.01,
+            rest_weight: 0.001,
+        }
     }
 }
 
@@ -40,7 +45,11 @@ impl RetargetConfig {
         if self.max_iterations == 0 {
             return Err(invalid("retarget.max_iterations", "0: expected at least 1"));
         }
-        for (key, v) in [("retarget.tolerance", self.tolerance), ("retarget.smoothness", self.smoothness), ("retarget.rest_weight", self.rest_weight)] {
+        for (key, v) in [
+            ("retarget.tolerance", self.tolerance),
+            ("retarget.smoothness", self.smoothness),
+            ("retarget.rest_weight", self.rest_weight),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(invalid(key, format!("{v}: expected a finite value >= 0")));
             }
@@ -108,7 +117,14 @@ impl<'a> Retargeter<'a> {
     /// Objective and gradient at `c` (into `self.grad`).
     fn evaluate(&mut self, c: &Configuration) -> f64 {
         let cal = self.calibration;
-        let mut f = cal.correspondence().divergence_and_gradient(&self.metric, &self.expert, &cal.robot, c, &mut self.robot_fk, &mut self.grad);
+        let mut f = cal.correspondence().divergence_and_gradient(
+            &self.metric,
+            &self.expert,
+            &cal.robot,
+            c,
+            &mut self.robot_fk,
+            &mut self.grad,
+        );
         let rest = &cal.robot_rest.q;
         for k in 0..c.q.len() {
             let dr = c.q[k] - rest[k];
@@ -126,7 +142,8 @@ impl<'a> Retargeter<'a> {
     /// `c` moved by `-step * direction` in the tangent space, joints clamped to their limits.
     fn step(&self, c: &Configuration, direction: &[f64], step: f64) -> Configuration {
         let mut out = c.clone();
-        out.base.translation.vector -= Vector3::new(direction[0], direction[1], direction[2]) * step;
+        out.base.translation.vector -=
+            Vector3::new(direction[0], direction[1], direction[2]) * step;
         let w = Vector3::new(direction[3], direction[4], direction[5]) * -step;
         // The gradient's angular part is about the base origin in the world frame.
         out.base.rotation = UnitQuaternion::from_scaled_axis(w) * out.base.rotation;
@@ -140,7 +157,11 @@ impl<'a> Retargeter<'a> {
     fn difference(a: &Configuration, b: &Configuration, out: &mut Vec<f64>) {
         out.clear();
         out.extend((b.base.translation.vector - a.base.translation.vector).iter());
-        out.extend((b.base.rotation * a.base.rotation.inverse()).scaled_axis().iter());
+        out.extend(
+            (b.base.rotation * a.base.rotation.inverse())
+                .scaled_axis()
+                .iter(),
+        );
         out.extend(b.q.iter().zip(&a.q).map(|(x, y)| x - y));
     }
 
@@ -177,14 +198,20 @@ impl<'a> Retargeter<'a> {
                 }
                 a *= 0.5;
             }
-            let Some((next, f_next)) = accepted else { break };
+            let Some((next, f_next)) = accepted else {
+                break;
+            };
             let gain = f - f_next;
             Self::difference(&x, &next, &mut s);
             y.clear();
             y.extend(self.grad.iter().zip(&g).map(|(a, b)| a - b));
             let sy: f64 = s.iter().zip(&y).map(|(a, b)| a * b).sum();
             let ss: f64 = s.iter().map(|a| a * a).sum();
-            alpha = if sy > 1e-18 { (ss / sy).clamp(1e-5, 1.0) } else { (a * 2.0).min(1.0) };
+            alpha = if sy > 1e-18 {
+                (ss / sy).clamp(1e-5, 1.0)
+            } else {
+                (a * 2.0).min(1.0)
+            };
             x = next;
             f = f_next;
             g.copy_from_slice(&self.grad);
@@ -192,10 +219,22 @@ impl<'a> Retargeter<'a> {
                 break;
             }
         }
-        let d_c = cal.correspondence().divergence_and_gradient(&self.metric, &self.expert, &cal.robot, &x, &mut self.robot_fk, &mut self.grad);
+        let d_c = cal.correspondence().divergence_and_gradient(
+            &self.metric,
+            &self.expert,
+            &cal.robot,
+            &x,
+            &mut self.robot_fk,
+            &mut self.grad,
+        );
         let residual_cm = self.residual_cm(&x);
         self.previous = Some(x.clone());
-        RetargetedFrame { config: x, d_c, residual_cm, iterations }
+        RetargetedFrame {
+            config: x,
+            d_c,
+            residual_cm,
+            iterations,
+        }
     }
 
     /// Mean matched-node position error (cm) of the robot at `c` against the current expert frame.
@@ -204,7 +243,14 @@ impl<'a> Retargeter<'a> {
         self.robot_fk.update(cal.robot.model(), c);
         let links = cal.robot.node_links();
         let pairs = &cal.correspondence().pairs;
-        let total: f64 = pairs.iter().map(|&(i, a)| (self.robot_fk.link_poses[links[a]].translation.vector - self.expert[i].translation.vector).norm()).sum();
+        let total: f64 = pairs
+            .iter()
+            .map(|&(i, a)| {
+                (self.robot_fk.link_poses[links[a]].translation.vector
+                    - self.expert[i].translation.vector)
+                    .norm()
+            })
+            .sum();
         100.0 * total / pairs.len().max(1) as f64
     }
 

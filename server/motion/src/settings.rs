@@ -29,20 +29,39 @@ impl RetargetingConfig {
     /// Reads and validates a TOML file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_owned(),
+            source,
+        })?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
     /// Parses and validates TOML text; `origin` names it in errors.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
-        let cfg: Self = toml::from_str(text).map_err(|e| invalid(format!("config {origin}"), e.to_string().trim_end().to_owned()))?;
-        cfg.correspondence.validate().map_err(|m| invalid(format!("config {origin}"), format!("correspondence.{m}")))?;
+        let cfg: Self = toml::from_str(text).map_err(|e| {
+            invalid(
+                format!("config {origin}"),
+                e.to_string().trim_end().to_owned(),
+            )
+        })?;
+        cfg.correspondence
+            .validate()
+            .map_err(|m| invalid(format!("config {origin}"), format!("correspondence.{m}")))?;
         cfg.retarget.validate()?;
         if !(cfg.bvh.scale.is_finite() && cfg.bvh.scale > 0.0) {
-            return Err(invalid(format!("config {origin}"), format!("bvh.scale = {}: expected a finite value > 0", cfg.bvh.scale)));
+            return Err(invalid(
+                format!("config {origin}"),
+                format!("bvh.scale = {}: expected a finite value > 0", cfg.bvh.scale),
+            ));
         }
         if !(cfg.calibration.scale_factor.is_finite() && cfg.calibration.scale_factor > 0.0) {
-            return Err(invalid(format!("config {origin}"), format!("calibration.scale_factor = {}: expected a finite value > 0", cfg.calibration.scale_factor)));
+            return Err(invalid(
+                format!("config {origin}"),
+                format!(
+                    "calibration.scale_factor = {}: expected a finite value > 0",
+                    cfg.calibration.scale_factor
+                ),
+            ));
         }
         Ok(cfg)
     }

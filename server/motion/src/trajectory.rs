@@ -43,7 +43,9 @@ impl Trajectory {
         for j in robot.actuated_joints() {
             match j.kind.dof() {
                 1 => joint_names.push(j.name.clone()),
-                n => joint_names.extend((0..n).map(|k| format!("{}_{}", j.name, ["x", "y", "z"][k]))),
+                n => {
+                    joint_names.extend((0..n).map(|k| format!("{}_{}", j.name, ["x", "y", "z"][k])))
+                }
             }
         }
         Self {
@@ -83,7 +85,10 @@ impl Trajectory {
         let [x, y, z] = self.base_position[k];
         let [w, i, j, kk] = self.base_orientation[k];
         Configuration {
-            base: Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_quaternion(Quaternion::new(w, i, j, kk))),
+            base: Isometry3::from_parts(
+                Translation3::new(x, y, z),
+                UnitQuaternion::from_quaternion(Quaternion::new(w, i, j, kk)),
+            ),
             q: self.joint_positions[k].clone(),
         }
     }
@@ -92,24 +97,45 @@ impl Trajectory {
     pub fn save(&self, path: impl AsRef<Path>) -> Result<()> {
         let path = path.as_ref();
         let text = serde_json::to_string(self).map_err(|e| invalid("trajectory", e.to_string()))?;
-        std::fs::write(path, text).map_err(|source| Error::Io { path: path.to_owned(), source })
+        std::fs::write(path, text).map_err(|source| Error::Io {
+            path: path.to_owned(),
+            source,
+        })
     }
 
     /// Reads and checks a file (format tag, equal column lengths, finite numbers).
     pub fn load(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io { path: path.to_owned(), source })?;
+        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
+            path: path.to_owned(),
+            source,
+        })?;
         let what = path.display().to_string();
-        let t: Self = serde_json::from_str(&text).map_err(|e| invalid(&what, format!("not a trajectory file: {e}")))?;
+        let t: Self = serde_json::from_str(&text)
+            .map_err(|e| invalid(&what, format!("not a trajectory file: {e}")))?;
         if t.format != FORMAT {
-            return Err(invalid(&what, format!("format {:?}: expected {FORMAT:?}", t.format)));
+            return Err(invalid(
+                &what,
+                format!("format {:?}: expected {FORMAT:?}", t.format),
+            ));
         }
         let n = t.base_position.len();
-        if t.base_orientation.len() != n || t.joint_positions.len() != n || t.residual_cm.len() != n {
+        if t.base_orientation.len() != n || t.joint_positions.len() != n || t.residual_cm.len() != n
+        {
             return Err(invalid(&what, "columns have different lengths"));
         }
-        if let Some(k) = t.joint_positions.iter().position(|q| q.len() != t.joint_names.len() || q.iter().any(|v| !v.is_finite())) {
-            return Err(invalid(&what, format!("frame {k}: expected {} finite joint values", t.joint_names.len())));
+        if let Some(k) = t
+            .joint_positions
+            .iter()
+            .position(|q| q.len() != t.joint_names.len() || q.iter().any(|v| !v.is_finite()))
+        {
+            return Err(invalid(
+                &what,
+                format!(
+                    "frame {k}: expected {} finite joint values",
+                    t.joint_names.len()
+                ),
+            ));
         }
         Ok(t)
     }

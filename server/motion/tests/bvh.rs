@@ -17,15 +17,34 @@ fn chain(order: &str, frames: &[&str]) -> String {
 }
 
 fn z_up(scale: f64) -> BvhOptions {
-    BvhOptions { scale, tpose_frame: false, up: UpAxis::Z }
+    BvhOptions {
+        scale,
+        tpose_frame: false,
+        up: UpAxis::Z,
+    }
 }
 
-fn node_positions(text: &str, opts: &BvhOptions, rule: FixedJointRule) -> Vec<(String, Vector3<f64>)> {
+fn node_positions(
+    text: &str,
+    opts: &BvhOptions,
+    rule: FixedJointRule,
+) -> Vec<(String, Vector3<f64>)> {
     let m = parse_bvh(text, "<test>", opts).unwrap();
-    let e = Embodiment::new(m.skeleton.clone(), &GraphConfig { fixed_joints: rule, ..Default::default() }).unwrap();
+    let e = Embodiment::new(
+        m.skeleton.clone(),
+        &GraphConfig {
+            fixed_joints: rule,
+            ..Default::default()
+        },
+    )
+    .unwrap();
     let mut fk = ForwardKinematics::new(e.model());
     fk.update(e.model(), &m.frames[0]);
-    e.node_links().iter().zip(&e.topology().names).map(|(&l, n)| (n.clone(), fk.link_poses[l].translation.vector)).collect()
+    e.node_links()
+        .iter()
+        .zip(&e.topology().names)
+        .map(|(&l, n)| (n.clone(), fk.link_poses[l].translation.vector))
+        .collect()
 }
 
 #[test]
@@ -46,14 +65,20 @@ fn every_rotation_channel_order_is_applied_in_the_listed_order() {
         }
         let expected_ankle = Vector3::new(0.0, -10.0, 0.0) + r * Vector3::new(0.0, -10.0, 0.0);
         let ankle = pos.iter().find(|(n, _)| n == "Ankle").unwrap().1;
-        assert!((ankle - expected_ankle).norm() < 1e-9, "{order}: {ankle:?} vs {expected_ankle:?}");
+        assert!(
+            (ankle - expected_ankle).norm() < 1e-9,
+            "{order}: {ankle:?} vs {expected_ankle:?}"
+        );
     }
 }
 
 #[test]
 fn end_sites_are_massless_leaves_folded_by_default() {
     let text = chain("ZXY", &["0 0 0 0 0 0 0 0 0 0 0 0"]);
-    let folded: Vec<String> = node_positions(&text, &z_up(1.0), FixedJointRule::FoldMassless).into_iter().map(|p| p.0).collect();
+    let folded: Vec<String> = node_positions(&text, &z_up(1.0), FixedJointRule::FoldMassless)
+        .into_iter()
+        .map(|p| p.0)
+        .collect();
     assert_eq!(folded, ["Hips", "Knee", "Ankle"]);
     let kept = node_positions(&text, &z_up(1.0), FixedJointRule::KeepAll);
     assert_eq!(kept.last().unwrap().0, "Ankle_end");
@@ -64,14 +89,35 @@ fn end_sites_are_massless_leaves_folded_by_default() {
 fn units_scale_offsets_and_root_positions() {
     let text = chain("ZXY", &["100 200 300 0 0 0 0 0 0 0 0 0"]);
     let pos = node_positions(&text, &z_up(0.01), FixedJointRule::FoldAll);
-    assert!((pos[0].1 - Vector3::new(1.0, 2.0, 3.0)).norm() < 1e-12, "root in metres");
-    assert!((pos[2].1 - Vector3::new(1.0, 1.8, 3.0)).norm() < 1e-12, "offsets in metres");
+    assert!(
+        (pos[0].1 - Vector3::new(1.0, 2.0, 3.0)).norm() < 1e-12,
+        "root in metres"
+    );
+    assert!(
+        (pos[2].1 - Vector3::new(1.0, 1.8, 3.0)).norm() < 1e-12,
+        "offsets in metres"
+    );
 }
 
 #[test]
 fn a_leading_t_pose_frame_becomes_the_rest_frame() {
-    let text = chain("ZXY", &["0 0 0 0 0 0 0 0 0 0 0 0", "0 0 0 0 0 0 45 0 0 0 0 0", "0 0 0 0 0 0 50 0 0 0 0 0"]);
-    let with = parse_bvh(&text, "<t>", &BvhOptions { tpose_frame: true, ..z_up(1.0) }).unwrap();
+    let text = chain(
+        "ZXY",
+        &[
+            "0 0 0 0 0 0 0 0 0 0 0 0",
+            "0 0 0 0 0 0 45 0 0 0 0 0",
+            "0 0 0 0 0 0 50 0 0 0 0 0",
+        ],
+    );
+    let with = parse_bvh(
+        &text,
+        "<t>",
+        &BvhOptions {
+            tpose_frame: true,
+            ..z_up(1.0)
+        },
+    )
+    .unwrap();
     assert_eq!(with.frames.len(), 2);
     assert!(with.rest.q.iter().all(|&v| v == 0.0));
     let without = parse_bvh(&text, "<t>", &z_up(1.0)).unwrap();
@@ -81,14 +127,42 @@ fn a_leading_t_pose_frame_becomes_the_rest_frame() {
 #[test]
 fn y_up_files_walking_along_z_become_z_up_walking_along_x() {
     // Root rises 0.9 m (Y up) and walks 2 m along +Z.
-    let text = chain("ZXY", &["0 90 0 0 0 0 0 0 0 0 0 0", "0 90 100 0 0 0 0 0 0 0 0 0", "0 90 200 0 0 0 0 0 0 0 0 0"]);
-    let m = parse_bvh(&text, "<t>", &BvhOptions { scale: 0.01, tpose_frame: false, up: UpAxis::Y }).unwrap();
+    let text = chain(
+        "ZXY",
+        &[
+            "0 90 0 0 0 0 0 0 0 0 0 0",
+            "0 90 100 0 0 0 0 0 0 0 0 0",
+            "0 90 200 0 0 0 0 0 0 0 0 0",
+        ],
+    );
+    let m = parse_bvh(
+        &text,
+        "<t>",
+        &BvhOptions {
+            scale: 0.01,
+            tpose_frame: false,
+            up: UpAxis::Y,
+        },
+    )
+    .unwrap();
     let first = m.frames[0].base.translation.vector;
     let last = m.frames[2].base.translation.vector;
     assert!((first.z - 0.9).abs() < 1e-9, "height is z: {first:?}");
-    assert!((last - first - Vector3::new(2.0, 0.0, 0.0)).norm() < 1e-9, "walks along +x: {:?}", last - first);
+    assert!(
+        (last - first - Vector3::new(2.0, 0.0, 0.0)).norm() < 1e-9,
+        "walks along +x: {:?}",
+        last - first
+    );
     // The leg hangs down (-z) in the new convention.
-    let pos = node_positions(&text, &BvhOptions { scale: 0.01, tpose_frame: false, up: UpAxis::Y }, FixedJointRule::FoldAll);
+    let pos = node_positions(
+        &text,
+        &BvhOptions {
+            scale: 0.01,
+            tpose_frame: false,
+            up: UpAxis::Y,
+        },
+        FixedJointRule::FoldAll,
+    );
     assert!(pos[2].1.z < pos[0].1.z - 0.19);
 }
 
@@ -98,29 +172,67 @@ fn error(text: &str, opts: &BvhOptions) -> String {
 
 #[test]
 fn malformed_files_are_rejected_naming_line_or_joint() {
-    let good = chain("ZXY", &["0 0 0 0 0 0 0 0 0 0 0 0", "0 0 0 0 0 0 0 0 0 0 0 0"]);
+    let good = chain(
+        "ZXY",
+        &["0 0 0 0 0 0 0 0 0 0 0 0", "0 0 0 0 0 0 0 0 0 0 0 0"],
+    );
     let o = z_up(1.0);
     // Truncated: the header announces 2 frames, one is there.
     let cut = good.trim_end().rsplit_once('\n').unwrap().0.to_string();
     let e = error(&cut, &o);
     assert!(e.contains("file ends after 1 of 2 frames"), "{e}");
     // A frame with the wrong number of values.
-    let e = error(&good.replacen("0 0 0 0 0 0 0 0 0 0 0 0\n", "0 0 0 0 0 0 0 0 0 0 0\n", 1), &o);
-    assert!(e.starts_with("walk.bvh:24:") && e.contains("frame 0 has 11 values; the hierarchy has 12 channels"), "{e}");
+    let e = error(
+        &good.replacen("0 0 0 0 0 0 0 0 0 0 0 0\n", "0 0 0 0 0 0 0 0 0 0 0\n", 1),
+        &o,
+    );
+    assert!(
+        e.starts_with("walk.bvh:24:")
+            && e.contains("frame 0 has 11 values; the hierarchy has 12 channels"),
+        "{e}"
+    );
     // NaN names the joint.
-    let e = error(&good.replacen("0 0 0 0 0 0 0 0 0 0 0 0\n", "0 0 0 0 0 0 0 nan 0 0 0 0\n", 1), &o);
-    assert!(e.contains("of joint \"Knee\" is not a finite number"), "{e}");
+    let e = error(
+        &good.replacen(
+            "0 0 0 0 0 0 0 0 0 0 0 0\n",
+            "0 0 0 0 0 0 0 nan 0 0 0 0\n",
+            1,
+        ),
+        &o,
+    );
+    assert!(
+        e.contains("of joint \"Knee\" is not a finite number"),
+        "{e}"
+    );
     // Channel count that does not match the listed channels.
-    let e = error(&good.replace("CHANNELS 3 Zrotation Xrotation Yrotation\n      End", "CHANNELS 4 Zrotation Xrotation Yrotation\n      End"), &o);
-    assert!(e.contains("joint \"Ankle\" declares 4 channels but lists 3"), "{e}");
+    let e = error(
+        &good.replace(
+            "CHANNELS 3 Zrotation Xrotation Yrotation\n      End",
+            "CHANNELS 4 Zrotation Xrotation Yrotation\n      End",
+        ),
+        &o,
+    );
+    assert!(
+        e.contains("joint \"Ankle\" declares 4 channels but lists 3"),
+        "{e}"
+    );
     // Zero-length clip.
     let e = error(&good.replace("Frames: 2", "Frames: 0"), &o);
     assert!(e.contains("0 frames: expected at least 1"), "{e}");
     // Scale of zero.
     let e = error(&good, &z_up(0.0));
-    assert!(e.contains("bvh.scale") && e.contains("expected a finite value > 0"), "{e}");
+    assert!(
+        e.contains("bvh.scale") && e.contains("expected a finite value > 0"),
+        "{e}"
+    );
     // Position channels below the root.
-    let e = error(&good.replace("CHANNELS 3 ZrotationXX", "").replace("CHANNELS 3 Zrotation Xrotation Yrotation\n      End", "CHANNELS 3 Xposition Xrotation Yrotation\n      End"), &o);
+    let e = error(
+        &good.replace("CHANNELS 3 ZrotationXX", "").replace(
+            "CHANNELS 3 Zrotation Xrotation Yrotation\n      End",
+            "CHANNELS 3 Xposition Xrotation Yrotation\n      End",
+        ),
+        &o,
+    );
     assert!(e.contains("only the root may translate"), "{e}");
     // Unknown keyword, more data than announced.
     let e = error(&good.replace("JOINT Knee", "JIONT Knee"), &o);
@@ -128,5 +240,8 @@ fn malformed_files_are_rejected_naming_line_or_joint() {
     let e = error(&format!("{good}0 0 0 0 0 0 0 0 0 0 0 0\n"), &o);
     assert!(e.contains("more data after the 2 frames"), "{e}");
     let e = error("HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0\n", &o);
-    assert!(e.starts_with("walk.bvh:4:") && e.contains("OFFSET x y z"), "{e}");
+    assert!(
+        e.starts_with("walk.bvh:4:") && e.contains("OFFSET x y z"),
+        "{e}"
+    );
 }

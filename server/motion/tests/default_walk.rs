@@ -5,17 +5,24 @@
 use std::path::PathBuf;
 
 use kinecorr_correspondence::{ForwardKinematics, KinematicModel};
-use kinecorr_motion::{Calibration, Motion, RetargetingConfig, Retargeter, Trajectory, load_deepmimic};
+use kinecorr_motion::{
+    Calibration, Motion, Retargeter, RetargetingConfig, Trajectory, load_deepmimic,
+};
 
 fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+    PathBuf::from(&std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test")).join("../..")
 }
 
 fn walk() -> Motion {
     let dir = std::env::var("KINECORR_MOTION_DIR")
         .expect("KINECORR_MOTION_DIR is not set: run scripts/test.sh, or `python3 scripts/fetch_motion.py ~/.cache/kinecorr/data` and export it");
     let dir = PathBuf::from(dir);
-    load_deepmimic(dir.join("humanoid3d_walk.txt"), dir.join("humanoid.urdf"), 0.25).unwrap()
+    load_deepmimic(
+        dir.join("humanoid3d_walk.txt"),
+        dir.join("humanoid.urdf"),
+        0.25,
+    )
+    .unwrap()
 }
 
 fn calibration(m: &Motion) -> Calibration {
@@ -29,9 +36,16 @@ fn the_clip_is_one_straight_gait_cycle_in_our_convention() {
     let m = walk();
     assert_eq!(m.frames.len(), 39);
     assert!((m.frame_time - 0.033332).abs() < 1e-9);
-    assert!((m.duration() - 1.2666).abs() < 1e-3, "cycle {}", m.duration());
+    assert!(
+        (m.duration() - 1.2666).abs() < 1e-3,
+        "cycle {}",
+        m.duration()
+    );
     let offset = m.cycle_offset.expect("the clip loops");
-    assert!((offset.x - 1.2386).abs() < 1e-3 && offset.y.abs() < 1e-9 && offset.z.abs() < 1e-9, "advance {offset:?}");
+    assert!(
+        (offset.x - 1.2386).abs() < 1e-3 && offset.y.abs() < 1e-9 && offset.z.abs() < 1e-9,
+        "advance {offset:?}"
+    );
     for f in &m.frames {
         let z = f.base.translation.vector.z;
         assert!((0.83..0.88).contains(&z), "root height {z} (Z up)");
@@ -53,33 +67,62 @@ fn looping_tiles_without_jumps_at_the_seams() {
         cal.expert_poses(c, &mut fk, &mut poses);
         let now: Vec<nalgebra::Vector3<f64>> = poses.iter().map(|p| p.translation.vector).collect();
         if let Some(prev) = &previous {
-            let jump = now.iter().zip(prev).map(|(a, b)| (a - b).norm()).fold(0.0, f64::max);
+            let jump = now
+                .iter()
+                .zip(prev)
+                .map(|(a, b)| (a - b).norm())
+                .fold(0.0, f64::max);
             let t = k as f64 / rate;
             let near_seam = ((t / m.duration()).round() * m.duration() - t).abs() < 1.0 / rate;
-            if near_seam { seam_jump = seam_jump.max(jump) } else { other_jump = other_jump.max(jump) }
+            if near_seam {
+                seam_jump = seam_jump.max(jump)
+            } else {
+                other_jump = other_jump.max(jump)
+            }
         }
         previous = Some(now);
     }
     assert!(other_jump > 0.01, "the person moves");
-    assert!(seam_jump <= 1.2 * other_jump, "seam step {seam_jump} m vs largest other step {other_jump} m");
-    let end = frames.last().unwrap().base.translation.vector.x - frames[0].base.translation.vector.x;
-    assert!((end - 20.0 / m.duration() * 1.2386).abs() < 0.05, "20 s walk covers {end} m");
+    assert!(
+        seam_jump <= 1.2 * other_jump,
+        "seam step {seam_jump} m vs largest other step {other_jump} m"
+    );
+    let end =
+        frames.last().unwrap().base.translation.vector.x - frames[0].base.translation.vector.x;
+    assert!(
+        (end - 20.0 / m.duration() * 1.2386).abs() < 0.05,
+        "20 s walk covers {end} m"
+    );
 }
 
 #[test]
 fn calibration_matches_limbs_to_limbs_of_the_same_side() {
     let m = walk();
     let cal = calibration(&m);
-    assert!((cal.scale - 0.8 / (0.4215 + 0.4099)).abs() < 1e-3, "leg-length scale {}", cal.scale);
+    assert!(
+        (cal.scale - 0.8 / (0.4215 + 0.4099)).abs() < 1e-3,
+        "leg-length scale {}",
+        cal.scale
+    );
     let pairs = cal.named_pairs();
-    let of = |h: &str| pairs.iter().find(|p| p.0 == h).map(|p| p.1).unwrap_or_else(|| panic!("{h} unmatched"));
+    let of = |h: &str| {
+        pairs
+            .iter()
+            .find(|p| p.0 == h)
+            .map(|p| p.1)
+            .unwrap_or_else(|| panic!("{h} unmatched"))
+    };
     assert_eq!(of("base"), "pelvis", "the root matches the pelvis");
     for side in ["left", "right"] {
         assert_eq!(of(&format!("{side}_knee")), format!("{side}_knee_joint"));
         assert_eq!(of(&format!("{side}_ankle")), format!("{side}_ankle_joint"));
         assert!(of(&format!("{side}_hip")).starts_with(&format!("{side}_hip_")));
         for part in ["shoulder", "elbow", "wrist"] {
-            assert!(of(&format!("{side}_{part}")).starts_with(&format!("{side}_")), "{side}_{part} -> {}", of(&format!("{side}_{part}")));
+            assert!(
+                of(&format!("{side}_{part}")).starts_with(&format!("{side}_")),
+                "{side}_{part} -> {}",
+                of(&format!("{side}_{part}"))
+            );
         }
     }
 }
@@ -90,7 +133,14 @@ fn rest_gap_cm(cal: &Calibration, m: &Motion) -> f64 {
     let expert = cal.expert_graph(&m.rest).unwrap();
     let robot = cal.robot.graph(&cal.robot_rest).unwrap();
     let pairs = &cal.correspondence().pairs;
-    100.0 * pairs.iter().map(|&(i, a)| (expert.poses[i].translation.vector - robot.poses[a].translation.vector).norm()).sum::<f64>() / pairs.len() as f64
+    100.0
+        * pairs
+            .iter()
+            .map(|&(i, a)| {
+                (expert.poses[i].translation.vector - robot.poses[a].translation.vector).norm()
+            })
+            .sum::<f64>()
+        / pairs.len() as f64
 }
 
 #[test]
@@ -103,15 +153,25 @@ fn retargeting_stays_within_the_morphology_gap_and_its_file_reproduces_the_resid
     let gap = rest_gap_cm(&cal, &m);
     let mean = t.residual_cm.iter().sum::<f64>() / t.len() as f64;
     let max = t.residual_cm.iter().copied().fold(0.0, f64::max);
-    assert!(mean < gap, "mean residual {mean:.2} cm must beat the rest-pose gap {gap:.2} cm");
-    assert!(max < gap * 1.15, "worst frame {max:.2} cm vs rest gap {gap:.2} cm");
+    assert!(
+        mean < gap,
+        "mean residual {mean:.2} cm must beat the rest-pose gap {gap:.2} cm"
+    );
+    assert!(
+        max < gap * 1.15,
+        "worst frame {max:.2} cm vs rest gap {gap:.2} cm"
+    );
     println!("rest gap {gap:.2} cm, mean residual {mean:.2} cm, worst frame {max:.2} cm");
     // Joints stay within limits.
     let robot = cal.robot.model();
     for q in &t.joint_positions {
         for j in robot.actuated_joints() {
             let l = j.limits.unwrap();
-            assert!(q[j.q_offset] >= l.lower - 1e-12 && q[j.q_offset] <= l.upper + 1e-12, "{} out of limits", j.name);
+            assert!(
+                q[j.q_offset] >= l.lower - 1e-12 && q[j.q_offset] <= l.upper + 1e-12,
+                "{} out of limits",
+                j.name
+            );
         }
     }
     // Write, read back, redo FK from the file: the residual is reproduced.
@@ -130,8 +190,20 @@ fn retargeting_stays_within_the_morphology_gap_and_its_file_reproduces_the_resid
         rfk.update(robot, &back.configuration(k));
         let links = cal.robot.node_links();
         let pairs = &cal.correspondence().pairs;
-        let residual = 100.0 * pairs.iter().map(|&(i, a)| (rfk.link_poses[links[a]].translation.vector - expert[i].translation.vector).norm()).sum::<f64>() / pairs.len() as f64;
-        assert!((residual - back.residual_cm[k]).abs() < 1e-6, "frame {k}: {residual} vs stored {}", back.residual_cm[k]);
+        let residual = 100.0
+            * pairs
+                .iter()
+                .map(|&(i, a)| {
+                    (rfk.link_poses[links[a]].translation.vector - expert[i].translation.vector)
+                        .norm()
+                })
+                .sum::<f64>()
+            / pairs.len() as f64;
+        assert!(
+            (residual - back.residual_cm[k]).abs() < 1e-6,
+            "frame {k}: {residual} vs stored {}",
+            back.residual_cm[k]
+        );
     }
 }
 
@@ -140,7 +212,13 @@ fn the_same_clip_retargets_to_the_same_trajectory() {
     let m = walk();
     let cal = calibration(&m);
     let cfg = RetargetingConfig::from_file(root().join("configs/retarget.toml")).unwrap();
-    let a = Retargeter::new(&cal, cfg.retarget.clone()).unwrap().run(&m, 50.0, 1.0).unwrap();
-    let b = Retargeter::new(&cal, cfg.retarget).unwrap().run(&m, 50.0, 1.0).unwrap();
+    let a = Retargeter::new(&cal, cfg.retarget.clone())
+        .unwrap()
+        .run(&m, 50.0, 1.0)
+        .unwrap();
+    let b = Retargeter::new(&cal, cfg.retarget)
+        .unwrap()
+        .run(&m, 50.0, 1.0)
+        .unwrap();
     assert_eq!(a, b);
 }

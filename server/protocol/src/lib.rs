@@ -8,7 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Checked when a session is opened; a client speaking another version is refused.
-pub const PROTOCOL_VERSION: u32 = 1;
+pub const PROTOCOL_VERSION: u32 = 2;
 
 /// Largest request the server decodes, bytes (configurable on the server; this is the default).
 pub const DEFAULT_MAX_MESSAGE_BYTES: usize = 16 << 20;
@@ -44,6 +44,8 @@ pub enum Request {
     Reset(Reset),
     /// Close a session and free its envs.
     Close(Close),
+    /// Describe envs of a session (evaluation, pictures); steps nothing.
+    Inspect(Inspect),
 }
 
 /// Open a session.
@@ -93,6 +95,17 @@ pub struct Close {
     pub client: u64,
 }
 
+/// Describe envs of a session.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Inspect {
+    /// The session.
+    pub session: u64,
+    /// The client that opened it.
+    pub client: u64,
+    /// Env indices to describe; empty describes all.
+    pub envs: Vec<u32>,
+}
+
 /// A reply from the server.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Reply {
@@ -106,6 +119,8 @@ pub enum Reply {
     Closed,
     /// The request failed.
     Error(ErrorReply),
+    /// The state of some envs.
+    Inspected(Inspected),
 }
 
 /// A new session's facts.
@@ -121,6 +136,8 @@ pub struct Opened {
     pub action_size: u32,
     /// Control steps per episode (truncation).
     pub episode_steps: u32,
+    /// Seconds per control step.
+    pub control_dt: f64,
     /// Reward term names, the column order of `Stepped::terms`.
     pub terms: Vec<String>,
     /// The session is freed after this many seconds without a request.
@@ -151,6 +168,36 @@ pub struct Stepped {
 pub struct Observations {
     /// num_envs x observation_size.
     pub observation: Vec<f32>,
+}
+
+/// The state of some envs, in world coordinates (metres, Z up), for evaluation and pictures.
+/// Arrays are row-major, one row per described env, in the order of `envs`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Inspected {
+    /// The described envs.
+    pub envs: Vec<u32>,
+    /// Control steps into the current episode.
+    pub steps: Vec<u32>,
+    /// Reference frame of the current step.
+    pub frame: Vec<u32>,
+    /// Robot base pose: x, y, z, then the unit quaternion qx, qy, qz, qw.
+    pub base: Vec<f32>,
+    /// Joint angles, envs x action_size, radians.
+    pub q: Vec<f32>,
+    /// d_C(reference, robot) now, metres.
+    pub d_c: Vec<f32>,
+    /// The retargeted reference's base position at `frame`: x, y, z.
+    pub reference_base: Vec<f32>,
+    /// Nodes of the robot's graph, envs x nodes x 3.
+    pub robot_nodes: Vec<f32>,
+    /// Nodes of the person's graph at `frame`, placed as d_C sees them, envs x nodes x 3.
+    pub reference_nodes: Vec<f32>,
+    /// The robot graph's edges as node index pairs (flattened; the same in every reply).
+    pub robot_edges: Vec<u32>,
+    /// The person graph's edges as node index pairs (flattened).
+    pub reference_edges: Vec<u32>,
+    /// X*: (person node, robot node) pairs, flattened.
+    pub pairs: Vec<u32>,
 }
 
 /// Error codes. Recoverable errors leave the session as it was; fatal ones mean the session (or
@@ -185,7 +232,11 @@ pub struct ErrorReply {
     pub message: String,
 }
 
-fn config() -> bincode::config::Configuration<bincode::config::LittleEndian, bincode::config::Fixint, bincode::config::NoLimit> {
+fn config() -> bincode::config::Configuration<
+    bincode::config::LittleEndian,
+    bincode::config::Fixint,
+    bincode::config::NoLimit,
+> {
     bincode::config::legacy()
 }
 
@@ -196,9 +247,13 @@ pub fn encode<T: Serialize>(message: &T) -> Vec<u8> {
 
 /// Decodes a message that must use all the bytes.
 pub fn decode<T: for<'de> Deserialize<'de>>(bytes: &[u8]) -> Result<T, String> {
-    let (value, used) = bincode::serde::decode_from_slice(bytes, config()).map_err(|e| e.to_string())?;
+    let (value, used) =
+        bincode::serde::decode_from_slice(bytes, config()).map_err(|e| e.to_string())?;
     if used != bytes.len() {
-        return Err(format!("{} trailing bytes after the message", bytes.len() - used));
+        return Err(format!(
+            "{} trailing bytes after the message",
+            bytes.len() - used
+        ));
     }
     Ok(value)
 }

@@ -6,10 +6,47 @@ use kinecorr_protocol::*;
 
 fn messages() -> Vec<(&'static str, Vec<u8>)> {
     vec![
-        ("open", encode(&Request::Open(Open { protocol_version: PROTOCOL_VERSION, client: 0x0102030405060708, num_envs: 2, seed: 42, task_overrides: "a".into() }))),
-        ("step", encode(&Request::Step(Step { session: 7, client: 9, actions: vec![1.0, -0.5] }))),
-        ("reset", encode(&Request::Reset(Reset { session: 7, client: 9, envs: vec![0, 3] }))),
-        ("close", encode(&Request::Close(Close { session: 7, client: 9 }))),
+        (
+            "open",
+            encode(&Request::Open(Open {
+                protocol_version: PROTOCOL_VERSION,
+                client: 0x0102030405060708,
+                num_envs: 2,
+                seed: 42,
+                task_overrides: "a".into(),
+            })),
+        ),
+        (
+            "step",
+            encode(&Request::Step(Step {
+                session: 7,
+                client: 9,
+                actions: vec![1.0, -0.5],
+            })),
+        ),
+        (
+            "reset",
+            encode(&Request::Reset(Reset {
+                session: 7,
+                client: 9,
+                envs: vec![0, 3],
+            })),
+        ),
+        (
+            "close",
+            encode(&Request::Close(Close {
+                session: 7,
+                client: 9,
+            })),
+        ),
+        (
+            "inspect",
+            encode(&Request::Inspect(Inspect {
+                session: 7,
+                client: 9,
+                envs: vec![1],
+            })),
+        ),
         (
             "opened",
             encode(&Reply::Opened(Opened {
@@ -18,6 +55,7 @@ fn messages() -> Vec<(&'static str, Vec<u8>)> {
                 observation_size: 2,
                 action_size: 1,
                 episode_steps: 1000,
+                control_dt: 0.02,
                 terms: vec!["correspondence".into()],
                 lease_s: 30.0,
                 observation: vec![0.25, 2.0],
@@ -34,9 +72,38 @@ fn messages() -> Vec<(&'static str, Vec<u8>)> {
                 final_observation: vec![-1.0],
             })),
         ),
-        ("observations", encode(&Reply::Observations(Observations { observation: vec![3.0] }))),
+        (
+            "observations",
+            encode(&Reply::Observations(Observations {
+                observation: vec![3.0],
+            })),
+        ),
         ("closed", encode(&Reply::Closed)),
-        ("error", encode(&Reply::Error(ErrorReply { code: codes::UNKNOWN_SESSION, fatal: true, message: "gone".into() }))),
+        (
+            "inspected",
+            encode(&Reply::Inspected(Inspected {
+                envs: vec![1],
+                steps: vec![3],
+                frame: vec![5],
+                base: vec![0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0],
+                q: vec![0.5],
+                d_c: vec![2.5],
+                reference_base: vec![0.25, 0.0, 1.0],
+                robot_nodes: vec![0.0, 0.0, 1.0, 0.0, 0.0, 0.5],
+                reference_nodes: vec![0.0, 0.0, 0.75],
+                robot_edges: vec![0, 1],
+                reference_edges: vec![],
+                pairs: vec![0, 1],
+            })),
+        ),
+        (
+            "error",
+            encode(&Reply::Error(ErrorReply {
+                code: codes::UNKNOWN_SESSION,
+                fatal: true,
+                message: "gone".into(),
+            })),
+        ),
     ]
 }
 
@@ -46,16 +113,24 @@ fn hex(b: &[u8]) -> String {
 
 #[test]
 fn encodings_match_the_golden_file() {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/protocol.json");
+    let path =
+        std::path::Path::new(&std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test"))
+            .join("../../tests/golden/protocol.json");
     let ours: Vec<(&str, String)> = messages().into_iter().map(|(n, b)| (n, hex(&b))).collect();
     if std::env::var_os("KINECORR_WRITE_GOLDEN").is_some() {
-        let body: Vec<String> = ours.iter().map(|(n, h)| format!("  \"{n}\": \"{h}\"")).collect();
+        let body: Vec<String> = ours
+            .iter()
+            .map(|(n, h)| format!("  \"{n}\": \"{h}\""))
+            .collect();
         std::fs::write(&path, format!("{{\n{}\n}}\n", body.join(",\n"))).unwrap();
     }
     let text = std::fs::read_to_string(&path).expect("tests/golden/protocol.json");
     for (name, h) in &ours {
         let line = format!("\"{name}\": \"{h}\"");
-        assert!(text.contains(&line), "{name}: encoding {h} is not the golden one");
+        assert!(
+            text.contains(&line),
+            "{name}: encoding {h} is not the golden one"
+        );
     }
     // The layout by hand for one message: Step = tag 1 (u32), session 7 (u64), client 9 (u64),
     // 2 actions (u64 length) then two little-endian f32.
@@ -71,7 +146,11 @@ fn encodings_match_the_golden_file() {
 
 #[test]
 fn messages_round_trip_and_garbage_is_an_error() {
-    let r = Request::Step(Step { session: 1, client: 2, actions: vec![0.5; 3] });
+    let r = Request::Step(Step {
+        session: 1,
+        client: 2,
+        actions: vec![0.5; 3],
+    });
     assert_eq!(decode::<Request>(&encode(&r)).unwrap(), r);
     assert!(decode::<Request>(&[9, 0, 0, 0]).is_err(), "unknown variant");
     let mut long = encode(&r);

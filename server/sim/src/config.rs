@@ -52,7 +52,17 @@ impl Default for PhysicsConfig {
             ("shoulder".to_string(), g(150.0, 2.0)),
             ("elbow".to_string(), g(100.0, 2.0)),
         ]);
-        Self { dt: 0.005, decimation: 4, substeps: 1, pgs_iterations: 4, friction: 1.0, self_collision: false, gains, torque_limit_scale: 1.0, mass_scale: 1.0 }
+        Self {
+            dt: 0.005,
+            decimation: 4,
+            substeps: 1,
+            pgs_iterations: 4,
+            friction: 1.0,
+            self_collision: false,
+            gains,
+            torque_limit_scale: 1.0,
+            mass_scale: 1.0,
+        }
     }
 }
 
@@ -61,31 +71,61 @@ impl PhysicsConfig {
     /// every joint, torque limits x10. Passive PD then holds the standing pose (at kp 1000 the
     /// knees sag 0.04 rad and the robot tips backwards within 2 s).
     pub fn stand() -> Self {
-        let gains = BTreeMap::from([(String::new(), Gains { kp: 5000.0, kd: 50.0 })]);
-        Self { gains, torque_limit_scale: 10.0, ..Self::default() }
+        let gains = BTreeMap::from([(
+            String::new(),
+            Gains {
+                kp: 5000.0,
+                kd: 50.0,
+            },
+        )]);
+        Self {
+            gains,
+            torque_limit_scale: 10.0,
+            ..Self::default()
+        }
     }
 
     /// Checks ranges; the message names the key.
     pub fn validate(&self) -> Result<()> {
-        let bad = |key: &str, message: String| Err(Error::Config { key: key.into(), message });
+        let bad = |key: &str, message: String| {
+            Err(Error::Config {
+                key: key.into(),
+                message,
+            })
+        };
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return bad("dt", format!("{}: expected a finite value > 0", self.dt));
         }
         if self.decimation == 0 || self.substeps == 0 || self.pgs_iterations == 0 {
-            return bad("decimation/substeps/pgs_iterations", "expected at least 1 each".into());
+            return bad(
+                "decimation/substeps/pgs_iterations",
+                "expected at least 1 each".into(),
+            );
         }
         if !(self.friction.is_finite() && self.friction >= 0.0) {
-            return bad("friction", format!("{}: expected a finite value >= 0", self.friction));
+            return bad(
+                "friction",
+                format!("{}: expected a finite value >= 0", self.friction),
+            );
         }
         if !(self.mass_scale.is_finite() && self.mass_scale > 0.0) {
-            return bad("mass_scale", format!("{}: expected a finite value > 0", self.mass_scale));
+            return bad(
+                "mass_scale",
+                format!("{}: expected a finite value > 0", self.mass_scale),
+            );
         }
         if !(self.torque_limit_scale.is_finite() && self.torque_limit_scale > 0.0) {
-            return bad("torque_limit_scale", format!("{}: expected a finite value > 0", self.torque_limit_scale));
+            return bad(
+                "torque_limit_scale",
+                format!("{}: expected a finite value > 0", self.torque_limit_scale),
+            );
         }
         for (k, g) in &self.gains {
             if !(g.kp.is_finite() && g.kp >= 0.0 && g.kd.is_finite() && g.kd >= 0.0) {
-                return bad(&format!("gains.{k}"), format!("kp {} kd {}: expected finite values >= 0", g.kp, g.kd));
+                return bad(
+                    &format!("gains.{k}"),
+                    format!("kp {} kd {}: expected finite values >= 0", g.kp, g.kd),
+                );
             }
         }
         Ok(())
@@ -93,7 +133,11 @@ impl PhysicsConfig {
 
     /// Gains for a joint: the entry with the longest pattern contained in its name.
     pub fn gains_for(&self, joint: &str) -> Option<&Gains> {
-        self.gains.iter().filter(|(p, _)| joint.contains(p.as_str())).max_by_key(|(p, _)| p.len()).map(|(_, g)| g)
+        self.gains
+            .iter()
+            .filter(|(p, _)| joint.contains(p.as_str()))
+            .max_by_key(|(p, _)| p.len())
+            .map(|(_, g)| g)
     }
 
     /// Control period, seconds.

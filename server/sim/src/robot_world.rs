@@ -49,26 +49,36 @@ fn v3(v: &Vector3<f64>) -> Vector {
 
 fn pose(p: &Isometry3<f64>) -> Pose {
     let q = p.rotation.quaternion();
-    Pose::from_parts(v3(&p.translation.vector), Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize())
+    Pose::from_parts(
+        v3(&p.translation.vector),
+        Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize(),
+    )
 }
 
 fn isometry(p: &Pose) -> Isometry3<f64> {
     let (t, r) = (p.translation, p.rotation);
     Isometry3::from_parts(
         Translation3::new(t.x as f64, t.y as f64, t.z as f64),
-        UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(r.w as f64, r.x as f64, r.y as f64, r.z as f64)),
+        UnitQuaternion::from_quaternion(nalgebra::Quaternion::new(
+            r.w as f64, r.x as f64, r.y as f64, r.z as f64,
+        )),
     )
 }
 
 fn urdf_pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let [x, y, z] = p.xyz.0;
     let [r, pi, ya] = p.rpy.0;
-    Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_euler_angles(r, pi, ya))
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(r, pi, ya),
+    )
 }
 
 /// The rotation taking +X to `axis` (rapier's revolute joints turn about their frames' X).
 fn x_to(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
-    UnitQuaternion::rotation_between(&Vector3::x(), axis).unwrap_or_else(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI))
+    UnitQuaternion::rotation_between(&Vector3::x(), axis).unwrap_or_else(|| {
+        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
+    })
 }
 
 const ROBOT: Group = Group::GROUP_1;
@@ -77,10 +87,18 @@ const GROUND: Group = Group::GROUP_2;
 impl RobotWorld {
     /// Builds the world: the robot from `model` (tree, joints, limits) and `robot` (the same URDF's
     /// inertials and collision shapes) at configuration `init`, and a ground plane at z = 0.
-    pub fn new(model: &KinematicModel, robot: &urdf_rs::Robot, config: &PhysicsConfig, init: &Configuration) -> Result<Self> {
+    pub fn new(
+        model: &KinematicModel,
+        robot: &urdf_rs::Robot,
+        config: &PhysicsConfig,
+        init: &Configuration,
+    ) -> Result<Self> {
         config.validate()?;
         model.check_configuration(init)?;
-        let unsupported = |message: String| Error::Unsupported { model: model.name().to_owned(), message };
+        let unsupported = |message: String| Error::Unsupported {
+            model: model.name().to_owned(),
+            message,
+        };
         let mut world = PhysicsWorld::new();
         world.gravity = Vector::new(0.0, 0.0, -9.81);
         let ip = &mut world.integration_parameters;
@@ -89,18 +107,35 @@ impl RobotWorld {
         ip.num_internal_pgs_iterations = config.pgs_iterations;
 
         let ground = world.bodies.insert(RigidBodyBuilder::fixed());
-        let ground_collider = ColliderBuilder::halfspace(rapier3d::na::Unit::new_unchecked(Vector::Z))
-            .friction(config.friction as f32)
-            .collision_groups(InteractionGroups::new(GROUND, ROBOT, InteractionTestMode::And))
-            .build();
-        world.colliders.insert_with_parent(ground_collider, ground, &mut world.bodies);
+        let ground_collider =
+            ColliderBuilder::halfspace(rapier3d::na::Unit::new_unchecked(Vector::Z))
+                .friction(config.friction as f32)
+                .collision_groups(InteractionGroups::new(
+                    GROUND,
+                    ROBOT,
+                    InteractionTestMode::And,
+                ))
+                .build();
+        world
+            .colliders
+            .insert_with_parent(ground_collider, ground, &mut world.bodies);
 
         let mut fk = ForwardKinematics::new(model);
         fk.update(model, init);
-        let robot_filter = if config.self_collision { ROBOT | GROUND } else { GROUND };
+        let robot_filter = if config.self_collision {
+            ROBOT | GROUND
+        } else {
+            GROUND
+        };
         let mut bodies: Vec<Option<RigidBodyHandle>> = vec![None; model.links().len()];
         for (l, link) in model.links().iter().enumerate() {
-            let urdf = robot.links.iter().find(|u| u.name == link.name).ok_or_else(|| unsupported(format!("link {:?} is not in the URDF given", link.name)))?;
+            let urdf = robot
+                .links
+                .iter()
+                .find(|u| u.name == link.name)
+                .ok_or_else(|| {
+                    unsupported(format!("link {:?} is not in the URDF given", link.name))
+                })?;
             let has_shape = !urdf.collision.is_empty();
             if link.mass <= 0.0 && !has_shape {
                 continue; // a massless frame (sensor, helper): nothing to simulate
@@ -108,50 +143,84 @@ impl RobotWorld {
             let inertial = &urdf.inertial;
             let frame = urdf_pose(&inertial.origin);
             let i = &inertial.inertia;
-            let tensor = Matrix3::new(i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz);
+            let tensor = Matrix3::new(
+                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+            );
             let r = frame.rotation.to_rotation_matrix();
             let inertia = r.matrix() * tensor * r.matrix().transpose();
             let inertia = inertia * config.mass_scale;
-            let inertia = Matrix::from_cols_array(&std::array::from_fn::<f32, 9, _>(|k| inertia[(k % 3, k / 3)] as f32));
-            let mass = MassProperties::with_inertia_matrix(v3(&frame.translation.vector), (link.mass.max(1e-3) * config.mass_scale) as f32, inertia);
-            let body = RigidBodyBuilder::dynamic().pose(pose(&fk.link_poses[l])).additional_mass_properties(mass).can_sleep(false).build();
+            let inertia = Matrix::from_cols_array(&std::array::from_fn::<f32, 9, _>(|k| {
+                inertia[(k % 3, k / 3)] as f32
+            }));
+            let mass = MassProperties::with_inertia_matrix(
+                v3(&frame.translation.vector),
+                (link.mass.max(1e-3) * config.mass_scale) as f32,
+                inertia,
+            );
+            let body = RigidBodyBuilder::dynamic()
+                .pose(pose(&fk.link_poses[l]))
+                .additional_mass_properties(mass)
+                .can_sleep(false)
+                .build();
             let handle = world.bodies.insert(body);
             for c in &urdf.collision {
                 let at = urdf_pose(&c.origin);
                 let (shape, local) = match &c.geometry {
                     urdf_rs::Geometry::Box { size } => {
                         let [x, y, z] = size.0;
-                        (ColliderBuilder::cuboid(x as f32 / 2.0, y as f32 / 2.0, z as f32 / 2.0), at)
+                        (
+                            ColliderBuilder::cuboid(x as f32 / 2.0, y as f32 / 2.0, z as f32 / 2.0),
+                            at,
+                        )
                     }
                     // rapier's cylinders run along Y, URDF's along Z.
                     urdf_rs::Geometry::Cylinder { radius, length } => (
                         ColliderBuilder::cylinder(*length as f32 / 2.0, *radius as f32),
-                        at * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
+                        at * UnitQuaternion::from_axis_angle(
+                            &Vector3::x_axis(),
+                            std::f64::consts::FRAC_PI_2,
+                        ),
                     ),
-                    urdf_rs::Geometry::Capsule { radius, length } => (ColliderBuilder::capsule_z(*length as f32 / 2.0, *radius as f32), at),
-                    urdf_rs::Geometry::Sphere { radius } => (ColliderBuilder::ball(*radius as f32), at),
+                    urdf_rs::Geometry::Capsule { radius, length } => (
+                        ColliderBuilder::capsule_z(*length as f32 / 2.0, *radius as f32),
+                        at,
+                    ),
+                    urdf_rs::Geometry::Sphere { radius } => {
+                        (ColliderBuilder::ball(*radius as f32), at)
+                    }
                     urdf_rs::Geometry::Mesh { .. } => continue, // meshes are not simulated; primitives only
                 };
                 let collider = shape
                     .position(pose(&local))
                     .density(0.0)
                     .friction(config.friction as f32)
-                    .collision_groups(InteractionGroups::new(ROBOT, robot_filter, InteractionTestMode::And))
+                    .collision_groups(InteractionGroups::new(
+                        ROBOT,
+                        robot_filter,
+                        InteractionTestMode::And,
+                    ))
                     .build();
-                world.colliders.insert_with_parent(collider, handle, &mut world.bodies);
+                world
+                    .colliders
+                    .insert_with_parent(collider, handle, &mut world.bodies);
             }
             // Mass properties are otherwise only computed at the first step.
             world.bodies[handle].recompute_mass_properties_from_colliders(&world.colliders);
             bodies[l] = Some(handle);
         }
-        let root = bodies[model.root()].ok_or_else(|| unsupported("the root link has no mass and no shape".into()))?;
+        let root = bodies[model.root()]
+            .ok_or_else(|| unsupported("the root link has no mass and no shape".into()))?;
 
         let mut actuators = Vec::new();
         let mut displacements = Vec::new();
         for joint in model.joints() {
             let Some(child) = bodies[joint.child] else {
                 if joint.kind.dof() > 0 {
-                    return Err(unsupported(format!("joint {:?} moves link {:?}, which has no mass and no shape", joint.name, model.links()[joint.child].name)));
+                    return Err(unsupported(format!(
+                        "joint {:?} moves link {:?}, which has no mass and no shape",
+                        joint.name,
+                        model.links()[joint.child].name
+                    )));
                 }
                 continue;
             };
@@ -159,7 +228,9 @@ impl RobotWorld {
             let mut parent_link = joint.parent;
             let mut offset = joint.origin;
             while bodies[parent_link].is_none() {
-                let j = model.links()[parent_link].parent_joint.expect("the root is simulated");
+                let j = model.links()[parent_link]
+                    .parent_joint
+                    .expect("the root is simulated");
                 offset = model.joints()[j].origin * offset;
                 parent_link = model.joints()[j].parent;
             }
@@ -176,16 +247,34 @@ impl RobotWorld {
                     }
                     b.build()
                 }
-                JointKind::Fixed => GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES).local_frame1(pose(&offset)).build(),
-                other => return Err(unsupported(format!("joint {:?} is {other:?}; the simulation drives revolute, continuous and fixed joints", joint.name))),
+                JointKind::Fixed => GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
+                    .local_frame1(pose(&offset))
+                    .build(),
+                other => {
+                    return Err(unsupported(format!(
+                        "joint {:?} is {other:?}; the simulation drives revolute, continuous and fixed joints",
+                        joint.name
+                    )));
+                }
             };
             let handle = world
                 .multibody_joints
                 .insert(parent, child, data, true)
                 .ok_or_else(|| unsupported(format!("joint {:?} closes a loop", joint.name)))?;
             if joint.kind.dof() == 1 {
-                let gains = config.gains_for(&joint.name).ok_or_else(|| Error::Config { key: "gains".into(), message: format!("no entry matches joint {:?}", joint.name) })?;
-                let limits = joint.limits.unwrap_or(kinecorr_correspondence::kinematics::JointLimits { lower: f64::NEG_INFINITY, upper: f64::INFINITY, effort: f64::INFINITY, velocity: f64::INFINITY });
+                let gains = config.gains_for(&joint.name).ok_or_else(|| Error::Config {
+                    key: "gains".into(),
+                    message: format!("no entry matches joint {:?}", joint.name),
+                })?;
+                let limits =
+                    joint
+                        .limits
+                        .unwrap_or(kinecorr_correspondence::kinematics::JointLimits {
+                            lower: f64::NEG_INFINITY,
+                            upper: f64::INFINITY,
+                            effort: f64::INFINITY,
+                            velocity: f64::INFINITY,
+                        });
                 actuators.push(Actuator {
                     handle,
                     q_offset: joint.q_offset,
@@ -198,11 +287,20 @@ impl RobotWorld {
                 displacements.push((handle, init.q[joint.q_offset] as f32));
             }
         }
-        let mut me = Self { world, model: model.clone(), root, actuators, config: config.clone() };
+        let mut me = Self {
+            world,
+            model: model.clone(),
+            root,
+            actuators,
+            config: config.clone(),
+        };
         // Joints start at zero in rapier: move them to the initial configuration.
         for (handle, angle) in displacements {
             if let Some((mb, link)) = me.world.multibody_joints.get_mut(handle) {
-                mb.link_mut(link).expect("link of its own joint").joint.apply_displacement(&[angle]);
+                mb.link_mut(link)
+                    .expect("link of its own joint")
+                    .joint
+                    .apply_displacement(&[angle]);
             }
         }
         me.refresh_kinematics();
@@ -211,10 +309,69 @@ impl RobotWorld {
         Ok(me)
     }
 
+    /// Sets the base's linear and angular velocity (world frame, m/s and rad/s) and the joint
+    /// velocities (configuration order), e.g. to start from a moving reference state.
+    pub fn set_velocities(
+        &mut self,
+        base_linear: &Vector3<f64>,
+        base_angular: &Vector3<f64>,
+        joint_velocities: &[f64],
+    ) {
+        let w = &mut self.world;
+        let link = *w
+            .multibody_joints
+            .rigid_body_link(self.root)
+            .expect("the root is in the multibody");
+        let offsets: Vec<(usize, usize)> = self
+            .actuators
+            .iter()
+            .filter_map(|a| {
+                w.multibody_joints.get(a.handle).map(|(mb, l)| {
+                    (
+                        a.q_offset,
+                        mb.link(l).expect("link of its own joint").assembly_id(),
+                    )
+                })
+            })
+            .collect();
+        let Some(mb) = w.multibody_joints.get_multibody_mut(link.multibody) else {
+            return;
+        };
+        let mut v = mb.generalized_velocity_mut();
+        // A free root's generalized velocity is its body's world velocity: linear, then angular.
+        for k in 0..3 {
+            v[k] = base_linear[k] as f32;
+            v[3 + k] = base_angular[k] as f32;
+        }
+        for (q, at) in offsets {
+            v[at] = joint_velocities[q] as f32;
+        }
+        let root = &mut w.bodies[self.root];
+        root.set_linvel(
+            rapier3d::math::Vector::new(
+                base_linear.x as f32,
+                base_linear.y as f32,
+                base_linear.z as f32,
+            ),
+            false,
+        );
+        root.set_angvel(
+            rapier3d::math::Vector::new(
+                base_angular.x as f32,
+                base_angular.y as f32,
+                base_angular.z as f32,
+            ),
+            false,
+        );
+    }
+
     /// Recomputes every body pose from the root pose and joint coordinates.
     fn refresh_kinematics(&mut self) {
         let w = &mut self.world;
-        let link = *w.multibody_joints.rigid_body_link(self.root).expect("the root is in the multibody");
+        let link = *w
+            .multibody_joints
+            .rigid_body_link(self.root)
+            .expect("the root is in the multibody");
         if let Some(mb) = w.multibody_joints.get_multibody_mut(link.multibody) {
             mb.forward_kinematics(&w.bodies, true);
             mb.update_rigid_bodies(&mut w.bodies, false);
@@ -251,7 +408,12 @@ impl RobotWorld {
 
     /// Total simulated mass, kg.
     pub fn mass(&self) -> f64 {
-        self.world.bodies.iter().filter(|(_, b)| b.is_dynamic()).map(|(_, b)| b.mass() as f64).sum()
+        self.world
+            .bodies
+            .iter()
+            .filter(|(_, b)| b.is_dynamic())
+            .map(|(_, b)| b.mass() as f64)
+            .sum()
     }
 
     /// Whole-body centre of mass, world frame.
@@ -273,7 +435,8 @@ impl RobotWorld {
         for a in &self.actuators {
             let k = a.q_offset;
             let t = targets[k].clamp(a.lower, a.upper);
-            let tau = a.kp as f64 * (t - state.config.q[k]) - a.kd as f64 * state.joint_velocities[k];
+            let tau =
+                a.kp as f64 * (t - state.config.q[k]) - a.kd as f64 * state.joint_velocities[k];
             out[k] = tau.clamp(-(a.effort as f64), a.effort as f64);
         }
     }
@@ -301,7 +464,10 @@ impl RobotWorld {
             }
         }
         RobotState {
-            config: Configuration { base: isometry(body.position()), q },
+            config: Configuration {
+                base: isometry(body.position()),
+                q,
+            },
             base_linear_velocity: Vector3::new(lv.x as f64, lv.y as f64, lv.z as f64),
             base_angular_velocity: Vector3::new(av.x as f64, av.y as f64, av.z as f64),
             joint_velocities: qd,

@@ -6,17 +6,28 @@ use kinecorr_sim::{PhysicsConfig, RobotWorld};
 use nalgebra::Isometry3;
 
 fn h1() -> (KinematicModel, urdf_rs::Robot) {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/robots/h1.urdf");
-    (KinematicModel::from_urdf_file(&path).unwrap(), urdf_rs::read_file(&path).unwrap())
+    let path =
+        std::path::Path::new(&std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test"))
+            .join("../../configs/robots/h1.urdf");
+    (
+        KinematicModel::from_urdf_file(&path).unwrap(),
+        urdf_rs::read_file(&path).unwrap(),
+    )
 }
 
 /// H1 standing (hip pitch -0.4, knee 0.8, ankle -0.4) with its soles 2 mm above the ground.
 fn standing(model: &KinematicModel) -> Configuration {
     let mut c = model.zero_configuration();
     for side in ["left", "right"] {
-        model.set_joint(&mut c, &format!("{side}_hip_pitch_joint"), &[-0.4]).unwrap();
-        model.set_joint(&mut c, &format!("{side}_knee_joint"), &[0.8]).unwrap();
-        model.set_joint(&mut c, &format!("{side}_ankle_joint"), &[-0.4]).unwrap();
+        model
+            .set_joint(&mut c, &format!("{side}_hip_pitch_joint"), &[-0.4])
+            .unwrap();
+        model
+            .set_joint(&mut c, &format!("{side}_knee_joint"), &[0.8])
+            .unwrap();
+        model
+            .set_joint(&mut c, &format!("{side}_ankle_joint"), &[-0.4])
+            .unwrap();
     }
     c.base = Isometry3::translation(0.0, 0.0, 0.975);
     c
@@ -30,7 +41,13 @@ fn the_simulated_h1_has_19_motors_and_its_mass() {
     assert!((w.mass() - 59.338).abs() < 0.01, "mass {}", w.mass());
     let s = w.state();
     assert_eq!(s.config.q.len(), 19);
-    let err = s.config.q.iter().zip(&init.q).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let err = s
+        .config
+        .q
+        .iter()
+        .zip(&init.q)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     assert!(err < 1e-6, "joints start where asked: {err}");
     assert!((s.config.base.translation.vector - init.base.translation.vector).norm() < 1e-6);
 }
@@ -47,9 +64,21 @@ fn with_the_stand_gains_h1_stands_still_for_20_seconds() {
     }
     let s = w.state();
     let end = s.config.base.translation.vector;
-    assert!((end - start).xy().norm() < 0.03, "drifted {:.3} m", (end - start).xy().norm());
-    assert!((end.z - start.z).abs() < 0.02, "pelvis moved {:.3} m vertically", end.z - start.z);
-    assert!(s.base_linear_velocity.norm() < 0.05, "still moving at {:.3} m/s", s.base_linear_velocity.norm());
+    assert!(
+        (end - start).xy().norm() < 0.03,
+        "drifted {:.3} m",
+        (end - start).xy().norm()
+    );
+    assert!(
+        (end.z - start.z).abs() < 0.02,
+        "pelvis moved {:.3} m vertically",
+        end.z - start.z
+    );
+    assert!(
+        s.base_linear_velocity.norm() < 0.05,
+        "still moving at {:.3} m/s",
+        s.base_linear_velocity.norm()
+    );
 }
 
 #[test]
@@ -61,7 +90,11 @@ fn with_the_real_gains_and_torque_limits_passive_pd_falls() {
     for _ in 0..150 {
         w.step(); // 3 s
     }
-    assert!(w.state().config.base.translation.vector.z < 0.5, "pelvis at {}", w.state().config.base.translation.vector.z);
+    assert!(
+        w.state().config.base.translation.vector.z < 0.5,
+        "pelvis at {}",
+        w.state().config.base.translation.vector.z
+    );
 }
 
 #[test]
@@ -87,13 +120,36 @@ fn the_same_start_gives_the_same_trajectory_bit_for_bit() {
 fn bad_physics_settings_are_rejected_by_key() {
     let (model, urdf) = h1();
     let init = standing(&model);
-    let err = |c: PhysicsConfig| RobotWorld::new(&model, &urdf, &c, &init).err().expect("rejected").to_string();
-    assert!(err(PhysicsConfig { dt: 0.0, ..Default::default() }).contains("dt"));
-    assert!(err(PhysicsConfig { friction: -1.0, ..Default::default() }).contains("friction"));
+    let err = |c: PhysicsConfig| {
+        RobotWorld::new(&model, &urdf, &c, &init)
+            .err()
+            .expect("rejected")
+            .to_string()
+    };
+    assert!(
+        err(PhysicsConfig {
+            dt: 0.0,
+            ..Default::default()
+        })
+        .contains("dt")
+    );
+    assert!(
+        err(PhysicsConfig {
+            friction: -1.0,
+            ..Default::default()
+        })
+        .contains("friction")
+    );
     let mut no_gains = PhysicsConfig::default();
     no_gains.gains.remove("elbow");
     assert!(err(no_gains).contains("no entry matches joint \"left_elbow_joint\""));
     let mut wrong = init.clone();
     wrong.q.pop();
-    assert!(RobotWorld::new(&model, &urdf, &PhysicsConfig::default(), &wrong).err().unwrap().to_string().contains("expected 19"));
+    assert!(
+        RobotWorld::new(&model, &urdf, &PhysicsConfig::default(), &wrong)
+            .err()
+            .unwrap()
+            .to_string()
+            .contains("expected 19")
+    );
 }

@@ -11,7 +11,7 @@ use kinecorr_motion::{Motion, RetargetingConfig};
 use rayon::prelude::*;
 
 use crate::config::TaskConfig;
-use crate::env::{Env, EnvParams, Shared, observation_size};
+use crate::env::{Env, EnvParams, Shared, Snapshot, observation_size};
 use crate::error::{Error, Result};
 use crate::reference::Reference;
 use crate::reward::TERMS;
@@ -45,26 +45,69 @@ pub struct BatchEnv {
 impl BatchEnv {
     /// Builds the reference (calibration and retargeting of `motion`) and `n` envs seeded
     /// `seed, seed + 1, ...`.
-    pub fn new(config: TaskConfig, motion: &Motion, model: KinematicModel, urdf: urdf_rs::Robot, retargeting: &RetargetingConfig, n: usize, seed: u64) -> Result<Self> {
+    pub fn new(
+        config: TaskConfig,
+        motion: &Motion,
+        model: KinematicModel,
+        urdf: urdf_rs::Robot,
+        retargeting: &RetargetingConfig,
+        n: usize,
+        seed: u64,
+    ) -> Result<Self> {
         config.validate()?;
         if n == 0 {
-            return Err(Error::Config { key: "num_envs".into(), message: "0: expected at least 1".into() });
+            return Err(Error::Config {
+                key: "num_envs".into(),
+                message: "0: expected at least 1".into(),
+            });
         }
         let rate = 1.0 / config.physics.control_dt();
-        let lookahead = config.reference_lookahead.iter().copied().max().unwrap_or(0);
+        let lookahead = config
+            .reference_lookahead
+            .iter()
+            .copied()
+            .max()
+            .unwrap_or(0);
         let cycle = ((motion.duration() * rate).round() as usize).max(1);
         let frames = cycle + config.episode_steps() + lookahead + 2;
         let reference = Reference::build(motion, model.clone(), retargeting, rate, frames)?;
-        let mut standing = retargeting.calibration.robot_rest.iter().fold(model.zero_configuration(), |mut c, (name, v)| {
-            let _ = model.set_joint(&mut c, name, &[*v]);
-            c
-        });
+        let mut standing = retargeting.calibration.robot_rest.iter().fold(
+            model.zero_configuration(),
+            |mut c, (name, v)| {
+                let _ = model.set_joint(&mut c, name, &[*v]);
+                c
+            },
+        );
         standing.base = nalgebra::Isometry3::identity();
-        let matched_expert = reference.calibration.correspondence().pairs.iter().map(|p| p.0).collect::<Vec<_>>();
-        let obs_size = observation_size(model.nq(), matched_expert.len(), config.reference_lookahead.len());
-        let shared = Arc::new(Shared { config, reference, model, urdf, standing: standing.q, matched_expert });
-        let envs = (0..n).into_par_iter().map(|k| Env::new(shared.clone(), seed.wrapping_add(k as u64))).collect::<Result<Vec<_>>>()?;
-        Ok(Self { shared, envs, obs_size })
+        let matched_expert = reference
+            .calibration
+            .correspondence()
+            .pairs
+            .iter()
+            .map(|p| p.0)
+            .collect::<Vec<_>>();
+        let obs_size = observation_size(
+            model.nq(),
+            matched_expert.len(),
+            config.reference_lookahead.len(),
+        );
+        let shared = Arc::new(Shared {
+            config,
+            reference,
+            model,
+            urdf,
+            standing: standing.q,
+            matched_expert,
+        });
+        let envs = (0..n)
+            .into_par_iter()
+            .map(|k| Env::new(shared.clone(), seed.wrapping_add(k as u64)))
+            .collect::<Result<Vec<_>>>()?;
+        Ok(Self {
+            shared,
+            envs,
+            obs_size,
+        })
     }
 
     /// Number of envs.
@@ -85,20 +128,45 @@ impl BatchEnv {
     }
     /// One env, for inspection.
     pub fn env(&self, index: usize) -> Result<&Env> {
-        self.envs.get(index).ok_or(Error::EnvIndex { index, envs: self.envs.len() })
+        self.envs.get(index).ok_or(Error::EnvIndex {
+            index,
+            envs: self.envs.len(),
+        })
+    }
+
+    /// Snapshots of the envs at `indices` (all when empty).
+    pub fn snapshots(&mut self, indices: &[usize]) -> Result<Vec<Snapshot>> {
+        let n = self.envs.len();
+        if let Some(&index) = indices.iter().find(|&&i| i >= n) {
+            return Err(Error::EnvIndex { index, envs: n });
+        }
+        let all: Vec<usize> = (0..n).collect();
+        let indices = if indices.is_empty() {
+            &all[..]
+        } else {
+            indices
+        };
+        Ok(indices.iter().map(|&i| self.envs[i].snapshot()).collect())
     }
 
     /// Current observations of all envs, N x obs_size.
     pub fn observations(&self) -> Vec<f32> {
         let mut out = vec![0.0; self.envs.len() * self.obs_size];
-        out.par_chunks_mut(self.obs_size).zip(&self.envs).for_each(|(o, e)| e.observe(o));
+        out.par_chunks_mut(self.obs_size)
+            .zip(&self.envs)
+            .for_each(|(o, e)| e.observe(o));
         out
     }
 
     /// Resets the envs at `indices` (new episodes; `params` overrides their randomised physical
     /// parameters, one entry per index; `frame` starts them all at that reference frame instead
     /// of a random phase). Other envs are untouched.
-    pub fn reset(&mut self, indices: &[usize], params: Option<&[EnvParams]>, frame: Option<usize>) -> Result<()> {
+    pub fn reset(
+        &mut self,
+        indices: &[usize],
+        params: Option<&[EnvParams]>,
+        frame: Option<usize>,
+    ) -> Result<()> {
         let n = self.envs.len();
         if let Some(&index) = indices.iter().find(|&&i| i >= n) {
             return Err(Error::EnvIndex { index, envs: n });
@@ -106,7 +174,10 @@ impl BatchEnv {
         if let Some(p) = params
             && p.len() != indices.len()
         {
-            return Err(Error::Config { key: "params".into(), message: format!("{} entries for {} envs", p.len(), indices.len()) });
+            return Err(Error::Config {
+                key: "params".into(),
+                message: format!("{} entries for {} envs", p.len(), indices.len()),
+            });
         }
         for (k, &i) in indices.iter().enumerate() {
             self.envs[i].reset(params.map(|p| p[k]), frame)?;
@@ -119,10 +190,19 @@ impl BatchEnv {
     pub fn step(&mut self, actions: &[f32]) -> Result<StepOutput> {
         let (n, a) = (self.envs.len(), self.action_size());
         if actions.len() != n * a {
-            return Err(Error::ActionShape { expected: n * a, envs: n, per_env: a, got: actions.len() });
+            return Err(Error::ActionShape {
+                expected: n * a,
+                envs: n,
+                per_env: a,
+                got: actions.len(),
+            });
         }
         if let Some(k) = actions.iter().position(|v| !v.is_finite()) {
-            return Err(Error::NonFiniteAction { env: k / a, joint: k % a, value: actions[k] });
+            return Err(Error::NonFiniteAction {
+                env: k / a,
+                joint: k % a,
+                value: actions[k],
+            });
         }
         let obs = self.obs_size;
         let mut out = StepOutput {
@@ -142,23 +222,30 @@ impl BatchEnv {
             .zip(out.final_observation.par_chunks_mut(obs))
             .zip(out.terms.par_chunks_mut(TERMS.len()))
             .zip(out.reward.par_iter_mut())
-            .zip(out.terminated.par_iter_mut().zip(out.truncated.par_iter_mut()).zip(out.physics_error.par_iter_mut()))
-            .map(|((((((env, action), o), f), terms), reward), ((term, trunc), err))| {
-                let r = env.step(action);
-                *reward = r.reward as f32;
-                for (t, v) in terms.iter_mut().zip(r.terms) {
-                    *t = v as f32;
-                }
-                (*term, *trunc, *err) = (r.terminated, r.truncated, r.physics_error);
-                if r.terminated || r.truncated {
-                    if !r.physics_error {
-                        env.observe(f);
+            .zip(
+                out.terminated
+                    .par_iter_mut()
+                    .zip(out.truncated.par_iter_mut())
+                    .zip(out.physics_error.par_iter_mut()),
+            )
+            .map(
+                |((((((env, action), o), f), terms), reward), ((term, trunc), err))| {
+                    let r = env.step(action);
+                    *reward = r.reward as f32;
+                    for (t, v) in terms.iter_mut().zip(r.terms) {
+                        *t = v as f32;
                     }
-                    env.reset(None, None)?;
-                }
-                env.observe(o);
-                Ok(())
-            })
+                    (*term, *trunc, *err) = (r.terminated, r.truncated, r.physics_error);
+                    if r.terminated || r.truncated {
+                        if !r.physics_error {
+                            env.observe(f);
+                        }
+                        env.reset(None, None)?;
+                    }
+                    env.observe(o);
+                    Ok(())
+                },
+            )
             .collect();
         results.into_iter().collect::<Result<()>>()?;
         Ok(out)

@@ -23,7 +23,10 @@ pub struct RewardConfig {
 
 impl Default for RewardConfig {
     fn default() -> Self {
-        Self { sigma: 2.0, weights: BTreeMap::from([("correspondence".to_string(), 1.0)]) }
+        Self {
+            sigma: 2.0,
+            weights: BTreeMap::from([("correspondence".to_string(), 1.0)]),
+        }
     }
 }
 
@@ -41,7 +44,11 @@ pub struct TerminationConfig {
 
 impl Default for TerminationConfig {
     fn default() -> Self {
-        Self { min_base_height: 0.6, max_tilt: 1.0, max_d_c: None }
+        Self {
+            min_base_height: 0.6,
+            max_tilt: 1.0,
+            max_d_c: None,
+        }
     }
 }
 
@@ -59,8 +66,24 @@ pub struct RandomizationConfig {
 
 impl Default for RandomizationConfig {
     fn default() -> Self {
-        Self { friction: [1.0, 1.0], mass_scale: [1.0, 1.0], gain_scale: [1.0, 1.0] }
+        Self {
+            friction: [1.0, 1.0],
+            mass_scale: [1.0, 1.0],
+            gain_scale: [1.0, 1.0],
+        }
     }
+}
+
+/// What an action of zero means.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ActionOffset {
+    /// Targets = standing pose + action_scale * action: the policy must produce the whole gait.
+    Standing,
+    /// Targets = the retargeted reference at the next control step + action_scale * action: the
+    /// policy learns corrections to the reference (a residual policy), which needs far fewer
+    /// samples; the reward is unchanged.
+    Reference,
 }
 
 /// The whole task.
@@ -75,13 +98,17 @@ pub struct TaskConfig {
     pub termination: TerminationConfig,
     /// Episode length, seconds (truncation). Default 20.
     pub episode_length_s: f64,
-    /// Targets = standing pose + action_scale * action, radians. Default 0.25.
+    /// Targets = offset + action_scale * action, radians. Default 0.25.
     pub action_scale: f64,
+    /// The offset actions are added to: "standing" (default) or "reference".
+    pub action_offset: ActionOffset,
     /// Reference frames ahead whose matched node positions enter the observation (control steps).
     /// Default [1, 5].
     pub reference_lookahead: Vec<usize>,
     /// Uniform noise on joint angles at reset (reference state initialisation), radians. Default 0.02.
     pub reset_joint_noise: f64,
+    /// Resets start with the reference's velocities (base and joints) instead of at rest. Default true.
+    pub reset_with_velocity: bool,
     /// Domain randomisation.
     pub randomization: RandomizationConfig,
 }
@@ -94,8 +121,10 @@ impl Default for TaskConfig {
             termination: TerminationConfig::default(),
             episode_length_s: 20.0,
             action_scale: 0.25,
+            action_offset: ActionOffset::Standing,
             reference_lookahead: vec![1, 5],
             reset_joint_noise: 0.02,
+            reset_with_velocity: true,
             randomization: RandomizationConfig::default(),
         }
     }
@@ -105,13 +134,15 @@ impl TaskConfig {
     /// Reads and validates a TOML file.
     pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
         let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|e| config(path.display().to_string(), e.to_string()))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| config(path.display().to_string(), e.to_string()))?;
         Self::from_toml_str(&text, &path.display().to_string())
     }
 
     /// Parses and validates TOML text.
     pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
-        let cfg: Self = toml::from_str(text).map_err(|e| config(origin, e.to_string().trim_end().to_owned()))?;
+        let cfg: Self = toml::from_str(text)
+            .map_err(|e| config(origin, e.to_string().trim_end().to_owned()))?;
         cfg.validate()?;
         Ok(cfg)
     }
@@ -120,17 +151,32 @@ impl TaskConfig {
     pub fn validate(&self) -> Result<()> {
         self.physics.validate()?;
         if !(self.reward.sigma.is_finite() && self.reward.sigma > 0.0) {
-            return Err(config("reward.sigma", format!("{}: expected a finite value > 0", self.reward.sigma)));
+            return Err(config(
+                "reward.sigma",
+                format!("{}: expected a finite value > 0", self.reward.sigma),
+            ));
         }
         for (name, w) in &self.reward.weights {
             if !TERMS.contains(&name.as_str()) {
-                return Err(config(format!("reward.weights.{name}"), format!("unknown term; expected one of {TERMS:?}")));
+                return Err(config(
+                    format!("reward.weights.{name}"),
+                    format!("unknown term; expected one of {TERMS:?}"),
+                ));
             }
             if !w.is_finite() {
-                return Err(config(format!("reward.weights.{name}"), "expected a finite number"));
+                return Err(config(
+                    format!("reward.weights.{name}"),
+                    "expected a finite number",
+                ));
             }
         }
-        let positive = |key: &str, v: f64| if v.is_finite() && v > 0.0 { Ok(()) } else { Err(config(key, format!("{v}: expected a finite value > 0"))) };
+        let positive = |key: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(config(key, format!("{v}: expected a finite value > 0")))
+            }
+        };
         positive("episode_length_s", self.episode_length_s)?;
         positive("action_scale", self.action_scale)?;
         positive("termination.max_tilt", self.termination.max_tilt)?;
@@ -140,9 +186,16 @@ impl TaskConfig {
         if !(self.reset_joint_noise.is_finite() && self.reset_joint_noise >= 0.0) {
             return Err(config("reset_joint_noise", "expected a finite value >= 0"));
         }
-        for (key, [lo, hi]) in [("randomization.friction", self.randomization.friction), ("randomization.mass_scale", self.randomization.mass_scale), ("randomization.gain_scale", self.randomization.gain_scale)] {
+        for (key, [lo, hi]) in [
+            ("randomization.friction", self.randomization.friction),
+            ("randomization.mass_scale", self.randomization.mass_scale),
+            ("randomization.gain_scale", self.randomization.gain_scale),
+        ] {
             if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
-                return Err(config(key, format!("[{lo}, {hi}]: expected 0 < low <= high")));
+                return Err(config(
+                    key,
+                    format!("[{lo}, {hi}]: expected 0 < low <= high"),
+                ));
             }
         }
         Ok(())

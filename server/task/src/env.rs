@@ -8,7 +8,7 @@ use nalgebra::{Isometry3, Vector3};
 use rand::{RngExt, SeedableRng};
 use rand_pcg::Pcg64;
 
-use crate::config::TaskConfig;
+use crate::config::{ActionOffset, TaskConfig};
 use crate::error::Result;
 use crate::reference::Reference;
 use crate::reward::{self, TERMS};
@@ -54,6 +54,27 @@ pub struct StepResult {
     pub physics_error: bool,
 }
 
+/// An env's state for evaluation and pictures, world coordinates.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Snapshot {
+    /// Control steps into the episode.
+    pub steps: usize,
+    /// Reference frame of the current step.
+    pub frame: usize,
+    /// Robot base pose.
+    pub base: Isometry3<f64>,
+    /// Joint angles.
+    pub q: Vec<f64>,
+    /// d_C(reference, robot), metres.
+    pub d_c: f64,
+    /// The retargeted reference's base position at `frame`.
+    pub reference_base: Vector3<f64>,
+    /// The robot graph's node positions.
+    pub robot_nodes: Vec<Vector3<f64>>,
+    /// The person graph's node positions at `frame`, placed as d_C sees them.
+    pub reference_nodes: Vec<Vector3<f64>>,
+}
+
 /// One environment.
 pub struct Env {
     shared: Arc<Shared>,
@@ -83,21 +104,59 @@ impl Env {
         let limits = world.joint_limits();
         let fk = ForwardKinematics::new(&shared.model);
         let targets = state.config.q.clone();
-        Ok(Self { world, rng, frame, steps: 0, last_action: vec![0.0; nq], targets, state, fk, poses: Vec::new(), torques: vec![0.0; nq], limits, params, shared })
+        Ok(Self {
+            world,
+            rng,
+            frame,
+            steps: 0,
+            last_action: vec![0.0; nq],
+            targets,
+            state,
+            fk,
+            poses: Vec::new(),
+            torques: vec![0.0; nq],
+            limits,
+            params,
+            shared,
+        })
     }
 
     fn draw_params(shared: &Shared, rng: &mut Pcg64) -> EnvParams {
         let r = &shared.config.randomization;
-        let mut draw = |[lo, hi]: [f64; 2]| if lo < hi { rng.random_range(lo..hi) } else { lo };
-        EnvParams { friction: draw(r.friction), mass_scale: draw(r.mass_scale), gain_scale: draw(r.gain_scale) }
+        let mut draw = |[lo, hi]: [f64; 2]| {
+            if lo < hi {
+                rng.random_range(lo..hi)
+            } else {
+                lo
+            }
+        };
+        EnvParams {
+            friction: draw(r.friction),
+            mass_scale: draw(r.mass_scale),
+            gain_scale: draw(r.gain_scale),
+        }
     }
 
-    /// A fresh world at reference frame `frame`, or a random phase (reference state initialisation).
-    fn start(shared: &Shared, rng: &mut Pcg64, params: &EnvParams, frame: Option<usize>) -> Result<(RobotWorld, usize)> {
+    /// A fresh world at reference frame `frame`, or a random phase (reference state
+    /// initialisation), moving with the reference when `reset_with_velocity`.
+    fn start(
+        shared: &Shared,
+        rng: &mut Pcg64,
+        params: &EnvParams,
+        frame: Option<usize>,
+    ) -> Result<(RobotWorld, usize)> {
         let cfg = &shared.config;
         let frame = match frame {
             Some(f) if f < shared.reference.cycle_steps => f,
-            Some(f) => return Err(crate::error::config("reset frame", format!("{f}: expected below {} (one cycle)", shared.reference.cycle_steps))),
+            Some(f) => {
+                return Err(crate::error::config(
+                    "reset frame",
+                    format!(
+                        "{f}: expected below {} (one cycle)",
+                        shared.reference.cycle_steps
+                    ),
+                ));
+            }
             None => rng.random_range(0..shared.reference.cycle_steps),
         };
         let mut init = shared.reference.robot[frame].clone();
@@ -113,7 +172,12 @@ impl Env {
             g.kp *= params.gain_scale;
             g.kd *= params.gain_scale;
         }
-        Ok((RobotWorld::new(&shared.model, &shared.urdf, &physics, &init)?, frame))
+        let mut world = RobotWorld::new(&shared.model, &shared.urdf, &physics, &init)?;
+        if cfg.reset_with_velocity {
+            let v = &shared.reference.velocity[frame];
+            world.set_velocities(&v.linear, &v.angular, &v.joints);
+        }
+        Ok((world, frame))
     }
 
     /// Starts a new episode; `params` overrides the randomised physical parameters and `frame`
@@ -143,34 +207,88 @@ impl Env {
         self.frame
     }
 
+    /// The robot and the reference now.
+    pub fn snapshot(&mut self) -> Snapshot {
+        let d_c = self.d_c();
+        let reference = &self.shared.reference;
+        Snapshot {
+            steps: self.steps,
+            frame: self.frame,
+            base: self.state.config.base,
+            q: self.state.config.q.clone(),
+            d_c,
+            reference_base: reference.robot[self.frame].base.translation.vector,
+            robot_nodes: self.poses.iter().map(|p| p.translation.vector).collect(),
+            reference_nodes: reference.expert[self.frame]
+                .iter()
+                .map(|p| p.translation.vector)
+                .collect(),
+        }
+    }
+
     /// d_C between the robot's current state and the reference frame `frame`.
     fn d_c(&mut self) -> f64 {
         let cal = &self.shared.reference.calibration;
         self.fk.update(&self.shared.model, &self.state.config);
         cal.robot.node_poses(&self.fk, &mut self.poses);
-        cal.correspondence().divergence(&cal.config.distance, &self.shared.reference.expert[self.frame], &self.poses)
+        cal.correspondence().divergence(
+            &cal.config.distance,
+            &self.shared.reference.expert[self.frame],
+            &self.poses,
+        )
     }
 
     /// One control step with an already validated, finite action. Does not reset; the batch does.
     pub fn step(&mut self, action: &[f32]) -> StepResult {
         let shared = self.shared.clone();
         let cfg = &shared.config;
+        let offset = match cfg.action_offset {
+            ActionOffset::Standing => &shared.standing,
+            ActionOffset::Reference => {
+                &shared.reference.robot[(self.frame + 1).min(shared.reference.robot.len() - 1)].q
+            }
+        };
         for (k, t) in self.targets.iter_mut().enumerate() {
-            *t = self.shared.standing[k] + cfg.action_scale * action[k] as f64;
+            *t = offset[k] + cfg.action_scale * action[k] as f64;
         }
         self.world.set_targets(&self.targets);
         self.world.step();
         self.state = self.world.state();
         self.frame += 1;
         self.steps += 1;
-        let finite = self.state.config.q.iter().chain(&self.state.joint_velocities).all(|v| v.is_finite())
-            && self.state.config.base.translation.vector.iter().all(|v| v.is_finite())
-            && self.state.base_linear_velocity.iter().chain(self.state.base_angular_velocity.iter()).all(|v| v.is_finite());
+        let finite = self
+            .state
+            .config
+            .q
+            .iter()
+            .chain(&self.state.joint_velocities)
+            .all(|v| v.is_finite())
+            && self
+                .state
+                .config
+                .base
+                .translation
+                .vector
+                .iter()
+                .all(|v| v.is_finite())
+            && self
+                .state
+                .base_linear_velocity
+                .iter()
+                .chain(self.state.base_angular_velocity.iter())
+                .all(|v| v.is_finite());
         if !finite {
-            return StepResult { reward: 0.0, terms: [0.0; TERMS.len()], terminated: true, truncated: false, physics_error: true };
+            return StepResult {
+                reward: 0.0,
+                terms: [0.0; TERMS.len()],
+                terminated: true,
+                truncated: false,
+                physics_error: true,
+            };
         }
         let d_c = self.d_c();
-        self.world.pd_torques(&self.targets, &self.state, &mut self.torques);
+        self.world
+            .pd_torques(&self.targets, &self.state, &mut self.torques);
         let terms = [
             reward::correspondence(d_c, cfg.reward.sigma),
             reward::alive(),
@@ -178,15 +296,27 @@ impl Env {
             reward::torque(&self.torques),
             reward::joint_limit(&self.state.config.q, &self.limits),
         ];
-        let reward = TERMS.iter().zip(&terms).map(|(name, v)| cfg.reward.weights.get(*name).copied().unwrap_or(0.0) * v).sum();
+        let reward = TERMS
+            .iter()
+            .zip(&terms)
+            .map(|(name, v)| cfg.reward.weights.get(*name).copied().unwrap_or(0.0) * v)
+            .sum();
         self.last_action.copy_from_slice(action);
         let base = &self.state.config.base;
         let up = base.rotation * Vector3::z();
         let tilt = up.z.clamp(-1.0, 1.0).acos();
         let t = &cfg.termination;
-        let terminated = base.translation.vector.z < t.min_base_height || tilt > t.max_tilt || t.max_d_c.is_some_and(|m| d_c > m);
+        let terminated = base.translation.vector.z < t.min_base_height
+            || tilt > t.max_tilt
+            || t.max_d_c.is_some_and(|m| d_c > m);
         let truncated = !terminated && self.steps >= cfg.episode_steps();
-        StepResult { reward, terms, terminated, truncated, physics_error: false }
+        StepResult {
+            reward,
+            terms,
+            terminated,
+            truncated,
+            physics_error: false,
+        }
     }
 
     /// Writes the observation (see `docs/task.md` for the layout).
@@ -203,7 +333,10 @@ impl Env {
         for v in (inv * Vector3::new(0.0, 0.0, -1.0)).iter() {
             put(*v);
         }
-        for v in (inv * s.base_linear_velocity).iter().chain((inv * s.base_angular_velocity).iter()) {
+        for v in (inv * s.base_linear_velocity)
+            .iter()
+            .chain((inv * s.base_angular_velocity).iter())
+        {
             put(*v);
         }
         for (q, q0) in s.config.q.iter().zip(&self.shared.standing) {
@@ -215,7 +348,9 @@ impl Env {
         for a in &self.last_action {
             put(*a as f64);
         }
-        let phase = 2.0 * std::f64::consts::PI * (self.frame % self.shared.reference.cycle_steps) as f64 / self.shared.reference.cycle_steps as f64;
+        let phase =
+            2.0 * std::f64::consts::PI * (self.frame % self.shared.reference.cycle_steps) as f64
+                / self.shared.reference.cycle_steps as f64;
         put(phase.sin());
         put(phase.cos());
         let last = self.shared.reference.len() - 1;

@@ -56,5 +56,8 @@ pub enum Error {
 pub type Result<T> = std::result::Result<T, Error>;
 
 pub(crate) fn config(key: impl Into<String>, message: impl Into<String>) -> Error {
-    Error::Config { key: key.into(), message: message.into() }
+    Error::Config {
+        key: key.into(),
+        message: message.into(),
+    }
 }

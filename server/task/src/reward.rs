@@ -2,7 +2,13 @@
 //! reports every term's value separately.
 
 /// Term names, in the order of the per-term reward arrays.
-pub const TERMS: [&str; 5] = ["correspondence", "alive", "action_rate", "torque", "joint_limit"];
+pub const TERMS: [&str; 5] = [
+    "correspondence",
+    "alive",
+    "action_rate",
+    "torque",
+    "joint_limit",
+];
 
 /// The paper's reward: exp(-d_C / sigma), in (0, 1].
 pub fn correspondence(d_c: f64, sigma: f64) -> f64 {
@@ -16,7 +22,11 @@ pub fn alive() -> f64 {
 
 /// -sum (a - a_prev)^2 over joints.
 pub fn action_rate(action: &[f32], previous: &[f32]) -> f64 {
-    -action.iter().zip(previous).map(|(a, b)| ((a - b) as f64).powi(2)).sum::<f64>()
+    -action
+        .iter()
+        .zip(previous)
+        .map(|(a, b)| ((a - b) as f64).powi(2))
+        .sum::<f64>()
 }
 
 /// -sum tau^2 over joints, (N m)^2.
@@ -47,6 +57,9 @@ mod tests {
         // Range [-1, 1]: 90% band ends at +-0.9.
         assert_eq!(joint_limit(&[0.5], &[(-1.0, 1.0)]), 0.0);
         assert!((joint_limit(&[0.95], &[(-1.0, 1.0)]) + 0.05).abs() < 1e-12);
-        assert_eq!(joint_limit(&[100.0], &[(f64::NEG_INFINITY, f64::INFINITY)]), 0.0);
+        assert_eq!(
+            joint_limit(&[100.0], &[(f64::NEG_INFINITY, f64::INFINITY)]),
+            0.0
+        );
     }
 }

@@ -8,12 +8,20 @@ use kinecorr_motion::{Motion, RetargetingConfig, load_deepmimic};
 use kinecorr_task::{BatchEnv, EnvParams, TERMS, TaskConfig};
 
 fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+    PathBuf::from(&std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test")).join("../..")
 }
 
 fn walk() -> Motion {
-    let dir = PathBuf::from(std::env::var("KINECORR_MOTION_DIR").expect("KINECORR_MOTION_DIR is not set: run scripts/test.sh"));
-    load_deepmimic(dir.join("humanoid3d_walk.txt"), dir.join("humanoid.urdf"), 0.25).unwrap()
+    let dir = PathBuf::from(
+        std::env::var("KINECORR_MOTION_DIR")
+            .expect("KINECORR_MOTION_DIR is not set: run scripts/test.sh"),
+    );
+    load_deepmimic(
+        dir.join("humanoid3d_walk.txt"),
+        dir.join("humanoid.urdf"),
+        0.25,
+    )
+    .unwrap()
 }
 
 fn config() -> TaskConfig {
@@ -33,7 +41,12 @@ fn batch(cfg: TaskConfig, n: usize, seed: u64) -> BatchEnv {
 /// The action that asks for the reference's joint angles at `frame`.
 fn reference_action(b: &BatchEnv, frame: usize) -> Vec<f32> {
     let s = b.shared();
-    s.reference.robot[frame].q.iter().zip(&s.standing).map(|(q, q0)| ((q - q0) / s.config.action_scale) as f32).collect()
+    s.reference.robot[frame]
+        .q
+        .iter()
+        .zip(&s.standing)
+        .map(|(q, q0)| ((q - q0) / s.config.action_scale) as f32)
+        .collect()
 }
 
 #[test]
@@ -53,13 +66,25 @@ fn the_reference_action_earns_about_the_references_own_reward_and_a_push_earns_l
     let sigma = b.shared().config.reward.sigma;
     let cal = &b.shared().reference.calibration;
     let robot_graph = cal.robot.graph(&b.shared().reference.robot[1]).unwrap();
-    let best = (-cal.correspondence().divergence(&cal.config.distance, &b.shared().reference.expert[1], &robot_graph.poses) / sigma).exp();
+    let best = (-cal.correspondence().divergence(
+        &cal.config.distance,
+        &b.shared().reference.expert[1],
+        &robot_graph.poses,
+    ) / sigma)
+        .exp();
     b.reset(&[0], None, Some(0)).unwrap();
     let out = b.step(&reference_action(&b, 1)).unwrap();
     let r = out.terms[0] as f64;
     println!("reference reward {best:.4}, after one step {r:.4}");
-    assert!((r - best).abs() < 0.03 * best, "correspondence term {r:.4} vs the reference's {best:.4}");
-    assert_eq!(out.reward, vec![out.terms[0]], "the default reward is the paper's term alone");
+    assert!(
+        (r - best).abs() < 0.03 * best,
+        "correspondence term {r:.4} vs the reference's {best:.4}"
+    );
+    assert_eq!(
+        out.reward,
+        vec![out.terms[0]],
+        "the default reward is the paper's term alone"
+    );
     b.reset(&[0], None, Some(0)).unwrap();
     let mut pushed = reference_action(&b, 1);
     for a in pushed.iter_mut().take(10) {
@@ -70,7 +95,10 @@ fn the_reference_action_earns_about_the_references_own_reward_and_a_push_earns_l
         worse = b.step(&pushed).unwrap().terms[0] as f64;
     }
     println!("pushed {worse:.4}");
-    assert!(worse < 0.9 * best, "pushed off the reference: {worse:.4} vs {best:.4}");
+    assert!(
+        worse < 0.9 * best,
+        "pushed off the reference: {worse:.4} vs {best:.4}"
+    );
 }
 
 #[test]
@@ -85,15 +113,26 @@ fn falls_terminate_and_episodes_truncate() {
             fell = Some((k, out));
             break;
         }
-        assert!(!out.truncated[0] || k + 1 == 100, "truncated before the episode length");
+        assert!(
+            !out.truncated[0] || k + 1 == 100,
+            "truncated before the episode length"
+        );
     }
     let (_, out) = fell.expect("a passive H1 falls within the 2 s episode");
     assert!(!out.truncated[0]);
     // The final observation holds the fallen state: pelvis below 0.6 m or tilted past 1 rad
     // (gravity's z in the base frame above -cos 1).
     let f = &out.final_observation;
-    assert!(f[0] < 0.6 || f[3] > -(1.0f32).cos(), "final height {} gravity z {}", f[0], f[3]);
-    assert!(out.observation[0] > 0.8, "the returned observation is the new episode's (standing) one");
+    assert!(
+        f[0] < 0.6 || f[3] > -(1.0f32).cos(),
+        "final height {} gravity z {}",
+        f[0],
+        f[3]
+    );
+    assert!(
+        out.observation[0] > 0.8,
+        "the returned observation is the new episode's (standing) one"
+    );
     // Truncation: a stiff robot that does not fall runs to the episode length.
     let mut cfg = config();
     cfg.physics = kinecorr_sim::PhysicsConfig::stand();
@@ -101,7 +140,12 @@ fn falls_terminate_and_episodes_truncate() {
     cfg.termination.max_tilt = 3.0;
     cfg.termination.min_base_height = 0.1;
     let mut b = batch(cfg, 1, 3);
-    let flags: Vec<(bool, bool)> = (0..10).map(|_| { let o = b.step(&zero).unwrap(); (o.terminated[0], o.truncated[0]) }).collect();
+    let flags: Vec<(bool, bool)> = (0..10)
+        .map(|_| {
+            let o = b.step(&zero).unwrap();
+            (o.terminated[0], o.truncated[0])
+        })
+        .collect();
     assert_eq!(flags[9], (false, true), "{flags:?}");
     assert!(flags[..9].iter().all(|f| *f == (false, false)), "{flags:?}");
 }
@@ -112,7 +156,9 @@ fn the_same_seed_gives_the_same_steps_bit_for_bit() {
         let mut b = batch(config(), 2, 42);
         let mut all = b.observations();
         for k in 0..30 {
-            let a: Vec<f32> = (0..38).map(|j| ((k * 38 + j) as f32 * 0.37).sin() * 0.5).collect();
+            let a: Vec<f32> = (0..38)
+                .map(|j| ((k * 38 + j) as f32 * 0.37).sin() * 0.5)
+                .collect();
             let o = b.step(&a).unwrap();
             all.extend(o.observation);
             all.extend(o.reward);
@@ -130,14 +176,27 @@ fn envs_are_isolated() {
     let mut pair = batch(config(), 2, 9);
     let n = alone.observation_size();
     for k in 0..20 {
-        let a: Vec<f32> = (0..19).map(|j| ((k * 19 + j) as f32 * 0.11).cos() * 0.3).collect();
-        let wild: Vec<f32> = (0..19).map(|j| if (k + j) % 2 == 0 { 4.0 } else { -4.0 }).collect();
+        let a: Vec<f32> = (0..19)
+            .map(|j| ((k * 19 + j) as f32 * 0.11).cos() * 0.3)
+            .collect();
+        let wild: Vec<f32> = (0..19)
+            .map(|j| if (k + j) % 2 == 0 { 4.0 } else { -4.0 })
+            .collect();
         let one = alone.step(&a).unwrap();
         let two = pair.step(&[a.clone(), wild].concat()).unwrap();
         assert_eq!(one.observation[..], two.observation[..n], "step {k}");
         assert_eq!(one.reward[0], two.reward[0]);
         if k == 10 {
-            pair.reset(&[1], Some(&[EnvParams { friction: 0.3, mass_scale: 1.2, gain_scale: 0.5 }]), None).unwrap();
+            pair.reset(
+                &[1],
+                Some(&[EnvParams {
+                    friction: 0.3,
+                    mass_scale: 1.2,
+                    gain_scale: 0.5,
+                }]),
+                None,
+            )
+            .unwrap();
             assert_eq!(pair.env(1).unwrap().params().friction, 0.3);
         }
     }
@@ -156,9 +215,21 @@ fn bad_inputs_are_clear_errors_and_change_nothing() {
     a[21] = f32::INFINITY;
     assert!(b.step(&a).unwrap_err().to_string().contains("is inf"));
     assert_eq!(b.observations(), before, "rejected calls step nothing");
-    assert_eq!(b.reset(&[2], None, None).unwrap_err().to_string(), "env index 2 out of range: the batch has 2 envs");
-    assert!(b.reset(&[0], None, Some(10_000)).unwrap_err().to_string().contains("expected below"));
-    let err = |text: &str| TaskConfig::from_toml_str(text, "task.toml").unwrap_err().to_string();
+    assert_eq!(
+        b.reset(&[2], None, None).unwrap_err().to_string(),
+        "env index 2 out of range: the batch has 2 envs"
+    );
+    assert!(
+        b.reset(&[0], None, Some(10_000))
+            .unwrap_err()
+            .to_string()
+            .contains("expected below")
+    );
+    let err = |text: &str| {
+        TaskConfig::from_toml_str(text, "task.toml")
+            .unwrap_err()
+            .to_string()
+    };
     assert!(err("[reward]\nsigma = -1.0\n").contains("reward.sigma"));
     assert!(err("[reward.weights]\nspeed = 1.0\n").contains("reward.weights.speed: unknown term"));
     assert!(err("episode_lenght_s = 3\n").contains("unknown field `episode_lenght_s`"));

@@ -11,19 +11,30 @@ use kinecorr_task::TaskConfig;
 use kinecorr_task::reference::Reference;
 
 fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+    PathBuf::from(&std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test")).join("../..")
 }
 
 /// (standing drift in m, mean tracking error in rad) at time step `dt` (50 Hz control).
-fn measure(dt: f64, model: &KinematicModel, urdf: &urdf_rs::Robot, reference: &Reference) -> (f64, f64) {
+fn measure(
+    dt: f64,
+    model: &KinematicModel,
+    urdf: &urdf_rs::Robot,
+    reference: &Reference,
+) -> (f64, f64) {
     let mut cfg = PhysicsConfig::stand();
     cfg.dt = dt;
     cfg.decimation = (0.02 / dt).round() as usize;
     let mut stand = model.zero_configuration();
     for side in ["left", "right"] {
-        model.set_joint(&mut stand, &format!("{side}_hip_pitch_joint"), &[-0.4]).unwrap();
-        model.set_joint(&mut stand, &format!("{side}_knee_joint"), &[0.8]).unwrap();
-        model.set_joint(&mut stand, &format!("{side}_ankle_joint"), &[-0.4]).unwrap();
+        model
+            .set_joint(&mut stand, &format!("{side}_hip_pitch_joint"), &[-0.4])
+            .unwrap();
+        model
+            .set_joint(&mut stand, &format!("{side}_knee_joint"), &[0.8])
+            .unwrap();
+        model
+            .set_joint(&mut stand, &format!("{side}_ankle_joint"), &[-0.4])
+            .unwrap();
     }
     stand.base = nalgebra::Isometry3::translation(0.0, 0.0, 0.975);
     let mut w = RobotWorld::new(model, urdf, &cfg, &stand).unwrap();
@@ -49,19 +60,37 @@ fn measure(dt: f64, model: &KinematicModel, urdf: &urdf_rs::Robot, reference: &R
 
 #[test]
 fn the_largest_time_step_that_stands_and_tracks_is_the_configured_one() {
-    let dir = PathBuf::from(std::env::var("KINECORR_MOTION_DIR").expect("KINECORR_MOTION_DIR is not set: run scripts/test.sh"));
-    let motion = load_deepmimic(dir.join("humanoid3d_walk.txt"), dir.join("humanoid.urdf"), 0.25).unwrap();
+    let dir = PathBuf::from(
+        std::env::var("KINECORR_MOTION_DIR")
+            .expect("KINECORR_MOTION_DIR is not set: run scripts/test.sh"),
+    );
+    let motion = load_deepmimic(
+        dir.join("humanoid3d_walk.txt"),
+        dir.join("humanoid.urdf"),
+        0.25,
+    )
+    .unwrap();
     let path = root().join("configs/robots/h1.urdf");
     let model = KinematicModel::from_urdf_file(&path).unwrap();
     let urdf = urdf_rs::read_file(&path).unwrap();
     let rc = RetargetingConfig::from_file(root().join("configs/retarget.toml")).unwrap();
     let reference = Reference::build(&motion, model.clone(), &rc, 50.0, 60).unwrap();
-    let configured = TaskConfig::from_file(root().join("configs/h1_imitation.toml")).unwrap().physics.dt;
+    let configured = TaskConfig::from_file(root().join("configs/h1_imitation.toml"))
+        .unwrap()
+        .physics
+        .dt;
     let passes = |dt: f64| {
         let (drift, tracking) = measure(dt, &model, &urdf, &reference);
         println!("dt {dt}: standing drift {drift:.3} m, tracking error {tracking:.4} rad");
         drift < 0.03 && tracking < 0.01
     };
-    assert!(passes(configured), "the configured dt {configured} must pass");
-    assert!(!passes(2.0 * configured), "a larger dt ({}) passes too: raise the configured dt", 2.0 * configured);
+    assert!(
+        passes(configured),
+        "the configured dt {configured} must pass"
+    );
+    assert!(
+        !passes(2.0 * configured),
+        "a larger dt ({}) passes too: raise the configured dt",
+        2.0 * configured
+    );
 }

@@ -1,0 +1,66 @@
+"""Training curves from rsl-rl's TensorBoard logs: mean return, episode length, each reward
+term's value and the policy's action std against the iteration, one PNG.
+
+Usage: curves.py LOG_DIR [OUT.png]   (default OUT: LOG_DIR/curves.png)
+"""
+
+import pathlib
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator  # noqa: E402
+
+
+def scalars(log_dir) -> dict[str, tuple[list[int], list[float]]]:
+    """Every scalar series in the event files under `log_dir` (resumed runs append)."""
+    out: dict[str, tuple[list[int], list[float]]] = {}
+    for events in sorted(pathlib.Path(log_dir).glob("events.out.tfevents.*")):
+        acc = EventAccumulator(str(events), size_guidance={"scalars": 0})
+        acc.Reload()
+        for tag in acc.Tags()["scalars"]:
+            steps, values = out.setdefault(tag, ([], []))
+            for e in acc.Scalars(tag):
+                steps.append(e.step)
+                values.append(e.value)
+    return out
+
+
+def plot(log_dir, out_png, control_dt: float = 0.02) -> bool:
+    """Writes the curves; False when `log_dir` has no training logs."""
+    s = scalars(log_dir)
+    if "Train/mean_reward" not in s:
+        return False
+    terms = sorted(t for t in s if t.startswith("Episode_Reward/"))
+    panels = [("Train/mean_reward", "mean episode return", 1.0), ("Train/mean_episode_length", "mean episode length (s)", control_dt)]
+    panels += [(t, f"{t.split('/', 1)[1]} (mean per step, unweighted)", 1.0) for t in terms]
+    panels.append(("Policy/mean_std", "policy action std", 1.0))
+    panels = [p for p in panels if p[0] in s]
+    cols = 4
+    rows = -(-len(panels) // cols)
+    fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 3.2 * rows), squeeze=False)
+    axes = axes.ravel()
+    for ax, (tag, title, scale) in zip(axes, panels):
+        x, y = s[tag]
+        ax.plot(x, [v * scale for v in y], color="tab:green" if "length" in tag else "tab:blue")
+        ax.set_title(title, fontsize=10)
+        ax.set_xlabel("iteration")
+    for ax in axes[len(panels):]:
+        ax.axis("off")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=90)
+    plt.close(fig)
+    return True
+
+
+if __name__ == "__main__":
+    if len(sys.argv) not in (2, 3):
+        sys.exit(__doc__)
+    out = sys.argv[2] if len(sys.argv) == 3 else str(pathlib.Path(sys.argv[1]) / "curves.png")
+    if not plot(sys.argv[1], out):
+        sys.exit(f"{sys.argv[1]}: no rsl-rl TensorBoard logs")
+    print(out)

@@ -1,6 +1,7 @@
 """`kinecorr serve` and the Python client end to end: the real server binary on a free loopback
 port, real Zenoh sessions, Gymnasium's checker, and every bad input of the protocol."""
 
+import os
 import subprocess
 import sys
 import time
@@ -160,6 +161,30 @@ def test_a_vanished_clients_session_is_freed_after_its_lease(kinecorr_bin):
         time.sleep(2.5)
         s = Session(one.endpoint, 1)  # the lease ran out: the slot is free again
         s.close()
+
+
+def test_a_killed_trainer_leaves_no_local_server_behind(kinecorr_bin):
+    code = f"import sys; sys.path.insert(0, {str(ROOT / 'client_py')!r}); from kinecorr_client import LocalServer; s = LocalServer(); print(s.proc.pid, flush=True); import time; time.sleep(60)"
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    pid = int(child.stdout.readline())
+    child.kill()
+    child.wait()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            break
+        # A zombie until its parent (init here) reaps it: check its state too.
+        try:
+            if open(f"/proc/{pid}/stat").read().split()[2] == "Z":
+                break
+        except FileNotFoundError:
+            break
+        time.sleep(0.1)
+    else:
+        os.kill(pid, 9)
+        pytest.fail("the local server outlived the process that started it")
 
 
 def test_without_an_endpoint_the_client_starts_and_stops_a_local_server(kinecorr_bin):

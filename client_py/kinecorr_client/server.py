@@ -1,10 +1,15 @@
 """Starting a local Kinecorr server (the embedded default): the `kinecorr` binary from
 $KINECORR_BIN or PATH, on a free loopback port, stopped on close."""
 
+import ctypes
 import os
 import shutil
+import signal
 import socket
 import subprocess
+import sys
+import tempfile
+import threading
 import time
 
 
@@ -21,22 +26,39 @@ def find_binary() -> str:
     return path
 
 
+def _die_with_parent() -> None:
+    """Linux: the server gets SIGTERM when the process that started it dies (a killed trainer
+    leaves no server behind)."""
+    ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+
+
 class LocalServer:
     """A `kinecorr serve` process on 127.0.0.1; `endpoint` to connect to."""
 
     def __init__(self, *args: str, cwd: str | None = None, startup_timeout: float = 120.0):
         self.port = free_port()
         self.endpoint = f"tcp/127.0.0.1:{self.port}"
-        self.proc = subprocess.Popen([find_binary(), "serve", "--listen", self.endpoint, *args], cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        # The log goes to a file, not a pipe nobody reads, so a chatty server never blocks.
+        self.log = tempfile.TemporaryFile(mode="w+")
+        self.proc = subprocess.Popen([find_binary(), "serve", "--listen", self.endpoint, *args], cwd=cwd, stdout=subprocess.PIPE, stderr=self.log, text=True,
+                                     preexec_fn=_die_with_parent if sys.platform == "linux" else None)
         deadline = time.monotonic() + startup_timeout
         while time.monotonic() < deadline:
             line = self.proc.stdout.readline()
             if line.startswith("kinecorr: serving"):
+                threading.Thread(target=self.proc.stdout.read, daemon=True).start()
                 return
             if self.proc.poll() is not None:
-                raise RuntimeError(f"kinecorr serve exited with {self.proc.returncode}: {self.proc.stderr.read()[-2000:]}")
+                self.proc.wait()
+                raise RuntimeError(f"kinecorr serve exited with {self.proc.returncode}: {self.log_tail()}")
         self.close()
         raise TimeoutError(f"kinecorr serve did not start within {startup_timeout} s")
+
+    def log_tail(self, chars: int = 2000) -> str:
+        """The end of the server's log (stderr)."""
+        self.log.flush()
+        self.log.seek(0)
+        return self.log.read()[-chars:]
 
     def close(self):
         if self.proc.poll() is None:

@@ -102,6 +102,42 @@ fn the_reference_action_earns_about_the_references_own_reward_and_a_push_earns_l
 }
 
 #[test]
+fn a_zero_residual_action_tracks_the_reference_and_resets_move_with_it() {
+    use kinecorr_task::ActionOffset;
+    let mut cfg = config();
+    cfg.reset_joint_noise = 0.0;
+    let mut standing = batch(cfg.clone(), 1, 7);
+    cfg.action_offset = ActionOffset::Reference;
+    let mut residual = batch(cfg.clone(), 1, 7);
+    standing.reset(&[0], None, Some(0)).unwrap();
+    residual.reset(&[0], None, Some(0)).unwrap();
+    for k in 1..6 {
+        let a = standing.step(&reference_action(&standing, k)).unwrap();
+        let b = residual.step(&[0.0; 19]).unwrap();
+        // The same targets up to the f32 rounding of the standing-pose action.
+        assert!(
+            (a.terms[0] - b.terms[0]).abs() < 1e-3,
+            "step {k}: {} vs {}",
+            a.terms[0],
+            b.terms[0]
+        );
+    }
+    // At a reset the base moves with the reference's velocity (forward), or stays at rest.
+    let v = residual.shared().reference.velocity[10].linear;
+    assert!(v.x > 0.3, "the walk goes forward: {v}");
+    residual.reset(&[0], None, Some(10)).unwrap();
+    let moving = residual.env(0).unwrap().state().base_linear_velocity;
+    assert!((moving - v).norm() < 1e-4, "{moving} vs {v}");
+    cfg.reset_with_velocity = false;
+    let mut still = batch(cfg, 1, 7);
+    still.reset(&[0], None, Some(10)).unwrap();
+    assert_eq!(
+        still.env(0).unwrap().state().base_linear_velocity.norm(),
+        0.0
+    );
+}
+
+#[test]
 fn falls_terminate_and_episodes_truncate() {
     // Standing targets with the real gains: passive PD cannot balance H1.
     let mut b = batch(config(), 1, 3);

@@ -26,6 +26,10 @@ pub struct RetargetConfig {
     pub smoothness: f64,
     /// Weight (m / rad^2) of the squared distance of joint angles from the robot's rest pose. Default 0.001.
     pub rest_weight: f64,
+    /// Weight (m) of the base's tilt, |horizontal part of its up axis|^2 (sin^2 of the tilt).
+    /// A robot base that leans with the person's chest (H1's torso turns only about yaw) puts
+    /// the centre of mass ahead of the feet; this keeps the reference balanced. Default 0.
+    pub upright_weight: f64,
 }
 
 impl Default for RetargetConfig {
@@ -35,6 +39,7 @@ impl Default for RetargetConfig {
             tolerance: 1e-7,
             smoothness: 0.01,
             rest_weight: 0.001,
+            upright_weight: 0.0,
         }
     }
 }
@@ -49,6 +54,7 @@ impl RetargetConfig {
             ("retarget.tolerance", self.tolerance),
             ("retarget.smoothness", self.smoothness),
             ("retarget.rest_weight", self.rest_weight),
+            ("retarget.upright_weight", self.upright_weight),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(invalid(key, format!("{v}: expected a finite value >= 0")));
@@ -125,6 +131,17 @@ impl<'a> Retargeter<'a> {
             &mut self.robot_fk,
             &mut self.grad,
         );
+        if self.config.upright_weight > 0.0 {
+            // f = w (u_x^2 + u_y^2) with u the base's up axis; a world-frame rotation w moves u
+            // by w x u, so df/dw = 2 w (u x P u), P dropping z.
+            let u = c.base.rotation * Vector3::z();
+            let pu = Vector3::new(u.x, u.y, 0.0);
+            f += self.config.upright_weight * pu.norm_squared();
+            let g = u.cross(&pu) * (2.0 * self.config.upright_weight);
+            for k in 0..3 {
+                self.grad[3 + k] += g[k];
+            }
+        }
         let rest = &cal.robot_rest.q;
         for k in 0..c.q.len() {
             let dr = c.q[k] - rest[k];

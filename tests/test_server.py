@@ -225,6 +225,31 @@ def test_two_servers_feed_one_vector_env(server, kinecorr_bin):
     assert np.array_equal(o1, o2)
 
 
+def test_servers_behind_a_router_are_discovered_and_feed_one_vector_env(kinecorr_bin):
+    from kinecorr_client import LocalRouter, discover
+
+    with LocalRouter() as router:
+        with LocalServer("--id", "alpha", "--connect", router.endpoint, "--max-envs", "64", cwd=str(ROOT)), \
+             LocalServer("--id", "beta", "--connect", router.endpoint, "--max-sessions", "2", cwd=str(ROOT)):
+            deadline = time.monotonic() + 10
+            while (found := discover(router.endpoint)) != {"alpha": 8 * 64, "beta": 2 * 1024} and time.monotonic() < deadline:
+                time.sleep(0.2)
+            assert found == {"alpha": 8 * 64, "beta": 2 * 1024}, "each server's id and capacity at start"
+            v = gym.make_vec("kinecorr/H1Imitation-v0", num_envs=3, vectorization_mode="vector_entry_point", endpoint=router.endpoint, servers="discover", seed=3)
+            remotes = v.unwrapped._remotes if hasattr(v, "unwrapped") else v._remotes
+            assert [(r.server_id, r.session.num_envs) for r in remotes] == [("alpha", 2), ("beta", 1)]
+            obs, reward, terminated, truncated, info = v.step(np.zeros((3, 19), np.float32))
+            assert obs.shape == (3, 159) and np.isfinite(obs).all()
+            v.close()
+        with pytest.raises(ValueError, match="no Kinecorr server announced itself"):
+            gym.make_vec("kinecorr/H1Imitation-v0", num_envs=2, vectorization_mode="vector_entry_point", endpoint=router.endpoint, servers="discover")
+
+
+def test_a_server_id_that_is_not_one_key_chunk_is_refused(run):
+    out = run("serve", "--id", "a/b")
+    assert out.returncode == 1 and "--id \"a/b\": expected letters, digits" in out.stderr
+
+
 def test_a_dead_server_raises_a_timeout_and_a_new_one_can_be_used(kinecorr_bin):
     from kinecorr_client import KinecorrTimeout
 

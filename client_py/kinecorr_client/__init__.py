@@ -5,9 +5,9 @@ Importing it registers `kinecorr/H1Imitation-v0` with Gymnasium (`gym.make("kine
 
 import gymnasium as gym
 
-from .client import KinecorrTimeout, Session
+from .client import KinecorrTimeout, Session, discover
 from .protocol import KinecorrError
-from .server import LocalServer
+from .server import LocalRouter, LocalServer
 
 if "kinecorr/H1Imitation-v0" not in gym.registry:
     gym.register(
@@ -16,4 +16,4 @@ if "kinecorr/H1Imitation-v0" not in gym.registry:
         vector_entry_point="kinecorr_client.envs:RemoteVecEnv",
     )
 
-__all__ = ["KinecorrError", "KinecorrTimeout", "LocalServer", "Session"]
+__all__ = ["KinecorrError", "KinecorrTimeout", "LocalRouter", "LocalServer", "Session", "discover"]

@@ -14,12 +14,27 @@ class KinecorrTimeout(TimeoutError):
 
 def zenoh_session(endpoint: str) -> "zenoh.Session":
     conf = zenoh.Config()
-    conf.insert_json5("mode", '"peer"')
+    conf.insert_json5("mode", "\"client\"")
     conf.insert_json5("connect/endpoints", f'["{endpoint}"]')
     conf.insert_json5("listen/endpoints", "[]")
     conf.insert_json5("scouting/multicast/enabled", "false")
     conf.insert_json5("scouting/gossip/enabled", "false")
     return zenoh.open(conf)
+
+
+def discover(endpoint: str, timeout: float = 2.0) -> dict[str, int]:
+    """Servers reachable through `endpoint` (a server, or a `kinecorr router` that servers
+    connect to), from their liveliness announcements: {server id: env capacity at start}."""
+    z = zenoh_session(endpoint)
+    try:
+        found = {}
+        for reply in z.liveliness().get("kinecorr/announce/**", timeout=timeout):
+            if reply.ok is not None:
+                _, _, server, capacity = str(reply.ok.key_expr).split("/", 3)
+                found[server] = int(capacity)
+        return dict(sorted(found.items()))
+    finally:
+        z.close()
 
 
 class Session:

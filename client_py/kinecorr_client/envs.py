@@ -12,7 +12,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector.utils import batch_space
 
-from .client import Session
+from .client import Session, discover
 from .server import LocalServer
 
 ACTION_BOUND = 5.0  # actions are offsets in units of action_scale (0.25 rad by default)
@@ -21,17 +21,17 @@ ACTION_BOUND = 5.0  # actions are offsets in units of action_scale (0.25 rad by 
 class _Remote:
     """A session plus, when no endpoint is given, the local server it runs on."""
 
-    def __init__(self, endpoint, num_envs, seed, task_overrides, server_args):
+    def __init__(self, endpoint, num_envs, seed, task_overrides, server_args, server_id="kinecorr"):
         self.server = None
         if endpoint is None:
             self.server = LocalServer(*server_args)
             endpoint = self.server.endpoint
-        self.endpoint, self.num_envs, self.task_overrides = endpoint, num_envs, task_overrides
-        self.session = Session(endpoint, num_envs, seed or 0, task_overrides)
+        self.endpoint, self.num_envs, self.task_overrides, self.server_id = endpoint, num_envs, task_overrides, server_id
+        self.session = Session(endpoint, num_envs, seed or 0, task_overrides, server_id=server_id)
 
     def reopen(self, seed):
         self.session.close()
-        self.session = Session(self.endpoint, self.num_envs, seed, self.task_overrides)
+        self.session = Session(self.endpoint, self.num_envs, seed, self.task_overrides, server_id=self.server_id)
 
     def close(self):
         if self.session is not None:
@@ -94,6 +94,8 @@ class RemoteVecEnv(gym.vector.VectorEnv):
 
     `endpoint` may be a list: the envs are spread over one session per server (as evenly as
     possible) and all sessions step concurrently, so two servers give one trainer twice the envs.
+    Or one endpoint (a `kinecorr router`) and `servers`: a list of server ids behind it, or
+    "discover" for every server that announces itself there.
     Auto-reset mode SAME_STEP: an env that finishes is reset inside the step; the returned
     observation is its new episode's first, the finished episode's last is in
     `info["final_obs"]` (masked by `info["_final_obs"]`). `info["terms"]` is N x terms.
@@ -101,14 +103,26 @@ class RemoteVecEnv(gym.vector.VectorEnv):
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
 
-    def __init__(self, num_envs: int = 1, endpoint=None, seed: int = 0, task_overrides: str = "", server_args: tuple = (), **kwargs):
+    def __init__(self, num_envs: int = 1, endpoint=None, seed: int = 0, task_overrides: str = "", server_args: tuple = (), servers=None, **kwargs):
         endpoints = endpoint if isinstance(endpoint, (list, tuple)) else [endpoint]
-        if len(endpoints) > num_envs:
-            raise ValueError(f"{len(endpoints)} servers for {num_envs} envs: expected at least one env per server")
-        shares = [num_envs // len(endpoints) + (k < num_envs % len(endpoints)) for k in range(len(endpoints))]
+        # (endpoint, server id) per server: one per endpoint, or the given or discovered ids
+        # behind one endpoint (a router that several servers connect to).
+        if servers is None:
+            targets = [(e, "kinecorr") for e in endpoints]
+        else:
+            if len(endpoints) != 1 or endpoints[0] is None:
+                raise ValueError("servers= needs exactly one endpoint (a router or a server) to reach them through")
+            ids = list(discover(endpoints[0])) if servers == "discover" else list(servers)
+            if not ids:
+                raise ValueError(f"no Kinecorr server announced itself through {endpoints[0]}")
+            targets = [(endpoints[0], i) for i in ids]
+        if len(targets) > num_envs:
+            raise ValueError(f"{len(targets)} servers for {num_envs} envs: expected at least one env per server")
+        shares = [num_envs // len(targets) + (k < num_envs % len(targets)) for k in range(len(targets))]
         # Env j of the whole batch keeps seed + j wherever it lives.
         offsets = np.concatenate([[0], np.cumsum(shares)[:-1]]).astype(int)
-        self._remotes = [_Remote(e, n, seed + int(o), task_overrides, server_args) for e, n, o in zip(endpoints, shares, offsets)]
+        self._remotes = [_Remote(e, n, seed + int(o), task_overrides, server_args, server_id=i) for (e, i), n, o in zip(targets, shares, offsets)]
+        self.servers = [f"{i}@{e}" for e, i in targets]
         self._pool = ThreadPoolExecutor(max_workers=len(self._remotes)) if len(self._remotes) > 1 else None
         s = self._remotes[0].session
         self.num_envs = num_envs

@@ -35,24 +35,26 @@ def _die_with_parent() -> None:
 class LocalServer:
     """A `kinecorr serve` process on 127.0.0.1; `endpoint` to connect to."""
 
+    COMMAND, READY = "serve", "kinecorr: serving"
+
     def __init__(self, *args: str, cwd: str | None = None, startup_timeout: float = 120.0):
         self.port = free_port()
         self.endpoint = f"tcp/127.0.0.1:{self.port}"
         # The log goes to a file, not a pipe nobody reads, so a chatty server never blocks.
         self.log = tempfile.TemporaryFile(mode="w+")
-        self.proc = subprocess.Popen([find_binary(), "serve", "--listen", self.endpoint, *args], cwd=cwd, stdout=subprocess.PIPE, stderr=self.log, text=True,
+        self.proc = subprocess.Popen([find_binary(), self.COMMAND, "--listen", self.endpoint, *args], cwd=cwd, stdout=subprocess.PIPE, stderr=self.log, text=True,
                                      preexec_fn=_die_with_parent if sys.platform == "linux" else None)
         deadline = time.monotonic() + startup_timeout
         while time.monotonic() < deadline:
             line = self.proc.stdout.readline()
-            if line.startswith("kinecorr: serving"):
+            if line.startswith(self.READY):
                 threading.Thread(target=self.proc.stdout.read, daemon=True).start()
                 return
             if self.proc.poll() is not None:
                 self.proc.wait()
-                raise RuntimeError(f"kinecorr serve exited with {self.proc.returncode}: {self.log_tail()}")
+                raise RuntimeError(f"kinecorr {self.COMMAND} exited with {self.proc.returncode}: {self.log_tail()}")
         self.close()
-        raise TimeoutError(f"kinecorr serve did not start within {startup_timeout} s")
+        raise TimeoutError(f"kinecorr {self.COMMAND} did not start within {startup_timeout} s")
 
     def log_tail(self, chars: int = 2000) -> str:
         """The end of the server's log (stderr)."""
@@ -73,3 +75,9 @@ class LocalServer:
 
     def __exit__(self, *exc):
         self.close()
+
+
+class LocalRouter(LocalServer):
+    """A `kinecorr router` process on 127.0.0.1 that servers (`--connect`) and clients meet at."""
+
+    COMMAND, READY = "router", "kinecorr: routing"

@@ -10,8 +10,10 @@ mod embodiment_file;
 mod graph_cmd;
 mod match_cmd;
 mod retarget_cmd;
+mod router_cmd;
 mod serve_cmd;
 mod service;
+mod zenoh_net;
 
 /// Kinematics correspondence as inexact graph matching.
 #[derive(Parser, Debug)]
@@ -31,6 +33,8 @@ enum Command {
     Retarget(retarget_cmd::RetargetArgs),
     /// Serve the imitation task over Zenoh (sessions of batched envs; see docs/protocol.md).
     Serve(serve_cmd::ServeArgs),
+    /// Run a Zenoh router that servers and trainers meet at (distributed rollouts).
+    Router(router_cmd::RouterArgs),
 }
 
 fn main() -> ExitCode {
@@ -40,6 +44,7 @@ fn main() -> ExitCode {
         Command::Graph(args) => graph_cmd::run(&args),
         Command::Retarget(args) => retarget_cmd::run(&args),
         Command::Serve(args) => serve_cmd::run(&args),
+        Command::Router(args) => router_cmd::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

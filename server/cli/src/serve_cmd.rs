@@ -22,7 +22,10 @@ pub struct ServeArgs {
     /// Zenoh endpoint to listen on (loopback unless you say otherwise).
     #[arg(long, default_value = "tcp/127.0.0.1:7447")]
     listen: String,
-    /// Server id: its keys are kinecorr/<id>/...
+    /// Zenoh endpoints to connect to as well, e.g. a `kinecorr router` (repeatable).
+    #[arg(long)]
+    connect: Vec<String>,
+    /// Server id: its keys are kinecorr/<id>/... (distinct per server behind one router).
     #[arg(long, default_value = "kinecorr")]
     id: String,
     /// Task configuration.
@@ -65,6 +68,17 @@ pub fn run(args: &ServeArgs) -> Result<()> {
     if !(args.lease_s.is_finite() && args.lease_s > 0.0) {
         bail!("--lease-s {}: expected a finite value > 0", args.lease_s);
     }
+    if args.id.is_empty()
+        || !args
+            .id
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || c == '-' || c == '_')
+    {
+        bail!(
+            "--id {:?}: expected letters, digits, '-' or '_' (it is one chunk of Zenoh keys)",
+            args.id
+        );
+    }
     if args.max_sessions == 0 || args.max_envs == 0 {
         bail!("--max-sessions and --max-envs must be at least 1");
     }
@@ -102,26 +116,11 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         limits,
     );
 
-    let mut config = zenoh::Config::default();
-    let set = |c: &mut zenoh::Config, key: &str, value: &str| {
-        c.insert_json5(key, value)
-            .map_err(|e| anyhow!("zenoh config {key}: {e}"))
-    };
-    set(&mut config, "mode", "\"peer\"")?;
-    set(
-        &mut config,
-        "listen/endpoints",
-        &format!("[\"{}\"]", args.listen),
-    )?;
-    set(
-        &mut config,
-        "scouting/multicast/enabled",
-        if args.scouting { "true" } else { "false" },
-    )?;
-    set(
-        &mut config,
-        "scouting/gossip/enabled",
-        if args.scouting { "true" } else { "false" },
+    let config = crate::zenoh_net::config(
+        "peer",
+        std::slice::from_ref(&args.listen),
+        &args.connect,
+        args.scouting,
     )?;
     let session = zenoh::open(config)
         .wait()

@@ -1,0 +1,43 @@
+//! `kinecorr router`: a Zenoh router for distributed rollouts. Servers connect to it
+//! (`kinecorr serve --connect`), a trainer connects to it alone, finds the servers through their
+//! announcements and opens sessions on each by id (docs/protocol.md, "Many servers").
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::Duration;
+
+use anyhow::{Context, Result, anyhow};
+use zenoh::Wait;
+
+/// Arguments of `kinecorr router`.
+#[derive(clap::Args, Debug)]
+pub struct RouterArgs {
+    /// Zenoh endpoint to listen on (loopback unless you say otherwise).
+    #[arg(long, default_value = "tcp/127.0.0.1:7447")]
+    listen: String,
+    /// Turn Zenoh multicast scouting and gossip on (off by default).
+    #[arg(long)]
+    scouting: bool,
+}
+
+pub fn run(args: &RouterArgs) -> Result<()> {
+    let config = crate::zenoh_net::config(
+        "router",
+        std::slice::from_ref(&args.listen),
+        &[],
+        args.scouting,
+    )?;
+    let session = zenoh::open(config)
+        .wait()
+        .map_err(|e| anyhow!("opening a Zenoh router on {}: {e}", args.listen))?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
+        .context("installing the SIGINT/SIGTERM handler")?;
+    println!("kinecorr: routing on {}", args.listen);
+    while !stop.load(Ordering::SeqCst) {
+        std::thread::sleep(Duration::from_millis(100));
+    }
+    session.close().wait().map_err(|e| anyhow!("{e}"))?;
+    Ok(())
+}

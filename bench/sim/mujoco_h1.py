@@ -3,8 +3,9 @@ PD law and 50 Hz control as the Kinecorr task; prints env-steps per second as JS
 
 MuJoCo imports the URDF with the pelvis welded to the world; this script wraps the pelvis and
 its subtree in a body with a free joint, adds a floor (robot geoms collide with the floor only,
-as in Kinecorr) and position actuators with the task's kp, kd and the URDF effort limits (PD inside
-MuJoCo, which favours MuJoCo over a Python PD). Falls (pelvis below 0.6 m) reset to standing.
+as in Kinecorr, and only those of the task's `ground_contact` links when it names some) and
+position actuators with the task's kp, kd and the URDF effort limits (PD inside MuJoCo, which
+favours MuJoCo over a Python PD). Falls (pelvis below 0.6 m) reset to standing.
 
 Usage: mujoco_h1.py URDF TASK_TOML --dt 0.002 --substeps 10 [--seconds 3]
 """
@@ -21,7 +22,7 @@ import numpy as np
 STANDING = {"hip_pitch": -0.4, "knee": 0.8, "ankle": -0.4}
 
 
-def build(urdf_path, gains, dt):
+def build(urdf_path, gains, dt, ground_contact=()):
     m = mujoco.MjModel.from_xml_string(open(urdf_path).read())
     mujoco.mj_saveLastXML("/tmp/kinecorr_h1_mj.xml", m)
     root = ET.parse("/tmp/kinecorr_h1_mj.xml").getroot()
@@ -43,6 +44,12 @@ def build(urdf_path, gains, dt):
     for g in pelvis.iter("geom"):
         g.set("contype", "1")
         g.set("conaffinity", "0")
+    # The task's [physics] ground_contact: only bodies whose name matches touch the floor.
+    if ground_contact:
+        for body in pelvis.iter("body"):
+            if not any(p in body.get("name", "") for p in ground_contact):
+                for g in body.findall("geom"):
+                    g.set("contype", "0")
     act = ET.SubElement(root, "actuator")
     for j in pelvis.iter("joint"):
         name = j.get("name")
@@ -69,7 +76,7 @@ def main():
     cfg = tomllib.load(open(args.task, "rb"))
     gains = cfg["physics"]["gains"]
     scale = cfg.get("action_scale", 0.25)
-    m = build(args.urdf, gains, args.dt)
+    m = build(args.urdf, gains, args.dt, cfg["physics"].get("ground_contact", ()))
     d = mujoco.MjData(m)
     names = [m.joint(k).name for k in range(1, m.njnt)]
     standing = np.array([next((v for p, v in STANDING.items() if p in n), 0.0) for n in names])

@@ -32,6 +32,10 @@ pub struct PhysicsConfig {
     pub friction: f64,
     /// Let the robot's links collide with each other. Default false (robot against ground only).
     pub self_collision: bool,
+    /// Link-name patterns whose shapes touch the ground (e.g. `["ankle"]` for H1's feet); empty:
+    /// every link. Without self-collision the other links get no collider at all, which the
+    /// contact pipeline then never visits. Default empty.
+    pub ground_contact: Vec<String>,
     /// PD gains by joint-name pattern, e.g. `hip = { kp = 150, kd = 2 }`. Defaults: the public
     /// H1 RL gains (hip 150/2, knee 200/4, ankle 40/2, torso 300/6, shoulder 150/2, elbow 100/2).
     pub gains: BTreeMap<String, Gains>,
@@ -59,6 +63,7 @@ impl Default for PhysicsConfig {
             pgs_iterations: 4,
             friction: 1.0,
             self_collision: false,
+            ground_contact: Vec::new(),
             gains,
             torque_limit_scale: 1.0,
             mass_scale: 1.0,

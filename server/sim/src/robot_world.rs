@@ -120,13 +120,18 @@ impl RobotWorld {
             .colliders
             .insert_with_parent(ground_collider, ground, &mut world.bodies);
 
+        if let Some(p) = config
+            .ground_contact
+            .iter()
+            .find(|p| !model.links().iter().any(|l| l.name.contains(p.as_str())))
+        {
+            return Err(Error::Config {
+                key: "ground_contact".into(),
+                message: format!("{p:?} matches no link of {}", model.name()),
+            });
+        }
         let mut fk = ForwardKinematics::new(model);
         fk.update(model, init);
-        let robot_filter = if config.self_collision {
-            ROBOT | GROUND
-        } else {
-            GROUND
-        };
         let mut bodies: Vec<Option<RigidBodyHandle>> = vec![None; model.links().len()];
         for (l, link) in model.links().iter().enumerate() {
             let urdf = robot
@@ -163,7 +168,18 @@ impl RobotWorld {
                 .can_sleep(false)
                 .build();
             let handle = world.bodies.insert(body);
-            for c in &urdf.collision {
+            let touches_ground = config.ground_contact.is_empty()
+                || config
+                    .ground_contact
+                    .iter()
+                    .any(|p| link.name.contains(p.as_str()));
+            let filter = match (touches_ground, config.self_collision) {
+                (true, true) => ROBOT | GROUND,
+                (true, false) => GROUND,
+                (false, true) => ROBOT,
+                (false, false) => Group::NONE,
+            };
+            for c in urdf.collision.iter().filter(|_| filter != Group::NONE) {
                 let at = urdf_pose(&c.origin);
                 let (shape, local) = match &c.geometry {
                     urdf_rs::Geometry::Box { size } => {
@@ -196,7 +212,7 @@ impl RobotWorld {
                     .friction(config.friction as f32)
                     .collision_groups(InteractionGroups::new(
                         ROBOT,
-                        robot_filter,
+                        filter,
                         InteractionTestMode::And,
                     ))
                     .build();

@@ -153,3 +153,41 @@ fn bad_physics_settings_are_rejected_by_key() {
             .contains("expected 19")
     );
 }
+
+#[test]
+fn only_the_links_named_in_ground_contact_touch_the_ground() {
+    let (model, urdf) = h1();
+    let init = standing(&model);
+    // The real gains cannot hold H1 up: after 4 s it lies on the ground, resting on its links,
+    // unless only the feet have shapes, when the body sinks through the ground about the feet.
+    let pelvis_after_fall = |config: PhysicsConfig| {
+        let mut w = RobotWorld::new(&model, &urdf, &config, &init).unwrap();
+        for _ in 0..200 {
+            w.step();
+        }
+        w.state().config.base.translation.vector.z
+    };
+    let all = pelvis_after_fall(PhysicsConfig::default());
+    let feet = pelvis_after_fall(PhysicsConfig {
+        ground_contact: vec!["ankle".into()],
+        ..PhysicsConfig::default()
+    });
+    println!("pelvis after the fall: every link {all:.3} m, feet only {feet:.3} m");
+    assert!(all > 0.03 && all < 0.6, "fallen onto its links: {all}");
+    assert!(
+        feet < 0.0,
+        "through the ground with feet-only contact: {feet}"
+    );
+    let typo = PhysicsConfig {
+        ground_contact: vec!["ankel".into()],
+        ..PhysicsConfig::default()
+    };
+    let err = RobotWorld::new(&model, &urdf, &typo, &init)
+        .err()
+        .expect("a pattern that matches nothing")
+        .to_string();
+    assert!(
+        err.contains("ground_contact") && err.contains("\"ankel\" matches no link"),
+        "{err}"
+    );
+}

@@ -381,6 +381,25 @@ impl RobotWorld {
         );
     }
 
+    /// An external shove: adds `dv` (m/s, world frame) to the base's linear velocity.
+    pub fn push(&mut self, dv: &Vector3<f64>) {
+        let w = &mut self.world;
+        let link = *w
+            .multibody_joints
+            .rigid_body_link(self.root)
+            .expect("the root is in the multibody");
+        if let Some(mb) = w.multibody_joints.get_multibody_mut(link.multibody) {
+            let mut v = mb.generalized_velocity_mut();
+            for k in 0..3 {
+                v[k] += dv[k] as f32;
+            }
+        }
+        let root = &mut w.bodies[self.root];
+        let lin =
+            root.linvel() + rapier3d::math::Vector::new(dv.x as f32, dv.y as f32, dv.z as f32);
+        root.set_linvel(lin, false);
+    }
+
     /// Recomputes every body pose from the root pose and joint coordinates.
     fn refresh_kinematics(&mut self) {
         let w = &mut self.world;
@@ -415,11 +434,35 @@ impl RobotWorld {
         }
     }
 
-    /// Advances one control step (`decimation` physics steps).
-    pub fn step(&mut self) {
-        for _ in 0..self.config.decimation {
-            self.world.step();
+    /// Advances one control step (`decimation` physics steps). Returns false, having stopped,
+    /// when the state went non-finite or rapier failed on it (it panics on infinite states):
+    /// such a world is broken and must be rebuilt.
+    pub fn step(&mut self) -> bool {
+        if !self.is_finite() {
+            return false;
         }
+        for _ in 0..self.config.decimation {
+            let world = &mut self.world;
+            if std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| world.step())).is_err()
+                || !self.is_finite()
+            {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Whether the base pose and every generalized velocity are finite.
+    fn is_finite(&self) -> bool {
+        let w = &self.world;
+        let body = &w.bodies[self.root];
+        let p = body.position();
+        let pose_ok = p.translation.is_finite() && p.rotation.is_finite();
+        let link = w.multibody_joints.rigid_body_link(self.root);
+        let vel_ok = link
+            .and_then(|l| w.multibody_joints.get_multibody(l.multibody))
+            .is_none_or(|mb| mb.generalized_velocity().iter().all(|v| v.is_finite()));
+        pose_ok && vel_ok
     }
 
     /// Total simulated mass, kg.

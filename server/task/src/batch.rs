@@ -149,6 +149,23 @@ impl BatchEnv {
         Ok(indices.iter().map(|&i| self.envs[i].snapshot()).collect())
     }
 
+    /// Shoves env `index`'s robot (see `Env::push`); a non-finite `dv` is refused.
+    pub fn push(&mut self, index: usize, dv: nalgebra::Vector3<f64>) -> Result<()> {
+        let n = self.envs.len();
+        let env = self
+            .envs
+            .get_mut(index)
+            .ok_or(Error::EnvIndex { index, envs: n })?;
+        if !dv.iter().all(|v| v.is_finite()) {
+            return Err(Error::Config {
+                key: "push".into(),
+                message: format!("{dv:?}: expected finite values"),
+            });
+        }
+        env.push(&dv);
+        Ok(())
+    }
+
     /// Current observations of all envs, N x obs_size.
     pub fn observations(&self) -> Vec<f32> {
         let mut out = vec![0.0; self.envs.len() * self.obs_size];

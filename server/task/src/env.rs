@@ -194,6 +194,12 @@ impl Env {
         Ok(())
     }
 
+    /// Shoves the robot: adds `dv` (m/s, world frame) to its base velocity before the next step.
+    pub fn push(&mut self, dv: &Vector3<f64>) {
+        self.world.push(dv);
+        self.state = self.world.state();
+    }
+
     /// The parameters of the current episode.
     pub fn params(&self) -> EnvParams {
         self.params
@@ -252,10 +258,19 @@ impl Env {
             *t = offset[k] + cfg.action_scale * action[k] as f64;
         }
         self.world.set_targets(&self.targets);
-        self.world.step();
-        self.state = self.world.state();
+        let stepped = self.world.step();
         self.frame += 1;
         self.steps += 1;
+        if !stepped {
+            return StepResult {
+                reward: 0.0,
+                terms: [0.0; TERMS.len()],
+                terminated: true,
+                truncated: false,
+                physics_error: true,
+            };
+        }
+        self.state = self.world.state();
         let finite = self
             .state
             .config

@@ -272,3 +272,73 @@ fn bad_inputs_are_clear_errors_and_change_nothing() {
     assert!(err("[physics]\ndt = 0\n").contains("dt"));
     assert_eq!(TERMS.len(), 5);
 }
+
+#[test]
+fn a_shoved_robot_earns_less_than_one_left_alone() {
+    let mut cfg = config();
+    cfg.reset_joint_noise = 0.0;
+    let run = |shove: Option<nalgebra::Vector3<f64>>| {
+        let mut b = batch(cfg.clone(), 1, 7);
+        b.reset(&[0], None, Some(0)).unwrap();
+        if let Some(dv) = shove {
+            b.push(0, dv).unwrap();
+        }
+        let mut sum = 0.0;
+        for k in 1..=15 {
+            sum += b.step(&reference_action(&b, k)).unwrap().terms[0] as f64;
+        }
+        (
+            sum / 15.0,
+            b.env(0).unwrap().state().config.base.translation.vector.y,
+        )
+    };
+    let (calm, calm_y) = run(None);
+    let (shoved, shoved_y) = run(Some(nalgebra::Vector3::new(0.0, 1.5, 0.0)));
+    println!(
+        "mean correspondence over 0.3 s: left alone {calm:.4}, shoved sideways at 1.5 m/s {shoved:.4}"
+    );
+    assert!(
+        shoved_y - calm_y > 0.1,
+        "the shove moved the base sideways: {shoved_y} vs {calm_y}"
+    );
+    assert!(shoved < 0.9 * calm, "{shoved} vs {calm}");
+    let mut b = batch(cfg.clone(), 1, 7);
+    assert!(
+        b.push(0, nalgebra::Vector3::new(f64::NAN, 0.0, 0.0))
+            .unwrap_err()
+            .to_string()
+            .contains("push")
+    );
+    assert!(b.push(3, nalgebra::Vector3::zeros()).is_err());
+}
+
+#[test]
+fn non_finite_physics_resets_only_that_env() {
+    // A shove beyond f32's range makes rapier's state infinite, as a blown-up simulation would.
+    let mut b = batch(config(), 2, 5);
+    let mut twin = batch(config(), 2, 5);
+    b.push(0, nalgebra::Vector3::new(1e39, 0.0, 0.0)).unwrap();
+    let zero = vec![0.0f32; 38];
+    let out = b.step(&zero).unwrap();
+    let reference = twin.step(&zero).unwrap();
+    assert!(
+        out.physics_error[0] && out.terminated[0],
+        "env 0 flagged and ended"
+    );
+    assert_eq!(out.reward[0], 0.0);
+    assert!(
+        out.observation.iter().all(|v| v.is_finite()),
+        "the new episode's observation is finite"
+    );
+    assert!(!out.physics_error[1]);
+    let o = b.observation_size();
+    assert_eq!(
+        out.observation[o..],
+        reference.observation[o..],
+        "env 1 is untouched, bit for bit"
+    );
+    assert_eq!(out.reward[1], reference.reward[1]);
+    // The reset env steps on normally.
+    let next = b.step(&zero).unwrap();
+    assert!(!next.physics_error[0] && next.observation.iter().all(|v| v.is_finite()));
+}

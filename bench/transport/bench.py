@@ -16,7 +16,7 @@ import gymnasium as gym
 import numpy as np
 
 sys.path.insert(0, "client_py")
-from kinecorr_client import LocalServer, Session  # noqa: E402
+from kinecorr_client import KinecorrError, LocalServer, Session  # noqa: E402
 
 
 class NoOp(gym.Env):
@@ -54,6 +54,19 @@ def main():
     os.environ["KINECORR_BIN"] = args.kinecorr
     rows = []
     with LocalServer() as server:
+        # The floor: a request the server answers without any work (an undecodable one gets an
+        # error reply), through the same client path.
+        s = Session(server.endpoint, 1, seed=0)
+        times = []
+        for _ in range(3000):
+            t = time.perf_counter()
+            try:
+                s.request(s.key, b"\xff\xff\xff\xff")
+            except KinecorrError:
+                pass
+            times.append(time.perf_counter() - t)
+        s.close()
+        bare = 1e6 * statistics.median(times)
         for n in args.sizes:
             steps = max(10, 2000 // n)
             s = Session(server.endpoint, n, seed=0)
@@ -71,6 +84,7 @@ def main():
             rows.append((n, remote, local))
     anchor = async_overhead_us()
     print(f"gymnasium AsyncVectorEnv overhead (2 no-op workers, H1-sized spaces): {anchor:.0f} us per vector step")
+    print(f"bare round trip (a request answered with no work, same client path): {bare:.0f} us ({bare / anchor:.2f}x AsyncVectorEnv)")
     print("| envs per request | remote step (us) | in-process step (us) | remote throughput / in-process | overhead per request (us) | overhead / AsyncVectorEnv |")
     print("|---|---|---|---|---|---|")
     for n, remote, local in rows:

@@ -163,6 +163,34 @@ def test_a_vanished_clients_session_is_freed_after_its_lease(kinecorr_bin):
         s.close()
 
 
+def test_leases_expire_while_another_client_keeps_the_server_busy(kinecorr_bin):
+    import threading
+
+    with LocalServer("--max-sessions", "2", "--lease-s", "1", cwd=str(ROOT)) as two:
+        busy = Session(two.endpoint, 1)
+        gone = Session(two.endpoint, 1)
+        gone.zenoh.close()  # vanishes without closing its session
+        stop = threading.Event()
+
+        def keep_stepping():
+            zero = np.zeros((1, 19), np.float32)
+            while not stop.is_set():
+                busy.step(zero)
+
+        worker = threading.Thread(target=keep_stepping)
+        worker.start()
+        try:
+            with pytest.raises(KinecorrError) as e:
+                Session(two.endpoint, 1)
+            assert e.value.code == 7
+            time.sleep(2.5)
+            Session(two.endpoint, 1).close()  # the vanished client's slot was freed under load
+        finally:
+            stop.set()
+            worker.join()
+        busy.close()
+
+
 def test_a_killed_trainer_leaves_no_local_server_behind(kinecorr_bin):
     code = f"import sys; sys.path.insert(0, {str(ROOT / 'client_py')!r}); from kinecorr_client import LocalServer; s = LocalServer(); print(s.proc.pid, flush=True); import time; time.sleep(60)"
     child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)

@@ -2,8 +2,8 @@
 //! server (`kinecorr/<id>/**`, see `docs/protocol.md`); a liveliness token announces it.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use anyhow::{Context, Result, anyhow, bail};
@@ -104,7 +104,7 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         max_message_bytes: args.max_message_bytes,
         lease: Duration::from_secs_f64(args.lease_s),
     };
-    let mut service = Service::new(
+    let service = Service::new(
         Assets {
             task,
             task_toml,
@@ -125,13 +125,31 @@ pub fn run(args: &ServeArgs) -> Result<()> {
     let session = zenoh::open(config)
         .wait()
         .map_err(|e| anyhow!("opening Zenoh on {}: {e}", args.listen))?;
+    let capacity = service.capacity();
+    let service = Arc::new(Mutex::new(service));
+    // Requests are handled on Zenoh's receiving thread, in arrival order, one at a time: no hand-off
+    // to another thread, which is most of a small request's latency.
+    let handler = service.clone();
     let queryable = session
         .declare_queryable(keys::server(&args.id))
+        .callback(move |query| {
+            let bytes = query
+                .payload()
+                .map(|p| p.to_bytes().into_owned())
+                .unwrap_or_default();
+            let reply = handler
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .handle(&bytes);
+            if let Err(e) = query.reply(query.key_expr().clone(), reply).wait() {
+                tracing::warn!("reply failed: {e}");
+            }
+        })
         .wait()
         .map_err(|e| anyhow!("{e}"))?;
     let _token = session
         .liveliness()
-        .declare_token(keys::announce(&args.id, service.capacity()))
+        .declare_token(keys::announce(&args.id, capacity))
         .wait()
         .map_err(|e| anyhow!("{e}"))?;
     let stop = Arc::new(AtomicBool::new(false));
@@ -141,26 +159,10 @@ pub fn run(args: &ServeArgs) -> Result<()> {
     tracing::info!(listen = %args.listen, id = %args.id, "serving");
     // The readiness line scripts and tests wait for.
     println!("kinecorr: serving {} on {}", args.id, args.listen);
+    // Leases are checked every 200 ms, busy or not.
     while !stop.load(Ordering::SeqCst) {
-        match queryable.recv_timeout(Duration::from_millis(200)) {
-            Ok(Some(query)) => {
-                let bytes = query
-                    .payload()
-                    .map(|p| p.to_bytes().into_owned())
-                    .unwrap_or_default();
-                let reply = service.handle(&bytes);
-                if let Err(e) = query.reply(query.key_expr().clone(), reply).wait() {
-                    tracing::warn!("reply failed: {e}");
-                }
-            }
-            Ok(None) => {
-                service.expire();
-            }
-            Err(e) => {
-                tracing::error!("queryable closed: {e}");
-                break;
-            }
-        }
+        std::thread::sleep(Duration::from_millis(200));
+        service.lock().unwrap_or_else(|e| e.into_inner()).expire();
     }
     tracing::info!("shutting down");
     drop(queryable);

@@ -231,40 +231,69 @@ impl BatchEnv {
             final_observation: vec![0.0; n * obs],
             physics_error: vec![false; n],
         };
-        let results: Vec<Result<()>> = self
-            .envs
-            .par_iter_mut()
-            .zip(actions.par_chunks(a))
-            .zip(out.observation.par_chunks_mut(obs))
-            .zip(out.final_observation.par_chunks_mut(obs))
-            .zip(out.terms.par_chunks_mut(TERMS.len()))
-            .zip(out.reward.par_iter_mut())
-            .zip(
-                out.terminated
-                    .par_iter_mut()
-                    .zip(out.truncated.par_iter_mut())
-                    .zip(out.physics_error.par_iter_mut()),
-            )
-            .map(
-                |((((((env, action), o), f), terms), reward), ((term, trunc), err))| {
-                    let r = env.step(action);
-                    *reward = r.reward as f32;
-                    for (t, v) in terms.iter_mut().zip(r.terms) {
-                        *t = v as f32;
-                    }
-                    (*term, *trunc, *err) = (r.terminated, r.truncated, r.physics_error);
-                    if r.terminated || r.truncated {
-                        if !r.physics_error {
-                            env.observe(f);
-                        }
-                        env.reset(None, None)?;
-                    }
-                    env.observe(o);
-                    Ok(())
-                },
-            )
-            .collect();
+        let results: Vec<Result<()>> = if n == 1 {
+            // One env: stepped on this thread; handing it to the pool costs a thread wake-up
+            // (tens of microseconds) on every request.
+            vec![step_one(
+                &mut self.envs[0],
+                actions,
+                (
+                    &mut out.observation,
+                    &mut out.final_observation,
+                    &mut out.terms,
+                ),
+                (
+                    &mut out.reward[0],
+                    &mut out.terminated[0],
+                    &mut out.truncated[0],
+                    &mut out.physics_error[0],
+                ),
+            )]
+        } else {
+            self.envs
+                .par_iter_mut()
+                .zip(actions.par_chunks(a))
+                .zip(out.observation.par_chunks_mut(obs))
+                .zip(out.final_observation.par_chunks_mut(obs))
+                .zip(out.terms.par_chunks_mut(TERMS.len()))
+                .zip(out.reward.par_iter_mut())
+                .zip(
+                    out.terminated
+                        .par_iter_mut()
+                        .zip(out.truncated.par_iter_mut())
+                        .zip(out.physics_error.par_iter_mut()),
+                )
+                .map(
+                    |((((((env, action), o), f), terms), reward), ((term, trunc), err))| {
+                        step_one(env, action, (o, f, terms), (reward, term, trunc, err))
+                    },
+                )
+                .collect()
+        };
         results.into_iter().collect::<Result<()>>()?;
         Ok(out)
     }
+}
+
+/// Steps one env and writes its row of the output; resets it when its episode ended.
+fn step_one(
+    env: &mut Env,
+    action: &[f32],
+    (o, f, terms): (&mut [f32], &mut [f32], &mut [f32]),
+    (reward, term, trunc, err): (&mut f32, &mut bool, &mut bool, &mut bool),
+) -> Result<()> {
+    let r = env.step(action);
+    *reward = r.reward as f32;
+    for (t, v) in terms.iter_mut().zip(r.terms) {
+        *t = v as f32;
+    }
+    (*term, *trunc, *err) = (r.terminated, r.truncated, r.physics_error);
+    if r.terminated || r.truncated {
+        if !r.physics_error {
+            env.observe(f);
+        }
+        env.reset(None, None)?;
+    }
+    env.observe(o);
+    Ok(())
 }

@@ -127,8 +127,8 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         .map_err(|e| anyhow!("opening Zenoh on {}: {e}", args.listen))?;
     let capacity = service.capacity();
     let service = Arc::new(Mutex::new(service));
-    // Requests are handled on Zenoh's receiving thread, in arrival order, one at a time: no hand-off
-    // to another thread, which is most of a small request's latency.
+    // Requests are handled in the queryable's callback, in arrival order, one at a time (the
+    // lock), so the main thread is free to check leases on a clock, busy or idle.
     let handler = service.clone();
     let queryable = session
         .declare_queryable(keys::server(&args.id))

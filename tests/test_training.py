@@ -5,6 +5,7 @@ two tiny settings; and the bad inputs that must fail before any long work."""
 import json
 import subprocess
 import sys
+import time
 
 from conftest import ROOT
 
@@ -78,6 +79,26 @@ def test_the_sweep_trains_and_evaluates_each_setting_in_its_own_session(tmp_path
     sigma = json.loads((tmp_path / "out/sigma-1/metrics.json").read_text())["reward_per_step"]
     assert alive > 0.5 > sigma
     assert "| sigma-1 |" in (tmp_path / "out/sweep.md").read_text()
+
+
+def test_one_trainer_uses_every_server_announced_at_a_router(tmp_path, kinecorr_bin):
+    from kinecorr_client import LocalRouter, LocalServer, discover
+
+    with LocalRouter() as router:
+        with LocalServer("--id", "a", "--connect", router.endpoint, cwd=str(ROOT)) as a, LocalServer("--id", "b", "--connect", router.endpoint, cwd=str(ROOT)) as b:
+            deadline = time.monotonic() + 10
+            while len(discover(router.endpoint)) < 2 and time.monotonic() < deadline:
+                time.sleep(0.2)
+            cfg = tmp_path / "router.toml"
+            cfg.write_text(f'[env]\nnum_envs = 4\nendpoints = ["{router.endpoint}"]\ndiscover = true\n')
+            out = run("train.py", "--config", str(cfg), "--iterations", "1", "--log-dir", str(tmp_path / "run"), "--no-eval")
+            assert out.returncode == 0, out.stderr[-3000:]
+            assert (tmp_path / "run/model_0.pt").exists()
+            for server in (a, b):
+                assert "session opened" in server.log_tail(20000) and "envs=2" in server.log_tail(20000), "two envs on each server"
+    cfg.write_text('[env]\nnum_envs = 4\ndiscover = true\n')
+    out = run("train.py", "--config", str(cfg), "--iterations", "1", "--log-dir", str(tmp_path / "bad"))
+    assert out.returncode != 0 and "env.discover needs exactly one endpoint" in out.stderr
 
 
 def test_bad_inputs_fail_before_training(tmp_path, kinecorr_bin):

@@ -78,11 +78,18 @@ def make_env(c: dict, num_envs: int | None = None, seed: int | None = None, endp
 
     e = c["env"]
     endpoint = endpoint or e["endpoints"] or None
+    servers = None
+    if e["discover"]:
+        if not isinstance(endpoint, str) and (endpoint is None or len(endpoint) != 1):
+            raise SystemExit(f"env.discover needs exactly one endpoint (the router), not {endpoint}")
+        endpoint, servers = (endpoint if isinstance(endpoint, str) else endpoint[0]), "discover"
     try:
         return RslRlVecEnv(num_envs or e["num_envs"], endpoint=endpoint, seed=e["seed"] if seed is None else seed, task_overrides=e["task_overrides"],
-                           device=c["runner"]["device"], server_args=("--config", str(TASK_CONFIG)))
+                           device=c["runner"]["device"], server_args=("--config", str(TASK_CONFIG)), servers=servers)
     except KinecorrTimeout as err:
         raise SystemExit(f"cannot reach the server at {endpoint}: {err}")
+    except ValueError as err:
+        raise SystemExit(f"env: {err}")
 
 
 def make_runner(env, c: dict, log_dir=None):

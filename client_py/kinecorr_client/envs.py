@@ -122,7 +122,6 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         # Env j of the whole batch keeps seed + j wherever it lives.
         offsets = np.concatenate([[0], np.cumsum(shares)[:-1]]).astype(int)
         self._remotes = [_Remote(e, n, seed + int(o), task_overrides, server_args, server_id=i) for (e, i), n, o in zip(targets, shares, offsets)]
-        self.servers = [f"{i}@{e}" for e, i in targets]
         self._pool = ThreadPoolExecutor(max_workers=len(self._remotes)) if len(self._remotes) > 1 else None
         s = self._remotes[0].session
         self.num_envs = num_envs

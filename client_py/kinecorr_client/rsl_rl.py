@@ -14,10 +14,11 @@ from .envs import RemoteVecEnv
 
 
 class RslRlVecEnv(VecEnv):
-    """`num_envs` H1 imitation envs on one or more servers (`endpoint`: a string or a list)."""
+    """`num_envs` H1 imitation envs on one or more servers (`endpoint`: a string or a list;
+    `servers`: ids behind one router endpoint, or "discover")."""
 
-    def __init__(self, num_envs: int, endpoint=None, seed: int = 0, task_overrides: str = "", device: str = "cpu", server_args: tuple = ()):
-        self.vec = RemoteVecEnv(num_envs=num_envs, endpoint=endpoint, seed=seed, task_overrides=task_overrides, server_args=server_args)
+    def __init__(self, num_envs: int, endpoint=None, seed: int = 0, task_overrides: str = "", device: str = "cpu", server_args: tuple = (), servers=None):
+        self.vec = RemoteVecEnv(num_envs=num_envs, endpoint=endpoint, seed=seed, task_overrides=task_overrides, server_args=server_args, servers=servers)
         self.num_envs = num_envs
         self.num_actions = self.vec.single_action_space.shape[0]
         session = self.vec._remotes[0].session

@@ -64,6 +64,7 @@ pub fn run(args: &ServeArgs) -> Result<()> {
                 .unwrap_or_else(|_| "info,zenoh=warn".into()),
         )
         .with_writer(std::io::stderr)
+        .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
     if !(args.lease_s.is_finite() && args.lease_s > 0.0) {
         bail!("--lease-s {}: expected a finite value > 0", args.lease_s);

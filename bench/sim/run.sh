@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Throughput of the batched H1 imitation task (rapier, reward and observations included) on 1 and
 # 2 threads, next to MuJoCo stepping the same H1 with the same PD at 50 Hz, in one run:
-#   (a) MuJoCo at its H1 default (dt 0.002 x 10) vs Kinecorr at its configured dt (0.005 x 4);
-#   (b) MuJoCo at Kinecorr's dt (0.005 x 4): the raw physics gap.
+#   (a) MuJoCo at its H1 default (dt 0.002 x 10) vs Kinecorr as configured (0.02 s steps in 4
+#       solver substeps, the largest that passes the time-step test);
+#   (b) MuJoCo at Kinecorr's integration step (0.005 x 4 per control step): the raw physics gap.
 # Usage: bash bench/sim/run.sh [envs (16)] [seconds per measurement (3)]
 source "$(dirname "${BASH_SOURCE[0]}")/../../scripts/env.sh"
 cd "$KINECORR_ROOT"
@@ -23,9 +24,9 @@ k = json.load(open(f"{d}/sim-kinecorr.json"))
 a = json.load(open(f"{d}/sim-mujoco-default.json"))
 b = json.load(open(f"{d}/sim-mujoco-same-dt.json"))
 one, two = k["env_steps_per_s_1_threads"], k["env_steps_per_s_2_threads"]
-print(f"Kinecorr ({k['envs']} envs, dt {k['dt']} x {k['decimation']}): {one:.0f} env-steps/s on 1 thread, {two:.0f} on 2 ({two / one:.2f}x)")
+print(f"Kinecorr ({k['envs']} envs, dt {k['dt']} x {k['decimation']} in {k['substeps']} substeps): {one:.0f} env-steps/s on 1 thread, {two:.0f} on 2 ({two / one:.2f}x)")
 print(f"MuJoCo {a['mujoco']} dt {a['dt']} x {a['substeps']} (its H1 default): {a['env_steps_per_s']:.0f} env-steps/s on 1 thread")
-print(f"MuJoCo dt {b['dt']} x {b['substeps']} (Kinecorr's dt): {b['env_steps_per_s']:.0f} env-steps/s on 1 thread")
+print(f"MuJoCo dt {b['dt']} x {b['substeps']} (Kinecorr's 5 ms solver step): {b['env_steps_per_s']:.0f} env-steps/s on 1 thread")
 print(f"(a) what users run, per core: Kinecorr / MuJoCo = {one / a['env_steps_per_s']:.2f}x")
 print(f"(b) same time step, per core: Kinecorr / MuJoCo = {one / b['env_steps_per_s']:.2f}x")
 print(f"one step (1 env, 1 thread): {k['step_us']:.0f} us in all; physics {k['physics_us']:.0f} us, observation {k['observation_us']:.1f} us, "

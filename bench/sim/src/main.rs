@@ -176,5 +176,6 @@ fn main() {
     report.insert("envs".into(), envs.into());
     report.insert("dt".into(), cfg.physics.dt.into());
     report.insert("decimation".into(), cfg.physics.decimation.into());
+    report.insert("substeps".into(), cfg.physics.substeps.into());
     println!("{}", serde_json::Value::Object(report));
 }

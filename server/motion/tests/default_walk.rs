@@ -231,18 +231,32 @@ fn upright_weight_keeps_the_robot_base_upright_at_a_small_cost_in_residual() {
     let tilt_and_residual = |upright_weight: f64| {
         let mut rc = cfg.retarget.clone();
         rc.upright_weight = upright_weight;
-        let t = Retargeter::new(&cal, rc).unwrap().run(&m, 50.0, 1.2).unwrap();
+        let t = Retargeter::new(&cal, rc)
+            .unwrap()
+            .run(&m, 50.0, 1.2)
+            .unwrap();
         let n = t.len() as f64;
         let tilt = (0..t.len())
-            .map(|k| (t.configuration(k).base.rotation * nalgebra::Vector3::z()).z.clamp(-1.0, 1.0).acos().to_degrees())
+            .map(|k| {
+                (t.configuration(k).base.rotation * nalgebra::Vector3::z())
+                    .z
+                    .clamp(-1.0, 1.0)
+                    .acos()
+                    .to_degrees()
+            })
             .sum::<f64>()
             / n;
         (tilt, t.residual_cm.iter().sum::<f64>() / n)
     };
     let (free_tilt, free_cm) = tilt_and_residual(0.0);
     let (tilt, cm) = tilt_and_residual(cfg.retarget.upright_weight);
-    println!("mean base tilt {free_tilt:.1} deg -> {tilt:.1} deg; residual {free_cm:.2} -> {cm:.2} cm");
-    assert!(cfg.retarget.upright_weight > 0.0, "the H1 walk keeps the base upright");
+    println!(
+        "mean base tilt {free_tilt:.1} deg -> {tilt:.1} deg; residual {free_cm:.2} -> {cm:.2} cm"
+    );
+    assert!(
+        cfg.retarget.upright_weight > 0.0,
+        "the H1 walk keeps the base upright"
+    );
     assert!(tilt < 0.5 * free_tilt, "{tilt} vs {free_tilt}");
     assert!(cm < free_cm + 2.0, "{cm} vs {free_cm}");
 }

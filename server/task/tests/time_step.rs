@@ -1,6 +1,7 @@
-//! The physics time step, found by test: the largest candidate at which H1 still stands 20 s with
-//! the stiff set (drift under 3 cm) and its PD motors track the retargeted walk (mean joint error
-//! under 0.01 rad over 1 s) is the configured 0.005 s; 0.01 s already drifts tens of centimetres.
+//! The physics time step, found by test: the configured rapier step (0.02 s, one per 50 Hz control
+//! step, in 4 solver substeps) is the largest at which H1 still stands 20 s with the stiff set
+//! (drift under 3 cm) and its PD motors track the retargeted walk (mean joint error under 0.01 rad
+//! over 1 s); with fewer substeps per step, or twice the step for the same substeps, it drifts.
 
 use std::path::PathBuf;
 
@@ -14,9 +15,11 @@ fn root() -> PathBuf {
     PathBuf::from(&std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test")).join("../..")
 }
 
-/// (standing drift in m, mean tracking error in rad) at time step `dt` (50 Hz control).
+/// (standing drift in m, mean tracking error in rad) at time step `dt` in `substeps` solver
+/// substeps (50 Hz control).
 fn measure(
     dt: f64,
+    substeps: usize,
     model: &KinematicModel,
     urdf: &urdf_rs::Robot,
     reference: &Reference,
@@ -24,6 +27,7 @@ fn measure(
     let mut cfg = PhysicsConfig::stand();
     cfg.dt = dt;
     cfg.decimation = (0.02 / dt).round() as usize;
+    cfg.substeps = substeps;
     let mut stand = model.zero_configuration();
     for side in ["left", "right"] {
         model
@@ -77,20 +81,27 @@ fn the_largest_time_step_that_stands_and_tracks_is_the_configured_one() {
     let reference = Reference::build(&motion, model.clone(), &rc, 50.0, 60).unwrap();
     let configured = TaskConfig::from_file(root().join("configs/h1_imitation.toml"))
         .unwrap()
-        .physics
-        .dt;
-    let passes = |dt: f64| {
-        let (drift, tracking) = measure(dt, &model, &urdf, &reference);
-        println!("dt {dt}: standing drift {drift:.3} m, tracking error {tracking:.4} rad");
+        .physics;
+    let passes = |dt: f64, substeps: usize| {
+        let (drift, tracking) = measure(dt, substeps, &model, &urdf, &reference);
+        println!(
+            "dt {dt} in {substeps} substeps: standing drift {drift:.3} m, tracking error {tracking:.4} rad"
+        );
         drift < 0.03 && tracking < 0.01
     };
+    let (dt, substeps) = (configured.dt, configured.substeps);
     assert!(
-        passes(configured),
-        "the configured dt {configured} must pass"
+        passes(dt, substeps),
+        "the configured dt {dt} in {substeps} substeps must pass"
     );
     assert!(
-        !passes(2.0 * configured),
-        "a larger dt ({}) passes too: raise the configured dt",
-        2.0 * configured
+        !passes(dt, substeps - 1),
+        "dt {dt} passes with {} substeps too: use fewer",
+        substeps - 1
+    );
+    assert!(
+        !passes(dt / substeps as f64 * 2.0, 1),
+        "a single solver step of {} s passes: lower the substeps",
+        dt / substeps as f64 * 2.0
     );
 }

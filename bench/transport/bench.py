@@ -68,7 +68,7 @@ def main():
         s.close()
         bare = 1e6 * statistics.median(times)
         for n in args.sizes:
-            steps = max(10, 2000 // n)
+            steps = max(100, 4000 // n)  # enough for a stable median on a noisy machine
             s = Session(server.endpoint, n, seed=0)
             zero = np.zeros((n, 19), np.float32)
             for _ in range(3):

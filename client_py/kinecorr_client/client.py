@@ -19,7 +19,10 @@ def zenoh_session(endpoint: str) -> "zenoh.Session":
     conf.insert_json5("listen/endpoints", "[]")
     conf.insert_json5("scouting/multicast/enabled", "false")
     conf.insert_json5("scouting/gossip/enabled", "false")
-    return zenoh.open(conf)
+    try:
+        return zenoh.open(conf)
+    except zenoh.ZError as e:  # a Zenoh client fails at once when nothing listens there
+        raise KinecorrTimeout(f"cannot connect to {endpoint}: nothing answers there ({e})") from None
 
 
 def discover(endpoint: str, timeout: float = 2.0) -> dict[str, int]:

@@ -261,36 +261,25 @@ impl Env {
         let stepped = self.world.step();
         self.frame += 1;
         self.steps += 1;
-        if !stepped {
-            return StepResult {
-                reward: 0.0,
-                terms: [0.0; TERMS.len()],
-                terminated: true,
-                truncated: false,
-                physics_error: true,
-            };
+        if stepped {
+            self.state = self.world.state();
         }
-        self.state = self.world.state();
-        let finite = self
-            .state
-            .config
-            .q
-            .iter()
-            .chain(&self.state.joint_velocities)
-            .all(|v| v.is_finite())
-            && self
-                .state
-                .config
+        let s = &self.state;
+        let finite = stepped
+            && s.config
+                .q
+                .iter()
+                .chain(&s.joint_velocities)
+                .all(|v| v.is_finite())
+            && s.config
                 .base
                 .translation
                 .vector
                 .iter()
                 .all(|v| v.is_finite())
-            && self
-                .state
-                .base_linear_velocity
+            && s.base_linear_velocity
                 .iter()
-                .chain(self.state.base_angular_velocity.iter())
+                .chain(s.base_angular_velocity.iter())
                 .all(|v| v.is_finite());
         if !finite {
             return StepResult {

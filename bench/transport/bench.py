@@ -30,17 +30,30 @@ class NoOp(gym.Env):
         return np.zeros(159, np.float32), 0.0, False, False, {}
 
 
+def median_us(fn, reps: int) -> float:
+    """Median wall time of `fn()` over `reps` calls, microseconds."""
+    times = []
+    for _ in range(reps):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return 1e6 * statistics.median(times)
+
+
 def async_overhead_us(workers=2, steps=2000):
     v = gym.vector.AsyncVectorEnv([NoOp for _ in range(workers)], shared_memory=True)
     v.reset()
     a = np.zeros((workers, 19), np.float32)
-    times = []
-    for _ in range(steps):
-        t = time.perf_counter()
-        v.step(a)
-        times.append(time.perf_counter() - t)
+    us = median_us(lambda: v.step(a), steps)
     v.close()
-    return 1e6 * statistics.median(times)
+    return us
+
+
+def undecodable(session) -> None:
+    try:
+        session.request(session.key, b"\xff\xff\xff\xff")
+    except KinecorrError:
+        pass
 
 
 def main():
@@ -57,29 +70,16 @@ def main():
         # The floor: a request the server answers without any work (an undecodable one gets an
         # error reply), through the same client path.
         s = Session(server.endpoint, 1, seed=0)
-        times = []
-        for _ in range(3000):
-            t = time.perf_counter()
-            try:
-                s.request(s.key, b"\xff\xff\xff\xff")
-            except KinecorrError:
-                pass
-            times.append(time.perf_counter() - t)
+        bare = median_us(lambda: undecodable(s), 3000)
         s.close()
-        bare = 1e6 * statistics.median(times)
         for n in args.sizes:
             steps = max(100, 4000 // n)  # enough for a stable median on a noisy machine
             s = Session(server.endpoint, n, seed=0)
             zero = np.zeros((n, 19), np.float32)
             for _ in range(3):
                 s.step(zero)
-            times = []
-            for _ in range(steps):
-                t = time.perf_counter()
-                s.step(zero)
-                times.append(time.perf_counter() - t)
+            remote = median_us(lambda: s.step(zero), steps)
             s.close()
-            remote = 1e6 * statistics.median(times)
             local = json.loads(subprocess.run([args.bench_sim, args.motion_dir, "inprocess", str(n), str(steps)], capture_output=True, text=True, check=True).stdout)["median_step_us"]
             rows.append((n, remote, local))
     anchor = async_overhead_us()

@@ -231,45 +231,26 @@ impl BatchEnv {
             final_observation: vec![0.0; n * obs],
             physics_error: vec![false; n],
         };
-        let results: Vec<Result<()>> = if n == 1 {
-            // One env: stepped on this thread; handing it to the pool costs a thread wake-up
-            // (tens of microseconds) on every request.
-            vec![step_one(
-                &mut self.envs[0],
-                actions,
-                (
-                    &mut out.observation,
-                    &mut out.final_observation,
-                    &mut out.terms,
-                ),
-                (
-                    &mut out.reward[0],
-                    &mut out.terminated[0],
-                    &mut out.truncated[0],
-                    &mut out.physics_error[0],
-                ),
-            )]
-        } else {
-            self.envs
-                .par_iter_mut()
-                .zip(actions.par_chunks(a))
-                .zip(out.observation.par_chunks_mut(obs))
-                .zip(out.final_observation.par_chunks_mut(obs))
-                .zip(out.terms.par_chunks_mut(TERMS.len()))
-                .zip(out.reward.par_iter_mut())
-                .zip(
-                    out.terminated
-                        .par_iter_mut()
-                        .zip(out.truncated.par_iter_mut())
-                        .zip(out.physics_error.par_iter_mut()),
-                )
-                .map(
-                    |((((((env, action), o), f), terms), reward), ((term, trunc), err))| {
-                        step_one(env, action, (o, f, terms), (reward, term, trunc, err))
-                    },
-                )
-                .collect()
-        };
+        let results: Vec<Result<()>> = self
+            .envs
+            .par_iter_mut()
+            .zip(actions.par_chunks(a))
+            .zip(out.observation.par_chunks_mut(obs))
+            .zip(out.final_observation.par_chunks_mut(obs))
+            .zip(out.terms.par_chunks_mut(TERMS.len()))
+            .zip(out.reward.par_iter_mut())
+            .zip(
+                out.terminated
+                    .par_iter_mut()
+                    .zip(out.truncated.par_iter_mut())
+                    .zip(out.physics_error.par_iter_mut()),
+            )
+            .map(
+                |((((((env, action), o), f), terms), reward), ((term, trunc), err))| {
+                    step_one(env, action, (o, f, terms), (reward, term, trunc, err))
+                },
+            )
+            .collect();
         results.into_iter().collect::<Result<()>>()?;
         Ok(out)
     }

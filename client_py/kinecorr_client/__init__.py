@@ -6,7 +6,7 @@ Importing it registers `kinecorr/H1Imitation-v0` with Gymnasium (`gym.make("kine
 import gymnasium as gym
 
 from .client import KinecorrTimeout, Session, discover
-from .protocol import KinecorrError
+from .protocol import KinecorrError, ProtocolError
 from .server import LocalRouter, LocalServer
 
 if "kinecorr/H1Imitation-v0" not in gym.registry:
@@ -16,4 +16,4 @@ if "kinecorr/H1Imitation-v0" not in gym.registry:
         vector_entry_point="kinecorr_client.envs:RemoteVecEnv",
     )
 
-__all__ = ["KinecorrError", "KinecorrTimeout", "LocalRouter", "LocalServer", "Session", "discover"]
+__all__ = ["KinecorrError", "ProtocolError", "KinecorrTimeout", "LocalRouter", "LocalServer", "Session", "discover"]

@@ -57,55 +57,90 @@ def inspect_request(session: int, client: int, envs=()) -> bytes:
     return struct.pack("<IQQQ", INSPECT, session, client, e.size) + e.tobytes()
 
 
+STEPPED_FIELDS = (("observation", "<f4"), ("reward", "<f4"), ("terms", "<f4"), ("terminated", "u1"), ("truncated", "u1"), ("final_observation", "<f4"))
 INSPECTED_FIELDS = (("envs", "<u4"), ("steps", "<u4"), ("frame", "<u4"), ("base", "<f4"), ("q", "<f4"), ("d_c", "<f4"), ("reference_base", "<f4"),
                     ("robot_nodes", "<f4"), ("reference_nodes", "<f4"), ("robot_edges", "<u4"), ("reference_edges", "<u4"), ("pairs", "<u4"))
 
 
-class _Reader:
-    def __init__(self, data: bytes):
-        self.data, self.at = memoryview(data), 0
+class ProtocolError(ValueError):
+    """A reply that does not decode: names the field, what it found and what it expected."""
 
-    def unpack(self, fmt: str):
+
+class _Reader:
+    """Reads a reply; every length is checked against the bytes left before anything is read."""
+
+    def __init__(self, data: bytes, message: str = "reply"):
+        self.data, self.at, self.message = memoryview(data), 0, message
+
+    def fail(self, field: str, what: str):
+        raise ProtocolError(f"{self.message}.{field}: {what}")
+
+    def unpack(self, fmt: str, field: str):
+        size = struct.calcsize(fmt)
+        if size > len(self.data) - self.at:
+            self.fail(field, f"needs {size} bytes at byte {self.at}; the reply has {len(self.data) - self.at} left")
         v = struct.unpack_from(fmt, self.data, self.at)
-        self.at += struct.calcsize(fmt)
+        self.at += size
         return v
 
-    def array(self, dtype: str) -> np.ndarray:
-        (n,) = self.unpack("<Q")
-        a = np.frombuffer(self.data, dtype=dtype, count=n, offset=self.at)
+    def length(self, field: str, item_bytes: int) -> int:
+        at = self.at
+        (n,) = self.unpack("<Q", field)
+        left = len(self.data) - self.at
+        if n * item_bytes > left:
+            self.fail(field, f"length {n} at byte {at} needs at least {n * item_bytes} bytes; the reply has {left} left")
+        return n
+
+    def array(self, dtype: str, field: str) -> np.ndarray:
+        dt = np.dtype(dtype)
+        n = self.length(field, dt.itemsize)
+        a = np.frombuffer(self.data, dtype=dt, count=n, offset=self.at)
         self.at += a.nbytes
         return a
 
-    def string(self) -> str:
-        (n,) = self.unpack("<Q")
-        s = bytes(self.data[self.at : self.at + n]).decode()
+    def string(self, field: str) -> str:
+        n = self.length(field, 1)
+        raw = bytes(self.data[self.at : self.at + n])
+        try:
+            s = raw.decode()
+        except UnicodeDecodeError as e:
+            self.fail(field, f"the string at byte {self.at} is not UTF-8 ({e.reason})")
         self.at += n
         return s
 
 
+_REPLY_NAMES = {OPENED: "Opened", STEPPED: "Stepped", OBSERVATIONS: "Observations", CLOSED: "Closed", ERROR: "Error", INSPECTED: "Inspected"}
+
+
 def decode_reply(data: bytes) -> tuple[int, dict]:
-    """Returns (tag, fields); an error reply raises KinecorrError."""
+    """Returns (tag, fields); an error reply raises KinecorrError, undecodable bytes ProtocolError."""
     r = _Reader(data)
-    (tag,) = r.unpack("<I")
+    (tag,) = r.unpack("<I", "tag")
+    if tag not in _REPLY_NAMES:
+        raise ProtocolError(f"reply tag {tag}; expected 0 to 5 ({', '.join(_REPLY_NAMES.values())})")
+    r.message = _REPLY_NAMES[tag]
     if tag == OPENED:
-        session, num_envs, obs, act, steps, control_dt = r.unpack("<QIIIId")
-        (n_terms,) = r.unpack("<Q")
-        terms = [r.string() for _ in range(n_terms)]
-        (lease,) = r.unpack("<d")
-        fields = dict(session=session, num_envs=num_envs, observation_size=obs, action_size=act, episode_steps=steps, control_dt=control_dt, terms=terms, lease_s=lease, observation=r.array("<f4"))
+        session, num_envs, obs, act, steps, control_dt = r.unpack("<QIIIId", "session to control_dt")
+        n_terms = r.length("terms", 8)
+        terms = [r.string("terms") for _ in range(n_terms)]
+        (lease,) = r.unpack("<d", "lease_s")
+        fields = dict(session=session, num_envs=num_envs, observation_size=obs, action_size=act, episode_steps=steps, control_dt=control_dt, terms=terms, lease_s=lease, observation=r.array("<f4", "observation"))
     elif tag == STEPPED:
-        fields = dict(observation=r.array("<f4"), reward=r.array("<f4"), terms=r.array("<f4"), terminated=r.array("u1"), truncated=r.array("u1"), final_observation=r.array("<f4"))
+        fields = {name: r.array(dtype, name) for name, dtype in STEPPED_FIELDS}
     elif tag == OBSERVATIONS:
-        fields = dict(observation=r.array("<f4"))
+        fields = dict(observation=r.array("<f4", "observation"))
     elif tag == CLOSED:
         fields = {}
     elif tag == INSPECTED:
-        fields = {name: r.array(dtype) for name, dtype in INSPECTED_FIELDS}
-    elif tag == ERROR:
-        code, fatal = r.unpack("<I?")
-        raise KinecorrError(code, fatal, r.string())
+        fields = {name: r.array(dtype, name) for name, dtype in INSPECTED_FIELDS}
     else:
-        raise ValueError(f"unknown reply tag {tag}")
+        code, fatal = r.unpack("<IB", "code and fatal")
+        if fatal > 1:
+            r.fail("fatal", f"a bool is 0 or 1, not {fatal}")
+        message = r.string("message")
+        if r.at != len(data):
+            raise ProtocolError(f"Error: {len(data) - r.at} trailing bytes after the message")
+        raise KinecorrError(code, bool(fatal), message)
     if r.at != len(data):
-        raise ValueError(f"{len(data) - r.at} trailing bytes in reply")
+        raise ProtocolError(f"{r.message}: {len(data) - r.at} trailing bytes after the message")
     return tag, fields

@@ -7,13 +7,9 @@ use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use anyhow::{Context, Result, anyhow, bail};
-use kinecorr_correspondence::KinematicModel;
-use kinecorr_motion::RetargetingConfig;
 use kinecorr_protocol::keys;
-use kinecorr_task::TaskConfig;
 use zenoh::Wait;
 
-use crate::embodiment_file::{self, Source};
 use crate::service::{Assets, Limits, Service};
 
 /// Arguments of `kinecorr serve`.
@@ -83,39 +79,18 @@ pub fn run(args: &ServeArgs) -> Result<()> {
     if args.max_sessions == 0 || args.max_envs == 0 {
         bail!("--max-sessions and --max-envs must be at least 1");
     }
-    let text = std::fs::read_to_string(&args.config)
-        .with_context(|| format!("reading {}", args.config.display()))?;
-    let task = TaskConfig::from_toml_str(&text, &args.config.display().to_string())?;
-    let task_toml: toml::Table = toml::from_str(&text)?;
-    let retargeting = RetargetingConfig::from_file(&args.retarget_config)?;
     let motion_path = args
         .motion
         .clone()
         .unwrap_or_else(|| crate::retarget_cmd::default_motion_dir().join("humanoid3d_walk.txt"));
-    let Source::Motion(motion) = embodiment_file::read(&motion_path, None, &retargeting.bvh)?
-    else {
-        bail!("{} is not a motion", motion_path.display());
-    };
-    let model = KinematicModel::from_urdf_file(&args.robot)?;
-    let urdf =
-        urdf_rs::read_file(&args.robot).map_err(|e| anyhow!("{}: {e}", args.robot.display()))?;
+    let assets = Assets::load(&args.config, &args.retarget_config, &args.robot, &motion_path)?;
     let limits = Limits {
         max_sessions: args.max_sessions,
         max_envs_per_session: args.max_envs,
         max_message_bytes: args.max_message_bytes,
         lease: Duration::from_secs_f64(args.lease_s),
     };
-    let service = Service::new(
-        Assets {
-            task,
-            task_toml,
-            motion,
-            model,
-            urdf,
-            retargeting,
-        },
-        limits,
-    );
+    let service = Service::new(assets, limits);
 
     let config = crate::zenoh_net::config(
         "peer",

@@ -3,14 +3,18 @@
 //! Zenoh; `serve_cmd` wires it to a queryable.
 
 use std::collections::HashMap;
+use std::path::Path;
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
+use anyhow::{Context, anyhow, bail};
 use kinecorr_correspondence::KinematicModel;
 use kinecorr_motion::{Motion, RetargetingConfig};
 use kinecorr_protocol::{
     self as protocol, ErrorReply, Inspected, Observations, Opened, Reply, Request, Stepped, codes,
 };
-use kinecorr_task::{BatchEnv, TERMS, TaskConfig};
+use crate::embodiment_file::{self, Source};
+use kinecorr_task::{BatchEnv, TERMS, TaskConfig, reference::Reference};
 
 /// Server limits.
 #[derive(Clone, Debug)]
@@ -41,6 +45,39 @@ pub struct Assets {
     pub retargeting: RetargetingConfig,
 }
 
+/// References kept beyond those open sessions use.
+const MAX_CACHED_REFERENCES: usize = 8;
+
+impl Assets {
+    /// Reads the task config, retargeting settings, robot and clip from files.
+    pub fn load(
+        config: &Path,
+        retarget_config: &Path,
+        robot: &Path,
+        motion: &Path,
+    ) -> anyhow::Result<Self> {
+        let text = std::fs::read_to_string(config)
+            .with_context(|| format!("reading {}", config.display()))?;
+        let task = TaskConfig::from_toml_str(&text, &config.display().to_string())?;
+        let task_toml: toml::Table = toml::from_str(&text)?;
+        let retargeting = RetargetingConfig::from_file(retarget_config)?;
+        let Source::Motion(motion_clip) = embodiment_file::read(motion, None, &retargeting.bvh)?
+        else {
+            bail!("{} is not a motion", motion.display());
+        };
+        let model = KinematicModel::from_urdf_file(robot)?;
+        let urdf = urdf_rs::read_file(robot).map_err(|e| anyhow!("{}: {e}", robot.display()))?;
+        Ok(Self {
+            task,
+            task_toml,
+            motion: motion_clip,
+            model,
+            urdf,
+            retargeting,
+        })
+    }
+}
+
 struct Session {
     client: u64,
     batch: BatchEnv,
@@ -53,6 +90,9 @@ pub struct Service {
     limits: Limits,
     sessions: HashMap<u64, Session>,
     next_id: u64,
+    /// Calibrated, retargeted references by [`BatchEnv::reference_key`]: built once, shared by
+    /// every session whose config gives the same key.
+    references: HashMap<(u64, usize), Arc<Reference>>,
 }
 
 fn error(code: u32, fatal: bool, message: impl Into<String>) -> Reply {
@@ -60,6 +100,16 @@ fn error(code: u32, fatal: bool, message: impl Into<String>) -> Reply {
         code,
         fatal,
         message: message.into(),
+    })
+}
+
+/// Runs `f`, turning a panic into its message.
+pub fn contain_panics<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|p| {
+        p.downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| p.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic with no message".into())
     })
 }
 
@@ -127,6 +177,7 @@ impl Service {
             limits,
             sessions: HashMap::new(),
             next_id: 1,
+            references: HashMap::new(),
         }
     }
 
@@ -152,9 +203,31 @@ impl Service {
         gone
     }
 
-    /// Handles one request's bytes; always returns a reply's bytes.
+    /// Handles one request's bytes; always returns a reply's bytes. A panic while handling is
+    /// caught here and answered with a fatal internal error: the session the request named (its
+    /// state may be half-updated) is closed, every other session is untouched.
     pub fn handle(&mut self, bytes: &[u8]) -> Vec<u8> {
-        protocol::encode(&self.reply(bytes))
+        self.handle_with(bytes, Self::reply)
+    }
+
+    /// [`Self::handle`] with another request handler (tests give one that panics).
+    pub fn handle_with(&mut self, bytes: &[u8], reply: fn(&mut Self, &[u8]) -> Reply) -> Vec<u8> {
+        let reply = contain_panics(|| reply(self, bytes)).unwrap_or_else(|panic| {
+            let session = protocol::decode_bounded::<Request>(bytes, self.limits.max_message_bytes)
+                .ok()
+                .and_then(|r| r.session());
+            if let Some(id) = session {
+                self.sessions.remove(&id);
+            }
+            tracing::error!(?session, "request handling panicked: {panic}");
+            let closed = if session.is_some() { "; the session is closed" } else { "" };
+            error(
+                codes::INTERNAL,
+                true,
+                format!("the server failed on this request ({panic}){closed}"),
+            )
+        });
+        protocol::encode(&reply)
     }
 
     fn reply(&mut self, bytes: &[u8]) -> Reply {
@@ -169,7 +242,7 @@ impl Service {
                 ),
             );
         }
-        let request: Request = match protocol::decode(bytes) {
+        let request: Request = match protocol::decode_bounded(bytes, self.limits.max_message_bytes) {
             Ok(r) => r,
             Err(e) => {
                 return error(
@@ -325,9 +398,26 @@ impl Service {
             }
         };
         let a = &self.assets;
-        let batch = match BatchEnv::new(
+        let key = BatchEnv::reference_key(&task, &a.motion);
+        let reference = match self.references.get(&key) {
+            Some(r) => r.clone(),
+            None => match task
+                .validate()
+                .and_then(|()| BatchEnv::build_reference(&task, &a.motion, &a.model, &a.retargeting))
+            {
+                Ok(r) => {
+                    // Keep the cache small: forget references no open session uses.
+                    if self.references.len() >= MAX_CACHED_REFERENCES {
+                        self.references.retain(|_, r| Arc::strong_count(r) > 1);
+                    }
+                    self.references.entry(key).or_insert(Arc::new(r)).clone()
+                }
+                Err(e) => return error(codes::BAD_REQUEST, false, e.to_string()),
+            },
+        };
+        let batch = match BatchEnv::with_reference(
             task,
-            &a.motion,
+            reference,
             a.model.clone(),
             a.urdf.clone(),
             &a.retargeting,
@@ -366,5 +456,215 @@ impl Service {
             },
         );
         Reply::Opened(opened)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! The service on encoded bytes, with the real task (rapier worlds, the default walk): bad
+    //! bytes of every kind get an error reply and leave every session as it was.
+
+    use std::path::PathBuf;
+
+    use kinecorr_protocol::{Close, Open, Step};
+
+    use super::*;
+
+    fn root() -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+    }
+
+    fn service(max_envs_per_session: usize) -> Service {
+        let r = root();
+        let assets = Assets::load(
+            &r.join("configs/h1_imitation.toml"),
+            &r.join("configs/retarget.toml"),
+            &r.join("configs/robots/h1.urdf"),
+            &crate::retarget_cmd::default_motion_dir().join("humanoid3d_walk.txt"),
+        )
+        .expect("the shipped configs and the default walk (scripts/test.sh fetches it)");
+        Service::new(
+            assets,
+            Limits {
+                max_sessions: 4,
+                max_envs_per_session,
+                max_message_bytes: 1 << 16,
+                lease: Duration::from_secs(600),
+            },
+        )
+    }
+
+    fn golden() -> Vec<(String, Vec<u8>)> {
+        let text = std::fs::read_to_string(root().join("tests/golden/protocol.json")).unwrap();
+        let map: std::collections::BTreeMap<String, String> = serde_json::from_str(&text).unwrap();
+        map.into_iter()
+            .map(|(name, hex)| {
+                let bytes = (0..hex.len())
+                    .step_by(2)
+                    .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
+                    .collect();
+                (name, bytes)
+            })
+            .collect()
+    }
+
+    fn ask(s: &mut Service, request: &Request) -> Reply {
+        protocol::decode(&s.handle(&protocol::encode(request))).expect("replies decode")
+    }
+
+    fn open(s: &mut Service, client: u64, num_envs: u32, seed: u64) -> Opened {
+        let request = Request::Open(Open {
+            protocol_version: protocol::PROTOCOL_VERSION,
+            client,
+            num_envs,
+            seed,
+            task_overrides: String::new(),
+        });
+        match ask(s, &request) {
+            Reply::Opened(o) => o,
+            other => panic!("open failed: {other:?}"),
+        }
+    }
+
+    fn step_zeros(s: &mut Service, o: &Opened, client: u64) -> Stepped {
+        let actions = vec![0.0; (o.num_envs * o.action_size) as usize];
+        let request = Request::Step(Step {
+            session: o.session,
+            client,
+            actions,
+        });
+        match ask(s, &request) {
+            Reply::Stepped(st) => st,
+            other => panic!("step failed: {other:?}"),
+        }
+    }
+
+    fn error_of(reply: &[u8]) -> ErrorReply {
+        match protocol::decode::<Reply>(reply).expect("replies decode") {
+            Reply::Error(e) => e,
+            other => panic!("expected an error reply, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn the_reported_allocation_request_is_a_malformed_reply_naming_the_field() {
+        let mut s = service(8);
+        let hex = "0000000002000000b97f69f7a7ef9a44020000000300d900000000000000000000740000";
+        let bytes: Vec<u8> = (0..hex.len())
+            .step_by(2)
+            .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
+            .collect();
+        let e = error_of(&s.handle(&bytes));
+        assert_eq!((e.code, e.fatal), (codes::MALFORMED, false));
+        assert!(
+            e.message.contains("Open.task_overrides") && e.message.contains("limit"),
+            "{}",
+            e.message
+        );
+    }
+
+    /// Every truncation and every single-byte change of every golden message, sent as a request:
+    /// each gets a reply that decodes, valid opens are closed again, and a session opened before
+    /// steps afterwards exactly like a fresh one.
+    #[test]
+    fn every_truncation_and_byte_change_of_the_golden_messages_gets_a_reply() {
+        let mut s = service(4);
+        let before = open(&mut s, 77, 2, 5);
+        let (mut errors, mut valid) = (0usize, 0usize);
+        let mut send = |s: &mut Service, bytes: &[u8]| match protocol::decode::<Reply>(&s.handle(bytes))
+            .expect("every reply decodes")
+        {
+            Reply::Error(e) => {
+                assert!((codes::MALFORMED..=codes::INTERNAL).contains(&e.code));
+                assert_ne!(e.code, codes::INTERNAL, "{}", e.message);
+                errors += 1;
+            }
+            Reply::Opened(o) => {
+                let Ok(Request::Open(req)) = protocol::decode::<Request>(bytes) else {
+                    panic!("only an open request opens a session")
+                };
+                let close = Request::Close(Close {
+                    session: o.session,
+                    client: req.client,
+                });
+                assert_eq!(ask(s, &close), Reply::Closed);
+                valid += 1;
+            }
+            _ => valid += 1,
+        };
+        // The golden open carries overrides that are not TOML; this one opens for real, so
+        // its changed client and seed bytes open (and close) thousands of sessions.
+        let opens = protocol::encode(&Request::Open(Open {
+            protocol_version: protocol::PROTOCOL_VERSION,
+            client: 0x0102030405060708,
+            num_envs: 1,
+            seed: 42,
+            task_overrides: String::new(),
+        }));
+        let messages = golden().into_iter().map(|(_, m)| m).chain([opens]);
+        for message in messages {
+            for end in 0..message.len() {
+                send(&mut s, &message[..end]);
+            }
+            for at in 0..message.len() {
+                for b in 0..=255u8 {
+                    if b != message[at] {
+                        let mut changed = message.clone();
+                        changed[at] = b;
+                        send(&mut s, &changed);
+                    }
+                }
+            }
+        }
+        assert!(errors > 100_000 && valid > 4_000, "{errors} errors, {valid} valid");
+        assert_eq!(s.sessions.len(), 1, "only the session opened before is left");
+        let after = open(&mut s, 78, 2, 5);
+        assert_eq!(after.observation, before.observation);
+        assert_eq!(
+            step_zeros(&mut s, &before, 77).observation,
+            step_zeros(&mut s, &after, 78).observation
+        );
+    }
+
+    #[test]
+    fn a_panic_while_handling_closes_that_session_only_and_the_server_goes_on() {
+        let mut s = service(4);
+        let a = open(&mut s, 1, 1, 3);
+        let b = open(&mut s, 2, 1, 3);
+        let poke = protocol::encode(&Request::Step(Step {
+            session: a.session,
+            client: 1,
+            actions: vec![0.0; a.action_size as usize],
+        }));
+        let e = error_of(&s.handle_with(&poke, |_, _| panic!("injected failure")));
+        assert_eq!((e.code, e.fatal), (codes::INTERNAL, true));
+        assert!(e.message.contains("injected failure") && e.message.contains("closed"));
+        let gone = error_of(&s.handle(&poke));
+        assert_eq!(gone.code, codes::UNKNOWN_SESSION);
+        // The other session steps as if nothing happened.
+        let c = open(&mut s, 3, 1, 3);
+        assert_eq!(
+            step_zeros(&mut s, &b, 2).observation,
+            step_zeros(&mut s, &c, 3).observation
+        );
+    }
+
+    #[test]
+    fn sessions_with_one_config_share_one_reference() {
+        let mut s = service(4);
+        let a = open(&mut s, 1, 1, 3);
+        let _b = open(&mut s, 2, 1, 4);
+        assert_eq!(s.references.len(), 1);
+        let longer = Request::Open(Open {
+            protocol_version: protocol::PROTOCOL_VERSION,
+            client: 3,
+            num_envs: 1,
+            seed: 1,
+            task_overrides: "episode_length_s = 4.0".into(),
+        });
+        assert!(matches!(ask(&mut s, &longer), Reply::Opened(_)));
+        assert_eq!(s.references.len(), 2, "another episode length: another reference");
+        let shared = &s.sessions[&a.session].batch.shared().reference;
+        assert_eq!(Arc::strong_count(shared), 3, "the cache and two sessions");
     }
 }

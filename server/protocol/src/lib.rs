@@ -48,6 +48,19 @@ pub enum Request {
     Inspect(Inspect),
 }
 
+impl Request {
+    /// The session a request names (none for `Open`).
+    pub fn session(&self) -> Option<u64> {
+        match self {
+            Request::Open(_) => None,
+            Request::Step(r) => Some(r.session),
+            Request::Reset(r) => Some(r.session),
+            Request::Close(r) => Some(r.session),
+            Request::Inspect(r) => Some(r.session),
+        }
+    }
+}
+
 /// Open a session.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Open {
@@ -232,6 +245,9 @@ pub struct ErrorReply {
     pub message: String,
 }
 
+mod decode;
+pub use decode::{DecodeError, decode_bounded};
+
 fn config() -> bincode::config::Configuration<
     bincode::config::LittleEndian,
     bincode::config::Fixint,
@@ -245,15 +261,8 @@ pub fn encode<T: Serialize>(message: &T) -> Vec<u8> {
     bincode::serde::encode_to_vec(message, config()).expect("protocol messages always encode")
 }
 
-/// Decodes a message that must use all the bytes.
-pub fn decode<T: for<'de> Deserialize<'de>>(bytes: &[u8]) -> Result<T, String> {
-    let (value, used) =
-        bincode::serde::decode_from_slice(bytes, config()).map_err(|e| e.to_string())?;
-    if used != bytes.len() {
-        return Err(format!(
-            "{} trailing bytes after the message",
-            bytes.len() - used
-        ));
-    }
-    Ok(value)
+/// Decodes a message that must use all the bytes, bounded by [`DEFAULT_MAX_MESSAGE_BYTES`]
+/// (see [`decode_bounded`] for another limit).
+pub fn decode<T: for<'de> Deserialize<'de>>(bytes: &[u8]) -> Result<T, DecodeError> {
+    decode_bounded(bytes, DEFAULT_MAX_MESSAGE_BYTES)
 }

@@ -55,12 +55,14 @@ impl BatchEnv {
         seed: u64,
     ) -> Result<Self> {
         config.validate()?;
-        if n == 0 {
-            return Err(Error::Config {
-                key: "num_envs".into(),
-                message: "0: expected at least 1".into(),
-            });
-        }
+        let reference = Arc::new(Self::build_reference(&config, motion, &model, retargeting)?);
+        Self::with_reference(config, reference, model, urdf, retargeting, n, seed)
+    }
+
+    /// What the reference of `config` depends on besides the clip, robot and retargeting
+    /// settings: the control rate's bits and the frames it covers. Sessions whose keys are equal
+    /// can share one reference.
+    pub fn reference_key(config: &TaskConfig, motion: &Motion) -> (u64, usize) {
         let rate = 1.0 / config.physics.control_dt();
         let lookahead = config
             .reference_lookahead
@@ -69,8 +71,38 @@ impl BatchEnv {
             .max()
             .unwrap_or(0);
         let cycle = ((motion.duration() * rate).round() as usize).max(1);
-        let frames = cycle + config.episode_steps() + lookahead + 2;
-        let reference = Reference::build(motion, model.clone(), retargeting, rate, frames)?;
+        (rate.to_bits(), cycle + config.episode_steps() + lookahead + 2)
+    }
+
+    /// Calibrates and retargets `motion` for `config` (the slow part of opening a batch).
+    pub fn build_reference(
+        config: &TaskConfig,
+        motion: &Motion,
+        model: &KinematicModel,
+        retargeting: &RetargetingConfig,
+    ) -> Result<Reference> {
+        let (rate, frames) = Self::reference_key(config, motion);
+        Reference::build(motion, model.clone(), retargeting, f64::from_bits(rate), frames)
+    }
+
+    /// `n` envs seeded `seed, seed + 1, ...` on a reference built by [`Self::build_reference`]
+    /// for a config with the same [`Self::reference_key`].
+    pub fn with_reference(
+        config: TaskConfig,
+        reference: Arc<Reference>,
+        model: KinematicModel,
+        urdf: urdf_rs::Robot,
+        retargeting: &RetargetingConfig,
+        n: usize,
+        seed: u64,
+    ) -> Result<Self> {
+        config.validate()?;
+        if n == 0 {
+            return Err(Error::Config {
+                key: "num_envs".into(),
+                message: "0: expected at least 1".into(),
+            });
+        }
         let mut standing = retargeting.calibration.robot_rest.iter().fold(
             model.zero_configuration(),
             |mut c, (name, v)| {

@@ -28,8 +28,8 @@ pub struct EnvParams {
 pub struct Shared {
     /// The task settings.
     pub config: TaskConfig,
-    /// The imitated reference.
-    pub reference: Reference,
+    /// The imitated reference (shared by every session with the same reference key).
+    pub reference: Arc<Reference>,
     /// The robot's kinematic model.
     pub model: KinematicModel,
     /// The robot's URDF (inertials, collisions).

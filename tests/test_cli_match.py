@@ -16,15 +16,30 @@ def match_json(run, *extra):
 
 def test_json_report_has_the_documented_shape(run):
     report = match_json(run)
-    assert set(report) == {"pairs", "objective", "d_c"}
-    # H1 is the smaller graph (20 nodes): each of its nodes is matched exactly once.
-    assert len(report["pairs"]) == 20
-    learners = [p["learner"] for p in report["pairs"]]
+    assert set(report) == {"pairs", "unmatched_expert", "unmatched_learner", "method", "notes", "objective", "d_c"}
+    assert report["method"] == "limbs"
+    # The Figure-1 pair body part to body part: no forced pairs, so the person's neck, head,
+    # feet, wrists and hands (H1 has none) and H1's second and third hip and shoulder joints
+    # stay unmatched; each node is in at most one pair, and every node is matched or listed.
+    pairs = {(p["expert"], p["learner"]) for p in report["pairs"]}
+    assert ("pelvis", "pelvis") in pairs and ("left_knee", "left_knee_joint") in pairs and ("right_elbow", "right_elbow_joint") in pairs
+    assert {"neck", "head", "left_wrist", "right_hand"} <= set(report["unmatched_expert"])
     experts = [p["expert"] for p in report["pairs"]]
-    assert len(set(learners)) == 20 and len(set(experts)) == 20
+    learners = [p["learner"] for p in report["pairs"]]
+    assert len(set(experts)) == len(experts) == 14 and len(set(learners)) == 14
+    assert len(experts) + len(report["unmatched_expert"]) == 24 and len(learners) + len(report["unmatched_learner"]) == 20
     assert all(set(p) == {"expert", "learner", "distance"} for p in report["pairs"])
     assert abs(sum(p["distance"] for p in report["pairs"]) - report["d_c"]) < 1e-9
     assert report["objective"] > 0
+
+
+def test_the_papers_qap_stays_available_and_matches_every_node_of_the_smaller_graph(run, tmp_path):
+    cfg = tmp_path / "qap.toml"
+    cfg.write_text('method = "qap"\n')
+    r = run("match", "--expert", "configs/robots/human24.urdf", "--learner", "configs/robots/h1.urdf", "--config", str(cfg), "--json")
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    assert report["method"] == "qap" and len(report["pairs"]) == 20 and report["unmatched_learner"] == []
 
 
 def test_knees_and_ankles_match_their_own_side(run):

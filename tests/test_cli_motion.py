@@ -95,7 +95,9 @@ def test_match_reads_a_bvh_motion(run, tmp_path):
 def test_match_reads_a_deepmimic_motion_with_its_skeleton(run, walk):
     r = run("match", "--expert", str(walk), "--expert-skeleton", str(MOTION_DIR / "humanoid.urdf"), "--learner", "configs/robots/h1.urdf", "--json")
     assert r.returncode == 0, r.stderr
-    assert len(json.loads(r.stdout)["pairs"]) == 15
+    report = json.loads(r.stdout)
+    # H1's arm ends at the elbow and it has no head: the person's wrists and neck stay unmatched.
+    assert len(report["pairs"]) == 12 and set(report["unmatched_expert"]) == {"neck", "left_wrist", "right_wrist"}
 
 
 def test_bad_motion_inputs(run, tmp_path, walk):

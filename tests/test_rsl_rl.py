@@ -22,7 +22,7 @@ def test_the_vecenv_contract(server):
     env = RslRlVecEnv(3, endpoint=server.endpoint, seed=1, task_overrides="episode_length_s = 0.1\n[termination]\nmin_base_height = 0.05\nmax_tilt = 3.0\n")
     assert (env.num_envs, env.num_actions, env.max_episode_length) == (3, 19, 5)
     obs = env.get_observations()
-    assert set(obs.keys()) == {"policy", "critic"} and obs["policy"].shape == (3, 159) and obs["policy"].dtype == torch.float32
+    assert set(obs.keys()) == {"policy", "critic"} and obs["policy"].shape == (3, 141) and obs["policy"].dtype == torch.float32
     for k in range(5):
         obs, reward, dones, extras = env.step(torch.zeros(3, 19))
         assert reward.shape == (3,) and reward.dtype == torch.float32 and dones.shape == (3,)

@@ -27,7 +27,7 @@ def server(kinecorr_bin):
 def test_gym_make_runs_an_episode_through_the_server(server):
     env = gym.make("kinecorr/H1Imitation-v0", endpoint=server.endpoint)
     obs, _ = env.reset(seed=1)
-    assert obs.shape == (159,) and obs.dtype == np.float32
+    assert obs.shape == (141,) and obs.dtype == np.float32
     for _ in range(20):
         obs, reward, terminated, truncated, info = env.step(np.zeros(19, np.float32))
         assert 0.0 < reward <= 1.0
@@ -46,7 +46,7 @@ def test_the_module_id_form_and_check_env(server):
 def test_the_vector_env_steps_all_envs_in_one_request(server):
     v = gym.make_vec("kinecorr/H1Imitation-v0", num_envs=4, vectorization_mode="vector_entry_point", endpoint=server.endpoint)
     obs, _ = v.reset(seed=2)
-    assert obs.shape == (4, 159)
+    assert obs.shape == (4, 141)
     obs, reward, terminated, truncated, info = v.step(np.zeros((4, 19), np.float32))
     assert reward.shape == (4,) and terminated.dtype == bool and info["terms"].shape == (4, 5)
     assert v.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
@@ -72,7 +72,7 @@ def test_inspect_reports_the_world_state_that_the_reward_saw(server):
     assert np.allclose(np.linalg.norm(first["base"][:, 3:], axis=1), 1.0, atol=1e-5), "unit quaternions"
     # The robot starts on the reference: its base where the retargeted reference's is.
     assert np.allclose(first["base"][:, :3], first["reference_base"], atol=1e-4)
-    assert first["pairs"].shape == (15, 2) and first["robot_edges"].shape[1] == 2
+    assert first["pairs"].shape == (12, 2) and first["robot_edges"].shape[1] == 2
     assert first["robot_nodes"].shape[0] == 3 and first["reference_nodes"].shape[2] == 3
     out = s.step(np.zeros((3, 19), np.float32))
     now = s.inspect([2, 0])
@@ -129,7 +129,7 @@ def test_bad_inputs_get_clear_errors_and_the_server_keeps_serving(server):
         s.step(np.zeros((3, 19)))
     # After all that, the session still steps.
     out = s.step(np.zeros((2, 19), np.float32))
-    assert out["observation"].shape == (2, 159)
+    assert out["observation"].shape == (2, 141)
     s.close()
 
 
@@ -238,9 +238,9 @@ def test_two_servers_feed_one_vector_env(server, kinecorr_bin):
         assert [r.session.num_envs for r in remotes] == [3, 2]
         assert [r.endpoint for r in remotes] == [server.endpoint, second.endpoint]
         obs, _ = v.reset()
-        assert obs.shape == (5, 159)
+        assert obs.shape == (5, 141)
         obs, reward, terminated, truncated, info = v.step(np.zeros((5, 19), np.float32))
-        assert obs.shape == (5, 159) and reward.shape == (5,) and info["terms"].shape == (5, 5)
+        assert obs.shape == (5, 141) and reward.shape == (5,) and info["terms"].shape == (5, 5)
         v.close()
     # Env j keeps seed + j wherever it lives: envs 3 and 4 (second server) match a one-server batch.
     single = gym.make_vec("kinecorr/H1Imitation-v0", num_envs=5, vectorization_mode="vector_entry_point", endpoint=server.endpoint, seed=3)
@@ -267,7 +267,7 @@ def test_servers_behind_a_router_are_discovered_and_feed_one_vector_env(kinecorr
             remotes = v.unwrapped._remotes if hasattr(v, "unwrapped") else v._remotes
             assert [(r.server_id, r.session.num_envs) for r in remotes] == [("alpha", 2), ("beta", 1)]
             obs, reward, terminated, truncated, info = v.step(np.zeros((3, 19), np.float32))
-            assert obs.shape == (3, 159) and np.isfinite(obs).all()
+            assert obs.shape == (3, 141) and np.isfinite(obs).all()
             v.close()
         with pytest.raises(ValueError, match="no Kinecorr server announced itself"):
             gym.make_vec("kinecorr/H1Imitation-v0", num_envs=2, vectorization_mode="vector_entry_point", endpoint=router.endpoint, servers="discover")

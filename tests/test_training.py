@@ -53,7 +53,7 @@ def test_a_checkpoint_of_another_layout_is_refused(tmp_path, kinecorr_bin):
     out = run("train.py", "--iterations", "1", "--num-envs", "2", "--log-dir", str(tmp_path), "--no-eval")
     assert out.returncode == 0, out.stderr[-3000:]
     other = tmp_path / "other.toml"
-    other.write_text("[env]\nnum_envs = 2\ntask_overrides = 'reference_lookahead = [1]'\n")  # 114 observations instead of 159
+    other.write_text("[env]\nnum_envs = 2\ntask_overrides = 'reference_lookahead = [1]'\n")  # 105 observations instead of 141
     out = run("play.py", str(tmp_path / "model_0.pt"), "--config", str(other), "--envs", "1")
     assert out.returncode != 0 and "does not fit this observation/action layout" in out.stderr, out.stderr[-2000:]
     out = run("play.py", str(tmp_path / "none.pt"))

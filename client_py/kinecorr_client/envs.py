@@ -51,7 +51,7 @@ def _spaces(session):
 class H1ImitationEnv(gym.Env):
     """Unitree H1 imitating a human walk; reward exp(-d_C / sigma) (docs/task.md).
 
-    Observation: 159 float32 (docs/task.md). Action: 19 joint target offsets in units of the
+    Observation: 141 float32 (docs/task.md). Action: 19 joint target offsets in units of the
     task's action_scale. Episodes end on falls (terminated) or at the episode length (truncated).
     `info["terms"]` holds each reward term's value.
     """

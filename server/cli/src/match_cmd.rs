@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use anyhow::Result;
-use kinecorr_correspondence::Matcher;
+use kinecorr_correspondence::{Matcher, Method};
 use serde::Serialize;
 
 use crate::embodiment_file;
@@ -43,6 +43,10 @@ struct Pair<'a> {
 #[derive(Serialize)]
 struct Report<'a> {
     pairs: Vec<Pair<'a>>,
+    unmatched_expert: Vec<String>,
+    unmatched_learner: Vec<String>,
+    method: Method,
+    notes: &'a [String],
     objective: f64,
     d_c: f64,
 }
@@ -76,9 +80,21 @@ pub fn run(args: &MatchArgs) -> Result<()> {
             distance,
         })
         .collect();
+    let matched_e: Vec<usize> = result.correspondence.pairs.iter().map(|p| p.0).collect();
+    let matched_l: Vec<usize> = result.correspondence.pairs.iter().map(|p| p.1).collect();
+    let unmatched = |names: &[String], matched: &[usize]| -> Vec<String> {
+        (0..names.len())
+            .filter(|k| !matched.contains(k))
+            .map(|k| names[k].clone())
+            .collect()
+    };
     if args.json {
         let report = Report {
             pairs,
+            unmatched_expert: unmatched(en, &matched_e),
+            unmatched_learner: unmatched(ln, &matched_l),
+            method: result.method,
+            notes: &result.notes,
             objective: result.objective,
             d_c: result.d_c,
         };
@@ -112,19 +128,19 @@ pub fn run(args: &MatchArgs) -> Result<()> {
             p.expert, p.learner, p.distance
         );
     }
-    let matched_e: Vec<usize> = result.correspondence.pairs.iter().map(|p| p.0).collect();
-    let matched_l: Vec<usize> = result.correspondence.pairs.iter().map(|p| p.1).collect();
-    let unmatched = |names: &[String], matched: &[usize]| -> Vec<String> {
-        (0..names.len())
-            .filter(|k| !matched.contains(k))
-            .map(|k| names[k].clone())
-            .collect()
-    };
     for (side, names, matched) in [("expert", en, &matched_e), ("learner", ln, &matched_l)] {
         let u = unmatched(names, matched);
         if !u.is_empty() {
             println!("\nunmatched {side} nodes: {}", u.join(", "));
         }
+    }
+    let why = match result.method {
+        Method::Limbs => "a node is unmatched when no node of the same chain on the other side lies within the chain's slack (limbs.*_slack), or when it is on no limb chain",
+        Method::Qap => "the QAP matches min(n1, n2) nodes; the rest of the larger graph stays unmatched",
+    };
+    println!("method: {} ({why})", serde_json::to_string(&result.method)?.trim_matches('"'));
+    for note in &result.notes {
+        println!("note: {note}");
     }
     println!("\nobjective vec(X)^T K vec(X): {:.6}", result.objective);
     println!("d_C = tr(X* D^T): {:.6} m", result.d_c);

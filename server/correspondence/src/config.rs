@@ -8,13 +8,30 @@ use serde::{Deserialize, Serialize};
 use crate::affinity::AffinityConfig;
 use crate::error::{Error, Result};
 use crate::graph::GraphConfig;
+use crate::limbs::LimbConfig;
 use crate::se3::PoseMetric;
 use crate::solver::SolverConfig;
+
+/// How X* is found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Humanoids chain by chain in a canonical pose, with slack ([`crate::limbs`]); graphs that
+    /// are not humanoids fall back to `qap`. Default.
+    #[default]
+    Limbs,
+    /// The paper's QAP on the rest poses (Eq. 1-3), solved by IPFP and local search.
+    Qap,
+}
 
 /// Everything the correspondence solve depends on. See `configs/correspondence.toml`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct CorrespondenceConfig {
+    /// How X* is found.
+    pub method: Method,
+    /// Slack of the `limbs` method.
+    pub limbs: LimbConfig,
     /// How models become graphs (both sides, unless a side has its own section below).
     pub graph: GraphConfig,
     /// Replaces `[graph]` for the expert when present.
@@ -79,6 +96,10 @@ impl CorrespondenceConfig {
             }
         };
         positive("affinity.sigma_v", self.affinity.sigma_v)?;
+        positive("limbs.leg_slack", self.limbs.leg_slack)?;
+        positive("limbs.arm_slack", self.limbs.arm_slack)?;
+        positive("limbs.spine_slack", self.limbs.spine_slack)?;
+        positive("limbs.head_slack", self.limbs.head_slack)?;
         positive("affinity.sigma_e", self.affinity.sigma_e)?;
         non_negative("affinity.w_v", self.affinity.w_v)?;
         non_negative("affinity.w_s", self.affinity.w_s)?;
@@ -94,6 +115,7 @@ impl CorrespondenceConfig {
         ] {
             if let Some(g) = g {
                 non_negative(&format!("{key}.min_link_mass"), g.min_link_mass)?;
+                non_negative(&format!("{key}.min_leaf_mass"), g.min_leaf_mass)?;
             }
         }
         if self.distance.translation_weight == 0.0 && self.distance.rotation_weight == 0.0 {

@@ -32,6 +32,10 @@ pub struct GraphConfig {
     pub fixed_joints: FixedJointRule,
     /// Mass (kg) below which `fold_massless` folds a fixed joint. Default 0.001.
     pub min_link_mass: f64,
+    /// Mass (kg) below which `fold_massless` also folds a fixed joint to a leaf link: a frame
+    /// with no body of its own (IMU, camera, logo, contact point) that would otherwise become an
+    /// end node and absorb a body node. Default 0.01.
+    pub min_leaf_mass: f64,
     /// Fixed joints that are nodes whatever the rule. Default empty.
     pub include: Vec<String>,
     /// Joints (fixed or moving) that are never nodes; their children attach to the nearest kept
@@ -44,6 +48,7 @@ impl Default for GraphConfig {
         Self {
             fixed_joints: FixedJointRule::FoldMassless,
             min_link_mass: 1e-3,
+            min_leaf_mass: 1e-2,
             include: Vec::new(),
             exclude: Vec::new(),
         }
@@ -152,6 +157,10 @@ impl Embodiment {
                 });
             }
         }
+        let mut has_child_joint = vec![false; model.links().len()];
+        for joint in model.joints() {
+            has_child_joint[joint.parent] = true;
+        }
         let is_node = |j: usize| {
             let joint = &model.joints()[j];
             if config.exclude.contains(&joint.name) {
@@ -168,7 +177,9 @@ impl Embodiment {
                         model.links()[joint.parent].mass,
                         model.links()[joint.child].mass,
                     );
+                    let leaf = !has_child_joint[joint.child];
                     parent.min(child) >= config.min_link_mass
+                        && !(leaf && child < config.min_leaf_mass)
                 }
             }
         };

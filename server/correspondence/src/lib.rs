@@ -13,6 +13,7 @@
 //! - [`affinity`]: K^v, K^e and products with the factorised K.
 //! - [`assignment`]: rectangular linear assignment.
 //! - [`solver`]: IPFP with several starts and a local search.
+//! - [`limbs`]: humanoids matched chain by chain in a canonical pose, with slack (the default).
 //! - [`divergence`]: X*, d_C and its gradient.
 //! - [`config`]: the TOML configuration.
 //! - [`matching`]: the end-to-end entry point, two graphs in, X* and d_C out.
@@ -27,13 +28,14 @@ pub mod divergence;
 pub mod error;
 pub mod graph;
 pub mod kinematics;
+pub mod limbs;
 pub mod matching;
 pub mod se3;
 pub mod solver;
 pub mod synthetic;
 
 pub use affinity::{Affinity, AffinityConfig};
-pub use config::CorrespondenceConfig;
+pub use config::{CorrespondenceConfig, Method};
 pub use divergence::Correspondence;
 pub use error::{Error, Result};
 pub use graph::{Embodiment, EmbodimentGraph, FixedJointRule, GraphConfig, GraphTopology};

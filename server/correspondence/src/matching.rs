@@ -1,6 +1,8 @@
 //! Two graphs in, X* and d_C out: the affinity, the solve and the divergence in one call.
 
-use crate::config::CorrespondenceConfig;
+use crate::affinity::Affinity;
+use crate::config::{CorrespondenceConfig, Method};
+use crate::limbs::match_limbs;
 use crate::divergence::Correspondence;
 use crate::graph::EmbodimentGraph;
 use crate::solver::Solver;
@@ -16,8 +18,12 @@ pub struct MatchResult {
     pub objective: f64,
     /// d_C = tr(X* D^T).
     pub d_c: f64,
-    /// IPFP iterations spent over all starts.
+    /// IPFP iterations spent over all starts (0 for the `limbs` method).
     pub iterations: usize,
+    /// The method that found X* (`limbs` falls back to `qap` for graphs that are not humanoids).
+    pub method: Method,
+    /// Why nodes stayed unmatched, or why the method fell back; for people, not for code.
+    pub notes: Vec<String>,
 }
 
 /// Matches graphs under one configuration, reusing its buffers across calls.
@@ -41,13 +47,46 @@ impl Matcher {
 
     /// Solves X* between `expert` (graph 1) and `learner` (graph 2) and evaluates d_C.
     pub fn solve(&mut self, expert: &EmbodimentGraph, learner: &EmbodimentGraph) -> MatchResult {
-        let m = self.solver.solve_graphs(
-            expert,
-            learner,
-            &self.config.affinity,
-            &self.config.distance,
-        );
-        let correspondence = Correspondence::from_matching(&m, learner.len());
+        let mut notes = Vec::new();
+        let (correspondence, objective, iterations, method) = match self.config.method {
+            Method::Limbs => match match_limbs(expert, learner, &self.config.limbs) {
+                Ok(m) => {
+                    let mut cols = vec![usize::MAX; expert.len()];
+                    for &(i, a) in &m.pairs {
+                        cols[i] = a;
+                    }
+                    let aff = Affinity::new(
+                        expert,
+                        learner,
+                        &self.config.affinity,
+                        &self.config.distance,
+                    );
+                    for (side, plan, n) in [
+                        ("expert", &m.expert, expert.len()),
+                        ("learner", &m.learner, learner.len()),
+                    ] {
+                        let off = plan.off_chain(n);
+                        if !off.is_empty() {
+                            notes.push(format!(
+                                "{side}: {} node(s) on no limb chain (side branches: fingers, sensor frames, toes past the foot)",
+                                off.len()
+                            ));
+                        }
+                    }
+                    let correspondence = Correspondence {
+                        pairs: m.pairs,
+                        n_expert: expert.len(),
+                        n_learner: learner.len(),
+                    };
+                    (correspondence, aff.objective_assignment(&cols), 0, Method::Limbs)
+                }
+                Err(e) => {
+                    notes.push(format!("not matched by limbs ({}): the QAP solved it", e.0));
+                    self.solve_qap(expert, learner)
+                }
+            },
+            Method::Qap => self.solve_qap(expert, learner),
+        };
         let metric = &self.config.distance;
         let distances: Vec<f64> = correspondence
             .pairs
@@ -58,9 +97,26 @@ impl Matcher {
         MatchResult {
             correspondence,
             distances,
-            objective: m.objective,
+            objective,
             d_c,
-            iterations: m.iterations,
+            iterations,
+            method,
+            notes,
         }
+    }
+
+    fn solve_qap(
+        &mut self,
+        expert: &EmbodimentGraph,
+        learner: &EmbodimentGraph,
+    ) -> (Correspondence, f64, usize, Method) {
+        let m = self.solver.solve_graphs(
+            expert,
+            learner,
+            &self.config.affinity,
+            &self.config.distance,
+        );
+        let correspondence = Correspondence::from_matching(&m, learner.len());
+        (correspondence, m.objective, m.iterations, Method::Qap)
     }
 }

@@ -3,6 +3,14 @@
 
 mod common;
 
+/// These tests are about the paper's QAP solver, not the humanoid default.
+fn qap() -> CorrespondenceConfig {
+    CorrespondenceConfig {
+        method: kinecorr_correspondence::Method::Qap,
+        ..Default::default()
+    }
+}
+
 use kinecorr_correspondence::{
     Affinity, AffinityConfig, CorrespondenceConfig, Matcher, PoseMetric, Solver, SolverConfig,
 };
@@ -134,7 +142,7 @@ fn objective_equals_brute_force_optimum_on_small_graphs() {
 
 #[test]
 fn identical_graphs_match_by_identity_with_zero_divergence() {
-    let mut matcher = Matcher::new(CorrespondenceConfig::default());
+    let mut matcher = Matcher::new(qap());
     for seed in 0..20u64 {
         let mut rng = common::rng(1000 + seed);
         let g = common::random_tree(&mut rng, 20);
@@ -147,7 +155,7 @@ fn identical_graphs_match_by_identity_with_zero_divergence() {
 
 #[test]
 fn any_permutation_of_node_order_is_recovered() {
-    let mut matcher = Matcher::new(CorrespondenceConfig::default());
+    let mut matcher = Matcher::new(qap());
     for seed in 0..50u64 {
         let mut rng = common::rng(2000 + seed);
         let n = 8 + (seed as usize % 20);
@@ -163,7 +171,7 @@ fn any_permutation_of_node_order_is_recovered() {
 
 #[test]
 fn moving_the_learner_makes_the_divergence_positive() {
-    let mut matcher = Matcher::new(CorrespondenceConfig::default());
+    let mut matcher = Matcher::new(qap());
     let mut rng = common::rng(7);
     let g = common::random_tree(&mut rng, 15);
     let mut moved = g.clone();
@@ -175,7 +183,7 @@ fn moving_the_learner_makes_the_divergence_positive() {
 
 #[test]
 fn both_orientations_give_the_same_correspondence() {
-    let mut matcher = Matcher::new(CorrespondenceConfig::default());
+    let mut matcher = Matcher::new(qap());
     for seed in 0..30u64 {
         let mut rng = common::rng(3000 + seed);
         let g = common::random_tree(&mut rng, 18);

@@ -228,6 +228,8 @@ impl Calibration {
                 objective: 0.0,
                 d_c: 0.0,
                 iterations: 0,
+                method: Default::default(),
+                notes: vec![],
             },
             config: correspondence.clone(),
         };

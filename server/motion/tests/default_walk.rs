@@ -113,18 +113,24 @@ fn calibration_matches_limbs_to_limbs_of_the_same_side() {
             .unwrap_or_else(|| panic!("{h} unmatched"))
     };
     assert_eq!(of("base"), "pelvis", "the root matches the pelvis");
+    assert_eq!(of("chest"), "torso_joint");
     for side in ["left", "right"] {
+        assert_eq!(of(&format!("{side}_hip")), format!("{side}_hip_yaw_joint"));
         assert_eq!(of(&format!("{side}_knee")), format!("{side}_knee_joint"));
         assert_eq!(of(&format!("{side}_ankle")), format!("{side}_ankle_joint"));
-        assert!(of(&format!("{side}_hip")).starts_with(&format!("{side}_hip_")));
-        for part in ["shoulder", "elbow", "wrist"] {
-            assert!(
-                of(&format!("{side}_{part}")).starts_with(&format!("{side}_")),
-                "{side}_{part} -> {}",
-                of(&format!("{side}_{part}"))
-            );
+        assert_eq!(
+            of(&format!("{side}_shoulder")),
+            format!("{side}_shoulder_pitch_joint")
+        );
+        assert_eq!(of(&format!("{side}_elbow")), format!("{side}_elbow_joint"));
+        // H1's arm ends at the elbow and it has no head: nothing is forced onto them.
+        for part in ["wrist"] {
+            let h = format!("{side}_{part}");
+            assert!(pairs.iter().all(|p| p.0 != h), "{h} stays unmatched");
         }
     }
+    assert!(pairs.iter().all(|p| p.0 != "neck"), "neck stays unmatched");
+    assert_eq!(pairs.len(), 12);
 }
 
 /// The static morphology gap: mean matched-node distance with H1 standing under the person's
@@ -257,6 +263,10 @@ fn upright_weight_keeps_the_robot_base_upright_at_a_small_cost_in_residual() {
         cfg.retarget.upright_weight > 0.0,
         "the H1 walk keeps the base upright"
     );
-    assert!(tilt < 0.5 * free_tilt, "{tilt} vs {free_tilt}");
+    // With X* from the limbs method the pelvis no longer leans with the person's chest (it did,
+    // by 13.5 deg, under the QAP's chest-to-shoulder pairs); the weight keeps it at most as
+    // tilted as without.
+    assert!(free_tilt < 5.0, "{free_tilt} deg without the weight");
+    assert!(tilt <= free_tilt, "{tilt} vs {free_tilt}");
     assert!(cm < free_cm + 2.0, "{cm} vs {free_cm}");
 }

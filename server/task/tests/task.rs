@@ -53,8 +53,8 @@ fn reference_action(b: &BatchEnv, frame: usize) -> Vec<f32> {
 fn shapes_match_the_documented_layout() {
     let b = batch(config(), 3, 1);
     assert_eq!(b.action_size(), 19);
-    // height 1, gravity 3, velocities 6, joints 3 x 19, phase 2, 15 matched nodes x 3 x 2 frames.
-    assert_eq!(b.observation_size(), 1 + 3 + 6 + 57 + 2 + 90);
+    // height 1, gravity 3, velocities 6, joints 3 x 19, phase 2, 12 matched nodes x 3 x 2 frames.
+    assert_eq!(b.observation_size(), 1 + 3 + 6 + 57 + 2 + 72);
     assert_eq!(b.observations().len(), 3 * b.observation_size());
 }
 

@@ -1,0 +1,154 @@
+"""Semantic benchmark of X*: every human skeleton against every humanoid, scored against the labels
+in labels/ (README.md: right pairs / max(pairs made, pairs that could be right)), at rest through
+`kinecorr match --json`, once as the files are and once name-blind (every joint and link renamed
+j0.., k0.. and the URDF's elements shuffled; BVH joints renamed). Prints a table; --json for one object.
+
+Usage: score.py KINECORR_BIN DATA_DIR [--method limbs|qap] [--robots A,B] [--humans A,B] [--json]
+DATA_DIR holds deepmimic/ (scripts/fetch_motion.py) and robots/ (scripts/fetch_robots.py).
+"""
+
+import json
+import pathlib
+import random
+import re
+import subprocess
+import sys
+import tempfile
+import tomllib
+import xml.etree.ElementTree as ET
+from collections import Counter
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent.parent
+HELD_OUT = "gr1t2"  # reported apart (see README.md: what was and was not tuned on)
+
+
+def humans(data):
+    return {
+        "human24": (ROOT / "configs/robots/human24.urdf", []),
+        "deepmimic": (data / "deepmimic/humanoid3d_walk.txt", []),
+        "cmu_style": (HERE / "fixtures/cmu_style.bvh", ["--bvh-scale", "0.056444", "--bvh-tpose"]),
+        "sfu_style": (HERE / "fixtures/sfu_style.bvh", ["--bvh-scale", "0.0254"]),
+    }
+
+
+def robots(data):
+    out = {"h1": ROOT / "configs/robots/h1.urdf"}
+    for name in ("jvrc1", "g1_29dof", "t1_29dof", "gr1t2"):
+        out[name] = data / "robots" / f"{name}.urdf"
+    return out
+
+
+def labels(name):
+    return tomllib.loads((HERE / "labels" / f"{name}.toml").read_text())
+
+
+def score(pairs, la, lb):
+    ca = Counter(v for v in la.values() if v != "none")
+    cb = Counter(v for v in lb.values() if v != "none")
+    could = sum(min(ca[k], cb[k]) for k in ca)
+    right = sum(1 for a, b in pairs if la.get(a, "none") != "none" and la.get(a) == lb.get(b))
+    return right / max(len(pairs), could, 1), right, len(pairs), could
+
+
+def blind_urdf(path, out, seed):
+    """Joints renamed j0.., links k0.., elements shuffled; returns {new name: old name}."""
+    tree = ET.parse(path)
+    robot = tree.getroot()
+    rng = random.Random(seed)
+    joints = [e for e in robot if e.tag == "joint"]
+    links = [e for e in robot if e.tag == "link"]
+    rename = {}
+    for k, j in enumerate(rng.sample(joints, len(joints))):
+        rename[("j", j.get("name"))] = f"j{k}"
+    for k, l in enumerate(rng.sample(links, len(links))):
+        rename[("l", l.get("name"))] = f"k{k}"
+    for e in robot.iter():
+        if e.tag == "joint" and ("j", e.get("name")) in rename:
+            e.set("name", rename[("j", e.get("name"))])
+        if e.tag == "link" and ("l", e.get("name")) in rename:
+            e.set("name", rename[("l", e.get("name"))])
+        if e.tag in ("parent", "child") and ("l", e.get("link")) in rename:
+            e.set("link", rename[("l", e.get("link"))])
+        if e.tag == "mimic" and ("j", e.get("joint")) in rename:
+            e.set("joint", rename[("j", e.get("joint"))])
+    kids = list(robot)
+    for e in kids:
+        robot.remove(e)
+    rng.shuffle(kids)
+    robot.extend(kids)
+    tree.write(out)
+    return {new: old for (_, old), new in rename.items()}
+
+
+def blind_bvh(path, out):
+    text = path.read_text()
+    names = re.findall(r"(?:ROOT|JOINT)\s+(\S+)", text)
+    back = {}
+    for k, n in enumerate(names):
+        back[f"j{k}"] = n
+    it = iter(range(len(names)))
+    text = re.sub(r"(ROOT|JOINT)(\s+)(\S+)", lambda m: f"{m.group(1)}{m.group(2)}j{next(it)}", text)
+    pathlib.Path(out).write_text(text)
+    return back
+
+
+def match(binary, expert, learner, extra, method):
+    cfg = tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False)
+    cfg.write(f'method = "{method}"\n')
+    cfg.close()
+    r = subprocess.run([binary, "match", "--expert", str(expert), "--learner", str(learner), "--config", cfg.name, "--json", *extra],
+                       capture_output=True, text=True, timeout=120)
+    if r.returncode != 0:
+        raise RuntimeError(f"{expert} vs {learner}: {r.stderr.strip()}")
+    return json.loads(r.stdout)
+
+
+def main():
+    args = sys.argv[1:]
+    as_json = "--json" in args
+    method = args[args.index("--method") + 1] if "--method" in args else "limbs"
+    binary, data = args[0], pathlib.Path(args[1])
+    pick = lambda flag, all_: {k: v for k, v in all_.items() if flag not in args or k in args[args.index(flag) + 1].split(",")}
+    rows = []
+    with tempfile.TemporaryDirectory() as tmp:
+        tmp = pathlib.Path(tmp)
+        for hname, (hpath, extra) in pick("--humans", humans(data)).items():
+            for rname, rpath in pick("--robots", robots(data)).items():
+                la, lb = labels(hname), labels(rname)
+                m = match(binary, hpath, rpath, extra, method)
+                s, right, made, could = score([(p["expert"], p["learner"]) for p in m["pairs"]], la, lb)
+                # Name-blind: renamed (and shuffled) copies, scored through the maps back.
+                back_r = blind_urdf(rpath, tmp / "r.urdf", seed=len(rows))
+                if hpath.suffix == ".urdf":
+                    back_h = blind_urdf(hpath, tmp / "h.urdf", seed=100 + len(rows))
+                    hb = tmp / "h.urdf"
+                elif hpath.suffix == ".bvh":
+                    back_h = blind_bvh(hpath, tmp / "h.bvh")
+                    hb = tmp / "h.bvh"
+                else:  # the DeepMimic loader reads joints by their names: renamed only on the robot side
+                    back_h, hb = {}, hpath
+                mb = match(binary, hb, tmp / "r.urdf", extra, method)
+                pb = [(back_h.get(p["expert"], p["expert"]), back_r.get(p["learner"], p["learner"])) for p in mb["pairs"]]
+                sb = score(pb, la, lb)[0]
+                rows.append(dict(human=hname, robot=rname, score=s, right=right, made=made, could=could, blind=sb, held_out=rname == HELD_OUT))
+    tuned = [r["score"] for r in rows if not r["held_out"]] or [float("nan")]
+    held = [r["score"] for r in rows if r["held_out"]] or [float("nan")]
+    reward = [r["score"] for r in rows if r["robot"] == "h1" and r["human"] in ("human24", "deepmimic")] or [float("nan")]
+    summary = dict(method=method, mean=sum(tuned) / len(tuned), worst=min(tuned), held_out_mean=sum(held) / len(held), held_out_worst=min(held),
+                   reward_pairs_worst=min(reward), name_blind_equal=all(abs(r["score"] - r["blind"]) < 1e-12 for r in rows))
+    if as_json:
+        print(json.dumps(dict(rows=rows, summary=summary)))
+        return
+    print(f"method {method}: score = right / max(made, could)")
+    print(f"{'human':<10} {'robot':<10} {'score':>6} {'right':>5} {'made':>4} {'could':>5} {'blind':>6}")
+    for r in rows:
+        tag = "  (held out)" if r["held_out"] else ""
+        print(f"{r['human']:<10} {r['robot']:<10} {100 * r['score']:>5.1f}% {r['right']:>5} {r['made']:>4} {r['could']:>5} {100 * r['blind']:>5.1f}%{tag}")
+    print(f"mean {100 * summary['mean']:.1f}%, worst {100 * summary['worst']:.1f}% (held out {HELD_OUT}: mean {100 * summary['held_out_mean']:.1f}%, "
+          f"worst {100 * summary['held_out_worst']:.1f}%); reward pairs worst {100 * summary['reward_pairs_worst']:.1f}%; "
+          f"name-blind identical: {summary['name_blind_equal']}")
+
+
+if __name__ == "__main__":
+    main()

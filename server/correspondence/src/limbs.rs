@@ -1,0 +1,549 @@
+//! Humanoid correspondence by body plan: a graph is cut into limb chains (spine, legs, arms,
+//! head) by geometry and tree structure alone, both bodies are brought to one canonical pose,
+//! and each chain is aligned with its counterpart by an order-preserving alignment with slack.
+//!
+//! Why not the paper's QAP on rest poses: its node affinity compares world positions, so it is
+//! only as good as the two rest poses agree (arms down vs T-pose, bent elbows, hips at root
+//! height), and with non-negative affinities it always matches min(n1, n2) nodes, so a node with
+//! no counterpart (a person's wrist on H1, whose arm ends at the elbow) is forced onto something.
+//! Here a node stays unmatched when nothing on the other side is within the chain's slack.
+//! Nothing reads a joint or link name; ties are broken by geometry, so the result does not
+//! depend on node order. `docs/correspondence.md` gives the rules and the measured scores.
+//!
+//! Conventions: +x forward, +y left, z up (what the loaders produce).
+
+use nalgebra::{Rotation3, Unit, Vector3};
+use serde::{Deserialize, Serialize};
+
+use crate::graph::EmbodimentGraph;
+
+/// Slack and canonical-pose settings of the body-plan matcher.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct LimbConfig {
+    /// Slack of the leg chains (feature units: fractions of the leg's drop). Default 0.12.
+    pub leg_slack: f64,
+    /// Slack of the arm chains (fractions of the arm's reach). Default 0.20.
+    pub arm_slack: f64,
+    /// Slack of the spine (fractions of the pelvis-to-shoulder arc). Default 0.35.
+    pub spine_slack: f64,
+    /// Slack of the head chain (fractions of the body scale). Default 0.20.
+    pub head_slack: f64,
+}
+
+impl Default for LimbConfig {
+    fn default() -> Self {
+        Self {
+            leg_slack: 0.12,
+            arm_slack: 0.20,
+            spine_slack: 0.35,
+            head_slack: 0.20,
+        }
+    }
+}
+
+/// Leg bones longer than this fraction of the leg's arc length are turned straight down (the
+/// foot keeps its angle to the shin).
+const LONG_LEG_BONE: f64 = 0.2;
+/// Arm bones shorter than this fraction of the body scale keep their direction.
+const ARM_BONE_MIN: f64 = 0.03;
+/// Arm bones within this angle of straight up (collar bones, raised shoulders) keep theirs.
+const ARM_UP_CONE_DEG: f64 = 45.0;
+/// An arm whose reach is below this fraction of the leg drop is truncated (H1 ends at the
+/// elbow) and is measured against a typical human reach instead of its own.
+const ARM_COMPLETE: f64 = 0.48;
+/// A human arm's reach over its leg drop.
+const ARM_TYPICAL: f64 = 0.64;
+const EPS: f64 = 1e-9;
+
+/// Why a graph is not cut into limbs.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct NotAHumanoid(pub String);
+
+/// The chains of one humanoid graph, node indices from the hub outward.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BodyPlan {
+    /// Pelvis hub: where the legs meet.
+    pub pelvis: usize,
+    /// Shoulder hub: where the arms meet.
+    pub shoulders: usize,
+    /// Pelvis to shoulder hub, both included.
+    pub spine: Vec<usize>,
+    /// Left and right legs below the pelvis hub, ending at the foot.
+    pub legs: [Vec<usize>; 2],
+    /// Left and right arms beyond the shoulder hub, ending at the hand.
+    pub arms: [Vec<usize>; 2],
+    /// Beyond the shoulder hub, upward, ending at the head (may be empty).
+    pub head: Vec<usize>,
+}
+
+impl BodyPlan {
+    /// Nodes on no chain (sensor frames, fingers, side branches): never matched.
+    pub fn off_chain(&self, n: usize) -> Vec<usize> {
+        let mut on = vec![false; n];
+        for &i in self
+            .spine
+            .iter()
+            .chain(self.legs.iter().flatten())
+            .chain(self.arms.iter().flatten())
+            .chain(&self.head)
+        {
+            on[i] = true;
+        }
+        (0..n).filter(|&i| !on[i]).collect()
+    }
+}
+
+/// The tree of a graph rooted at node 0, with rest positions.
+struct Tree {
+    parent: Vec<Option<usize>>,
+    children: Vec<Vec<usize>>,
+    pos: Vec<Vector3<f64>>,
+}
+
+impl Tree {
+    fn new(g: &EmbodimentGraph) -> Self {
+        let n = g.len();
+        let mut adj = vec![Vec::new(); n];
+        for &[i, j] in &g.topology.edges {
+            adj[i].push(j);
+            adj[j].push(i);
+        }
+        let mut parent = vec![None; n];
+        let mut children = vec![Vec::new(); n];
+        let mut seen = vec![false; n];
+        let mut stack = vec![0];
+        seen[0] = true;
+        while let Some(i) = stack.pop() {
+            for &j in &adj[i] {
+                if !seen[j] {
+                    seen[j] = true;
+                    parent[j] = Some(i);
+                    children[i].push(j);
+                    stack.push(j);
+                }
+            }
+        }
+        let pos = g.poses.iter().map(|p| p.translation.vector).collect();
+        Self {
+            parent,
+            children,
+            pos,
+        }
+    }
+
+    fn to_root(&self, mut i: usize) -> Vec<usize> {
+        let mut out = vec![i];
+        while let Some(p) = self.parent[i] {
+            out.push(p);
+            i = p;
+        }
+        out
+    }
+
+    fn lca(&self, a: usize, b: usize) -> usize {
+        let up = self.to_root(a);
+        *self
+            .to_root(b)
+            .iter()
+            .find(|x| up.contains(x))
+            .expect("one tree")
+    }
+
+    /// Nodes from `a` to `b` along the tree, both included.
+    fn path(&self, a: usize, b: usize) -> Vec<usize> {
+        let c = self.lca(a, b);
+        let mut up = self.to_root(a);
+        up.truncate(up.iter().position(|&x| x == c).unwrap() + 1);
+        let mut down = self.to_root(b);
+        down.truncate(down.iter().position(|&x| x == c).unwrap());
+        down.reverse();
+        up.extend(down);
+        up
+    }
+
+    fn subtree(&self, i: usize) -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut stack = vec![i];
+        while let Some(x) = stack.pop() {
+            out.push(x);
+            stack.extend(&self.children[x]);
+        }
+        out
+    }
+
+    /// Path length along the edges from `a` to every node.
+    fn geodesic(&self, a: usize) -> Vec<f64> {
+        let n = self.pos.len();
+        let mut d = vec![f64::NAN; n];
+        d[a] = 0.0;
+        let mut stack = vec![a];
+        while let Some(x) = stack.pop() {
+            let next = self.children[x].iter().copied().chain(self.parent[x]);
+            for y in next {
+                if d[y].is_nan() {
+                    d[y] = d[x] + (self.pos[y] - self.pos[x]).norm();
+                    stack.push(y);
+                }
+            }
+        }
+        d
+    }
+
+    /// A total order by geometry alone (z, then y, then x, to the micrometre), for tie-breaks
+    /// that do not depend on node order.
+    fn geometric_key(&self, i: usize) -> [i64; 3] {
+        let p = self.pos[i];
+        let r = |v: f64| (v * 1e6).round() as i64;
+        [r(p.z), r(p.y), r(p.x)]
+    }
+}
+
+/// Side signs: index 0 is left (+y), 1 is right.
+const SIDES: [f64; 2] = [1.0, -1.0];
+
+/// Cuts a humanoid graph into its chains, or says why it is not one.
+pub fn body_plan(g: &EmbodimentGraph) -> Result<BodyPlan, NotAHumanoid> {
+    let t = Tree::new(g);
+    let n = g.len();
+    if n < 5 {
+        return Err(NotAHumanoid(format!(
+            "{n} nodes: a humanoid has at least two legs and two arms"
+        )));
+    }
+    let leaves: Vec<usize> = (1..n).filter(|&i| t.children[i].is_empty()).collect();
+    let side_of = |i: usize, hub: usize, s: f64| s * (t.pos[i].y - t.pos[hub].y) > 1e-6;
+    // Feet: the lowest leaf on each side of the root.
+    let mut feet = [0; 2];
+    for (k, &s) in SIDES.iter().enumerate() {
+        feet[k] = leaves
+            .iter()
+            .copied()
+            .filter(|&i| side_of(i, 0, s))
+            .min_by_key(|&i| t.geometric_key(i))
+            .ok_or_else(|| {
+                NotAHumanoid(format!(
+                    "no leaf on the {} of the root",
+                    ["left", "right"][k]
+                ))
+            })?;
+    }
+    let pelvis = t.lca(feet[0], feet[1]);
+    let legs = feet.map(|f| t.path(pelvis, f)[1..].to_vec());
+    let mut in_legs = vec![false; n];
+    for leg in &legs {
+        for i in t.subtree(leg[0]) {
+            in_legs[i] = true;
+        }
+    }
+    // Hands: the leaves farthest from the pelvis along the tree, one on each side.
+    let reach = t.geodesic(pelvis);
+    let mut hands = [0; 2];
+    for (k, &s) in SIDES.iter().enumerate() {
+        hands[k] = leaves
+            .iter()
+            .copied()
+            .filter(|&i| !in_legs[i] && side_of(i, pelvis, s))
+            .max_by(|&a, &b| {
+                let r = |i: usize| (reach[i] * 1e6).round() as i64;
+                (r(a), t.geometric_key(a)).cmp(&(r(b), t.geometric_key(b)))
+            })
+            .ok_or_else(|| {
+                NotAHumanoid(format!(
+                    "no arm: no leaf outside the legs on the {} of the pelvis",
+                    ["left", "right"][k]
+                ))
+            })?;
+    }
+    let shoulders = t.lca(hands[0], hands[1]);
+    if in_legs[shoulders] {
+        return Err(NotAHumanoid("the arms meet inside a leg".into()));
+    }
+    let spine = t.path(pelvis, shoulders);
+    let arms = hands.map(|h| t.path(shoulders, h)[1..].to_vec());
+    if arms.iter().any(|a| a.is_empty()) {
+        return Err(NotAHumanoid("a hand is the shoulder hub itself".into()));
+    }
+    let mut taken = vec![false; n];
+    for &i in spine.iter().chain(arms.iter().map(|a| &a[0])) {
+        taken[i] = true;
+    }
+    for arm in &arms {
+        for i in t.subtree(arm[0]) {
+            taken[i] = true;
+        }
+    }
+    // Head: the highest leaf above the shoulder hub, on a branch of its own.
+    let tip = t.children[shoulders]
+        .iter()
+        .filter(|&&c| !taken[c] && !in_legs[c])
+        .flat_map(|&c| t.subtree(c))
+        .filter(|&i| t.children[i].is_empty() && t.pos[i].z > t.pos[shoulders].z)
+        .max_by_key(|&i| t.geometric_key(i));
+    let head = tip.map_or_else(Vec::new, |h| t.path(shoulders, h)[1..].to_vec());
+    Ok(BodyPlan {
+        pelvis,
+        shoulders,
+        spine,
+        legs,
+        arms,
+        head,
+    })
+}
+
+/// One chain's nodes and a feature vector for each (1 or 2 values).
+type Chain = Vec<(usize, [f64; 2])>;
+
+/// Chain features in the canonical pose: spine, left leg, right leg, left arm, right arm, head.
+fn features(g: &EmbodimentGraph, plan: &BodyPlan) -> [Chain; 6] {
+    let t = Tree::new(g);
+    let mut pos = t.pos.clone();
+    let bone = |a: usize, b: usize| (t.pos[b] - t.pos[a]).norm();
+    // Canonical pose: long leg bones straight down.
+    for leg in &plan.legs {
+        let arc: f64 = std::iter::once(plan.pelvis)
+            .chain(leg.iter().copied())
+            .collect::<Vec<_>>()
+            .windows(2)
+            .map(|w| bone(w[0], w[1]))
+            .sum();
+        repose(&t, &mut pos, plan.pelvis, leg, |v| {
+            (v.norm() > LONG_LEG_BONE * arc).then(|| -Vector3::z())
+        });
+    }
+    let drop = |pos: &[Vector3<f64>], leg: &[usize], top: f64| {
+        top - leg
+            .iter()
+            .map(|&i| pos[i].z)
+            .fold(f64::INFINITY, f64::min)
+    };
+    let body_scale = (plan
+        .legs
+        .iter()
+        .map(|l| drop(&pos, l, pos[plan.pelvis].z))
+        .sum::<f64>()
+        / 2.0)
+        .max(EPS);
+    // Arms outward, except short bones and bones pointing up.
+    for (arm, s) in plan.arms.iter().zip(SIDES) {
+        let out = Vector3::new(0.0, s, 0.0);
+        repose(&t, &mut pos, plan.shoulders, arm, |v| {
+            let n = v.norm();
+            let up = (v.z / n).clamp(-1.0, 1.0).acos().to_degrees();
+            (n >= ARM_BONE_MIN * body_scale && up >= ARM_UP_CONE_DEG).then_some(out)
+        });
+    }
+    // Spine: fraction of the arc from pelvis to shoulder hub.
+    let mut arc = vec![0.0];
+    for w in plan.spine.windows(2) {
+        arc.push(arc.last().unwrap() + bone(w[0], w[1]));
+    }
+    let total = *arc.last().unwrap();
+    let last = (plan.spine.len() - 1).max(1) as f64;
+    let spine = plan
+        .spine
+        .iter()
+        .enumerate()
+        .map(|(k, &i)| {
+            let f = if total > EPS {
+                arc[k] / total
+            } else {
+                k as f64 / last
+            };
+            (i, [f, 0.0])
+        })
+        .collect();
+    // Legs: forward and vertical offsets from the leg's first node over its drop (hip widths
+    // differ between bodies, so the lateral offset is left out).
+    let legs = plan.legs.clone().map(|leg| {
+        let top = pos[leg[0]];
+        let d = drop(&pos, &leg, top.z).max(EPS);
+        leg.iter()
+            .map(|&i| (i, [(pos[i].x - top.x) / d, (pos[i].z - top.z) / d]))
+            .collect()
+    });
+    // Arms: lateral distance from the first arm node over the arm's reach (or a typical reach
+    // for a truncated arm).
+    let mut arms = [Vec::new(), Vec::new()];
+    for (k, (arm, s)) in plan.arms.iter().zip(SIDES).enumerate() {
+        let lateral: Vec<f64> = arm
+            .iter()
+            .map(|&i| s * (pos[i].y - pos[plan.shoulders].y))
+            .collect();
+        let reach = lateral.last().unwrap() - lateral[0];
+        let scale = if reach >= ARM_COMPLETE * body_scale {
+            reach
+        } else {
+            ARM_TYPICAL * body_scale
+        };
+        arms[k] = arm
+            .iter()
+            .zip(&lateral)
+            .map(|(&i, l)| (i, [(l - lateral[0]) / scale, 0.0]))
+            .collect();
+    }
+    // Head: arc length from the shoulder hub over the body scale.
+    let mut head = Vec::new();
+    let (mut prev, mut acc) = (plan.shoulders, 0.0);
+    for &i in &plan.head {
+        acc += bone(prev, i);
+        prev = i;
+        head.push((i, [acc / body_scale, 0.0]));
+    }
+    let [left_leg, right_leg] = legs;
+    let [left_arm, right_arm] = arms;
+    [spine, left_leg, right_leg, left_arm, right_arm, head]
+}
+
+/// Walks a chain from `base`, turning each bone for which `rule` gives a direction onto it; a
+/// turned bone carries the rest of the chain with it.
+fn repose(
+    t: &Tree,
+    pos: &mut [Vector3<f64>],
+    base: usize,
+    chain: &[usize],
+    rule: impl Fn(&Vector3<f64>) -> Option<Vector3<f64>>,
+) {
+    let mut r = Rotation3::identity();
+    let mut prev = base;
+    for &x in chain {
+        let mut v = r * (t.pos[x] - t.pos[prev]);
+        if v.norm() > EPS
+            && let Some(target) = rule(&v)
+        {
+            let q = rotation_between(&v, &target);
+            r = q * r;
+            v = q * v;
+        }
+        pos[x] = pos[prev] + v;
+        prev = x;
+    }
+}
+
+fn rotation_between(a: &Vector3<f64>, b: &Vector3<f64>) -> Rotation3<f64> {
+    Rotation3::rotation_between(a, b).unwrap_or_else(|| {
+        // Opposite directions: a half turn about any axis normal to `a`.
+        let other = if a.x.abs() < 0.9 {
+            Vector3::x()
+        } else {
+            Vector3::y()
+        };
+        Rotation3::from_axis_angle(&Unit::new_normalize(a.cross(&other)), std::f64::consts::PI)
+    })
+}
+
+/// Order-preserving alignment of two chains with slack: maximises the sum of (slack - feature
+/// distance) over matched pairs, and only pairs closer than the slack may match, so a node
+/// with no counterpart stays unmatched. `anchor_ends` forces first-to-first and last-to-last.
+fn align(a: &Chain, b: &Chain, slack: f64, anchor_ends: bool) -> Vec<(usize, usize)> {
+    let (n, m) = (a.len(), b.len());
+    if n == 0 || m == 0 {
+        return Vec::new();
+    }
+    let dist = |i: usize, j: usize| {
+        let (x, y) = (a[i].1, b[j].1);
+        ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2)).sqrt()
+    };
+    // Anchors: index in a -> index in b (the last anchor only when both chains have two ends).
+    let mut forced: Vec<(usize, usize)> = Vec::new();
+    if anchor_ends {
+        forced.push((0, 0));
+        if n > 1 && m > 1 {
+            forced.push((n - 1, m - 1));
+        }
+    }
+    let forced_a = |i: usize| forced.iter().find(|f| f.0 == i).map(|f| f.1);
+    let forced_b = |j: usize| forced.iter().find(|f| f.1 == j).map(|f| f.0);
+    const NONE: f64 = f64::NEG_INFINITY;
+    const BONUS: f64 = 1e6;
+    let w = m + 1;
+    let mut v = vec![NONE; (n + 1) * w];
+    // back: 0 skip a, 1 skip b, 2 match.
+    let mut back = vec![0u8; (n + 1) * w];
+    v[0] = 0.0;
+    for i in 0..=n {
+        for j in 0..=m {
+            if i == 0 && j == 0 {
+                continue;
+            }
+            let (mut best, mut arg) = (NONE, 0u8);
+            if i > 0 && forced_a(i - 1).is_none() && v[(i - 1) * w + j] > best {
+                (best, arg) = (v[(i - 1) * w + j], 0);
+            }
+            if j > 0 && forced_b(j - 1).is_none() && v[i * w + j - 1] > best {
+                (best, arg) = (v[i * w + j - 1], 1);
+            }
+            if i > 0 && j > 0 {
+                let pinned = forced_a(i - 1) == Some(j - 1);
+                let free = forced_a(i - 1).is_none() && forced_b(j - 1).is_none();
+                let gain = slack - dist(i - 1, j - 1);
+                let prev = v[(i - 1) * w + j - 1];
+                if (pinned || (free && gain > 0.0)) && prev > NONE {
+                    let value = prev + gain + if pinned { BONUS } else { 0.0 };
+                    if value > best {
+                        (best, arg) = (value, 2);
+                    }
+                }
+            }
+            v[i * w + j] = best;
+            back[i * w + j] = arg;
+        }
+    }
+    let mut pairs = Vec::new();
+    let (mut i, mut j) = (n, m);
+    while i > 0 || j > 0 {
+        match back[i * w + j] {
+            0 => i -= 1,
+            1 => j -= 1,
+            _ => {
+                pairs.push((a[i - 1].0, b[j - 1].0));
+                i -= 1;
+                j -= 1;
+            }
+        }
+    }
+    pairs.reverse();
+    pairs
+}
+
+/// What the body-plan matcher found: pairs (expert node, learner node) sorted by expert node,
+/// and each side's plan.
+#[derive(Clone, Debug, PartialEq)]
+pub struct LimbMatch {
+    /// Matched pairs.
+    pub pairs: Vec<(usize, usize)>,
+    /// The expert's chains.
+    pub expert: BodyPlan,
+    /// The learner's chains.
+    pub learner: BodyPlan,
+}
+
+/// Matches two humanoid graphs chain by chain.
+pub fn match_limbs(
+    expert: &EmbodimentGraph,
+    learner: &EmbodimentGraph,
+    cfg: &LimbConfig,
+) -> Result<LimbMatch, NotAHumanoid> {
+    let which = |side: &str, e: NotAHumanoid| NotAHumanoid(format!("{side}: {}", e.0));
+    let pe = body_plan(expert).map_err(|e| which("expert", e))?;
+    let pl = body_plan(learner).map_err(|e| which("learner", e))?;
+    let (fe, fl) = (features(expert, &pe), features(learner, &pl));
+    let slacks = [
+        cfg.spine_slack,
+        cfg.leg_slack,
+        cfg.leg_slack,
+        cfg.arm_slack,
+        cfg.arm_slack,
+        cfg.head_slack,
+    ];
+    let mut pairs = Vec::new();
+    for (k, slack) in slacks.iter().enumerate() {
+        pairs.extend(align(&fe[k], &fl[k], *slack, k == 0));
+    }
+    pairs.sort_unstable();
+    Ok(LimbMatch {
+        pairs,
+        expert: pe,
+        learner: pl,
+    })
+}

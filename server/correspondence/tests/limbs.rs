@@ -1,0 +1,152 @@
+//! The default `limbs` method on the project's skeleton and robot: semantically right pairs by
+//! name, mirror symmetry, independence of node order and names, the sensor-frame rule, and the
+//! QAP fallback for graphs that are not humanoids.
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::path::PathBuf;
+
+use kinecorr_correspondence::{
+    CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphConfig, KinematicModel, Matcher, Method,
+};
+
+fn root() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+fn rest_graph(file: &str) -> EmbodimentGraph {
+    let model = KinematicModel::from_urdf_file(root().join("configs/robots").join(file)).unwrap();
+    let e = Embodiment::new(model, &GraphConfig::default()).unwrap();
+    e.graph(&e.model().zero_configuration()).unwrap()
+}
+
+fn named(e: &EmbodimentGraph, l: &EmbodimentGraph, pairs: &[(usize, usize)]) -> BTreeSet<(String, String)> {
+    pairs
+        .iter()
+        .map(|&(i, a)| (e.topology.names[i].clone(), l.topology.names[a].clone()))
+        .collect()
+}
+
+fn solve(e: &EmbodimentGraph, l: &EmbodimentGraph) -> Vec<(usize, usize)> {
+    let r = Matcher::new(CorrespondenceConfig::default()).solve(e, l);
+    assert_eq!(r.method, Method::Limbs, "{:?}", r.notes);
+    r.correspondence.pairs
+}
+
+#[test]
+fn the_figure_1_pair_matches_body_part_to_body_part() {
+    let (human, h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
+    let got = named(&human, &h1, &solve(&human, &h1));
+    let mut want: BTreeSet<(String, String)> = [("pelvis", "pelvis"), ("spine3", "torso_joint")]
+        .iter()
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .collect();
+    for s in ["left", "right"] {
+        for (a, b) in [
+            ("hip", "hip_yaw_joint"),
+            ("knee", "knee_joint"),
+            ("ankle", "ankle_joint"),
+            ("collar", "shoulder_pitch_joint"),
+            ("shoulder", "shoulder_roll_joint"),
+            ("elbow", "elbow_joint"),
+        ] {
+            want.insert((format!("{s}_{a}"), format!("{s}_{b}")));
+        }
+    }
+    assert_eq!(got, want);
+}
+
+fn mirror_name(n: &str) -> String {
+    if let Some(r) = n.strip_prefix("left_") {
+        format!("right_{r}")
+    } else if let Some(r) = n.strip_prefix("right_") {
+        format!("left_{r}")
+    } else {
+        n.to_string()
+    }
+}
+
+#[test]
+fn a_symmetric_person_and_robot_give_a_mirror_symmetric_correspondence() {
+    let (human, h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
+    let got = named(&human, &h1, &solve(&human, &h1));
+    let mirrored: BTreeSet<_> = got.iter().map(|(a, b)| (mirror_name(a), mirror_name(b))).collect();
+    assert_eq!(got, mirrored);
+    // And geometrically: mirroring both bodies (y -> -y) mirrors X*.
+    let flip = |g: &EmbodimentGraph| {
+        let mut f = g.clone();
+        for p in &mut f.poses {
+            p.translation.vector.y = -p.translation.vector.y;
+        }
+        f
+    };
+    let flipped = named(&human, &h1, &solve(&flip(&human), &flip(&h1)));
+    let expected: BTreeSet<_> = got.iter().map(|(a, b)| (mirror_name(a), mirror_name(b))).collect();
+    assert_eq!(flipped, expected);
+}
+
+#[test]
+fn node_order_and_names_do_not_change_the_correspondence() {
+    let (human, h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
+    let base = solve(&human, &h1);
+    let mut rng = common::rng(3);
+    for _ in 0..20 {
+        // Shuffle every node but the root (node 0 is the root by construction) and rename all.
+        let shuffle = |rng: &mut _, g: &EmbodimentGraph| {
+            let rest = common::permutation(rng, g.len() - 1);
+            let perm: Vec<usize> = std::iter::once(0).chain(rest.iter().map(|&k| k + 1)).collect();
+            let mut p = common::permuted(rng, g, &perm, 0.0);
+            let names = (0..g.len()).map(|k| format!("j{k}")).collect();
+            p.topology = std::sync::Arc::new(
+                kinecorr_correspondence::GraphTopology::new(names, p.topology.edges.clone()).unwrap(),
+            );
+            (p, perm)
+        };
+        let (he, pe) = shuffle(&mut rng, &human);
+        let (hl, pl) = shuffle(&mut rng, &h1);
+        let mut back: Vec<(usize, usize)> = solve(&he, &hl)
+            .iter()
+            .map(|&(i, a)| {
+                let i0 = pe.iter().position(|&k| k == i).unwrap();
+                let a0 = pl.iter().position(|&k| k == a).unwrap();
+                (i0, a0)
+            })
+            .collect();
+        back.sort_unstable();
+        assert_eq!(back, base);
+    }
+}
+
+#[test]
+fn a_light_fixed_leaf_frame_is_no_node_and_a_heavy_one_is() {
+    let text = std::fs::read_to_string(root().join("configs/robots/h1.urdf")).unwrap();
+    let with = |mass: f64| {
+        let extra = format!(
+            r#"<link name="probe"><inertial><mass value="{mass}"/><inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" ixz="0" iyz="0"/></inertial></link>
+<joint name="probe_joint" type="fixed"><parent link="pelvis"/><child link="probe"/><origin xyz="0 0 -0.3"/></joint></robot>"#
+        );
+        let urdf = text.replacen("</robot>", &extra, 1);
+        let model = KinematicModel::from_urdf_str(&urdf, "h1 + probe").unwrap();
+        Embodiment::new(model, &GraphConfig::default()).unwrap()
+    };
+    let light = with(0.005);
+    assert!(!light.topology().names.iter().any(|n| n == "probe_joint"));
+    let heavy = with(0.5);
+    assert!(heavy.topology().names.iter().any(|n| n == "probe_joint"));
+    // The light frame changes nothing; X* is the same as without it.
+    let g = light.graph(&light.model().zero_configuration()).unwrap();
+    let h1 = rest_graph("h1.urdf");
+    let human = rest_graph("human24.urdf");
+    assert_eq!(named(&human, &g, &solve(&human, &g)), named(&human, &h1, &solve(&human, &h1)));
+}
+
+#[test]
+fn graphs_that_are_not_humanoids_fall_back_to_the_qap_and_say_why() {
+    let mut rng = common::rng(1);
+    let a = common::random_tree(&mut rng, 4);
+    let r = Matcher::new(CorrespondenceConfig::default()).solve(&a, &a);
+    assert_eq!(r.method, Method::Qap);
+    assert!(r.notes.iter().any(|n| n.contains("not matched by limbs")), "{:?}", r.notes);
+    assert_eq!(r.correspondence.pairs.len(), 4);
+}

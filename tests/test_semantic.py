@@ -1,0 +1,36 @@
+"""The semantic benchmark (bench/semantic) on what CI fetches: our skeleton, the DeepMimic skeleton
+and two BVH conventions against our H1 and a real third-party humanoid (JVRC-1, from its PyPI
+wheel), at rest, as the files are and name-blind."""
+
+import json
+import os
+import pathlib
+import subprocess
+import sys
+
+from conftest import ROOT
+
+DATA = pathlib.Path(os.environ.get("KINECORR_CACHE", pathlib.Path.home() / ".cache/kinecorr")) / "data"
+
+
+def score(kinecorr_bin, method):
+    r = subprocess.run([sys.executable, str(ROOT / "bench/semantic/score.py"), kinecorr_bin, str(DATA), "--robots", "h1,jvrc1", "--method", method, "--json"],
+                       capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    return json.loads(r.stdout)
+
+
+def test_the_reward_pairs_are_right_and_names_do_not_matter(kinecorr_bin):
+    out = score(kinecorr_bin, "limbs")
+    by = {(r["human"], r["robot"]): r for r in out["rows"]}
+    for human in ("human24", "deepmimic", "cmu_style", "sfu_style"):
+        assert by[(human, "h1")]["score"] == 1.0, by[(human, "h1")]
+    assert by[("deepmimic", "jvrc1")]["score"] >= 0.8 and by[("human24", "jvrc1")]["score"] >= 0.8
+    assert out["summary"]["name_blind_equal"], [(r["human"], r["robot"], r["score"], r["blind"]) for r in out["rows"]]
+
+
+def test_the_limbs_method_beats_the_papers_qap_at_rest(kinecorr_bin):
+    limbs, qap = score(kinecorr_bin, "limbs")["rows"], score(kinecorr_bin, "qap")["rows"]
+    # 8 pairs: about 87% against 56% on average (docs/correspondence.md has the table).
+    assert sum(r["score"] for r in limbs) > sum(r["score"] for r in qap) + 2.0
+    assert all(a["score"] >= b["score"] for a, b in zip(limbs, qap) if a["robot"] == "h1")

@@ -292,3 +292,14 @@ def test_a_dead_server_raises_a_timeout_and_a_new_one_can_be_used(kinecorr_bin):
         t = Session(again.endpoint, 1)
         assert t.step(np.zeros((1, 19), np.float32))["reward"].shape == (1,)
         t.close()
+
+
+def test_the_server_and_gym_make_work_from_any_folder(kinecorr_bin, tmp_path, monkeypatch):
+    # The shipped task, retargeting settings and H1 are built into the binary.
+    monkeypatch.chdir(tmp_path)
+    env = gym.make("kinecorr/H1Imitation-v0")  # starts `kinecorr serve` in tmp_path
+    obs, _ = env.reset(seed=3)
+    assert obs.shape == (141,) and np.isfinite(obs).all()
+    env.close()
+    r = subprocess.run([kinecorr_bin, "serve", "--config", str(tmp_path / "missing.toml")], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 1 and "missing.toml" in r.stderr

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+mod builtin;
 mod bvh_args;
 mod embodiment_file;
 mod graph_cmd;

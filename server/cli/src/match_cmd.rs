@@ -135,10 +135,17 @@ pub fn run(args: &MatchArgs) -> Result<()> {
         }
     }
     let why = match result.method {
-        Method::Limbs => "a node is unmatched when no node of the same chain on the other side lies within the chain's slack (limbs.*_slack), or when it is on no limb chain",
-        Method::Qap => "the QAP matches min(n1, n2) nodes; the rest of the larger graph stays unmatched",
+        Method::Limbs => {
+            "a node is unmatched when no node of the same chain on the other side lies within the chain's slack (limbs.*_slack), or when it is on no limb chain"
+        }
+        Method::Qap => {
+            "the QAP matches min(n1, n2) nodes; the rest of the larger graph stays unmatched"
+        }
     };
-    println!("method: {} ({why})", serde_json::to_string(&result.method)?.trim_matches('"'));
+    println!(
+        "method: {} ({why})",
+        serde_json::to_string(&result.method)?.trim_matches('"')
+    );
     for note in &result.notes {
         println!("note: {note}");
     }

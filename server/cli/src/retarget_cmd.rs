@@ -20,12 +20,13 @@ pub struct RetargetArgs {
     /// Skeleton URDF of a DeepMimic motion (default: humanoid.urdf beside it).
     #[arg(long)]
     skeleton: Option<PathBuf>,
-    /// The robot's URDF.
-    #[arg(long, default_value = "configs/robots/h1.urdf")]
-    robot: PathBuf,
-    /// Retargeting configuration (TOML: correspondence, calibration, retarget, bvh).
-    #[arg(long, default_value = "configs/retarget.toml")]
-    config: PathBuf,
+    /// The robot's URDF [default: the built-in configs/robots/h1.urdf].
+    #[arg(long)]
+    robot: Option<PathBuf>,
+    /// Retargeting configuration (TOML: correspondence, calibration, retarget, bvh) [default:
+    /// the built-in configs/retarget.toml].
+    #[arg(long)]
+    config: Option<PathBuf>,
     /// Output rate in Hz (the control rate).
     #[arg(long, default_value_t = 50.0)]
     rate: f64,
@@ -141,7 +142,9 @@ pub fn default_motion_dir() -> PathBuf {
 }
 
 pub fn run(args: &RetargetArgs) -> Result<()> {
-    let cfg = RetargetingConfig::from_file(&args.config)?;
+    let (text, cfg_origin) =
+        crate::builtin::read(args.config.as_deref(), &crate::builtin::RETARGET)?;
+    let cfg = RetargetingConfig::from_toml_str(&text, &cfg_origin)?;
     let bvh = args.bvh.apply(cfg.bvh)?;
     let motion_path = match &args.motion {
         Some(p) => p.clone(),
@@ -164,7 +167,8 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
             motion_path.display()
         );
     };
-    let robot = KinematicModel::from_urdf_file(&args.robot)?;
+    let (text, robot_origin) = crate::builtin::read(args.robot.as_deref(), &crate::builtin::H1)?;
+    let robot = KinematicModel::from_urdf_str(&text, &robot_origin)?;
     let calibration = Calibration::new(&motion, robot, &cfg.correspondence, &cfg.calibration)?;
     let mut retargeter = Retargeter::new(&calibration, cfg.retarget.clone())?;
     let duration = args.duration.unwrap_or_else(|| motion.duration());
@@ -212,7 +216,7 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
     println!(
         "robot:   {} from {}",
         calibration.robot.model().name(),
-        args.robot.display()
+        robot_origin
     );
     println!("scale:   {:.4} (person to robot)", calibration.scale);
     println!("X* at rest:");

@@ -24,15 +24,15 @@ pub struct ServeArgs {
     /// Server id: its keys are kinecorr/<id>/... (distinct per server behind one router).
     #[arg(long, default_value = "kinecorr")]
     id: String,
-    /// Task configuration.
-    #[arg(long, default_value = "configs/h1_imitation.toml")]
-    config: PathBuf,
-    /// Reference calibration and retargeting.
-    #[arg(long, default_value = "configs/retarget.toml")]
-    retarget_config: PathBuf,
-    /// The robot.
-    #[arg(long, default_value = "configs/robots/h1.urdf")]
-    robot: PathBuf,
+    /// Task configuration [default: the built-in configs/h1_imitation.toml].
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Reference calibration and retargeting [default: the built-in configs/retarget.toml].
+    #[arg(long)]
+    retarget_config: Option<PathBuf>,
+    /// The robot [default: the built-in configs/robots/h1.urdf].
+    #[arg(long)]
+    robot: Option<PathBuf>,
     /// The reference motion (default: the downloaded default walk).
     #[arg(long)]
     motion: Option<PathBuf>,
@@ -83,7 +83,12 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         .motion
         .clone()
         .unwrap_or_else(|| crate::retarget_cmd::default_motion_dir().join("humanoid3d_walk.txt"));
-    let assets = Assets::load(&args.config, &args.retarget_config, &args.robot, &motion_path)?;
+    let assets = Assets::load(
+        args.config.as_deref(),
+        args.retarget_config.as_deref(),
+        args.robot.as_deref(),
+        &motion_path,
+    )?;
     let limits = Limits {
         max_sessions: args.max_sessions,
         max_envs_per_session: args.max_envs,

@@ -7,13 +7,14 @@ use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use anyhow::{Context, anyhow, bail};
+use crate::builtin;
+use crate::embodiment_file::{self, Source};
+use anyhow::{anyhow, bail};
 use kinecorr_correspondence::KinematicModel;
 use kinecorr_motion::{Motion, RetargetingConfig};
 use kinecorr_protocol::{
     self as protocol, ErrorReply, Inspected, Observations, Opened, Reply, Request, Stepped, codes,
 };
-use crate::embodiment_file::{self, Source};
 use kinecorr_task::{BatchEnv, TERMS, TaskConfig, reference::Reference};
 
 /// Server limits.
@@ -49,24 +50,26 @@ pub struct Assets {
 const MAX_CACHED_REFERENCES: usize = 8;
 
 impl Assets {
-    /// Reads the task config, retargeting settings, robot and clip from files.
+    /// Reads the task config, retargeting settings and robot (each the built-in file when no
+    /// path is given) and the clip.
     pub fn load(
-        config: &Path,
-        retarget_config: &Path,
-        robot: &Path,
+        config: Option<&Path>,
+        retarget_config: Option<&Path>,
+        robot: Option<&Path>,
         motion: &Path,
     ) -> anyhow::Result<Self> {
-        let text = std::fs::read_to_string(config)
-            .with_context(|| format!("reading {}", config.display()))?;
-        let task = TaskConfig::from_toml_str(&text, &config.display().to_string())?;
+        let (text, origin) = builtin::read(config, &builtin::TASK)?;
+        let task = TaskConfig::from_toml_str(&text, &origin)?;
         let task_toml: toml::Table = toml::from_str(&text)?;
-        let retargeting = RetargetingConfig::from_file(retarget_config)?;
+        let (text, origin) = builtin::read(retarget_config, &builtin::RETARGET)?;
+        let retargeting = RetargetingConfig::from_toml_str(&text, &origin)?;
         let Source::Motion(motion_clip) = embodiment_file::read(motion, None, &retargeting.bvh)?
         else {
             bail!("{} is not a motion", motion.display());
         };
-        let model = KinematicModel::from_urdf_file(robot)?;
-        let urdf = urdf_rs::read_file(robot).map_err(|e| anyhow!("{}: {e}", robot.display()))?;
+        let (text, origin) = builtin::read(robot, &builtin::H1)?;
+        let model = KinematicModel::from_urdf_str(&text, &origin)?;
+        let urdf = urdf_rs::read_from_string(&text).map_err(|e| anyhow!("{origin}: {e}"))?;
         Ok(Self {
             task,
             task_toml,
@@ -220,7 +223,11 @@ impl Service {
                 self.sessions.remove(&id);
             }
             tracing::error!(?session, "request handling panicked: {panic}");
-            let closed = if session.is_some() { "; the session is closed" } else { "" };
+            let closed = if session.is_some() {
+                "; the session is closed"
+            } else {
+                ""
+            };
             error(
                 codes::INTERNAL,
                 true,
@@ -242,7 +249,8 @@ impl Service {
                 ),
             );
         }
-        let request: Request = match protocol::decode_bounded(bytes, self.limits.max_message_bytes) {
+        let request: Request = match protocol::decode_bounded(bytes, self.limits.max_message_bytes)
+        {
             Ok(r) => r,
             Err(e) => {
                 return error(
@@ -401,10 +409,9 @@ impl Service {
         let key = BatchEnv::reference_key(&task, &a.motion);
         let reference = match self.references.get(&key) {
             Some(r) => r.clone(),
-            None => match task
-                .validate()
-                .and_then(|()| BatchEnv::build_reference(&task, &a.motion, &a.model, &a.retargeting))
-            {
+            None => match task.validate().and_then(|()| {
+                BatchEnv::build_reference(&task, &a.motion, &a.model, &a.retargeting)
+            }) {
                 Ok(r) => {
                     // Keep the cache small: forget references no open session uses.
                     if self.references.len() >= MAX_CACHED_REFERENCES {
@@ -477,9 +484,9 @@ mod tests {
     fn service(max_envs_per_session: usize) -> Service {
         let r = root();
         let assets = Assets::load(
-            &r.join("configs/h1_imitation.toml"),
-            &r.join("configs/retarget.toml"),
-            &r.join("configs/robots/h1.urdf"),
+            Some(&r.join("configs/h1_imitation.toml")),
+            Some(&r.join("configs/retarget.toml")),
+            None,
             &crate::retarget_cmd::default_motion_dir().join("humanoid3d_walk.txt"),
         )
         .expect("the shipped configs and the default walk (scripts/test.sh fetches it)");
@@ -571,27 +578,28 @@ mod tests {
         let mut s = service(4);
         let before = open(&mut s, 77, 2, 5);
         let (mut errors, mut valid) = (0usize, 0usize);
-        let mut send = |s: &mut Service, bytes: &[u8]| match protocol::decode::<Reply>(&s.handle(bytes))
-            .expect("every reply decodes")
-        {
-            Reply::Error(e) => {
-                assert!((codes::MALFORMED..=codes::INTERNAL).contains(&e.code));
-                assert_ne!(e.code, codes::INTERNAL, "{}", e.message);
-                errors += 1;
-            }
-            Reply::Opened(o) => {
-                let Ok(Request::Open(req)) = protocol::decode::<Request>(bytes) else {
-                    panic!("only an open request opens a session")
-                };
-                let close = Request::Close(Close {
-                    session: o.session,
-                    client: req.client,
-                });
-                assert_eq!(ask(s, &close), Reply::Closed);
-                valid += 1;
-            }
-            _ => valid += 1,
-        };
+        let mut send =
+            |s: &mut Service, bytes: &[u8]| match protocol::decode::<Reply>(&s.handle(bytes))
+                .expect("every reply decodes")
+            {
+                Reply::Error(e) => {
+                    assert!((codes::MALFORMED..=codes::INTERNAL).contains(&e.code));
+                    assert_ne!(e.code, codes::INTERNAL, "{}", e.message);
+                    errors += 1;
+                }
+                Reply::Opened(o) => {
+                    let Ok(Request::Open(req)) = protocol::decode::<Request>(bytes) else {
+                        panic!("only an open request opens a session")
+                    };
+                    let close = Request::Close(Close {
+                        session: o.session,
+                        client: req.client,
+                    });
+                    assert_eq!(ask(s, &close), Reply::Closed);
+                    valid += 1;
+                }
+                _ => valid += 1,
+            };
         // The golden open carries overrides that are not TOML; this one opens for real, so
         // its changed client and seed bytes open (and close) thousands of sessions.
         let opens = protocol::encode(&Request::Open(Open {
@@ -616,8 +624,15 @@ mod tests {
                 }
             }
         }
-        assert!(errors > 100_000 && valid > 4_000, "{errors} errors, {valid} valid");
-        assert_eq!(s.sessions.len(), 1, "only the session opened before is left");
+        assert!(
+            errors > 100_000 && valid > 4_000,
+            "{errors} errors, {valid} valid"
+        );
+        assert_eq!(
+            s.sessions.len(),
+            1,
+            "only the session opened before is left"
+        );
         let after = open(&mut s, 78, 2, 5);
         assert_eq!(after.observation, before.observation);
         assert_eq!(
@@ -663,7 +678,11 @@ mod tests {
             task_overrides: "episode_length_s = 4.0".into(),
         });
         assert!(matches!(ask(&mut s, &longer), Reply::Opened(_)));
-        assert_eq!(s.references.len(), 2, "another episode length: another reference");
+        assert_eq!(
+            s.references.len(),
+            2,
+            "another episode length: another reference"
+        );
         let shared = &s.sessions[&a.session].batch.shared().reference;
         assert_eq!(Arc::strong_count(shared), 3, "the cache and two sessions");
     }

@@ -312,10 +312,7 @@ fn features(g: &EmbodimentGraph, plan: &BodyPlan) -> [Chain; 6] {
         });
     }
     let drop = |pos: &[Vector3<f64>], leg: &[usize], top: f64| {
-        top - leg
-            .iter()
-            .map(|&i| pos[i].z)
-            .fold(f64::INFINITY, f64::min)
+        top - leg.iter().map(|&i| pos[i].z).fold(f64::INFINITY, f64::min)
     };
     let body_scale = (plan
         .legs

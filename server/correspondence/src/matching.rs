@@ -2,9 +2,9 @@
 
 use crate::affinity::Affinity;
 use crate::config::{CorrespondenceConfig, Method};
-use crate::limbs::match_limbs;
 use crate::divergence::Correspondence;
 use crate::graph::EmbodimentGraph;
+use crate::limbs::match_limbs;
 use crate::solver::Solver;
 
 /// The outcome of matching an expert graph to a learner graph.
@@ -78,7 +78,12 @@ impl Matcher {
                         n_expert: expert.len(),
                         n_learner: learner.len(),
                     };
-                    (correspondence, aff.objective_assignment(&cols), 0, Method::Limbs)
+                    (
+                        correspondence,
+                        aff.objective_assignment(&cols),
+                        0,
+                        Method::Limbs,
+                    )
                 }
                 Err(e) => {
                     notes.push(format!("not matched by limbs ({}): the QAP solved it", e.0));

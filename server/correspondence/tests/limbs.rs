@@ -21,7 +21,11 @@ fn rest_graph(file: &str) -> EmbodimentGraph {
     e.graph(&e.model().zero_configuration()).unwrap()
 }
 
-fn named(e: &EmbodimentGraph, l: &EmbodimentGraph, pairs: &[(usize, usize)]) -> BTreeSet<(String, String)> {
+fn named(
+    e: &EmbodimentGraph,
+    l: &EmbodimentGraph,
+    pairs: &[(usize, usize)],
+) -> BTreeSet<(String, String)> {
     pairs
         .iter()
         .map(|&(i, a)| (e.topology.names[i].clone(), l.topology.names[a].clone()))
@@ -71,7 +75,10 @@ fn mirror_name(n: &str) -> String {
 fn a_symmetric_person_and_robot_give_a_mirror_symmetric_correspondence() {
     let (human, h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
     let got = named(&human, &h1, &solve(&human, &h1));
-    let mirrored: BTreeSet<_> = got.iter().map(|(a, b)| (mirror_name(a), mirror_name(b))).collect();
+    let mirrored: BTreeSet<_> = got
+        .iter()
+        .map(|(a, b)| (mirror_name(a), mirror_name(b)))
+        .collect();
     assert_eq!(got, mirrored);
     // And geometrically: mirroring both bodies (y -> -y) mirrors X*.
     let flip = |g: &EmbodimentGraph| {
@@ -82,7 +89,10 @@ fn a_symmetric_person_and_robot_give_a_mirror_symmetric_correspondence() {
         f
     };
     let flipped = named(&human, &h1, &solve(&flip(&human), &flip(&h1)));
-    let expected: BTreeSet<_> = got.iter().map(|(a, b)| (mirror_name(a), mirror_name(b))).collect();
+    let expected: BTreeSet<_> = got
+        .iter()
+        .map(|(a, b)| (mirror_name(a), mirror_name(b)))
+        .collect();
     assert_eq!(flipped, expected);
 }
 
@@ -95,11 +105,14 @@ fn node_order_and_names_do_not_change_the_correspondence() {
         // Shuffle every node but the root (node 0 is the root by construction) and rename all.
         let shuffle = |rng: &mut _, g: &EmbodimentGraph| {
             let rest = common::permutation(rng, g.len() - 1);
-            let perm: Vec<usize> = std::iter::once(0).chain(rest.iter().map(|&k| k + 1)).collect();
+            let perm: Vec<usize> = std::iter::once(0)
+                .chain(rest.iter().map(|&k| k + 1))
+                .collect();
             let mut p = common::permuted(rng, g, &perm, 0.0);
             let names = (0..g.len()).map(|k| format!("j{k}")).collect();
             p.topology = std::sync::Arc::new(
-                kinecorr_correspondence::GraphTopology::new(names, p.topology.edges.clone()).unwrap(),
+                kinecorr_correspondence::GraphTopology::new(names, p.topology.edges.clone())
+                    .unwrap(),
             );
             (p, perm)
         };
@@ -138,7 +151,10 @@ fn a_light_fixed_leaf_frame_is_no_node_and_a_heavy_one_is() {
     let g = light.graph(&light.model().zero_configuration()).unwrap();
     let h1 = rest_graph("h1.urdf");
     let human = rest_graph("human24.urdf");
-    assert_eq!(named(&human, &g, &solve(&human, &g)), named(&human, &h1, &solve(&human, &h1)));
+    assert_eq!(
+        named(&human, &g, &solve(&human, &g)),
+        named(&human, &h1, &solve(&human, &h1))
+    );
 }
 
 #[test]
@@ -147,6 +163,10 @@ fn graphs_that_are_not_humanoids_fall_back_to_the_qap_and_say_why() {
     let a = common::random_tree(&mut rng, 4);
     let r = Matcher::new(CorrespondenceConfig::default()).solve(&a, &a);
     assert_eq!(r.method, Method::Qap);
-    assert!(r.notes.iter().any(|n| n.contains("not matched by limbs")), "{:?}", r.notes);
+    assert!(
+        r.notes.iter().any(|n| n.contains("not matched by limbs")),
+        "{:?}",
+        r.notes
+    );
     assert_eq!(r.correspondence.pairs.len(), 4);
 }

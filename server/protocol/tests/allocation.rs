@@ -10,17 +10,30 @@ use kinecorr_protocol::{Reply, Request, decode_bounded};
 #[test]
 fn no_decode_allocates_more_than_the_limit() {
     let _profiler = dhat::Profiler::builder().testing().build();
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/protocol.json");
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/protocol.json");
     let text = std::fs::read_to_string(path).unwrap();
     let messages: Vec<Vec<u8>> = text
         .lines()
         .filter_map(|l| {
-            let hex = l.trim().trim_end_matches(',').split_once(": ")?.1.trim_matches('"');
-            Some((0..hex.len()).step_by(2).map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap()).collect())
+            let hex = l
+                .trim()
+                .trim_end_matches(',')
+                .split_once(": ")?
+                .1
+                .trim_matches('"');
+            Some(
+                (0..hex.len())
+                    .step_by(2)
+                    .map(|i| u8::from_str_radix(&hex[i..i + 2], 16).unwrap())
+                    .collect(),
+            )
         })
         .collect();
     assert_eq!(messages.len(), 11);
-    let mut inputs = vec![hex("0000000002000000b97f69f7a7ef9a44020000000300d900000000000000000000740000")];
+    let mut inputs = vec![hex(
+        "0000000002000000b97f69f7a7ef9a44020000000300d900000000000000000000740000",
+    )];
     for m in &messages {
         for end in 0..m.len() {
             inputs.push(m[..end].to_vec());
@@ -44,9 +57,15 @@ fn no_decode_allocates_more_than_the_limit() {
         worst = worst.max(after.total_bytes - before.total_bytes);
     }
     assert!(worst as usize <= LIMIT, "a decode allocated {worst} bytes");
-    assert!(worst > 0, "the decodes allocate something: the measurement sees them");
+    assert!(
+        worst > 0,
+        "the decodes allocate something: the measurement sees them"
+    );
 }
 
 fn hex(h: &str) -> Vec<u8> {
-    (0..h.len()).step_by(2).map(|i| u8::from_str_radix(&h[i..i + 2], 16).unwrap()).collect()
+    (0..h.len())
+        .step_by(2)
+        .map(|i| u8::from_str_radix(&h[i..i + 2], 16).unwrap())
+        .collect()
 }

@@ -155,6 +155,11 @@ fn messages_round_trip_and_garbage_is_an_error() {
     assert!(decode::<Request>(&[9, 0, 0, 0]).is_err(), "unknown variant");
     let mut long = encode(&r);
     long.push(0);
-    assert!(decode::<Request>(&long).unwrap_err().message.contains("trailing"));
+    assert!(
+        decode::<Request>(&long)
+            .unwrap_err()
+            .message
+            .contains("trailing")
+    );
     assert!(decode::<Request>(&encode(&r)[..10]).is_err(), "truncated");
 }

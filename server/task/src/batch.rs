@@ -71,7 +71,10 @@ impl BatchEnv {
             .max()
             .unwrap_or(0);
         let cycle = ((motion.duration() * rate).round() as usize).max(1);
-        (rate.to_bits(), cycle + config.episode_steps() + lookahead + 2)
+        (
+            rate.to_bits(),
+            cycle + config.episode_steps() + lookahead + 2,
+        )
     }
 
     /// Calibrates and retargets `motion` for `config` (the slow part of opening a batch).
@@ -82,7 +85,13 @@ impl BatchEnv {
         retargeting: &RetargetingConfig,
     ) -> Result<Reference> {
         let (rate, frames) = Self::reference_key(config, motion);
-        Reference::build(motion, model.clone(), retargeting, f64::from_bits(rate), frames)
+        Reference::build(
+            motion,
+            model.clone(),
+            retargeting,
+            f64::from_bits(rate),
+            frames,
+        )
     }
 
     /// `n` envs seeded `seed, seed + 1, ...` on a reference built by [`Self::build_reference`]

@@ -25,7 +25,10 @@ def test_the_reward_pairs_are_right_and_names_do_not_matter(kinecorr_bin):
     by = {(r["human"], r["robot"]): r for r in out["rows"]}
     for human in ("human24", "deepmimic", "cmu_style", "sfu_style"):
         assert by[(human, "h1")]["score"] == 1.0, by[(human, "h1")]
-    assert by[("deepmimic", "jvrc1")]["score"] >= 0.8 and by[("human24", "jvrc1")]["score"] >= 0.8
+        assert by[(human, "jvrc1")]["score"] >= 0.85, by[(human, "jvrc1")]
+    # After calibration to H1 (the X* that retargeting and the reward use).
+    for human in ("deepmimic", "cmu_style", "sfu_style"):
+        assert by[(human, "h1")]["calibrated"] == 1.0, by[(human, "h1")]
     assert out["summary"]["name_blind_equal"], [(r["human"], r["robot"], r["score"], r["blind"]) for r in out["rows"]]
 
 

@@ -5,6 +5,7 @@ j0.., k0.. and the URDF's elements shuffled; BVH joints renamed). Prints a table
 
 Usage: score.py KINECORR_BIN DATA_DIR [--method limbs|qap] [--robots A,B] [--humans A,B] [--json]
 DATA_DIR holds deepmimic/ (scripts/fetch_motion.py) and robots/ (scripts/fetch_robots.py).
+"calibrated" scores the X* after calibration to H1 (`kinecorr retarget`), which the reward uses.
 """
 
 import json
@@ -93,6 +94,33 @@ def blind_bvh(path, out):
     return back
 
 
+# After calibration (the X* the retargeting and the reward use): each clip against H1 through
+# `kinecorr retarget`, the shipped retarget.toml with the clip's leg joints and units.
+CALIBRATED = {
+    "deepmimic": ("deepmimic/humanoid3d_walk.txt", None, ""),
+    "cmu_style": ("fixtures/cmu_style.bvh", ("LeftUpLeg", "LeftFoot"), "scale = 0.056444\ntpose_frame = true\n"),
+    "sfu_style": ("fixtures/sfu_style.bvh", ("LeftUpLeg", "LeftFoot"), "scale = 0.0254\n"),
+}
+
+
+def calibrated(binary, data, hname, method, tmp):
+    rel, leg, bvh = CALIBRATED[hname]
+    motion = (data / rel) if hname == "deepmimic" else (HERE / rel)
+    text = (ROOT / "configs/retarget.toml").read_text()
+    text = text.replace("[calibration]\n", f"[correspondence]\nmethod = \"{method}\"\n\n[calibration]\n", 1)
+    if leg:
+        text = text.replace('human_leg = ["left_hip", "left_ankle"]', f'human_leg = ["{leg[0]}", "{leg[1]}"]')
+    if bvh:
+        text = text.split("\n[bvh]")[0] + "\n[bvh]\n" + bvh
+    cfg = tmp / "retarget.toml"
+    cfg.write_text(text)
+    r = subprocess.run([binary, "retarget", "--motion", str(motion), "--config", str(cfg), "--out", str(tmp / "t.json"), "--duration", "0.1", "--json"],
+                       capture_output=True, text=True, timeout=120)
+    if r.returncode != 0:
+        raise RuntimeError(f"retarget {motion}: {r.stderr.strip()}")
+    return [(p["expert"], p["learner"]) for p in json.loads(r.stdout)["pairs"]]
+
+
 def match(binary, expert, learner, extra, method):
     cfg = tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False)
     cfg.write(f'method = "{method}"\n')
@@ -131,22 +159,26 @@ def main():
                 mb = match(binary, hb, tmp / "r.urdf", extra, method)
                 pb = [(back_h.get(p["expert"], p["expert"]), back_r.get(p["learner"], p["learner"])) for p in mb["pairs"]]
                 sb = score(pb, la, lb)[0]
-                rows.append(dict(human=hname, robot=rname, score=s, right=right, made=made, could=could, blind=sb, held_out=rname == HELD_OUT))
+                cal = score(calibrated(binary, data, hname, method, tmp), la, lb)[0] if rname == "h1" and hname in CALIBRATED else None
+                rows.append(dict(human=hname, robot=rname, score=s, right=right, made=made, could=could, blind=sb, calibrated=cal, held_out=rname == HELD_OUT))
     tuned = [r["score"] for r in rows if not r["held_out"]] or [float("nan")]
     held = [r["score"] for r in rows if r["held_out"]] or [float("nan")]
     reward = [r["score"] for r in rows if r["robot"] == "h1" and r["human"] in ("human24", "deepmimic")] or [float("nan")]
     summary = dict(method=method, mean=sum(tuned) / len(tuned), worst=min(tuned), held_out_mean=sum(held) / len(held), held_out_worst=min(held),
-                   reward_pairs_worst=min(reward), name_blind_equal=all(abs(r["score"] - r["blind"]) < 1e-12 for r in rows))
+                   reward_pairs_worst=min(reward), calibrated_worst=min([r["calibrated"] for r in rows if r["calibrated"] is not None] or [float("nan")]),
+                   name_blind_equal=all(abs(r["score"] - r["blind"]) < 1e-12 for r in rows))
     if as_json:
         print(json.dumps(dict(rows=rows, summary=summary)))
         return
     print(f"method {method}: score = right / max(made, could)")
-    print(f"{'human':<10} {'robot':<10} {'score':>6} {'right':>5} {'made':>4} {'could':>5} {'blind':>6}")
+    print(f"{'human':<10} {'robot':<10} {'score':>6} {'right':>5} {'made':>4} {'could':>5} {'blind':>6} {'calibrated':>10}")
     for r in rows:
         tag = "  (held out)" if r["held_out"] else ""
-        print(f"{r['human']:<10} {r['robot']:<10} {100 * r['score']:>5.1f}% {r['right']:>5} {r['made']:>4} {r['could']:>5} {100 * r['blind']:>5.1f}%{tag}")
+        cal = f"{100 * r['calibrated']:>9.1f}%" if r["calibrated"] is not None else f"{'-':>10}"
+        print(f"{r['human']:<10} {r['robot']:<10} {100 * r['score']:>5.1f}% {r['right']:>5} {r['made']:>4} {r['could']:>5} {100 * r['blind']:>5.1f}% {cal}{tag}")
     print(f"mean {100 * summary['mean']:.1f}%, worst {100 * summary['worst']:.1f}% (held out {HELD_OUT}: mean {100 * summary['held_out_mean']:.1f}%, "
           f"worst {100 * summary['held_out_worst']:.1f}%); reward pairs worst {100 * summary['reward_pairs_worst']:.1f}%; "
+          f"after calibration to H1 worst {100 * summary['calibrated_worst']:.1f}%; "
           f"name-blind identical: {summary['name_blind_equal']}")
 
 

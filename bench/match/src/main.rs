@@ -12,7 +12,7 @@ use std::time::Instant;
 
 use kinecorr_correspondence::{
     Affinity, CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphTopology, KinematicModel,
-    Matcher, synthetic,
+    Matcher, Method, synthetic,
 };
 use nalgebra::{Isometry3, Vector3};
 use rand::{RngExt, SeedableRng};
@@ -213,7 +213,15 @@ fn main() {
         .next()
         .map(PathBuf::from)
         .unwrap_or_else(|| root.join("configs/correspondence.toml"));
-    let cfg = CorrespondenceConfig::from_file(&cfg_path).unwrap_or_else(|e| panic!("{e}"));
+    let mut cfg = CorrespondenceConfig::from_file(&cfg_path).unwrap_or_else(|e| panic!("{e}"));
+    // This benchmark compares the QAP solver with pygmtools on the same K; the default `limbs`
+    // method is timed on the skeleton pairs alone, beside it.
+    let limbs_cfg = CorrespondenceConfig {
+        method: Method::Limbs,
+        ..cfg.clone()
+    };
+    cfg.method = Method::Qap;
+    let mut limbs_times = Vec::new();
     let load = |f: &str| {
         Embodiment::new(
             KinematicModel::from_urdf_file(root.join("configs/robots").join(f))
@@ -247,6 +255,25 @@ fn main() {
                 (g, h, Some(truth))
             };
             let t = time_solve(&cfg, &g1, &g2, 101);
+            if family == "skeleton_h1" {
+                let alone = median(
+                    (0..101)
+                        .map(|_| {
+                            let t0 = Instant::now();
+                            std::hint::black_box(
+                                kinecorr_correspondence::limbs::match_limbs(
+                                    &g1,
+                                    &g2,
+                                    &limbs_cfg.limbs,
+                                )
+                                .ok(),
+                            );
+                            t0.elapsed().as_secs_f64()
+                        })
+                        .collect(),
+                );
+                limbs_times.push((alone, time_solve(&limbs_cfg, &g1, &g2, 101).seconds));
+            }
             instances.push(InstanceJson {
                 family: family.into(),
                 g1: to_json(&g1),
@@ -267,4 +294,9 @@ fn main() {
     .expect("serialisable");
     std::fs::write(&out, text).unwrap_or_else(|e| panic!("writing {}: {e}", out.display()));
     eprintln!("wrote {} instances to {}", 4 * per_family, out.display());
+    eprintln!(
+        "limbs method on skeleton_h1: median {:.1} us graphs to X*, {:.1} us with d_C and the QAP objective reported",
+        1e6 * median(limbs_times.iter().map(|t| t.0).collect()),
+        1e6 * median(limbs_times.iter().map(|t| t.1).collect())
+    );
 }

@@ -24,6 +24,22 @@ pub enum Source {
     Motion(Motion),
 }
 
+/// Reads a URDF file, printing what was ignored to read it as a warning.
+pub fn read_urdf_file(path: &Path) -> Result<KinematicModel> {
+    let origin = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|source| {
+        kinecorr_correspondence::Error::Io {
+            path: path.to_owned(),
+            source,
+        }
+    })?;
+    let (robot, warning) = kinecorr_correspondence::kinematics::read_urdf(&text, &origin)?;
+    if let Some(w) = warning {
+        eprintln!("kinecorr: warning: {w}");
+    }
+    Ok(KinematicModel::from_urdf(&robot, &origin)?)
+}
+
 /// Reads a URDF, a `.bvh` file, or a DeepMimic motion (any other extension; its skeleton is
 /// `skeleton`, or `humanoid.urdf` beside the motion).
 pub fn read(path: &Path, skeleton: Option<&Path>, bvh: &BvhOptions) -> Result<Source> {
@@ -32,7 +48,7 @@ pub fn read(path: &Path, skeleton: Option<&Path>, bvh: &BvhOptions) -> Result<So
         .and_then(|e| e.to_str())
         .map(str::to_ascii_lowercase);
     Ok(match ext.as_deref() {
-        Some("urdf") | Some("xml") => Source::Urdf(KinematicModel::from_urdf_file(path)?),
+        Some("urdf") | Some("xml") => Source::Urdf(read_urdf_file(path)?),
         Some("bvh") => Source::Motion(kinecorr_motion::load_bvh(path, bvh)?),
         _ => {
             let skeleton: PathBuf = match skeleton {

@@ -9,7 +9,7 @@ use std::time::{Duration, Instant};
 
 use crate::builtin;
 use crate::embodiment_file::{self, Source};
-use anyhow::{anyhow, bail};
+use anyhow::bail;
 use kinecorr_correspondence::KinematicModel;
 use kinecorr_motion::{Motion, RetargetingConfig};
 use kinecorr_protocol::{
@@ -68,8 +68,11 @@ impl Assets {
             bail!("{} is not a motion", motion.display());
         };
         let (text, origin) = builtin::read(robot, &builtin::H1)?;
-        let model = KinematicModel::from_urdf_str(&text, &origin)?;
-        let urdf = urdf_rs::read_from_string(&text).map_err(|e| anyhow!("{origin}: {e}"))?;
+        let (urdf, warning) = kinecorr_correspondence::kinematics::read_urdf(&text, &origin)?;
+        if let Some(w) = warning {
+            tracing::warn!("{w}");
+        }
+        let model = KinematicModel::from_urdf(&urdf, &origin)?;
         Ok(Self {
             task,
             task_toml,

@@ -148,6 +148,65 @@ impl Affinity {
         Self::from_parts(n1, n2, kv, ke, t1.edges.clone(), t2.edges.clone())
     }
 
+    /// vec(X)^T K vec(X) of a discrete correspondence (expert node, learner node pairs) under
+    /// Eq. 3, computing only the entries it touches: what [`Self::new`] and
+    /// [`Self::objective_assignment`] give, at a fraction of the cost (the `limbs` method
+    /// reports it so both methods compare on one scale).
+    pub fn objective_of_pairs(
+        g1: &EmbodimentGraph,
+        g2: &EmbodimentGraph,
+        cfg: &AffinityConfig,
+        metric: &PoseMetric,
+        pairs: &[(usize, usize)],
+    ) -> f64 {
+        let (t1, t2) = (&g1.topology, &g2.topology);
+        let scale_v = cfg.w_v / cfg.sigma_v;
+        let mut partner = vec![usize::MAX; g1.len()];
+        let mut total = 0.0;
+        for &(i, a) in pairs {
+            partner[i] = a;
+            let ds = t1.degrees[i] as f64 - t2.degrees[a] as f64;
+            let base = cfg.w_s * ds * ds / cfg.sigma_v;
+            let t = metric.translation_weight
+                * (g2.poses[a].translation.vector - g1.poses[i].translation.vector).norm();
+            if base + scale_v * t * t > CUTOFF {
+                continue;
+            }
+            let dot = g1.poses[i]
+                .rotation
+                .coords
+                .dot(&g2.poses[a].rotation.coords)
+                .abs()
+                .min(1.0);
+            let dv = t + metric.rotation_weight * 2.0 * acos_unit(dot);
+            let x = base + scale_v * dv * dv;
+            if x <= CUTOFF {
+                total += (-x).exp();
+            }
+        }
+        let len = |g: &EmbodimentGraph, i: usize, j: usize| {
+            (g.poses[i].translation.vector - g.poses[j].translation.vector).norm()
+        };
+        for &[i, j] in &t1.edges {
+            let (a, b) = (partner[i], partner[j]);
+            if a == usize::MAX || b == usize::MAX {
+                continue;
+            }
+            if t2
+                .edges
+                .iter()
+                .any(|&[c, d]| (c, d) == (a, b) || (c, d) == (b, a))
+            {
+                let dl = len(g1, i, j) - len(g2, a, b);
+                let x = dl * dl / cfg.sigma_e;
+                if x <= CUTOFF {
+                    total += 2.0 * (-x).exp();
+                }
+            }
+        }
+        total
+    }
+
     /// An affinity from given K^v (row-major n1 x n2), K^e (row-major m1 x m2) and edge lists.
     pub fn from_parts(
         n1: usize,

@@ -25,9 +25,10 @@ pub struct LimbConfig {
     pub leg_slack: f64,
     /// Slack of the arm chains (fractions of the arm's reach). Default 0.20.
     pub arm_slack: f64,
-    /// Slack of the spine (fractions of the pelvis-to-shoulder arc). Default 0.35.
+    /// Slack of the spine (fractions of the pelvis-to-shoulder arc; above 1, interior spine
+    /// nodes pair up in order, up to the shorter spine). Default 1.5.
     pub spine_slack: f64,
-    /// Slack of the head chain (fractions of the body scale). Default 0.20.
+    /// Slack of the head chain (height above the shoulders over the body scale). Default 0.20.
     pub head_slack: f64,
 }
 
@@ -36,7 +37,7 @@ impl Default for LimbConfig {
         Self {
             leg_slack: 0.12,
             arm_slack: 0.20,
-            spine_slack: 0.35,
+            spine_slack: 1.5,
             head_slack: 0.20,
         }
     }
@@ -50,10 +51,13 @@ const ARM_BONE_MIN: f64 = 0.03;
 /// Arm bones within this angle of straight up (collar bones, raised shoulders) keep theirs.
 const ARM_UP_CONE_DEG: f64 = 45.0;
 /// An arm whose reach is below this fraction of the leg drop is truncated (H1 ends at the
-/// elbow) and is measured against a typical human reach instead of its own.
+/// elbow): its tip is placed where a complete arm has its elbow.
 const ARM_COMPLETE: f64 = 0.48;
-/// A human arm's reach over its leg drop.
-const ARM_TYPICAL: f64 = 0.64;
+/// Where the elbow sits along a complete arm's reach.
+const ELBOW_FRACTION: f64 = 0.5;
+/// The shoulder is the first arm node at least this far (body scales) out from the hub at rest;
+/// nodes before it (collar bones) measure as the shoulder.
+const SHOULDER_OFFSET: f64 = 0.10;
 const EPS: f64 = 1e-9;
 
 /// Why a graph is not cut into limbs.
@@ -204,8 +208,11 @@ const SIDES: [f64; 2] = [1.0, -1.0];
 
 /// Cuts a humanoid graph into its chains, or says why it is not one.
 pub fn body_plan(g: &EmbodimentGraph) -> Result<BodyPlan, NotAHumanoid> {
-    let t = Tree::new(g);
-    let n = g.len();
+    plan_of(&Tree::new(g))
+}
+
+fn plan_of(t: &Tree) -> Result<BodyPlan, NotAHumanoid> {
+    let n = t.pos.len();
     if n < 5 {
         return Err(NotAHumanoid(format!(
             "{n} nodes: a humanoid has at least two legs and two arms"
@@ -259,8 +266,26 @@ pub fn body_plan(g: &EmbodimentGraph) -> Result<BodyPlan, NotAHumanoid> {
     if in_legs[shoulders] {
         return Err(NotAHumanoid("the arms meet inside a leg".into()));
     }
+    let foot_z = t.pos[feet[0]].z.max(t.pos[feet[1]].z);
+    // H1's arms meet at its torso joint, level with the pelvis: "not below" is enough.
+    if !(t.pos[shoulders].z >= t.pos[pelvis].z - 1e-6 && t.pos[pelvis].z > foot_z) {
+        return Err(NotAHumanoid(format!(
+            "not upright: shoulder hub at z {:.3}, pelvis hub at {:.3}, feet at {:.3} m (expected the shoulders not below the pelvis, the pelvis above the feet)",
+            t.pos[shoulders].z, t.pos[pelvis].z, foot_z
+        )));
+    }
     let spine = t.path(pelvis, shoulders);
-    let arms = hands.map(|h| t.path(shoulders, h)[1..].to_vec());
+    let mut arms = hands.map(|h| t.path(shoulders, h)[1..].to_vec());
+    // Fingers: past the last arm node that branches (a palm or wrist with several fingers) the
+    // chain keeps one node, so one finger's joints do not stand for the hand.
+    for arm in &mut arms {
+        if let Some(q) = (0..arm.len().saturating_sub(1))
+            .rev()
+            .find(|&q| t.children[arm[q]].len() >= 2)
+        {
+            arm.truncate(q + 2);
+        }
+    }
     if arms.iter().any(|a| a.is_empty()) {
         return Err(NotAHumanoid("a hand is the shoulder hub itself".into()));
     }
@@ -295,8 +320,7 @@ pub fn body_plan(g: &EmbodimentGraph) -> Result<BodyPlan, NotAHumanoid> {
 type Chain = Vec<(usize, [f64; 2])>;
 
 /// Chain features in the canonical pose: spine, left leg, right leg, left arm, right arm, head.
-fn features(g: &EmbodimentGraph, plan: &BodyPlan) -> [Chain; 6] {
-    let t = Tree::new(g);
+fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
     let mut pos = t.pos.clone();
     let bone = |a: usize, b: usize| (t.pos[b] - t.pos[a]).norm();
     // Canonical pose: long leg bones straight down.
@@ -350,43 +374,59 @@ fn features(g: &EmbodimentGraph, plan: &BodyPlan) -> [Chain; 6] {
             (i, [f, 0.0])
         })
         .collect();
-    // Legs: forward and vertical offsets from the leg's first node over its drop (hip widths
-    // differ between bodies, so the lateral offset is left out).
+    // Legs: forward offset from the ankle and vertical offset from the leg's first node, over
+    // the drop from the first node to the ankle (hip widths differ between bodies, so the
+    // lateral offset is left out). The ankle ends the last long bone, so a person's toe past it
+    // finds no partner on a robot whose leg ends at the ankle.
     let legs = plan.legs.clone().map(|leg| {
         let top = pos[leg[0]];
-        let d = drop(&pos, &leg, top.z).max(EPS);
+        let chain: Vec<usize> = std::iter::once(plan.pelvis)
+            .chain(leg.iter().copied())
+            .collect();
+        let arc: f64 = chain.windows(2).map(|w| bone(w[0], w[1])).sum();
+        let ankle = (1..chain.len())
+            .rev()
+            .find(|&k| bone(chain[k - 1], chain[k]) > LONG_LEG_BONE * arc)
+            .map(|k| chain[k]);
+        let (ax, d) = match ankle {
+            Some(a) => (pos[a].x, (top.z - pos[a].z).max(EPS)),
+            None => (top.x, drop(&pos, &leg, top.z).max(EPS)),
+        };
         leg.iter()
-            .map(|&i| (i, [(pos[i].x - top.x) / d, (pos[i].z - top.z) / d]))
+            .map(|&i| (i, [(pos[i].x - ax) / d, (pos[i].z - top.z) / d]))
             .collect()
     });
-    // Arms: lateral distance from the first arm node over the arm's reach (or a typical reach
-    // for a truncated arm).
+    // Arms: lateral distance beyond the shoulder over the arm's reach from the shoulder (collar
+    // nodes before the shoulder measure 0); a truncated arm's tip measures as an elbow.
     let mut arms = [Vec::new(), Vec::new()];
     for (k, (arm, s)) in plan.arms.iter().zip(SIDES).enumerate() {
-        let lateral: Vec<f64> = arm
+        let hub = plan.shoulders;
+        let lateral: Vec<f64> = arm.iter().map(|&i| s * (pos[i].y - pos[hub].y)).collect();
+        let shoulder = arm
             .iter()
-            .map(|&i| s * (pos[i].y - pos[plan.shoulders].y))
-            .collect();
-        let reach = lateral.last().unwrap() - lateral[0];
+            .position(|&i| s * (t.pos[i].y - t.pos[hub].y) >= SHOULDER_OFFSET * body_scale)
+            .unwrap_or(0);
+        let base = lateral[shoulder];
+        let reach = lateral.last().unwrap() - base;
         let scale = if reach >= ARM_COMPLETE * body_scale {
             reach
         } else {
-            ARM_TYPICAL * body_scale
+            reach.max(EPS) / ELBOW_FRACTION
         };
         arms[k] = arm
             .iter()
             .zip(&lateral)
-            .map(|(&i, l)| (i, [(l - lateral[0]) / scale, 0.0]))
+            .map(|(&i, l)| (i, [(l.max(base) - base) / scale, 0.0]))
             .collect();
     }
-    // Head: arc length from the shoulder hub over the body scale.
-    let mut head = Vec::new();
-    let (mut prev, mut acc) = (plan.shoulders, 0.0);
-    for &i in &plan.head {
-        acc += bone(prev, i);
-        prev = i;
-        head.push((i, [acc / body_scale, 0.0]));
-    }
+    // Head: height above the shoulders (the arms' first nodes, at rest) over the body scale;
+    // robots whose shoulder hub sits low in the torso (JVRC-1, T1) measure like people.
+    let shoulder_z = (t.pos[plan.arms[0][0]].z + t.pos[plan.arms[1][0]].z) / 2.0;
+    let head = plan
+        .head
+        .iter()
+        .map(|&i| (i, [(t.pos[i].z - shoulder_z) / body_scale, 0.0]))
+        .collect();
     let [left_leg, right_leg] = legs;
     let [left_arm, right_arm] = arms;
     [spine, left_leg, right_leg, left_arm, right_arm, head]
@@ -429,10 +469,17 @@ fn rotation_between(a: &Vector3<f64>, b: &Vector3<f64>) -> Rotation3<f64> {
     })
 }
 
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Anchors {
+    None,
+    Last,
+    Ends,
+}
+
 /// Order-preserving alignment of two chains with slack: maximises the sum of (slack - feature
 /// distance) over matched pairs, and only pairs closer than the slack may match, so a node
-/// with no counterpart stays unmatched. `anchor_ends` forces first-to-first and last-to-last.
-fn align(a: &Chain, b: &Chain, slack: f64, anchor_ends: bool) -> Vec<(usize, usize)> {
+/// with no counterpart stays unmatched. The anchors force first-to-first and last-to-last.
+fn align(a: &Chain, b: &Chain, slack: f64, anchors: Anchors) -> Vec<(usize, usize)> {
     let (n, m) = (a.len(), b.len());
     if n == 0 || m == 0 {
         return Vec::new();
@@ -443,11 +490,11 @@ fn align(a: &Chain, b: &Chain, slack: f64, anchor_ends: bool) -> Vec<(usize, usi
     };
     // Anchors: index in a -> index in b (the last anchor only when both chains have two ends).
     let mut forced: Vec<(usize, usize)> = Vec::new();
-    if anchor_ends {
+    if anchors == Anchors::Ends {
         forced.push((0, 0));
-        if n > 1 && m > 1 {
-            forced.push((n - 1, m - 1));
-        }
+    }
+    if anchors != Anchors::None && n > 1 && m > 1 {
+        forced.push((n - 1, m - 1));
     }
     let forced_a = |i: usize| forced.iter().find(|f| f.0 == i).map(|f| f.1);
     let forced_b = |j: usize| forced.iter().find(|f| f.1 == j).map(|f| f.0);
@@ -522,9 +569,10 @@ pub fn match_limbs(
     cfg: &LimbConfig,
 ) -> Result<LimbMatch, NotAHumanoid> {
     let which = |side: &str, e: NotAHumanoid| NotAHumanoid(format!("{side}: {}", e.0));
-    let pe = body_plan(expert).map_err(|e| which("expert", e))?;
-    let pl = body_plan(learner).map_err(|e| which("learner", e))?;
-    let (fe, fl) = (features(expert, &pe), features(learner, &pl));
+    let (te, tl) = (Tree::new(expert), Tree::new(learner));
+    let pe = plan_of(&te).map_err(|e| which("expert", e))?;
+    let pl = plan_of(&tl).map_err(|e| which("learner", e))?;
+    let (fe, fl) = (features(&te, &pe), features(&tl, &pl));
     let slacks = [
         cfg.spine_slack,
         cfg.leg_slack,
@@ -533,9 +581,23 @@ pub fn match_limbs(
         cfg.arm_slack,
         cfg.head_slack,
     ];
-    let mut pairs = Vec::new();
-    for (k, slack) in slacks.iter().enumerate() {
-        pairs.extend(align(&fe[k], &fl[k], *slack, k == 0));
+    // A pelvis hub that is not the root is a waist joint below a trunk root (T1): if one side
+    // is built so and the other is not, the other's pelvis node has no partner on the spine,
+    // and only the shoulder ends are anchored.
+    let (trunk_e, trunk_l) = (pe.pelvis != 0, pl.pelvis != 0);
+    let (mut spine_e, mut spine_l) = (fe[0].clone(), fl[0].clone());
+    let mut anchors = Anchors::Ends;
+    if trunk_e != trunk_l {
+        if trunk_e {
+            spine_l.remove(0);
+        } else {
+            spine_e.remove(0);
+        }
+        anchors = Anchors::Last;
+    }
+    let mut pairs = align(&spine_e, &spine_l, cfg.spine_slack, anchors);
+    for (k, slack) in slacks.iter().enumerate().skip(1) {
+        pairs.extend(align(&fe[k], &fl[k], *slack, Anchors::None));
     }
     pairs.sort_unstable();
     Ok(LimbMatch {

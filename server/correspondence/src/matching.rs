@@ -51,15 +51,12 @@ impl Matcher {
         let (correspondence, objective, iterations, method) = match self.config.method {
             Method::Limbs => match match_limbs(expert, learner, &self.config.limbs) {
                 Ok(m) => {
-                    let mut cols = vec![usize::MAX; expert.len()];
-                    for &(i, a) in &m.pairs {
-                        cols[i] = a;
-                    }
-                    let aff = Affinity::new(
+                    let objective = Affinity::objective_of_pairs(
                         expert,
                         learner,
                         &self.config.affinity,
                         &self.config.distance,
+                        &m.pairs,
                     );
                     for (side, plan, n) in [
                         ("expert", &m.expert, expert.len()),
@@ -78,12 +75,7 @@ impl Matcher {
                         n_expert: expert.len(),
                         n_learner: learner.len(),
                     };
-                    (
-                        correspondence,
-                        aff.objective_assignment(&cols),
-                        0,
-                        Method::Limbs,
-                    )
+                    (correspondence, objective, 0, Method::Limbs)
                 }
                 Err(e) => {
                     notes.push(format!("not matched by limbs ({}): the QAP solved it", e.0));

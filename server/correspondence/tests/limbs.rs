@@ -41,14 +41,24 @@ fn solve(e: &EmbodimentGraph, l: &EmbodimentGraph) -> Vec<(usize, usize)> {
 #[test]
 fn the_figure_1_pair_matches_body_part_to_body_part() {
     let (human, h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
-    let got = named(&human, &h1, &solve(&human, &h1));
+    let mut got = named(&human, &h1, &solve(&human, &h1));
+    // A person has one hip node where H1 has three (yaw, roll, pitch within 12 cm): any of
+    // them on the same side is the hip.
+    for s in ["left", "right"] {
+        let hip = got
+            .iter()
+            .find(|p| p.0 == format!("{s}_hip"))
+            .cloned()
+            .expect("hip matched");
+        assert!(hip.1.starts_with(&format!("{s}_hip_")), "{hip:?}");
+        got.remove(&hip);
+    }
     let mut want: BTreeSet<(String, String)> = [("pelvis", "pelvis"), ("spine3", "torso_joint")]
         .iter()
         .map(|(a, b)| (a.to_string(), b.to_string()))
         .collect();
     for s in ["left", "right"] {
         for (a, b) in [
-            ("hip", "hip_yaw_joint"),
             ("knee", "knee_joint"),
             ("ankle", "ankle_joint"),
             ("collar", "shoulder_pitch_joint"),
@@ -169,4 +179,23 @@ fn graphs_that_are_not_humanoids_fall_back_to_the_qap_and_say_why() {
         r.notes
     );
     assert_eq!(r.correspondence.pairs.len(), 4);
+}
+
+#[test]
+fn the_reported_objective_is_the_papers_under_the_same_k() {
+    use kinecorr_correspondence::Affinity;
+    let (human, h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
+    let cfg = CorrespondenceConfig::default();
+    let r = Matcher::new(cfg.clone()).solve(&human, &h1);
+    let mut cols = vec![usize::MAX; human.len()];
+    for &(i, a) in &r.correspondence.pairs {
+        cols[i] = a;
+    }
+    let full = Affinity::new(&human, &h1, &cfg.affinity, &cfg.distance).objective_assignment(&cols);
+    assert!(
+        (r.objective - full).abs() < 1e-9 * full.max(1.0),
+        "{} vs {full}",
+        r.objective
+    );
+    assert!(r.objective > 0.0);
 }

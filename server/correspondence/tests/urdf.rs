@@ -246,3 +246,39 @@ fn a_massless_placeholder_root_folds_into_its_only_body() {
     assert_eq!(g.topology().names, ["base", "chest"]);
     assert_eq!(g.topology().edges, [[0, 1]]);
 }
+
+#[test]
+fn what_the_graph_does_not_need_never_blocks_and_is_reported() {
+    let h1 = std::fs::read_to_string(root().join("configs/robots/h1.urdf")).unwrap();
+    // A real-world failure: an empty <texture/> in a material (urdf-rs wants a filename), plus
+    // xacro leftovers and Gazebo tags.
+    let messy = h1.replacen(
+        "<robot name=\"h1\">",
+        "<robot name=\"h1\" xmlns:xacro=\"http://www.ros.org/wiki/xacro\">\n<material name=\"skin\"><texture /></material>\n<gazebo reference=\"pelvis\"><sensor name=\"imu\"/></gazebo>\n<xacro:property name=\"k\" value=\"1\"/>",
+        1,
+    );
+    assert!(messy.contains("<texture />"), "the fixture was built");
+    let (robot, warning) =
+        kinecorr_correspondence::kinematics::read_urdf(&messy, "messy.urdf").unwrap();
+    let warning = warning.expect("what was ignored is reported");
+    assert!(
+        warning.contains("messy.urdf")
+            && warning.contains("<material>")
+            && warning.contains("filename"),
+        "{warning}"
+    );
+    let clean = KinematicModel::from_urdf_str(&h1, "h1.urdf").unwrap();
+    let model = KinematicModel::from_urdf(&robot, "messy.urdf").unwrap();
+    assert_eq!(model.joints().len(), clean.joints().len());
+    assert_eq!(model.nq(), clean.nq());
+    // A file that parses as it is carries no warning.
+    assert!(
+        kinecorr_correspondence::kinematics::read_urdf(&h1, "h1.urdf")
+            .unwrap()
+            .1
+            .is_none()
+    );
+    // What breaks the kinematics stays an error, even with a texture to strip.
+    let broken = messy.replacen("<parent link=\"pelvis\"/>", "<parent link=\"nowhere\"/>", 1);
+    assert!(KinematicModel::from_urdf_str(&broken, "broken.urdf").is_err());
+}

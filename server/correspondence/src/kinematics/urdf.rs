@@ -8,6 +8,61 @@ use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 use super::model::{JointKind, JointLimits, KinematicModel};
 use crate::error::{Error, Result};
 
+/// Parses URDF text into `urdf-rs`'s robot. What neither the graph nor the simulation needs
+/// (visuals and materials: an empty `<texture/>` makes `urdf-rs` refuse the whole file) never
+/// blocks: when the file does not parse as it is, it is parsed again without them, and the
+/// second value says what was ignored and why. Unknown tags (xacro leftovers, `<gazebo>`,
+/// `<transmission>`) are ignored by `urdf-rs` itself. What breaks the kinematics (a missing link,
+/// a bad origin) stays an error.
+pub fn read_urdf(text: &str, origin: &str) -> Result<(urdf_rs::Robot, Option<String>)> {
+    let malformed = |message: String| Error::MalformedUrdf {
+        origin: origin.to_owned(),
+        message,
+    };
+    // The XML layer has panicked on hostile input in the past; a broken file must be an error.
+    let parse = |t: &str| match std::panic::catch_unwind(|| urdf_rs::read_from_string(t)) {
+        Ok(r) => r.map_err(|e| e.to_string()),
+        Err(_) => Err("the XML parser gave up on this input".to_string()),
+    };
+    let first = match parse(text) {
+        Ok(robot) => return Ok((robot, None)),
+        Err(e) => e,
+    };
+    let Some((stripped, dropped)) = without_looks(text) else {
+        return Err(malformed(first));
+    };
+    match parse(&stripped) {
+        Ok(robot) if dropped > 0 => Ok((
+            robot,
+            Some(format!(
+                "{origin}: ignored {dropped} <visual>/<material> element(s), which do not parse ({first}); the graph and the simulation use inertials and collisions only"
+            )),
+        )),
+        _ => Err(malformed(first)),
+    }
+}
+
+/// The URDF without `<visual>` and `<material>` elements, and how many were removed; `None`
+/// when the XML itself does not parse.
+fn without_looks(text: &str) -> Option<(String, usize)> {
+    fn strip(e: &mut xml::Element) -> usize {
+        let before = e.children.len();
+        e.children.retain(|c| {
+            !matches!(c, xml::Xml::ElementNode(x) if x.name == "visual" || x.name == "material")
+        });
+        let mut removed = before - e.children.len();
+        for c in &mut e.children {
+            if let xml::Xml::ElementNode(x) = c {
+                removed += strip(x);
+            }
+        }
+        removed
+    }
+    let mut root: xml::Element = text.parse().ok()?;
+    let removed = strip(&mut root);
+    Some((format!("{root}"), removed))
+}
+
 impl KinematicModel {
     /// Reads a URDF file.
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Self> {
@@ -19,26 +74,10 @@ impl KinematicModel {
         Self::from_urdf_str(&text, &path.display().to_string())
     }
 
-    /// Parses URDF text; `origin` names it in errors (a path, or `<string>`).
+    /// Parses URDF text; `origin` names it in errors (a path, or `<string>`). What
+    /// [`read_urdf`] ignored to read it is dropped here; call that to see it.
     pub fn from_urdf_str(text: &str, origin: &str) -> Result<Self> {
-        // The XML layer has panicked on hostile input in the past; a broken file must be an error.
-        let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text));
-        let robot = match parsed {
-            Ok(Ok(robot)) => robot,
-            Ok(Err(e)) => {
-                return Err(Error::MalformedUrdf {
-                    origin: origin.to_owned(),
-                    message: e.to_string(),
-                });
-            }
-            Err(_) => {
-                return Err(Error::MalformedUrdf {
-                    origin: origin.to_owned(),
-                    message: "the XML parser gave up on this input".into(),
-                });
-            }
-        };
-        Self::from_urdf(&robot, origin)
+        Self::from_urdf(&read_urdf(text, origin)?.0, origin)
     }
 
     /// Converts a parsed URDF robot.

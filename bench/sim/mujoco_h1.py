@@ -8,6 +8,10 @@ position actuators with the task's kp, kd and the URDF effort limits (PD inside 
 favours MuJoCo over a Python PD). Falls (pelvis below 0.6 m) reset to standing.
 
 Usage: mujoco_h1.py URDF TASK_TOML --dt 0.002 --substeps 10 [--seconds 3]
+       mujoco_h1.py URDF TASK_TOML --dt 0.002 --substeps 10 --fidelity TRAJECTORY.json
+The second form prints the fidelity marks `bench-sim fidelity` prints for rapier (fidelity.py
+compares them): standing 20 s at the standing pose, and the trajectory's PD targets replayed open
+loop from its first frame at rest.
 """
 
 import argparse
@@ -72,6 +76,7 @@ def main():
     ap.add_argument("--dt", type=float, default=0.002)
     ap.add_argument("--substeps", type=int, default=10)
     ap.add_argument("--seconds", type=float, default=3.0)
+    ap.add_argument("--fidelity")
     args = ap.parse_args()
     cfg = tomllib.load(open(args.task, "rb"))
     gains = cfg["physics"]["gains"]
@@ -87,6 +92,8 @@ def main():
         d.qpos[7:] = standing
         d.ctrl[:] = standing
 
+    if args.fidelity:
+        return fidelity(m, d, names, standing, args)
     reset()
     k, steps, resets = 0, 0, 0
     start = time.perf_counter()
@@ -101,6 +108,45 @@ def main():
         steps += 1
     rate = steps / (time.perf_counter() - start)
     print(json.dumps({"env_steps_per_s": rate, "dt": args.dt, "substeps": args.substeps, "resets": resets, "nq": m.nq, "nu": m.nu, "mujoco": mujoco.__version__}))
+
+
+def fidelity(m, d, names, standing, args):
+    traj = json.load(open(args.fidelity))
+    order = [names.index(n) for n in traj["joint_names"]]  # trajectory joint -> MuJoCo joint index
+    mujoco.mj_resetData(m, d)
+    d.qpos[2] = 0.975
+    d.qpos[7:] = standing
+    mujoco.mj_forward(m, d)
+    start = d.qpos[:3].copy()
+    heights = []
+    for _ in range(1000):
+        d.ctrl[:] = standing
+        mujoco.mj_step(m, d, nstep=args.substeps)
+        heights.append(float(d.qpos[2]))
+    end = d.qpos[:3].copy()
+    mujoco.mj_resetData(m, d)
+    d.qpos[:3] = traj["base_position"][0]
+    d.qpos[3:7] = traj["base_orientation"][0]
+    for i, j in enumerate(order):
+        d.qpos[7 + j] = traj["joint_positions"][0][i]
+    mujoco.mj_forward(m, d)
+    q, tau, fall = [], [], None
+    frames = len(traj["joint_positions"])
+    for k in range(1, 501):
+        target = traj["joint_positions"][min(k, frames - 1)]
+        for i, j in enumerate(order):
+            d.ctrl[j] = target[i]
+        mujoco.mj_step(m, d, nstep=args.substeps)
+        if k <= 25:
+            q.append([float(d.qpos[7 + j]) for j in order])
+            tau.append([float(d.actuator_force[j]) for j in order])
+        if d.qpos[2] < 0.6:
+            fall = k * args.dt * args.substeps
+            break
+    print(json.dumps({"engine": f"mujoco {mujoco.__version__}", "dt": args.dt, "substeps": args.substeps, "joint_names": traj["joint_names"],
+                      "stand_height": float(end[2]), "stand_min_height": min(heights), "stand_drift": float(np.linalg.norm((end - start)[:2])),
+                      "stand_height_1s": heights[49], "stand_fall": next(((k + 1) * args.dt * args.substeps for k, h in enumerate(heights) if h < 0.6), None),
+                      "replay_q": q, "replay_tau": tau, "time_to_fall": fall, "replay_seconds": 500 * args.dt * args.substeps}))
 
 
 if __name__ == "__main__":

@@ -4,6 +4,9 @@
 #   (a) MuJoCo at its H1 default (dt 0.002 x 10) vs Kinecorr as configured (0.02 s steps in 4
 #       solver substeps, the largest that passes the time-step test);
 #   (b) MuJoCo at Kinecorr's integration step (0.005 x 4 per control step): the raw physics gap.
+# Then fidelity against MuJoCo at its H1 default (bench/sim/fidelity.py): standing at the task's
+# gains, and the retargeted walk's PD targets replayed open loop, for the shipped task config and
+# for rapier's motors at 4 substeps (the previous configuration).
 # Usage: bash bench/sim/run.sh [envs (16)] [seconds per measurement (3)]
 source "$(dirname "${BASH_SOURCE[0]}")/../../scripts/env.sh"
 cd "$KINECORR_ROOT"
@@ -24,7 +27,7 @@ k = json.load(open(f"{d}/sim-kinecorr.json"))
 a = json.load(open(f"{d}/sim-mujoco-default.json"))
 b = json.load(open(f"{d}/sim-mujoco-same-dt.json"))
 one, two = k["env_steps_per_s_1_threads"], k["env_steps_per_s_2_threads"]
-print(f"Kinecorr ({k['envs']} envs, dt {k['dt']} x {k['decimation']} in {k['substeps']} substeps): {one:.0f} env-steps/s on 1 thread, {two:.0f} on 2 ({two / one:.2f}x)")
+print(f"Kinecorr ({k['envs']} envs, dt {k['dt']} x {k['decimation']} in {k['substeps']} substeps, {k.get('pd', 'motor')} PD): {one:.0f} env-steps/s on 1 thread, {two:.0f} on 2 ({two / one:.2f}x)")
 print(f"MuJoCo {a['mujoco']} dt {a['dt']} x {a['substeps']} (its H1 default): {a['env_steps_per_s']:.0f} env-steps/s on 1 thread")
 print(f"MuJoCo dt {b['dt']} x {b['substeps']} (Kinecorr's 5 ms solver step): {b['env_steps_per_s']:.0f} env-steps/s on 1 thread")
 print(f"(a) what users run, per core: Kinecorr / MuJoCo = {one / a['env_steps_per_s']:.2f}x")
@@ -32,3 +35,12 @@ print(f"(b) same time step, per core: Kinecorr / MuJoCo = {one / b['env_steps_pe
 print(f"one step (1 env, 1 thread): {k['step_us']:.0f} us in all; physics {k['physics_us']:.0f} us, observation {k['observation_us']:.1f} us, "
       f"reward and bookkeeping {max(0.0, k['reward_and_rest_us']):.0f} us; a reset rebuilds the world in {k['world_rebuild_us']:.0f} us")
 PY
+
+"$CARGO_TARGET_DIR/release/bench-sim" fidelity "$KINECORR_MOTION_DIR" configs/h1_imitation.toml "$out/fidelity-trajectory.json" > "$out/fidelity-rapier.json"
+"$venv/bin/python" bench/sim/mujoco_h1.py configs/robots/h1.urdf configs/h1_imitation.toml --dt 0.002 --substeps 10 --fidelity "$out/fidelity-trajectory.json" > "$out/fidelity-mujoco.json"
+echo "fidelity, shipped config:"
+"$venv/bin/python" bench/sim/fidelity.py "$out/fidelity-rapier.json" "$out/fidelity-mujoco.json"
+sed 's/^substeps = .*/substeps = 4/; s/^pd = .*/pd = "motor"/' configs/h1_imitation.toml > "$out/task-motor4.toml"
+"$CARGO_TARGET_DIR/release/bench-sim" fidelity "$KINECORR_MOTION_DIR" "$out/task-motor4.toml" "$out/fidelity-trajectory.json" > "$out/fidelity-rapier-motor4.json"
+echo "fidelity, rapier motors at 4 substeps:"
+"$venv/bin/python" bench/sim/fidelity.py "$out/fidelity-rapier-motor4.json" "$out/fidelity-mujoco.json"

@@ -70,8 +70,97 @@ fn inprocess(dir: &std::path::Path, envs: usize, steps: usize) {
     );
 }
 
+/// `bench-sim fidelity MOTION_DIR TASK.toml TRAJECTORY_OUT.json`: retargets 12 s of the default
+/// walk to H1 (written to TRAJECTORY_OUT.json, which MuJoCo replays too) and prints the marks
+/// `fidelity.py` compares with MuJoCo,
+/// as JSON: standing 20 s with the task's gains at the standing pose (pelvis height, drift), and
+/// the trajectory's PD targets replayed open loop from its first frame at rest (joint positions
+/// and PD torques per control step over the first 0.5 s, and the time to fall, up to 10 s).
+fn fidelity(dir: &std::path::Path, task: &std::path::Path, trajectory: &std::path::Path) {
+    use kinecorr_motion::{Calibration, Retargeter};
+    let Assets {
+        motion,
+        model,
+        urdf,
+        rc,
+        ..
+    } = load(dir);
+    let cfg = TaskConfig::from_file(task).unwrap_or_else(|e| panic!("{e}"));
+    let cal = Calibration::new(&motion, model.clone(), &rc.correspondence, &rc.calibration)
+        .expect("calibration");
+    let t = Retargeter::new(&cal, rc.retarget.clone())
+        .expect("retargeter")
+        .run(&motion, 1.0 / cfg.physics.control_dt(), 12.0)
+        .expect("retargeting");
+    t.save(trajectory).expect("writing the trajectory");
+    let names: Vec<String> = model
+        .joints()
+        .iter()
+        .filter(|j| j.kind.dof() == 1)
+        .map(|j| j.name.clone())
+        .collect();
+    assert_eq!(
+        names, t.joint_names,
+        "the trajectory's joints are H1's, in order"
+    );
+    let mut stand = model.zero_configuration();
+    for (name, v) in [("hip_pitch", -0.4), ("knee", 0.8), ("ankle", -0.4)] {
+        for side in ["left", "right"] {
+            model
+                .set_joint(&mut stand, &format!("{side}_{name}_joint"), &[v])
+                .unwrap();
+        }
+    }
+    stand.base = nalgebra::Isometry3::translation(0.0, 0.0, 0.975);
+    let mut w = RobotWorld::new(&model, &urdf, &cfg.physics, &stand).expect("world");
+    let start = w.state().config.base.translation.vector;
+    let mut heights = Vec::new();
+    for _ in 0..1000 {
+        w.set_targets(&stand.q);
+        w.step();
+        heights.push(w.state().config.base.translation.vector.z);
+    }
+    let end = w.state().config.base.translation.vector;
+    let first = t.configuration(0);
+    let mut w = RobotWorld::new(&model, &urdf, &cfg.physics, &first).expect("world");
+    let (mut q, mut tau, mut fall) = (Vec::new(), Vec::new(), None);
+    let mut torques = vec![0.0; model.nq()];
+    for k in 1..=500 {
+        let target = t.configuration(k.min(t.len() - 1)).q;
+        w.set_targets(&target);
+        let before = w.state();
+        w.pd_torques(&target, &before, &mut torques);
+        w.step();
+        let s = w.state();
+        if k <= 25 {
+            q.push(s.config.q.clone());
+            tau.push(torques.clone());
+        }
+        if s.config.base.translation.vector.z < 0.6 {
+            fall = Some(k as f64 * cfg.physics.control_dt());
+            break;
+        }
+    }
+    println!(
+        "{}",
+        serde_json::json!({
+            "engine": "rapier", "pd": format!("{:?}", cfg.physics.pd).to_lowercase(), "dt": cfg.physics.dt,
+            "substeps": cfg.physics.substeps, "joint_names": names,
+            "stand_height": end.z, "stand_min_height": heights.iter().cloned().fold(f64::INFINITY, f64::min),
+            "stand_drift": ((end - start).xy()).norm(), "stand_height_1s": heights[49],
+            "stand_fall": heights.iter().position(|&h| h < 0.6).map(|k| (k + 1) as f64 * cfg.physics.control_dt()),
+            "replay_q": q, "replay_tau": tau,
+            "time_to_fall": fall, "replay_seconds": 500.0 * cfg.physics.control_dt(),
+        })
+    );
+}
+
 fn main() {
     let all: Vec<String> = std::env::args().collect();
+    if all.get(1).map(String::as_str) == Some("fidelity") {
+        let path = |k: usize| std::path::Path::new(&all[k]);
+        return fidelity(path(2), path(3), path(4));
+    }
     if all.get(2).map(String::as_str) == Some("inprocess") {
         let envs = all.get(3).and_then(|s| s.parse().ok()).expect("envs");
         let steps = all.get(4).and_then(|s| s.parse().ok()).expect("steps");
@@ -177,5 +266,9 @@ fn main() {
     report.insert("dt".into(), cfg.physics.dt.into());
     report.insert("decimation".into(), cfg.physics.decimation.into());
     report.insert("substeps".into(), cfg.physics.substeps.into());
+    report.insert(
+        "pd".into(),
+        format!("{:?}", cfg.physics.pd).to_lowercase().into(),
+    );
     println!("{}", serde_json::Value::Object(report));
 }

@@ -27,12 +27,11 @@ pub enum Source {
 /// Reads a URDF file, printing what was ignored to read it as a warning.
 pub fn read_urdf_file(path: &Path) -> Result<KinematicModel> {
     let origin = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|source| {
-        kinecorr_correspondence::Error::Io {
+    let text =
+        std::fs::read_to_string(path).map_err(|source| kinecorr_correspondence::Error::Io {
             path: path.to_owned(),
             source,
-        }
-    })?;
+        })?;
     let (robot, warning) = kinecorr_correspondence::kinematics::read_urdf(&text, &origin)?;
     if let Some(w) = warning {
         eprintln!("kinecorr: warning: {w}");

@@ -16,6 +16,21 @@ pub struct Gains {
     pub kd: f64,
 }
 
+/// How the PD law is applied.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PdModel {
+    /// rapier force-based joint motors: one velocity constraint per joint and solver substep,
+    /// the torque clamped to the effort limit inside the solver. Default.
+    #[default]
+    Motor,
+    /// An implicit joint spring (kp) and joint damping (kd) in the multibody's own dynamics: no
+    /// constraint rows, unconditionally stable at long steps. A joint whose PD torque predicted
+    /// from the state at the start of the control step would exceed its effort limit takes the
+    /// clamped motor for that step instead.
+    Spring,
+}
+
 /// How the robot is simulated.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -43,6 +58,8 @@ pub struct PhysicsConfig {
     pub torque_limit_scale: f64,
     /// Multiplies every link's mass and inertia (domain randomisation). Default 1.0.
     pub mass_scale: f64,
+    /// How the PD law is applied: `"motor"` or `"spring"`. Default `"motor"`.
+    pub pd: PdModel,
 }
 
 impl Default for PhysicsConfig {
@@ -67,6 +84,7 @@ impl Default for PhysicsConfig {
             gains,
             torque_limit_scale: 1.0,
             mass_scale: 1.0,
+            pd: PdModel::Motor,
         }
     }
 }

@@ -11,6 +11,6 @@ pub mod config;
 pub mod error;
 pub mod robot_world;
 
-pub use config::{Gains, PhysicsConfig};
+pub use config::{Gains, PdModel, PhysicsConfig};
 pub use error::{Error, Result};
 pub use robot_world::{RobotState, RobotWorld};

@@ -6,7 +6,13 @@ use kinecorr_correspondence::{Configuration, ForwardKinematics, KinematicModel};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
-use crate::config::PhysicsConfig;
+use crate::config::{PdModel, PhysicsConfig};
+
+/// The angular X axis in rapier's spatial layout (3 linear, then 3 angular): the axis every
+/// revolute joint here turns about.
+const ANG_X: usize = 3;
+/// rapier's own damping of a free angular degree of freedom (`default_damping`), kept.
+const DEFAULT_DAMPING: f32 = 0.1;
 use crate::error::{Error, Result};
 
 /// One motor-driven joint.
@@ -424,12 +430,30 @@ impl RobotWorld {
 
     /// Sets PD position targets (radians, configuration order), clipped to the joint limits.
     pub fn set_targets(&mut self, targets: &[f64]) {
+        let spring = self.config.pd == PdModel::Spring;
         for a in &self.actuators {
             let t = targets[a.q_offset].clamp(a.lower, a.upper) as f32;
-            if let Some((mb, link)) = self.world.multibody_joints.get_mut(a.handle) {
-                let data = &mut mb.link_mut(link).expect("link of its own joint").joint.data;
-                data.set_motor_position(JointAxis::AngX, t, a.kp, a.kd);
-                data.set_motor_max_force(JointAxis::AngX, a.effort);
+            let Some((mb, link)) = self.world.multibody_joints.get_mut(a.handle) else {
+                continue;
+            };
+            let at = mb.link(link).expect("link of its own joint").assembly_id();
+            // The spring cannot clamp its torque: a joint that would saturate now takes the motor.
+            let fits = spring && {
+                let l = mb.link(link).expect("link of its own joint");
+                let (q, qd) = (l.joint().coords()[ANG_X], mb.generalized_velocity()[at]);
+                (a.kp * (t - q) - a.kd * qd).abs() <= a.effort
+            };
+            mb.damping_mut()[at] = DEFAULT_DAMPING + if fits { a.kd } else { 0.0 };
+            let joint = &mut mb.link_mut(link).expect("link of its own joint").joint;
+            if fits {
+                joint.set_spring(ANG_X, a.kp, t);
+                joint.data.motor_axes.remove(JointAxesMask::ANG_X);
+            } else {
+                joint.set_spring(ANG_X, 0.0, 0.0);
+                joint
+                    .data
+                    .set_motor_position(JointAxis::AngX, t, a.kp, a.kd);
+                joint.data.set_motor_max_force(JointAxis::AngX, a.effort);
             }
         }
     }

@@ -191,3 +191,43 @@ fn only_the_links_named_in_ground_contact_touch_the_ground() {
         "{err}"
     );
 }
+
+/// The spring PD cannot clamp its torque, so a joint whose PD torque would pass its effort limit
+/// takes the clamped motor for that step: the first step of a saturating target moves the knee
+/// like the motor does, not like an unclamped spring (kp 200 x 1.5 rad = 300 N m against 10).
+#[test]
+fn a_saturating_spring_target_is_clamped_like_the_motor() {
+    let (model, urdf) = h1();
+    let init = standing(&model);
+    let knee = model.joint_index("left_knee_joint").unwrap();
+    let k = model.joints()[knee].q_offset;
+    let velocity = |pd: kinecorr_sim::PdModel, scale: f64| {
+        let mut cfg = PhysicsConfig::default();
+        cfg.dt = 0.02;
+        cfg.decimation = 1;
+        cfg.substeps = 2;
+        cfg.pd = pd;
+        cfg.torque_limit_scale = scale;
+        let mut w = RobotWorld::new(&model, &urdf, &cfg, &init).unwrap();
+        let mut target = init.q.clone();
+        target[k] += 1.5;
+        w.set_targets(&target);
+        assert!(w.step());
+        w.state().joint_velocities[k]
+    };
+    use kinecorr_sim::PdModel::{Motor, Spring};
+    // Knee effort 300 N m: scaled to 10 N m the PD torque (300 N m) saturates.
+    let (motor, spring) = (
+        velocity(Motor, 10.0 / 300.0),
+        velocity(Spring, 10.0 / 300.0),
+    );
+    assert!(
+        (spring - motor).abs() <= 0.2 * motor.abs().max(0.05),
+        "spring {spring} vs motor {motor}"
+    );
+    let free = velocity(Spring, 1.0);
+    assert!(
+        free > 3.0 * spring.abs(),
+        "unsaturated, the spring drives the knee much faster: {free} vs {spring}"
+    );
+}

@@ -1,7 +1,8 @@
-//! The physics time step, found by test: the configured rapier step (0.02 s, one per 50 Hz control
-//! step, in 4 solver substeps) is the largest at which H1 still stands 20 s with the stiff set
-//! (drift under 3 cm) and its PD motors track the retargeted walk (mean joint error under 0.01 rad
-//! over 1 s); with fewer substeps per step, or twice the step for the same substeps, it drifts.
+//! The physics time step, by test: the configured rapier step (0.02 s, one per 50 Hz control step,
+//! in 2 solver substeps with the implicit spring PD) stands 20 s with the stiff set (drift under
+//! 3 cm) and tracks the retargeted walk (mean joint error under 0.01 rad over 1 s); rapier's
+//! motors need 4 substeps for that (2 drift). How close the configured step stays to MuJoCo is
+//! the fidelity benchmark's part (`bench/sim/run.sh`, `docs/benchmarks.md`).
 
 use std::path::PathBuf;
 
@@ -18,6 +19,7 @@ fn root() -> PathBuf {
 /// (standing drift in m, mean tracking error in rad) at time step `dt` in `substeps` solver
 /// substeps (50 Hz control).
 fn measure(
+    pd: kinecorr_sim::PdModel,
     dt: f64,
     substeps: usize,
     model: &KinematicModel,
@@ -28,6 +30,7 @@ fn measure(
     cfg.dt = dt;
     cfg.decimation = (0.02 / dt).round() as usize;
     cfg.substeps = substeps;
+    cfg.pd = pd;
     let mut stand = model.zero_configuration();
     for side in ["left", "right"] {
         model
@@ -42,9 +45,11 @@ fn measure(
     }
     stand.base = nalgebra::Isometry3::translation(0.0, 0.0, 0.975);
     let mut w = RobotWorld::new(model, urdf, &cfg, &stand).unwrap();
+    w.set_targets(&stand.q);
     w.step();
     let start = w.state().config.base.translation.vector;
     for _ in 0..1000 {
+        w.set_targets(&stand.q);
         w.step();
     }
     let end = w.state().config.base.translation.vector;
@@ -63,7 +68,7 @@ fn measure(
 }
 
 #[test]
-fn the_largest_time_step_that_stands_and_tracks_is_the_configured_one() {
+fn the_configured_step_stands_and_tracks_where_rapier_motors_need_twice_the_substeps() {
     let dir = PathBuf::from(
         std::env::var("KINECORR_MOTION_DIR")
             .expect("KINECORR_MOTION_DIR is not set: run scripts/test.sh"),
@@ -82,26 +87,23 @@ fn the_largest_time_step_that_stands_and_tracks_is_the_configured_one() {
     let configured = TaskConfig::from_file(root().join("configs/h1_imitation.toml"))
         .unwrap()
         .physics;
-    let passes = |dt: f64, substeps: usize| {
-        let (drift, tracking) = measure(dt, substeps, &model, &urdf, &reference);
+    let passes = |pd, dt: f64, substeps: usize| {
+        let (drift, tracking) = measure(pd, dt, substeps, &model, &urdf, &reference);
         println!(
-            "dt {dt} in {substeps} substeps: standing drift {drift:.3} m, tracking error {tracking:.4} rad"
+            "{pd:?} dt {dt} in {substeps} substeps: standing drift {drift:.3} m, tracking error {tracking:.4} rad"
         );
         drift < 0.03 && tracking < 0.01
     };
+    use kinecorr_sim::PdModel::{Motor, Spring};
     let (dt, substeps) = (configured.dt, configured.substeps);
+    assert_eq!(configured.pd, Spring);
     assert!(
-        passes(dt, substeps),
+        passes(Spring, dt, substeps),
         "the configured dt {dt} in {substeps} substeps must pass"
     );
+    assert!(passes(Motor, dt, 4), "rapier's motors pass at 4 substeps");
     assert!(
-        !passes(dt, substeps - 1),
-        "dt {dt} passes with {} substeps too: use fewer",
-        substeps - 1
-    );
-    assert!(
-        !passes(dt / substeps as f64 * 2.0, 1),
-        "a single solver step of {} s passes: lower the substeps",
-        dt / substeps as f64 * 2.0
+        !passes(Motor, dt, substeps),
+        "the motors pass at {substeps} substeps too: the spring buys nothing"
     );
 }

@@ -29,6 +29,7 @@ def test_replies_decode_from_the_golden_bytes():
     assert tag == protocol.STEPPED
     assert s["observation"].tolist() == [1.0] and s["reward"].tolist() == [0.5]
     assert s["terminated"].tolist() == [1] and s["truncated"].tolist() == [0] and s["final_observation"].tolist() == [-1.0]
+    assert s["termination"].tolist() == [2] and protocol.TERMINATIONS[2] == "tilt" and s["phase"].tolist() == [0.25]
     assert protocol.decode_reply(GOLDEN["observations"])[1]["observation"].tolist() == [3.0]
     assert protocol.decode_reply(GOLDEN["closed"]) == (protocol.CLOSED, {})
     tag, i = protocol.decode_reply(GOLDEN["inspected"])

@@ -26,7 +26,9 @@ def test_the_vecenv_contract(server):
     for k in range(5):
         obs, reward, dones, extras = env.step(torch.zeros(3, 19))
         assert reward.shape == (3,) and reward.dtype == torch.float32 and dones.shape == (3,)
-        assert set(extras["log"]) == {f"Episode_Reward/{t}" for t in ("correspondence", "alive", "action_rate", "torque", "joint_limit")}
+        assert set(extras["log"]) == {f"Episode_Reward/{t}" for t in ("correspondence", "alive", "action_rate", "torque", "joint_limit")} | {
+            f"Episode_Termination/{c}" for c in ("height", "tilt", "tracking", "physics")}
+        assert extras["termination"].shape == (3,) and not extras["termination"].any(), "nothing falls with these limits"
     # The 5th step reaches the episode length: truncated, so a time-out the runner bootstraps.
     assert extras["time_outs"].all() and dones.all()
     assert (env.episode_length_buf == 0).all()

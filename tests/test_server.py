@@ -49,6 +49,7 @@ def test_the_vector_env_steps_all_envs_in_one_request(server):
     assert obs.shape == (4, 141)
     obs, reward, terminated, truncated, info = v.step(np.zeros((4, 19), np.float32))
     assert reward.shape == (4,) and terminated.dtype == bool and info["terms"].shape == (4, 5)
+    assert info["termination"].shape == (4,) and ((info["phase"] >= 0) & (info["phase"] < 1)).all()
     assert v.metadata["autoreset_mode"] == gym.vector.AutoresetMode.SAME_STEP
     v.close()
 
@@ -121,7 +122,7 @@ def test_bad_inputs_get_clear_errors_and_the_server_keeps_serving(server):
     expect_error(s, protocol.step_request(s.id, s.client, bad), 6, "env 1 joint 4 is NaN")
     expect_error(s, protocol.step_request(999, s.client, np.zeros(38)), 4, "no session 999")
     expect_error(s, b"\xff\xff\xff\xff garbage", 1, "undecodable request")
-    expect_error(s, protocol.open_request(1, 1, 0, version=99), 3, "protocol version 99; this server speaks 2", key="kinecorr/kinecorr/open")
+    expect_error(s, protocol.open_request(1, 1, 0, version=99), 3, f"protocol version 99; this server speaks {protocol.PROTOCOL_VERSION}", key="kinecorr/kinecorr/open")
     expect_error(s, protocol.open_request(1, 100000, 0), 7, "a session may have 1 to", key="kinecorr/kinecorr/open")
     expect_error(s, protocol.open_request(1, 1, 0, "[reward]\nsigma = -1\n"), 6, "reward.sigma", key="kinecorr/kinecorr/open")
     expect_error(s, protocol.reset_request(s.id, s.client, [7]), 6, "env index 7 out of range")

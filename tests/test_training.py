@@ -25,6 +25,8 @@ def test_a_smoke_run_writes_checkpoints_exports_and_evaluation_then_resumes_and_
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert 0 < m["seconds_walked"] <= m["horizon_s"] == 20.0
     assert m["falls"] <= m["envs"] == 8
+    # Every fall has its cause and its phase of the gait cycle.
+    assert sum(m["falls_by_cause"].values()) == m["falls"] == sum(m["fall_phase_histogram"])
     # Every env starts on the reference at a random phase of a forward walk.
     assert m["reference_distance_m"] > 0.1
     assert m["joint_error_cm"] > 5.0 and m["d_c_m"] > 1.0 and 0 < m["reward_per_step"] < 0.3

@@ -27,6 +27,7 @@ import train
 
 sys.path.insert(0, str(train.ROOT / "scripts"))
 import draw  # noqa: E402
+from kinecorr_client import protocol  # noqa: E402
 
 
 def config_for(checkpoint, config=None) -> dict:
@@ -62,6 +63,7 @@ def evaluate(checkpoint, c: dict, num_envs: int = 8, seconds: float | None = Non
         alive = np.ones(num_envs, bool)
         fell, ended = np.zeros(num_envs, bool), np.zeros(num_envs, bool)
         steps, reward, error, d_c = (np.zeros(num_envs) for _ in range(4))
+        cause, fall_phase = np.zeros(num_envs, np.uint8), np.full(num_envs, np.nan)
         rollout = {"robot": [ins["robot_nodes"][0].tolist()], "reference": [ins["reference_nodes"][0].tolist()]}
         obs = env.get_observations()
         with torch.inference_mode():
@@ -70,7 +72,10 @@ def evaluate(checkpoint, c: dict, num_envs: int = 8, seconds: float | None = Non
                 done = dones.numpy().astype(bool)
                 reward[alive] += rew.numpy()[alive]
                 steps[alive] += 1
-                fell |= alive & done & ~extras["time_outs"].numpy().astype(bool)
+                falls_now = alive & done & ~extras["time_outs"].numpy().astype(bool)
+                cause[falls_now] = extras["termination"][falls_now]
+                fall_phase[falls_now] = extras["phase"][falls_now]
+                fell |= falls_now
                 ended |= alive & done
                 alive &= ~done
                 if not alive.any():
@@ -96,6 +101,9 @@ def evaluate(checkpoint, c: dict, num_envs: int = 8, seconds: float | None = Non
             "joint_error_cm": float((100 * error / measured).mean()),
             "d_c_m": float((d_c / measured).mean()),
             "reward_per_step": float((reward / np.maximum(steps, 1)).mean()),
+            # Falls by cause, and the clip phase at each fall in ten bins of the gait cycle.
+            "falls_by_cause": {name: int((cause[fell] == code).sum()) for code, name in protocol.TERMINATIONS.items() if code},
+            "fall_phase_histogram": np.histogram(fall_phase[fell], bins=10, range=(0.0, 1.0))[0].tolist(),
         }
         rollout.update(rate_hz=1.0 / dt, pairs=ins["pairs"].tolist(), robot_edges=ins["robot_edges"].tolist(), reference_edges=ins["reference_edges"].tolist())
         return {"metrics": metrics, "rollout": rollout}
@@ -118,7 +126,8 @@ def write_gif(rollout: dict, out, gif_seconds: float = 10.0) -> None:
 def summary(m: dict) -> str:
     return (f"seconds walked {m['seconds_walked']:.2f} of {m['horizon_s']:.1f} (min {m['seconds_walked_min']:.2f}, falls {m['falls']}/{m['envs']}); "
             f"distance {m['distance_m']:.2f} m vs reference {m['reference_distance_m']:.2f} m; "
-            f"joint error {m['joint_error_cm']:.1f} cm; d_C {m['d_c_m']:.2f} m; reward {m['reward_per_step']:.4f} per step")
+            f"joint error {m['joint_error_cm']:.1f} cm; d_C {m['d_c_m']:.2f} m; reward {m['reward_per_step']:.4f} per step; "
+            f"falls by cause {m.get('falls_by_cause', {})}, fall phase in tenths of the cycle {m.get('fall_phase_histogram', [])}")
 
 
 def report(result: dict, out_dir: pathlib.Path, log_dir=None, pictures: bool = True) -> dict:

@@ -12,6 +12,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium.vector.utils import batch_space
 
+from . import protocol
 from .client import Session, discover
 from .server import LocalServer
 
@@ -53,7 +54,9 @@ class H1ImitationEnv(gym.Env):
 
     Observation: 141 float32 (docs/task.md). Action: 19 joint target offsets in units of the
     task's action_scale. Episodes end on falls (terminated) or at the episode length (truncated).
-    `info["terms"]` holds each reward term's value.
+    `info["terms"]` holds each reward term's value; `info["termination"]` why an episode ended
+    early ("none", "height", "tilt", "tracking", "physics"), `info["phase"]` the step's place in
+    the clip's cycle.
     """
 
     metadata = {"render_modes": []}
@@ -82,7 +85,8 @@ class H1ImitationEnv(gym.Env):
         if terminated or truncated:
             self._pending = obs.copy()
             obs = out["final_observation"][0]
-        info = {"terms": dict(zip(self._remote.session.terms, out["terms"][0].tolist()))}
+        info = {"terms": dict(zip(self._remote.session.terms, out["terms"][0].tolist())), "phase": float(out["phase"][0]),
+                "termination": protocol.TERMINATIONS.get(int(out["termination"][0]), "unknown")}
         return obs.copy(), float(out["reward"][0]), terminated, truncated, info
 
     def close(self):
@@ -98,7 +102,9 @@ class RemoteVecEnv(gym.vector.VectorEnv):
     "discover" for every server that announces itself there.
     Auto-reset mode SAME_STEP: an env that finishes is reset inside the step; the returned
     observation is its new episode's first, the finished episode's last is in
-    `info["final_obs"]` (masked by `info["_final_obs"]`). `info["terms"]` is N x terms.
+    `info["final_obs"]` (masked by `info["_final_obs"]`). `info["terms"]` is N x terms;
+    `info["termination"]` (N, u8: 0 none, 1 height, 2 tilt, 3 tracking, 4 physics) and
+    `info["phase"]` (N) as in `protocol.TERMINATIONS` and `Stepped`.
     """
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
@@ -148,7 +154,7 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         outs = self._each(lambda k, r: r.session.step(actions[self._bounds[k] : self._bounds[k + 1]]))
         cat = {key: np.concatenate([o[key] for o in outs]) for key in outs[0]}
         done = cat["terminated"] | cat["truncated"]
-        info = {"terms": cat["terms"], "final_obs": cat["final_observation"], "_final_obs": done}
+        info = {"terms": cat["terms"], "final_obs": cat["final_observation"], "_final_obs": done, "termination": cat["termination"], "phase": cat["phase"]}
         return cat["observation"], cat["reward"], cat["terminated"], cat["truncated"], info
 
     @property

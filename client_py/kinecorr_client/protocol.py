@@ -8,7 +8,7 @@ import struct
 
 import numpy as np
 
-PROTOCOL_VERSION = 2
+PROTOCOL_VERSION = 3
 
 # Request and reply variant tags, in the order of the Rust enums.
 OPEN, STEP, RESET, CLOSE, INSPECT = range(5)
@@ -57,9 +57,13 @@ def inspect_request(session: int, client: int, envs=()) -> bytes:
     return struct.pack("<IQQQ", INSPECT, session, client, e.size) + e.tobytes()
 
 
-STEPPED_FIELDS = (("observation", "<f4"), ("reward", "<f4"), ("terms", "<f4"), ("terminated", "u1"), ("truncated", "u1"), ("final_observation", "<f4"))
+STEPPED_FIELDS = (("observation", "<f4"), ("reward", "<f4"), ("terms", "<f4"), ("terminated", "u1"), ("truncated", "u1"), ("final_observation", "<f4"), ("termination", "u1"), ("phase", "<f4"))
 INSPECTED_FIELDS = (("envs", "<u4"), ("steps", "<u4"), ("frame", "<u4"), ("base", "<f4"), ("q", "<f4"), ("d_c", "<f4"), ("reference_base", "<f4"),
                     ("robot_nodes", "<f4"), ("reference_nodes", "<f4"), ("robot_edges", "<u4"), ("reference_edges", "<u4"), ("pairs", "<u4"))
+
+
+# Stepped.termination: why an episode ended early.
+TERMINATIONS = {0: "none", 1: "height", 2: "tilt", 3: "tracking", 4: "physics"}
 
 
 class ProtocolError(ValueError):

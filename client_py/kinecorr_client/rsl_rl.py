@@ -10,6 +10,7 @@ import torch
 from rsl_rl.env import VecEnv
 from tensordict import TensorDict
 
+from . import protocol
 from .envs import RemoteVecEnv
 
 
@@ -45,8 +46,16 @@ class RslRlVecEnv(VecEnv):
         terms = info["terms"]
         extras = {
             "time_outs": torch.as_tensor(truncated, device=self.device),
+            # Why each env ended early (protocol.TERMINATIONS codes) and where in the clip.
+            "termination": np.asarray(info["termination"]),
+            "phase": np.asarray(info["phase"]),
             "log": {f"Episode_Reward/{name}": float(terms[:, k].mean()) for k, name in enumerate(self.term_names)},
         }
+        # Terminations by cause, per env-step (how often each ends an episode).
+        cause = info["termination"]
+        for code, name in protocol.TERMINATIONS.items():
+            if code:
+                extras["log"][f"Episode_Termination/{name}"] = float((cause == code).mean())
         return self._wrap(self._obs), torch.as_tensor(reward, device=self.device), torch.as_tensor(dones, device=self.device).long(), extras
 
     def close(self):

@@ -42,8 +42,13 @@ fn load(dir: &std::path::Path) -> Assets {
         urdf: urdf_rs::read_file(&path).expect("h1"),
         rc: RetargetingConfig::from_file(root.join("configs/retarget.toml"))
             .expect("retarget.toml"),
-        cfg: TaskConfig::from_file(root.join("configs/h1_imitation.toml"))
-            .expect("h1_imitation.toml"),
+        // KINECORR_TASK_CONFIG measures another task config (physics variants).
+        cfg: TaskConfig::from_file(
+            std::env::var_os("KINECORR_TASK_CONFIG")
+                .map(PathBuf::from)
+                .unwrap_or_else(|| root.join("configs/h1_imitation.toml")),
+        )
+        .expect("the task config"),
     }
 }
 

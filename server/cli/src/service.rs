@@ -275,6 +275,8 @@ impl Service {
                         terminated: out.terminated.iter().map(|&b| b as u8).collect(),
                         truncated: out.truncated.iter().map(|&b| b as u8).collect(),
                         final_observation: out.final_observation,
+                        termination: out.termination,
+                        phase: out.phase,
                     }),
                     Err(
                         e @ (kinecorr_task::Error::ActionShape { .. }

@@ -8,7 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Checked when a session is opened; a client speaking another version is refused.
-pub const PROTOCOL_VERSION: u32 = 2;
+pub const PROTOCOL_VERSION: u32 = 3;
 
 /// Largest request the server decodes, bytes (configurable on the server; this is the default).
 pub const DEFAULT_MAX_MESSAGE_BYTES: usize = 16 << 20;
@@ -174,6 +174,11 @@ pub struct Stepped {
     pub truncated: Vec<u8>,
     /// num_envs x observation_size: the finished episode's last observation where done.
     pub final_observation: Vec<f32>,
+    /// num_envs: why the episode ended early: 0 it did not, 1 pelvis too low, 2 torso tilted too
+    /// far, 3 lost the reference (d_C), 4 non-finite physics.
+    pub termination: Vec<u8>,
+    /// num_envs: the step's place in the clip's cycle, in [0, 1) (before any reset).
+    pub phase: Vec<f32>,
 }
 
 /// Observations of all envs.

@@ -129,6 +129,8 @@ fn random_messages_round_trip_through_both_decoders() {
                 terminated: vec![1; n % 3],
                 truncated: vec![0; n % 2],
                 final_observation: g.f32s(n),
+                termination: vec![1; n % 5],
+                phase: g.f32s(n % 3),
             }),
             _ => Reply::Error(ErrorReply {
                 code: g.next() as u32,

@@ -70,6 +70,8 @@ fn messages() -> Vec<(&'static str, Vec<u8>)> {
                 terminated: vec![1],
                 truncated: vec![0],
                 final_observation: vec![-1.0],
+                termination: vec![2],
+                phase: vec![0.25],
             })),
         ),
         (

@@ -33,6 +33,11 @@ pub struct StepOutput {
     pub final_observation: Vec<f32>,
     /// The env's physics went non-finite and it was reset (it is also `terminated`).
     pub physics_error: Vec<bool>,
+    /// Why each env's episode ended early (a [`crate::env::Termination`] as u8; 0 where it did
+    /// not), N.
+    pub termination: Vec<u8>,
+    /// The step's place in the clip's cycle, in [0, 1) (before any reset), N.
+    pub phase: Vec<f32>,
 }
 
 /// A batch of imitation envs.
@@ -271,8 +276,10 @@ impl BatchEnv {
             truncated: vec![false; n],
             final_observation: vec![0.0; n * obs],
             physics_error: vec![false; n],
+            termination: vec![0; n],
+            phase: vec![0.0; n],
         };
-        let results: Vec<Result<()>> = self
+        let results: Vec<Result<(u8, f32)>> = self
             .envs
             .par_iter_mut()
             .zip(actions.par_chunks(a))
@@ -292,7 +299,9 @@ impl BatchEnv {
                 },
             )
             .collect();
-        results.into_iter().collect::<Result<()>>()?;
+        for (k, r) in results.into_iter().enumerate() {
+            (out.termination[k], out.phase[k]) = r?;
+        }
         Ok(out)
     }
 }
@@ -303,7 +312,7 @@ fn step_one(
     action: &[f32],
     (o, f, terms): (&mut [f32], &mut [f32], &mut [f32]),
     (reward, term, trunc, err): (&mut f32, &mut bool, &mut bool, &mut bool),
-) -> Result<()> {
+) -> Result<(u8, f32)> {
     let r = env.step(action);
     *reward = r.reward as f32;
     for (t, v) in terms.iter_mut().zip(r.terms) {
@@ -317,5 +326,5 @@ fn step_one(
         env.reset(None, None)?;
     }
     env.observe(o);
-    Ok(())
+    Ok((r.termination as u8, r.phase as f32))
 }

@@ -40,6 +40,23 @@ pub struct Shared {
     pub matched_expert: Vec<usize>,
 }
 
+/// Why an episode ended early (the wire carries it as the discriminant).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Termination {
+    /// It did not.
+    #[default]
+    None = 0,
+    /// The pelvis fell below `termination.min_base_height`.
+    Height = 1,
+    /// The torso tilted past `termination.max_tilt`.
+    Tilt = 2,
+    /// d_C passed `termination.max_d_c` (the robot lost the reference).
+    Tracking = 3,
+    /// The physics state went non-finite.
+    Physics = 4,
+}
+
 /// Outcome of one env step.
 pub struct StepResult {
     /// Weighted sum of the terms.
@@ -52,6 +69,10 @@ pub struct StepResult {
     pub truncated: bool,
     /// The physics state went non-finite; the env was reset.
     pub physics_error: bool,
+    /// Why the episode ended early, if it did (the first that applies, in the enum's order).
+    pub termination: Termination,
+    /// Where in the clip's cycle this step's reference frame lies, in [0, 1).
+    pub phase: f64,
 }
 
 /// An env's state for evaluation and pictures, world coordinates.
@@ -281,6 +302,8 @@ impl Env {
                 .iter()
                 .chain(s.base_angular_velocity.iter())
                 .all(|v| v.is_finite());
+        let cycle = shared.reference.cycle_steps;
+        let phase = (self.frame % cycle) as f64 / cycle as f64;
         if !finite {
             return StepResult {
                 reward: 0.0,
@@ -288,6 +311,8 @@ impl Env {
                 terminated: true,
                 truncated: false,
                 physics_error: true,
+                termination: Termination::Physics,
+                phase,
             };
         }
         let d_c = self.d_c();
@@ -310,9 +335,16 @@ impl Env {
         let up = base.rotation * Vector3::z();
         let tilt = up.z.clamp(-1.0, 1.0).acos();
         let t = &cfg.termination;
-        let terminated = base.translation.vector.z < t.min_base_height
-            || tilt > t.max_tilt
-            || t.max_d_c.is_some_and(|m| d_c > m);
+        let termination = if base.translation.vector.z < t.min_base_height {
+            Termination::Height
+        } else if tilt > t.max_tilt {
+            Termination::Tilt
+        } else if t.max_d_c.is_some_and(|m| d_c > m) {
+            Termination::Tracking
+        } else {
+            Termination::None
+        };
+        let terminated = termination != Termination::None;
         let truncated = !terminated && self.steps >= cfg.episode_steps();
         StepResult {
             reward,
@@ -320,6 +352,8 @@ impl Env {
             terminated,
             truncated,
             physics_error: false,
+            termination,
+            phase,
         }
     }
 

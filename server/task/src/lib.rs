@@ -20,6 +20,6 @@ pub mod reward;
 
 pub use batch::{BatchEnv, StepOutput};
 pub use config::{ActionOffset, TaskConfig};
-pub use env::{EnvParams, Snapshot};
+pub use env::{EnvParams, Snapshot, Termination};
 pub use error::{Error, Result};
 pub use reward::TERMS;

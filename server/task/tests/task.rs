@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use kinecorr_correspondence::KinematicModel;
 use kinecorr_motion::{Motion, RetargetingConfig, load_deepmimic};
-use kinecorr_task::{BatchEnv, EnvParams, TERMS, TaskConfig};
+use kinecorr_task::{BatchEnv, EnvParams, TERMS, TaskConfig, Termination};
 
 fn root() -> PathBuf {
     PathBuf::from(&std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test")).join("../..")
@@ -165,6 +165,14 @@ fn falls_terminate_and_episodes_truncate() {
         f[0],
         f[3]
     );
+    // The cause is the one the final state shows (height is checked first), with its phase.
+    let cause = if f[0] < 0.6 {
+        Termination::Height
+    } else {
+        Termination::Tilt
+    };
+    assert_eq!(out.termination[0], cause as u8);
+    assert!((0.0..1.0).contains(&out.phase[0]), "phase {}", out.phase[0]);
     assert!(
         out.observation[0] > 0.8,
         "the returned observation is the new episode's (standing) one"
@@ -183,6 +191,11 @@ fn falls_terminate_and_episodes_truncate() {
         })
         .collect();
     assert_eq!(flags[9], (false, true), "{flags:?}");
+    assert_eq!(
+        b.step(&zero).unwrap().termination[0],
+        0,
+        "a truncation has no termination cause"
+    );
     assert!(flags[..9].iter().all(|f| *f == (false, false)), "{flags:?}");
 }
 
@@ -325,6 +338,7 @@ fn non_finite_physics_resets_only_that_env() {
         out.physics_error[0] && out.terminated[0],
         "env 0 flagged and ended"
     );
+    assert_eq!(out.termination, vec![Termination::Physics as u8, 0]);
     assert_eq!(out.reward[0], 0.0);
     assert!(
         out.observation.iter().all(|v| v.is_finite()),

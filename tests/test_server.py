@@ -149,18 +149,43 @@ def test_a_reward_shaping_experiment_is_a_session_option(server):
     s.close()
 
 
-def test_a_vanished_clients_session_is_freed_after_its_lease(kinecorr_bin):
+def _holder(endpoint):
+    """A child process that opens a session and then sits idle, its Zenoh session alive."""
+    code = f"import sys; sys.path.insert(0, {str(ROOT / 'client_py')!r}); from kinecorr_client import Session; s = Session({endpoint!r}, 1); print(s.id, flush=True); import time; time.sleep(60)"
+    child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert child.stdout.readline().strip()
+    return child
+
+
+def test_an_idle_clients_session_is_freed_after_its_lease(kinecorr_bin):
     with LocalServer("--max-sessions", "1", "--lease-s", "1", cwd=str(ROOT)) as one:
-        code = f"import sys; sys.path.insert(0, {str(ROOT / 'client_py')!r}); from kinecorr_client import Session; s = Session({one.endpoint!r}, 1); print(s.id, flush=True); import time; time.sleep(60)"
-        child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
-        assert child.stdout.readline().strip()
+        child = _holder(one.endpoint)
         with pytest.raises(KinecorrError) as e:
             Session(one.endpoint, 1)
         assert e.value.code == 7  # the only slot is taken
+        time.sleep(2.5)
+        s = Session(one.endpoint, 1)  # the idle client is still there, but its lease ran out
+        s.close()
         child.kill()
         child.wait()
-        time.sleep(2.5)
-        s = Session(one.endpoint, 1)  # the lease ran out: the slot is free again
+
+
+def test_a_killed_clients_session_is_freed_at_once(kinecorr_bin):
+    # A 60 s lease: only the client's vanished liveliness token can free the slot this fast.
+    with LocalServer("--max-sessions", "1", "--lease-s", "60", cwd=str(ROOT)) as one:
+        child = _holder(one.endpoint)
+        with pytest.raises(KinecorrError):
+            Session(one.endpoint, 1)
+        child.kill()
+        child.wait()
+        deadline, s = time.monotonic() + 5.0, None
+        while s is None and time.monotonic() < deadline:
+            try:
+                s = Session(one.endpoint, 1)
+            except KinecorrError as e:
+                assert e.code == 7
+                time.sleep(0.2)
+        assert s is not None, "the killed client's session still holds the slot"
         s.close()
 
 
@@ -169,8 +194,7 @@ def test_leases_expire_while_another_client_keeps_the_server_busy(kinecorr_bin):
 
     with LocalServer("--max-sessions", "2", "--lease-s", "1", cwd=str(ROOT)) as two:
         busy = Session(two.endpoint, 1)
-        gone = Session(two.endpoint, 1)
-        gone.zenoh.close()  # vanishes without closing its session
+        idle = _holder(two.endpoint)  # alive (its token too) but sends nothing: only the lease frees it
         stop = threading.Event()
 
         def keep_stepping():
@@ -185,10 +209,12 @@ def test_leases_expire_while_another_client_keeps_the_server_busy(kinecorr_bin):
                 Session(two.endpoint, 1)
             assert e.value.code == 7
             time.sleep(2.5)
-            Session(two.endpoint, 1).close()  # the vanished client's slot was freed under load
+            Session(two.endpoint, 1).close()  # the idle client's slot was freed under load
         finally:
             stop.set()
             worker.join()
+            idle.kill()
+            idle.wait()
         busy.close()
 
 

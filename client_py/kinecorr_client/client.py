@@ -53,6 +53,9 @@ class Session:
         self.num_envs, self.observation_size, self.action_size = info["num_envs"], info["observation_size"], info["action_size"]
         self.terms = info["terms"]
         self.first_observation = info["observation"].reshape(self.num_envs, self.observation_size)
+        # Held while the session lives: when this process closes or dies, Zenoh drops the token
+        # and the server frees the session at once instead of when its lease runs out.
+        self._token = self.zenoh.liveliness().declare_token(f"kinecorr/clients/{server_id}/{self.client}")
 
     def request(self, key: str, payload: bytes, timeout: float | None = None):
         replies = self.zenoh.get(key, payload=payload, timeout=timeout or self.timeout)

@@ -128,6 +128,26 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         })
         .wait()
         .map_err(|e| anyhow!("{e}"))?;
+    // A client's liveliness token vanishes when it closes or dies: free its sessions then,
+    // rather than when their lease runs out (the lease stays the fallback).
+    let dropper = service.clone();
+    let _clients = session
+        .liveliness()
+        .declare_subscriber(keys::clients(&args.id))
+        .callback(move |sample| {
+            if sample.kind() != zenoh::sample::SampleKind::Delete {
+                return;
+            }
+            let client = sample.key_expr().as_str().rsplit('/').next();
+            if let Some(client) = client.and_then(|c| c.parse::<u64>().ok()) {
+                dropper
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .drop_client(client);
+            }
+        })
+        .wait()
+        .map_err(|e| anyhow!("{e}"))?;
     let _token = session
         .liveliness()
         .declare_token(keys::announce(&args.id, capacity))

@@ -193,6 +193,21 @@ impl Service {
             * self.limits.max_envs_per_session
     }
 
+    /// Frees every session of `client` (Zenoh reported it gone); returns their ids.
+    pub fn drop_client(&mut self, client: u64) -> Vec<u64> {
+        let gone: Vec<u64> = self
+            .sessions
+            .iter()
+            .filter(|(_, s)| s.client == client)
+            .map(|(id, _)| *id)
+            .collect();
+        for id in &gone {
+            self.sessions.remove(id);
+            tracing::info!(session = id, "its client is gone: session freed");
+        }
+        gone
+    }
+
     /// Frees sessions whose lease ran out; returns their ids.
     pub fn expire(&mut self) -> Vec<u64> {
         let lease = self.limits.lease;
@@ -667,6 +682,20 @@ mod tests {
             step_zeros(&mut s, &b, 2).observation,
             step_zeros(&mut s, &c, 3).observation
         );
+    }
+
+    #[test]
+    fn a_gone_client_loses_its_sessions_and_only_those() {
+        let mut s = service(4);
+        let a = open(&mut s, 1, 1, 3);
+        let b = open(&mut s, 1, 1, 4);
+        let c = open(&mut s, 2, 1, 3);
+        let mut freed = s.drop_client(1);
+        freed.sort_unstable();
+        assert_eq!(freed, vec![a.session, b.session]);
+        assert_eq!(s.sessions.len(), 1);
+        step_zeros(&mut s, &c, 2);
+        assert!(s.drop_client(99).is_empty());
     }
 
     #[test]

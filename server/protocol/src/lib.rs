@@ -27,6 +27,15 @@ pub mod keys {
     pub fn server(server: &str) -> String {
         format!("kinecorr/{server}/**")
     }
+    /// Liveliness token a client holds while it has a session on `server`: when Zenoh reports
+    /// it gone (the client closed or died), the server frees that client's sessions at once.
+    pub fn client(server: &str, client: u64) -> String {
+        format!("kinecorr/clients/{server}/{client}")
+    }
+    /// What a server watches for its clients' tokens.
+    pub fn clients(server: &str) -> String {
+        format!("kinecorr/clients/{server}/*")
+    }
     /// Liveliness token announcing a server; the last chunk is its free env capacity at start.
     pub fn announce(server: &str, capacity: usize) -> String {
         format!("kinecorr/announce/{server}/{capacity}")

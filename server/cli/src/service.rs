@@ -661,6 +661,57 @@ mod tests {
         );
     }
 
+    /// Random bytes and random multi-byte mutations (changes, insertions, deletions, splices of
+    /// two messages) of the golden messages, seeded: every one gets a reply that decodes and
+    /// none is an internal error.
+    #[test]
+    fn random_and_mutated_bytes_get_replies() {
+        let mut s = service(2);
+        let golden: Vec<Vec<u8>> = golden().into_iter().map(|(_, m)| m).collect();
+        let mut state = 0x9e3779b97f4a7c15u64;
+        let mut next = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            state
+        };
+        for k in 0..20_000 {
+            let bytes: Vec<u8> = if k % 4 == 0 {
+                (0..next() % 200).map(|_| next() as u8).collect()
+            } else {
+                let mut m = golden[next() as usize % golden.len()].clone();
+                for _ in 0..1 + next() % 4 {
+                    let at = next() as usize % (m.len() + 1);
+                    match next() % 4 {
+                        0 if at < m.len() => m[at] = next() as u8,
+                        1 => m.insert(at, next() as u8),
+                        2 if at < m.len() => {
+                            m.remove(at);
+                        }
+                        _ => {
+                            let other = &golden[next() as usize % golden.len()];
+                            let from = next() as usize % (other.len() + 1);
+                            m.truncate(at);
+                            m.extend_from_slice(&other[from..]);
+                        }
+                    }
+                }
+                m
+            };
+            match protocol::decode::<Reply>(&s.handle(&bytes)).expect("every reply decodes") {
+                Reply::Error(e) => assert_ne!(e.code, codes::INTERNAL, "{}", e.message),
+                Reply::Opened(o) => {
+                    let Ok(Request::Open(r)) = protocol::decode::<Request>(&bytes) else {
+                        panic!("only an open opens")
+                    };
+                    s.drop_client(r.client);
+                    assert!(!s.sessions.contains_key(&o.session));
+                }
+                _ => {}
+            }
+        }
+    }
+
     #[test]
     fn a_panic_while_handling_closes_that_session_only_and_the_server_goes_on() {
         let mut s = service(4);

@@ -330,3 +330,24 @@ def test_the_server_and_gym_make_work_from_any_folder(kinecorr_bin, tmp_path, mo
     env.close()
     r = subprocess.run([kinecorr_bin, "serve", "--config", str(tmp_path / "missing.toml")], capture_output=True, text=True, timeout=60)
     assert r.returncode == 1 and "missing.toml" in r.stderr
+
+
+def test_rgb_array_frames_show_the_robot_and_follow_the_episode(server):
+    env = gym.make("kinecorr/H1Imitation-v0", endpoint=server.endpoint, render_mode="rgb_array")
+    env.reset(seed=5)
+    first = env.render()
+    assert first.shape == (360, 480, 3) and first.dtype == np.uint8
+    assert (first < 128).any(axis=2).sum() > 200, "the bodies are drawn"
+    for _ in range(10):
+        env.step(np.zeros(19, np.float32))
+    assert not np.array_equal(env.render(), first), "the frame follows the simulation"
+    env.close()
+
+
+def test_human_rendering_without_a_display_is_a_clear_error(server, monkeypatch):
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(RuntimeError, match="needs a display"):
+        gym.make("kinecorr/H1Imitation-v0", endpoint=server.endpoint, render_mode="human")
+    with pytest.raises(ValueError, match="render_mode 'movie'"):
+        gym.make("kinecorr/H1Imitation-v0", endpoint=server.endpoint, render_mode="movie")

@@ -59,9 +59,14 @@ class H1ImitationEnv(gym.Env):
     the clip's cycle.
     """
 
-    metadata = {"render_modes": []}
+    metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
 
-    def __init__(self, endpoint: str | None = None, seed: int = 0, task_overrides: str = "", server_args: tuple = ()):
+    def __init__(self, endpoint: str | None = None, seed: int = 0, task_overrides: str = "", server_args: tuple = (), render_mode: str | None = None):
+        if render_mode not in (None, *self.metadata["render_modes"]):
+            raise ValueError(f"render_mode {render_mode!r}; expected None or one of {self.metadata['render_modes']}")
+        if render_mode == "human":
+            _check_display()
+        self.render_mode = render_mode
         self._remote = _Remote(endpoint, 1, seed, task_overrides, server_args)
         self.observation_space, self.action_space = _spaces(self._remote.session)
         self._pending = None
@@ -89,8 +94,37 @@ class H1ImitationEnv(gym.Env):
                 "termination": protocol.TERMINATIONS.get(int(out["termination"][0]), "unknown")}
         return obs.copy(), float(out["reward"][0]), terminated, truncated, info
 
+    def render(self):
+        """The robot, the reference person and X* (`render.frame`): an RGB array for
+        "rgb_array"; shown in a window for "human"."""
+        if self.render_mode is None:
+            return None
+        from . import render
+
+        image = render.frame(self._remote.session.inspect([0]))
+        if self.render_mode == "rgb_array":
+            return image
+        import matplotlib.pyplot as plt
+
+        if getattr(self, "_figure", None) is None:
+            plt.ion()
+            self._figure = plt.imshow(image)
+            plt.axis("off")
+        else:
+            self._figure.set_data(image)
+        plt.pause(0.001)
+        return None
+
     def close(self):
         self._remote.close()
+
+
+def _check_display():
+    """"human" rendering needs a display: say so at construction, not at the first frame."""
+    import os
+
+    if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise RuntimeError('render_mode="human" needs a display (DISPLAY or WAYLAND_DISPLAY is not set); use render_mode="rgb_array" to get frames instead')
 
 
 class RemoteVecEnv(gym.vector.VectorEnv):

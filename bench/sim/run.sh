@@ -44,3 +44,5 @@ sed 's/^substeps = .*/substeps = 4/; s/^pd = .*/pd = "motor"/' configs/h1_imitat
 "$CARGO_TARGET_DIR/release/bench-sim" fidelity "$KINECORR_MOTION_DIR" "$out/task-motor4.toml" "$out/fidelity-trajectory.json" > "$out/fidelity-rapier-motor4.json"
 echo "fidelity, rapier motors at 4 substeps:"
 "$venv/bin/python" bench/sim/fidelity.py "$out/fidelity-rapier-motor4.json" "$out/fidelity-mujoco.json"
+echo "upstream estimate, a sparse multibody mass matrix (same arithmetic):"
+"$CARGO_TARGET_DIR/release/bench-mass-matrix"

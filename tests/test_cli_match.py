@@ -24,6 +24,8 @@ def test_json_report_has_the_documented_shape(run):
     pairs = {(p["expert"], p["learner"]) for p in report["pairs"]}
     assert ("pelvis", "pelvis") in pairs and ("left_knee", "left_knee_joint") in pairs and ("right_elbow", "right_elbow_joint") in pairs
     assert {"neck", "head", "left_wrist", "right_hand"} <= set(report["unmatched_expert"])
+    # Each unmatched node with its reason.
+    assert any(n.startswith("expert: no counterpart on the same chain") and "left_wrist" in n for n in report["notes"]), report["notes"]
     experts = [p["expert"] for p in report["pairs"]]
     learners = [p["learner"] for p in report["pairs"]]
     assert len(set(experts)) == len(experts) == 14 and len(set(learners)) == 14

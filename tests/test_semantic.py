@@ -32,6 +32,16 @@ def test_the_reward_pairs_are_right_and_names_do_not_matter(kinecorr_bin):
     assert out["summary"]["name_blind_equal"], [(r["human"], r["robot"], r["score"], r["blind"]) for r in out["rows"]]
 
 
+def test_a_real_robots_fingers_are_on_no_chain_and_said_so(kinecorr_bin):
+    r = subprocess.run([kinecorr_bin, "match", "--expert", str(ROOT / "configs/robots/human24.urdf"), "--learner", str(DATA / "robots/jvrc1.urdf"), "--json"],
+                       capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    off = next(n for n in report["notes"] if n.startswith("learner: on no limb chain"))
+    assert "R_LINDEX" in off and "L_UTHUMB" in off, off
+    assert {"R_LINDEX", "L_UTHUMB"} <= set(report["unmatched_learner"])
+
+
 def test_the_limbs_method_beats_the_papers_qap_at_rest(kinecorr_bin):
     limbs, qap = score(kinecorr_bin, "limbs")["rows"], score(kinecorr_bin, "qap")["rows"]
     # 8 pairs: about 87% against 56% on average (docs/correspondence.md has the table).

@@ -135,11 +135,9 @@ pub fn run(args: &MatchArgs) -> Result<()> {
         }
     }
     let why = match result.method {
-        Method::Limbs => {
-            "a node is unmatched when no node of the same chain on the other side lies within the chain's slack (limbs.*_slack), or when it is on no limb chain"
-        }
+        Method::Limbs => "humanoids chain by chain; a node without a counterpart stays unmatched",
         Method::Qap => {
-            "the QAP matches min(n1, n2) nodes; the rest of the larger graph stays unmatched"
+            "the paper's QAP: min(n1, n2) nodes are matched, the rest of the larger graph is not"
         }
     };
     println!(
@@ -147,7 +145,7 @@ pub fn run(args: &MatchArgs) -> Result<()> {
         serde_json::to_string(&result.method)?.trim_matches('"')
     );
     for note in &result.notes {
-        println!("note: {note}");
+        println!("  {note}");
     }
     println!("\nobjective vec(X)^T K vec(X): {:.6}", result.objective);
     println!("d_C = tr(X* D^T): {:.6} m", result.d_c);

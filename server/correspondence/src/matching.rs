@@ -58,15 +58,34 @@ impl Matcher {
                         &self.config.distance,
                         &m.pairs,
                     );
-                    for (side, plan, n) in [
-                        ("expert", &m.expert, expert.len()),
-                        ("learner", &m.learner, learner.len()),
+                    for (side, plan, g, first) in [
+                        ("expert", &m.expert, expert, true),
+                        ("learner", &m.learner, learner, false),
                     ] {
-                        let off = plan.off_chain(n);
+                        let off = plan.off_chain(g.len());
+                        let matched: Vec<usize> = m
+                            .pairs
+                            .iter()
+                            .map(|p| if first { p.0 } else { p.1 })
+                            .collect();
+                        let names = |nodes: &mut dyn Iterator<Item = usize>| {
+                            nodes
+                                .map(|i| g.topology.names[i].as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        };
+                        let far = names(
+                            &mut (0..g.len()).filter(|i| !off.contains(i) && !matched.contains(i)),
+                        );
+                        if !far.is_empty() {
+                            notes.push(format!(
+                                "{side}: no counterpart on the same chain within its slack: {far}"
+                            ));
+                        }
                         if !off.is_empty() {
                             notes.push(format!(
-                                "{side}: {} node(s) on no limb chain (side branches: fingers, sensor frames, toes past the foot)",
-                                off.len()
+                                "{side}: on no limb chain (side branches: fingers, sensor frames, toes past the foot, a second spine branch): {}",
+                                names(&mut off.iter().copied())
                             ));
                         }
                     }

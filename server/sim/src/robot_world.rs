@@ -7,13 +7,13 @@ use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
 use crate::config::{PdModel, PhysicsConfig};
+use crate::error::{Error, Result};
 
 /// The angular X axis in rapier's spatial layout (3 linear, then 3 angular): the axis every
 /// revolute joint here turns about.
 const ANG_X: usize = 3;
 /// rapier's own damping of a free angular degree of freedom (`default_damping`), kept.
 const DEFAULT_DAMPING: f32 = 0.1;
-use crate::error::{Error, Result};
 
 /// One motor-driven joint.
 #[derive(Clone, Debug)]

@@ -60,6 +60,9 @@ pub struct PhysicsConfig {
     pub mass_scale: f64,
     /// How the PD law is applied: `"motor"` or `"spring"`. Default `"motor"`.
     pub pd: PdModel,
+    /// With the spring PD: joint damping max(kd - kp h, 0) instead of kd, h the solver substep,
+    /// since the implicit (backward Euler) spring already damps by kp h. Default false.
+    pub spring_damping_correction: bool,
 }
 
 impl Default for PhysicsConfig {
@@ -85,6 +88,7 @@ impl Default for PhysicsConfig {
             torque_limit_scale: 1.0,
             mass_scale: 1.0,
             pd: PdModel::Motor,
+            spring_damping_correction: false,
         }
     }
 }

@@ -443,7 +443,15 @@ impl RobotWorld {
                 let (q, qd) = (l.joint().coords()[ANG_X], mb.generalized_velocity()[at]);
                 (a.kp * (t - q) - a.kd * qd).abs() <= a.effort
             };
-            mb.damping_mut()[at] = DEFAULT_DAMPING + if fits { a.kd } else { 0.0 };
+            // Backward Euler on the spring already damps by kp h per solver substep h; with the
+            // correction the joint damping supplies only the rest of kd.
+            let kd = if self.config.spring_damping_correction {
+                let h = (self.config.dt / self.config.substeps as f64) as f32;
+                (a.kd - a.kp * h).max(0.0)
+            } else {
+                a.kd
+            };
+            mb.damping_mut()[at] = DEFAULT_DAMPING + if fits { kd } else { 0.0 };
             let joint = &mut mb.link_mut(link).expect("link of its own joint").joint;
             if fits {
                 joint.set_spring(ANG_X, a.kp, t);

@@ -1,8 +1,9 @@
 //! The physics time step, by test: the configured rapier step (0.02 s, one per 50 Hz control step,
-//! in 2 solver substeps with the implicit spring PD) stands 20 s with the stiff set (drift under
-//! 3 cm) and tracks the retargeted walk (mean joint error under 0.01 rad over 1 s); rapier's
-//! motors need 4 substeps for that (2 drift). How close the configured step stays to MuJoCo is
-//! the fidelity benchmark's part (`bench/sim/run.sh`, `docs/benchmarks.md`).
+//! in one solver step with the implicit spring PD and its damping correction) stands 20 s with
+//! the stiff set (drift under 3 cm) and tracks the retargeted walk (mean joint error under
+//! 0.01 rad over 1 s); rapier's motors need 4 substeps for that (2 drift). How close the
+//! configured step stays to MuJoCo is the fidelity benchmark's part (`bench/sim/run.sh`,
+//! `docs/benchmarks.md`).
 
 use std::path::PathBuf;
 
@@ -20,6 +21,7 @@ fn root() -> PathBuf {
 /// substeps (50 Hz control).
 fn measure(
     pd: kinecorr_sim::PdModel,
+    correction: bool,
     dt: f64,
     substeps: usize,
     model: &KinematicModel,
@@ -31,6 +33,7 @@ fn measure(
     cfg.decimation = (0.02 / dt).round() as usize;
     cfg.substeps = substeps;
     cfg.pd = pd;
+    cfg.spring_damping_correction = correction;
     let mut stand = model.zero_configuration();
     for side in ["left", "right"] {
         model
@@ -68,7 +71,7 @@ fn measure(
 }
 
 #[test]
-fn the_configured_step_stands_and_tracks_where_rapier_motors_need_twice_the_substeps() {
+fn the_configured_step_stands_and_tracks_where_rapier_motors_need_four_substeps() {
     let dir = PathBuf::from(
         std::env::var("KINECORR_MOTION_DIR")
             .expect("KINECORR_MOTION_DIR is not set: run scripts/test.sh"),
@@ -88,7 +91,9 @@ fn the_configured_step_stands_and_tracks_where_rapier_motors_need_twice_the_subs
         .unwrap()
         .physics;
     let passes = |pd, dt: f64, substeps: usize| {
-        let (drift, tracking) = measure(pd, dt, substeps, &model, &urdf, &reference);
+        let correction =
+            configured.spring_damping_correction && pd == kinecorr_sim::PdModel::Spring;
+        let (drift, tracking) = measure(pd, correction, dt, substeps, &model, &urdf, &reference);
         println!(
             "{pd:?} dt {dt} in {substeps} substeps: standing drift {drift:.3} m, tracking error {tracking:.4} rad"
         );

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Throughput of the batched H1 imitation task (rapier, reward and observations included) on 1 and
 # 2 threads, next to MuJoCo stepping the same H1 with the same PD at 50 Hz, in one run:
-#   (a) MuJoCo at its H1 default (dt 0.002 x 10) vs Kinecorr as configured (0.02 s steps in 4
-#       solver substeps, the largest that passes the time-step test);
-#   (b) MuJoCo at Kinecorr's integration step (0.005 x 4 per control step): the raw physics gap.
+#   (a) MuJoCo at its H1 default (dt 0.002 x 10) vs Kinecorr as configured (one 0.02 s step
+#       with the corrected spring PD, which passes the time-step test and the fidelity marks);
+#   (b) MuJoCo at a 2.5x longer step (0.005 x 4 per control step), for reference.
 # Then fidelity against MuJoCo at its H1 default (bench/sim/fidelity.py): standing at the task's
 # gains, and the retargeted walk's PD targets replayed open loop, for the shipped task config and
 # for rapier's motors at 4 substeps (the previous configuration).
@@ -29,9 +29,9 @@ b = json.load(open(f"{d}/sim-mujoco-same-dt.json"))
 one, two = k["env_steps_per_s_1_threads"], k["env_steps_per_s_2_threads"]
 print(f"Kinecorr ({k['envs']} envs, dt {k['dt']} x {k['decimation']} in {k['substeps']} substeps, {k.get('pd', 'motor')} PD): {one:.0f} env-steps/s on 1 thread, {two:.0f} on 2 ({two / one:.2f}x)")
 print(f"MuJoCo {a['mujoco']} dt {a['dt']} x {a['substeps']} (its H1 default): {a['env_steps_per_s']:.0f} env-steps/s on 1 thread")
-print(f"MuJoCo dt {b['dt']} x {b['substeps']} (Kinecorr's 5 ms solver step): {b['env_steps_per_s']:.0f} env-steps/s on 1 thread")
+print(f"MuJoCo dt {b['dt']} x {b['substeps']} (a 2.5x longer MuJoCo step, for reference): {b['env_steps_per_s']:.0f} env-steps/s on 1 thread")
 print(f"(a) what users run, per core: Kinecorr / MuJoCo = {one / a['env_steps_per_s']:.2f}x")
-print(f"(b) same time step, per core: Kinecorr / MuJoCo = {one / b['env_steps_per_s']:.2f}x")
+print(f"(b) against that longer MuJoCo step, per core: Kinecorr / MuJoCo = {one / b['env_steps_per_s']:.2f}x")
 print(f"one step (1 env, 1 thread): {k['step_us']:.0f} us in all; physics {k['physics_us']:.0f} us, observation {k['observation_us']:.1f} us, "
       f"reward and bookkeeping {max(0.0, k['reward_and_rest_us']):.0f} us; a reset rebuilds the world in {k['world_rebuild_us']:.0f} us")
 PY

@@ -11,7 +11,7 @@ use kinecorr_motion::{Motion, RetargetingConfig};
 use rayon::prelude::*;
 
 use crate::config::TaskConfig;
-use crate::env::{Env, EnvParams, Shared, Snapshot, observation_size};
+use crate::env::{Env, EnvParams, Shared, Snapshot, Termination, observation_size};
 use crate::error::{Error, Result};
 use crate::reference::Reference;
 use crate::reward::TERMS;
@@ -31,8 +31,6 @@ pub struct StepOutput {
     pub truncated: Vec<bool>,
     /// The finished episode's last observation where terminated or truncated (zeros elsewhere).
     pub final_observation: Vec<f32>,
-    /// The env's physics went non-finite and it was reset (it is also `terminated`).
-    pub physics_error: Vec<bool>,
     /// Why each env's episode ended early (a [`crate::env::Termination`] as u8; 0 where it did
     /// not), N.
     pub termination: Vec<u8>,
@@ -275,7 +273,6 @@ impl BatchEnv {
             terminated: vec![false; n],
             truncated: vec![false; n],
             final_observation: vec![0.0; n * obs],
-            physics_error: vec![false; n],
             termination: vec![0; n],
             phase: vec![0.0; n],
         };
@@ -290,12 +287,11 @@ impl BatchEnv {
             .zip(
                 out.terminated
                     .par_iter_mut()
-                    .zip(out.truncated.par_iter_mut())
-                    .zip(out.physics_error.par_iter_mut()),
+                    .zip(out.truncated.par_iter_mut()),
             )
             .map(
-                |((((((env, action), o), f), terms), reward), ((term, trunc), err))| {
-                    step_one(env, action, (o, f, terms), (reward, term, trunc, err))
+                |((((((env, action), o), f), terms), reward), (term, trunc))| {
+                    step_one(env, action, (o, f, terms), (reward, term, trunc))
                 },
             )
             .collect();
@@ -311,16 +307,17 @@ fn step_one(
     env: &mut Env,
     action: &[f32],
     (o, f, terms): (&mut [f32], &mut [f32], &mut [f32]),
-    (reward, term, trunc, err): (&mut f32, &mut bool, &mut bool, &mut bool),
+    (reward, term, trunc): (&mut f32, &mut bool, &mut bool),
 ) -> Result<(u8, f32)> {
     let r = env.step(action);
     *reward = r.reward as f32;
     for (t, v) in terms.iter_mut().zip(r.terms) {
         *t = v as f32;
     }
-    (*term, *trunc, *err) = (r.terminated, r.truncated, r.physics_error);
+    (*term, *trunc) = (r.terminated, r.truncated);
     if r.terminated || r.truncated {
-        if !r.physics_error {
+        // A broken world's state is not worth observing: the final observation stays zeros.
+        if r.termination != Termination::Physics {
             env.observe(f);
         }
         env.reset(None, None)?;

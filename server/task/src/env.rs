@@ -67,8 +67,6 @@ pub struct StepResult {
     pub terminated: bool,
     /// The episode reached its length.
     pub truncated: bool,
-    /// The physics state went non-finite; the env was reset.
-    pub physics_error: bool,
     /// Why the episode ended early, if it did (the first that applies, in the enum's order).
     pub termination: Termination,
     /// Where in the clip's cycle this step's reference frame lies, in [0, 1).
@@ -310,7 +308,6 @@ impl Env {
                 terms: [0.0; TERMS.len()],
                 terminated: true,
                 truncated: false,
-                physics_error: true,
                 termination: Termination::Physics,
                 phase,
             };
@@ -351,7 +348,6 @@ impl Env {
             terms,
             terminated,
             truncated,
-            physics_error: false,
             termination,
             phase,
         }

@@ -335,7 +335,7 @@ fn non_finite_physics_resets_only_that_env() {
     let out = b.step(&zero).unwrap();
     let reference = twin.step(&zero).unwrap();
     assert!(
-        out.physics_error[0] && out.terminated[0],
+        out.termination[0] == Termination::Physics as u8 && out.terminated[0],
         "env 0 flagged and ended"
     );
     assert_eq!(out.termination, vec![Termination::Physics as u8, 0]);
@@ -344,7 +344,7 @@ fn non_finite_physics_resets_only_that_env() {
         out.observation.iter().all(|v| v.is_finite()),
         "the new episode's observation is finite"
     );
-    assert!(!out.physics_error[1]);
+    assert_eq!(out.termination[1], 0);
     let o = b.observation_size();
     assert_eq!(
         out.observation[o..],
@@ -354,5 +354,5 @@ fn non_finite_physics_resets_only_that_env() {
     assert_eq!(out.reward[1], reference.reward[1]);
     // The reset env steps on normally.
     let next = b.step(&zero).unwrap();
-    assert!(!next.physics_error[0] && next.observation.iter().all(|v| v.is_finite()));
+    assert!(next.termination[0] == 0 && next.observation.iter().all(|v| v.is_finite()));
 }

@@ -397,25 +397,37 @@ fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
             .collect()
     });
     // Arms: lateral distance beyond the shoulder over the arm's reach from the shoulder (collar
-    // nodes before the shoulder measure 0); a truncated arm's tip measures as an elbow.
+    // nodes before the shoulder measure 0); a truncated arm's tip measures as an elbow. Whether
+    // the arms are truncated is decided once for the body, from both arms' mean reach, so two
+    // arms near the threshold (a small person) are never measured two ways.
+    let measured: Vec<(Vec<f64>, f64, f64)> = plan
+        .arms
+        .iter()
+        .zip(SIDES)
+        .map(|(arm, s)| {
+            let hub = plan.shoulders;
+            let lateral: Vec<f64> = arm.iter().map(|&i| s * (pos[i].y - pos[hub].y)).collect();
+            let shoulder = arm
+                .iter()
+                .position(|&i| s * (t.pos[i].y - t.pos[hub].y) >= SHOULDER_OFFSET * body_scale)
+                .unwrap_or(0);
+            let base = lateral[shoulder];
+            let reach = lateral.last().unwrap() - base;
+            (lateral, base, reach)
+        })
+        .collect();
+    let truncated = (measured[0].2 + measured[1].2) / 2.0 < ARM_COMPLETE * body_scale;
     let mut arms = [Vec::new(), Vec::new()];
-    for (k, (arm, s)) in plan.arms.iter().zip(SIDES).enumerate() {
-        let hub = plan.shoulders;
-        let lateral: Vec<f64> = arm.iter().map(|&i| s * (pos[i].y - pos[hub].y)).collect();
-        let shoulder = arm
-            .iter()
-            .position(|&i| s * (t.pos[i].y - t.pos[hub].y) >= SHOULDER_OFFSET * body_scale)
-            .unwrap_or(0);
-        let base = lateral[shoulder];
-        let reach = lateral.last().unwrap() - base;
-        let scale = if reach >= ARM_COMPLETE * body_scale {
-            reach
-        } else {
+    for (k, (arm, (lateral, base, reach))) in plan.arms.iter().zip(&measured).enumerate() {
+        let (base, reach) = (*base, *reach);
+        let scale = if truncated {
             reach.max(EPS) / ELBOW_FRACTION
+        } else {
+            reach.max(EPS)
         };
         arms[k] = arm
             .iter()
-            .zip(&lateral)
+            .zip(lateral)
             .map(|(&i, l)| (i, [(l.max(base) - base) / scale, 0.0]))
             .collect();
     }

@@ -56,9 +56,15 @@ class Session:
         # Held while the session lives: when this process closes or dies, Zenoh drops the token
         # and the server frees the session at once instead of when its lease runs out.
         self._token = self.zenoh.liveliness().declare_token(f"kinecorr/clients/{server_id}/{self.client}")
+        # The session's requests all go to one key: a declared querier, not a get each time.
+        self._querier = self.zenoh.declare_querier(self.key, timeout=timeout)
 
     def request(self, key: str, payload: bytes, timeout: float | None = None):
-        replies = self.zenoh.get(key, payload=payload, timeout=timeout or self.timeout)
+        querier = getattr(self, "_querier", None)
+        if querier is not None and key == self.key and timeout is None:
+            replies = querier.get(payload=payload)
+        else:
+            replies = self.zenoh.get(key, payload=payload, timeout=timeout or self.timeout)
         for reply in replies:
             if reply.ok is None:
                 raise KinecorrTimeout(f"{key}: {reply.err.payload.to_string()}")

@@ -15,6 +15,26 @@ import sys
 import numpy as np
 
 
+DT = 0.02  # control step of both series
+
+
+def rise(s):
+    """Seconds to 90% of the step."""
+    step = s["target"] - s["start"]
+    return next(((k + 1) * DT for k, q in enumerate(s["q"]) if (q - s["start"]) >= 0.9 * step), float("inf"))
+
+
+def overshoot(s):
+    """Largest excess past the target, as a fraction of the step."""
+    step = s["target"] - s["start"]
+    return max(0.0, (max(s["q"]) - s["target"]) / step)
+
+
+def steady(s):
+    """Mean distance to the target over the last 0.2 s."""
+    return float(np.mean([abs(q - s["target"]) for q in s["q"][-10:]]))
+
+
 def main():
     r, m = (json.load(open(p)) for p in sys.argv[1:3])
     assert r["joint_names"] == m["joint_names"]
@@ -42,6 +62,11 @@ def main():
         "replay_rms_q_rad_mean": round(float(rms_q.mean()), 4), "replay_rms_tau_nm_mean": round(float(rms_tau.mean()), 2), "replay_rms_tau_nm_max": round(float(rms_tau.max()), 2),
         "time_to_fall_s": [fall(r), fall(m)], "time_to_fall_ratio": round(fall_ratio, 3),
     }))
+    # Fixed-base step responses per joint group (reported; the issue sets no mark on them).
+    for group, a in r["steps"].items():
+        b = m["steps"][group]
+        print(json.dumps({"step": group, "joint": a["joint"], **{k: [round(x, 3) for x in v] for k, v in
+                          (("rise_s", (rise(a), rise(b))), ("overshoot", (overshoot(a), overshoot(b))), ("steady_error_rad", (steady(a), steady(b))))}}))
     print("PASS" if ok else "FAIL")
 
 

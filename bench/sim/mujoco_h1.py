@@ -26,13 +26,14 @@ import numpy as np
 STANDING = {"hip_pitch": -0.4, "knee": 0.8, "ankle": -0.4}
 
 
-def build(urdf_path, gains, dt, ground_contact=()):
+def build(urdf_path, gains, dt, ground_contact=(), fixed_base=False):
     m = mujoco.MjModel.from_xml_string(open(urdf_path).read())
     mujoco.mj_saveLastXML("/tmp/kinecorr_h1_mj.xml", m)
     root = ET.parse("/tmp/kinecorr_h1_mj.xml").getroot()
     world = root.find("worldbody")
-    pelvis = ET.Element("body", name="pelvis", pos="0 0 0.975")
-    ET.SubElement(pelvis, "freejoint", name="root")
+    pelvis = ET.Element("body", name="pelvis", pos="0 0 2.0" if fixed_base else "0 0 0.975")
+    if not fixed_base:
+        ET.SubElement(pelvis, "freejoint", name="root")
     # The pelvis link's inertial, from the URDF (MuJoCo merged it into the world).
     urdf = ET.parse(urdf_path).getroot()
     link = next(l for l in urdf.findall("link") if l.get("name") == "pelvis")
@@ -93,7 +94,8 @@ def main():
         d.ctrl[:] = standing
 
     if args.fidelity:
-        return fidelity(m, d, names, standing, args)
+        fixed = build(args.urdf, gains, args.dt, cfg["physics"].get("ground_contact", ()), fixed_base=True)
+        return fidelity(m, d, names, standing, args, fixed)
     reset()
     k, steps, resets = 0, 0, 0
     start = time.perf_counter()
@@ -110,7 +112,32 @@ def main():
     print(json.dumps({"env_steps_per_s": rate, "dt": args.dt, "substeps": args.substeps, "resets": resets, "nq": m.nq, "nu": m.nu, "mujoco": mujoco.__version__}))
 
 
-def fidelity(m, d, names, standing, args):
+STEP_GROUPS = ("hip_pitch", "knee", "ankle", "torso", "shoulder_pitch", "elbow")
+
+
+def step_responses(fm, standing, args):
+    """Fixed base 2 m up, standing targets, then +0.3 rad on one group's joints: its left joint over 1 s."""
+    fd = mujoco.MjData(fm)
+    names = [fm.joint(k).name for k in range(fm.njnt)]
+    out = {}
+    for group in STEP_GROUPS:
+        mujoco.mj_resetData(fm, fd)
+        fd.qpos[:] = standing
+        target = standing.copy()
+        for k, n in enumerate(names):
+            if group in n:
+                target[k] += 0.3
+        joint = next((k for k, n in enumerate(names) if n.startswith("left_") and group in n), next(k for k, n in enumerate(names) if group in n))
+        series = []
+        for _ in range(50):
+            fd.ctrl[:] = target
+            mujoco.mj_step(fm, fd, nstep=args.substeps)
+            series.append(float(fd.qpos[joint]))
+        out[group] = {"joint": names[joint], "start": float(standing[joint]), "target": float(target[joint]), "q": series}
+    return out
+
+
+def fidelity(m, d, names, standing, args, fixed):
     traj = json.load(open(args.fidelity))
     order = [names.index(n) for n in traj["joint_names"]]  # trajectory joint -> MuJoCo joint index
     mujoco.mj_resetData(m, d)
@@ -143,7 +170,7 @@ def fidelity(m, d, names, standing, args):
         if d.qpos[2] < 0.6:
             fall = k * args.dt * args.substeps
             break
-    print(json.dumps({"engine": f"mujoco {mujoco.__version__}", "dt": args.dt, "substeps": args.substeps, "joint_names": traj["joint_names"],
+    print(json.dumps({"steps": step_responses(fixed, standing, args), "engine": f"mujoco {mujoco.__version__}", "dt": args.dt, "substeps": args.substeps, "joint_names": traj["joint_names"],
                       "stand_height": float(end[2]), "stand_min_height": min(heights), "stand_drift": float(np.linalg.norm((end - start)[:2])),
                       "stand_height_1s": heights[49], "stand_fall": next(((k + 1) * args.dt * args.substeps for k, h in enumerate(heights) if h < 0.6), None),
                       "replay_q": q, "replay_tau": tau, "time_to_fall": fall, "replay_seconds": 500 * args.dt * args.substeps}))

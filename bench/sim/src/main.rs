@@ -81,6 +81,16 @@ fn inprocess(dir: &std::path::Path, envs: usize, steps: usize) {
 /// as JSON: standing 20 s with the task's gains at the standing pose (pelvis height, drift), and
 /// the trajectory's PD targets replayed open loop from its first frame at rest (joint positions
 /// and PD torques per control step over the first 0.5 s, and the time to fall, up to 10 s).
+/// Joint groups of the step responses (name patterns, as in the task's gains).
+const STEP_GROUPS: [&str; 6] = [
+    "hip_pitch",
+    "knee",
+    "ankle",
+    "torso",
+    "shoulder_pitch",
+    "elbow",
+];
+
 fn fidelity(dir: &std::path::Path, task: &std::path::Path, trajectory: &std::path::Path) {
     use kinecorr_motion::{Calibration, Retargeter};
     let Assets {
@@ -146,9 +156,42 @@ fn fidelity(dir: &std::path::Path, task: &std::path::Path, trajectory: &std::pat
             break;
         }
     }
+    // Fixed-base step responses: the base welded 2 m up (no ground contact), standing targets,
+    // then +0.3 rad on every joint of one group; the group's left joint over 1 s.
+    let mut steps = serde_json::Map::new();
+    for group in STEP_GROUPS {
+        let mut physics = cfg.physics.clone();
+        physics.fixed_base = true;
+        let mut start = stand.clone();
+        start.base = nalgebra::Isometry3::translation(0.0, 0.0, 2.0);
+        let mut w = RobotWorld::new(&model, &urdf, &physics, &start).expect("world");
+        let mut target = stand.q.clone();
+        let joint = model
+            .joints()
+            .iter()
+            .find(|j| j.name.starts_with("left_") && j.name.contains(group))
+            .or_else(|| model.joints().iter().find(|j| j.name.contains(group)))
+            .expect("a joint of the group");
+        for j in model
+            .joints()
+            .iter()
+            .filter(|j| j.name.contains(group) && j.kind.dof() == 1)
+        {
+            target[j.q_offset] += 0.3;
+        }
+        let series: Vec<f64> = (0..50)
+            .map(|_| {
+                w.set_targets(&target);
+                w.step();
+                w.state().config.q[joint.q_offset]
+            })
+            .collect();
+        steps.insert(group.to_string(), serde_json::json!({"joint": joint.name, "start": stand.q[joint.q_offset], "target": target[joint.q_offset], "q": series}));
+    }
     println!(
         "{}",
         serde_json::json!({
+            "steps": steps,
             "engine": "rapier", "pd": format!("{:?}", cfg.physics.pd).to_lowercase(), "dt": cfg.physics.dt,
             "substeps": cfg.physics.substeps, "joint_names": names,
             "stand_height": end.z, "stand_min_height": heights.iter().cloned().fold(f64::INFINITY, f64::min),

@@ -63,6 +63,8 @@ pub struct PhysicsConfig {
     /// With the spring PD: joint damping max(kd - kp h, 0) instead of kd, h the solver substep,
     /// since the implicit (backward Euler) spring already damps by kp h. Default false.
     pub spring_damping_correction: bool,
+    /// The root link is fixed in the world (step responses of the joints alone). Default false.
+    pub fixed_base: bool,
 }
 
 impl Default for PhysicsConfig {
@@ -89,6 +91,7 @@ impl Default for PhysicsConfig {
             mass_scale: 1.0,
             pd: PdModel::Motor,
             spring_damping_correction: false,
+            fixed_base: false,
         }
     }
 }

@@ -168,7 +168,12 @@ impl RobotWorld {
                 (link.mass.max(1e-3) * config.mass_scale) as f32,
                 inertia,
             );
-            let body = RigidBodyBuilder::dynamic()
+            let builder = if config.fixed_base && l == model.root() {
+                RigidBodyBuilder::fixed()
+            } else {
+                RigidBodyBuilder::dynamic()
+            };
+            let body = builder
                 .pose(pose(&fk.link_poses[l]))
                 .additional_mass_properties(mass)
                 .can_sleep(false)

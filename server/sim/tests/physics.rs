@@ -231,3 +231,24 @@ fn a_saturating_spring_target_is_clamped_like_the_motor() {
         "unsaturated, the spring drives the knee much faster: {free} vs {spring}"
     );
 }
+
+#[test]
+fn a_fixed_base_stays_where_it_was_put_and_a_free_one_falls() {
+    let (model, urdf) = h1();
+    let mut init = standing(&model);
+    init.base = Isometry3::translation(0.0, 0.0, 2.0);
+    let height = |fixed: bool| {
+        let cfg = PhysicsConfig {
+            fixed_base: fixed,
+            ..PhysicsConfig::default()
+        };
+        let mut w = RobotWorld::new(&model, &urdf, &cfg, &init).unwrap();
+        for _ in 0..25 {
+            w.set_targets(&init.q);
+            assert!(w.step());
+        }
+        w.state().config.base.translation.vector.z
+    };
+    assert!((height(true) - 2.0).abs() < 1e-4);
+    assert!(height(false) < 1.0, "half a second of free fall from 2 m");
+}

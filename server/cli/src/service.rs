@@ -110,7 +110,7 @@ fn error(code: u32, fatal: bool, message: impl Into<String>) -> Reply {
 }
 
 /// Runs `f`, turning a panic into its message.
-pub fn contain_panics<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+fn contain_panics<T>(f: impl FnOnce() -> T) -> Result<T, String> {
     std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)).map_err(|p| {
         p.downcast_ref::<&str>()
             .map(|s| s.to_string())
@@ -429,9 +429,7 @@ impl Service {
         let key = BatchEnv::reference_key(&task, &a.motion);
         let reference = match self.references.get(&key) {
             Some(r) => r.clone(),
-            None => match task.validate().and_then(|()| {
-                BatchEnv::build_reference(&task, &a.motion, &a.model, &a.retargeting)
-            }) {
+            None => match BatchEnv::build_reference(&task, &a.motion, &a.model, &a.retargeting) {
                 Ok(r) => {
                     // Keep the cache small: forget references no open session uses.
                     if self.references.len() >= MAX_CACHED_REFERENCES {

@@ -4,7 +4,7 @@ use crate::affinity::Affinity;
 use crate::config::{CorrespondenceConfig, Method};
 use crate::divergence::Correspondence;
 use crate::graph::EmbodimentGraph;
-use crate::limbs::match_limbs;
+use crate::limbs::{LimbMatch, match_limbs};
 use crate::solver::Solver;
 
 /// The outcome of matching an expert graph to a learner graph.
@@ -58,37 +58,7 @@ impl Matcher {
                         &self.config.distance,
                         &m.pairs,
                     );
-                    for (side, plan, g, first) in [
-                        ("expert", &m.expert, expert, true),
-                        ("learner", &m.learner, learner, false),
-                    ] {
-                        let off = plan.off_chain(g.len());
-                        let matched: Vec<usize> = m
-                            .pairs
-                            .iter()
-                            .map(|p| if first { p.0 } else { p.1 })
-                            .collect();
-                        let names = |nodes: &mut dyn Iterator<Item = usize>| {
-                            nodes
-                                .map(|i| g.topology.names[i].as_str())
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        };
-                        let far = names(
-                            &mut (0..g.len()).filter(|i| !off.contains(i) && !matched.contains(i)),
-                        );
-                        if !far.is_empty() {
-                            notes.push(format!(
-                                "{side}: no counterpart on the same chain within its slack: {far}"
-                            ));
-                        }
-                        if !off.is_empty() {
-                            notes.push(format!(
-                                "{side}: on no limb chain (side branches: fingers, sensor frames, toes past the foot, a second spine branch): {}",
-                                names(&mut off.iter().copied())
-                            ));
-                        }
-                    }
+                    notes.extend(unmatched_notes(&m, expert, learner));
                     let correspondence = Correspondence {
                         pairs: m.pairs,
                         n_expert: expert.len(),
@@ -135,4 +105,43 @@ impl Matcher {
         let correspondence = Correspondence::from_matching(&m, learner.len());
         (correspondence, m.objective, m.iterations, Method::Qap)
     }
+}
+
+/// Which nodes of each side the limbs method left unmatched, and why, by name.
+fn unmatched_notes(
+    m: &LimbMatch,
+    expert: &EmbodimentGraph,
+    learner: &EmbodimentGraph,
+) -> Vec<String> {
+    let mut notes = Vec::new();
+    for (side, plan, g, first) in [
+        ("expert", &m.expert, expert, true),
+        ("learner", &m.learner, learner, false),
+    ] {
+        let off = plan.off_chain(g.len());
+        let matched: Vec<usize> = m
+            .pairs
+            .iter()
+            .map(|p| if first { p.0 } else { p.1 })
+            .collect();
+        let names = |nodes: &mut dyn Iterator<Item = usize>| {
+            nodes
+                .map(|i| g.topology.names[i].as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let far = names(&mut (0..g.len()).filter(|i| !off.contains(i) && !matched.contains(i)));
+        if !far.is_empty() {
+            notes.push(format!(
+                "{side}: no counterpart on the same chain within its slack: {far}"
+            ));
+        }
+        if !off.is_empty() {
+            notes.push(format!(
+                "{side}: on no limb chain (side branches: fingers, sensor frames, toes past the foot, a second spine branch): {}",
+                names(&mut off.iter().copied())
+            ));
+        }
+    }
+    notes
 }

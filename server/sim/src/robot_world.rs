@@ -22,6 +22,10 @@ struct Actuator {
     q_offset: usize,
     kp: f32,
     kd: f32,
+    /// The joint damping that goes with the spring PD: kd, or with `spring_damping_correction`
+    /// max(kd - kp h, 0), since backward Euler on the spring already damps by kp h per solver
+    /// substep h.
+    spring_kd: f32,
     effort: f32,
     lower: f64,
     upper: f64,
@@ -307,6 +311,12 @@ impl RobotWorld {
                     q_offset: joint.q_offset,
                     kp: gains.kp as f32,
                     kd: gains.kd as f32,
+                    spring_kd: if config.spring_damping_correction {
+                        let h = config.dt / config.substeps as f64;
+                        (gains.kd - gains.kp * h).max(0.0) as f32
+                    } else {
+                        gains.kd as f32
+                    },
                     effort: (limits.effort * config.torque_limit_scale) as f32,
                     lower: limits.lower,
                     upper: limits.upper,
@@ -448,15 +458,7 @@ impl RobotWorld {
                 let (q, qd) = (l.joint().coords()[ANG_X], mb.generalized_velocity()[at]);
                 (a.kp * (t - q) - a.kd * qd).abs() <= a.effort
             };
-            // Backward Euler on the spring already damps by kp h per solver substep h; with the
-            // correction the joint damping supplies only the rest of kd.
-            let kd = if self.config.spring_damping_correction {
-                let h = (self.config.dt / self.config.substeps as f64) as f32;
-                (a.kd - a.kp * h).max(0.0)
-            } else {
-                a.kd
-            };
-            mb.damping_mut()[at] = DEFAULT_DAMPING + if fits { kd } else { 0.0 };
+            mb.damping_mut()[at] = DEFAULT_DAMPING + if fits { a.spring_kd } else { 0.0 };
             let joint = &mut mb.link_mut(link).expect("link of its own joint").joint;
             if fits {
                 joint.set_spring(ANG_X, a.kp, t);

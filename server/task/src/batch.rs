@@ -57,7 +57,6 @@ impl BatchEnv {
         n: usize,
         seed: u64,
     ) -> Result<Self> {
-        config.validate()?;
         let reference = Arc::new(Self::build_reference(&config, motion, &model, retargeting)?);
         Self::with_reference(config, reference, model, urdf, retargeting, n, seed)
     }
@@ -80,13 +79,15 @@ impl BatchEnv {
         )
     }
 
-    /// Calibrates and retargets `motion` for `config` (the slow part of opening a batch).
+    /// Validates `config`, then calibrates and retargets `motion` for it (the slow part of
+    /// opening a batch).
     pub fn build_reference(
         config: &TaskConfig,
         motion: &Motion,
         model: &KinematicModel,
         retargeting: &RetargetingConfig,
     ) -> Result<Reference> {
+        config.validate()?;
         let (rate, frames) = Self::reference_key(config, motion);
         Reference::build(
             motion,
@@ -314,8 +315,8 @@ fn step_one(
     for (t, v) in terms.iter_mut().zip(r.terms) {
         *t = v as f32;
     }
-    (*term, *trunc) = (r.terminated, r.truncated);
-    if r.terminated || r.truncated {
+    (*term, *trunc) = (r.termination != Termination::None, r.truncated);
+    if *term || r.truncated {
         // A broken world's state is not worth observing: the final observation stays zeros.
         if r.termination != Termination::Physics {
             env.observe(f);

@@ -63,11 +63,10 @@ pub struct StepResult {
     pub reward: f64,
     /// Each term's unweighted value, in `TERMS` order.
     pub terms: [f64; TERMS.len()],
-    /// The episode ended early (fall, lost reference, non-finite physics).
-    pub terminated: bool,
     /// The episode reached its length.
     pub truncated: bool,
-    /// Why the episode ended early, if it did (the first that applies, in the enum's order).
+    /// Why the episode ended early (fall, lost reference, non-finite physics), if it did: the
+    /// first that applies, in the enum's order.
     pub termination: Termination,
     /// Where in the clip's cycle this step's reference frame lies, in [0, 1).
     pub phase: f64,
@@ -263,6 +262,12 @@ impl Env {
         )
     }
 
+    /// Where the current reference frame lies in the clip's cycle, in [0, 1).
+    fn phase(&self) -> f64 {
+        let cycle = self.shared.reference.cycle_steps;
+        (self.frame % cycle) as f64 / cycle as f64
+    }
+
     /// One control step with an already validated, finite action. Does not reset; the batch does.
     pub fn step(&mut self, action: &[f32]) -> StepResult {
         let shared = self.shared.clone();
@@ -300,13 +305,11 @@ impl Env {
                 .iter()
                 .chain(s.base_angular_velocity.iter())
                 .all(|v| v.is_finite());
-        let cycle = shared.reference.cycle_steps;
-        let phase = (self.frame % cycle) as f64 / cycle as f64;
+        let phase = self.phase();
         if !finite {
             return StepResult {
                 reward: 0.0,
                 terms: [0.0; TERMS.len()],
-                terminated: true,
                 truncated: false,
                 termination: Termination::Physics,
                 phase,
@@ -341,12 +344,10 @@ impl Env {
         } else {
             Termination::None
         };
-        let terminated = termination != Termination::None;
-        let truncated = !terminated && self.steps >= cfg.episode_steps();
+        let truncated = termination == Termination::None && self.steps >= cfg.episode_steps();
         StepResult {
             reward,
             terms,
-            terminated,
             truncated,
             termination,
             phase,
@@ -382,9 +383,7 @@ impl Env {
         for a in &self.last_action {
             put(*a as f64);
         }
-        let phase =
-            2.0 * std::f64::consts::PI * (self.frame % self.shared.reference.cycle_steps) as f64
-                / self.shared.reference.cycle_steps as f64;
+        let phase = 2.0 * std::f64::consts::PI * self.phase();
         put(phase.sin());
         put(phase.cos());
         let last = self.shared.reference.len() - 1;

@@ -24,7 +24,9 @@ def test_a_smoke_run_writes_checkpoints_exports_and_evaluation_then_resumes_and_
     assert "evaluation: seconds walked" in out.stdout
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert 0 < m["seconds_walked"] <= m["horizon_s"] == 20.0
-    assert m["falls"] <= m["envs"] == 8
+    # The pinned evaluation: 16 starts at evenly spaced phases, each walked time reported.
+    assert m["falls"] <= m["envs"] == 16 == len(m["seconds_walked_per_start"])
+    assert min(m["seconds_walked_per_start"]) == m["seconds_walked_min"] <= m["seconds_walked_median"] <= 20.0
     # Every fall has its cause and its phase of the gait cycle.
     assert sum(m["falls_by_cause"].values()) == m["falls"] == sum(m["fall_phase_histogram"])
     # Every env starts on the reference at a random phase of a forward walk.
@@ -49,6 +51,28 @@ def test_a_smoke_run_writes_checkpoints_exports_and_evaluation_then_resumes_and_
         assert (o / "rollout.gif").exists() and (o / "curves.png").exists()
     assert plays[0] == plays[1]
     assert plays[0]["envs"] == 3 and plays[0]["horizon_s"] == 2.0
+
+
+def test_the_evaluation_starts_at_spread_phases_without_tracking_termination_and_plays_the_reference(tmp_path, kinecorr_bin):
+    sys.path.insert(0, str(ROOT / "training"))
+    import play
+
+    c = {"env": {"task_overrides": "action_offset = 'reference'\n[termination]\nmax_d_c = 3.0\nmax_tilt = 0.8\n"}, "runner": {}}
+    e = play.evaluation_config(c)
+    import tomllib
+
+    task = tomllib.loads(e["env"]["task_overrides"])
+    assert task == {"action_offset": "reference", "reset_phase": "spread", "termination": {"max_tilt": 0.8}}
+    assert "max_d_c" in c["env"]["task_overrides"], "the training config is left as it was"
+
+    out = run("play.py", "--reference", "--envs", "4", "--seconds", "3", "--out", str(tmp_path))
+    assert out.returncode == 0, out.stderr[-3000:]
+    m = json.loads((tmp_path / "metrics.json").read_text())
+    assert m["checkpoint"] == "reference (zero residual)" and len(m["seconds_walked_per_start"]) == 4
+    assert m["reference_distance_m"] > 0.1 and (tmp_path / "rollout.gif").exists()
+    # Different phases start differently: the four episodes are not copies of one another.
+    assert len(set(m["seconds_walked_per_start"])) > 1 or m["falls"] == 0
+    assert run("play.py").returncode != 0
 
 
 def test_a_checkpoint_of_another_layout_is_refused(tmp_path, kinecorr_bin):

@@ -10,7 +10,7 @@ use kinecorr_correspondence::KinematicModel;
 use kinecorr_motion::{Motion, RetargetingConfig};
 use rayon::prelude::*;
 
-use crate::config::TaskConfig;
+use crate::config::{ResetPhase, TaskConfig};
 use crate::env::{Env, EnvParams, Shared, Snapshot, Termination, observation_size};
 use crate::error::{Error, Result};
 use crate::reference::Reference;
@@ -144,9 +144,14 @@ impl BatchEnv {
             standing: standing.q,
             matched_expert,
         });
+        let cycle = shared.reference.cycle_steps;
+        let spread = shared.config.reset_phase == ResetPhase::Spread;
         let envs = (0..n)
             .into_par_iter()
-            .map(|k| Env::new(shared.clone(), seed.wrapping_add(k as u64)))
+            .map(|k| {
+                let start = spread.then_some(k * cycle / n);
+                Env::new(shared.clone(), seed.wrapping_add(k as u64), start)
+            })
             .collect::<Result<Vec<_>>>()?;
         Ok(Self {
             shared,

@@ -86,6 +86,17 @@ pub enum ActionOffset {
     Reference,
 }
 
+/// Where in the clip an episode starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum ResetPhase {
+    /// A random frame of the cycle at every reset (reference state initialisation).
+    Random,
+    /// Env k of a batch of n always starts at frame k * cycle / n: evenly spaced phases, the
+    /// same at every reset (evaluation).
+    Spread,
+}
+
 /// The whole task.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -109,6 +120,8 @@ pub struct TaskConfig {
     pub reset_joint_noise: f64,
     /// Resets start with the reference's velocities (base and joints) instead of at rest. Default true.
     pub reset_with_velocity: bool,
+    /// Start phases: "random" (default) or "spread" (evenly over the envs of a batch).
+    pub reset_phase: ResetPhase,
     /// Domain randomisation.
     pub randomization: RandomizationConfig,
 }
@@ -125,6 +138,7 @@ impl Default for TaskConfig {
             reference_lookahead: vec![1, 5],
             reset_joint_noise: 0.02,
             reset_with_velocity: true,
+            reset_phase: ResetPhase::Random,
             randomization: RandomizationConfig::default(),
         }
     }

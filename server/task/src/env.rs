@@ -109,14 +109,17 @@ pub struct Env {
     torques: Vec<f64>,
     limits: Vec<(f64, f64)>,
     params: EnvParams,
+    /// The frame every episode starts at, where the config fixes one (`reset_phase = "spread"`).
+    start_frame: Option<usize>,
 }
 
 impl Env {
-    /// An env seeded with `seed`, reset once.
-    pub fn new(shared: Arc<Shared>, seed: u64) -> Result<Self> {
+    /// An env seeded with `seed`, reset once; `start_frame` fixes where its episodes start
+    /// (otherwise a random phase each time).
+    pub fn new(shared: Arc<Shared>, seed: u64, start_frame: Option<usize>) -> Result<Self> {
         let mut rng = Pcg64::seed_from_u64(seed);
         let params = Self::draw_params(&shared, &mut rng);
-        let (world, frame) = Self::start(&shared, &mut rng, &params, None)?;
+        let (world, frame) = Self::start(&shared, &mut rng, &params, start_frame)?;
         let state = world.state();
         let nq = shared.model.nq();
         let limits = world.joint_limits();
@@ -135,6 +138,7 @@ impl Env {
             torques: vec![0.0; nq],
             limits,
             params,
+            start_frame,
             shared,
         })
     }
@@ -199,9 +203,10 @@ impl Env {
     }
 
     /// Starts a new episode; `params` overrides the randomised physical parameters and `frame`
-    /// the random start phase.
+    /// the start phase (the env's fixed start frame, else a random one).
     pub fn reset(&mut self, params: Option<EnvParams>, frame: Option<usize>) -> Result<()> {
         self.params = params.unwrap_or_else(|| Self::draw_params(&self.shared, &mut self.rng));
+        let frame = frame.or(self.start_frame);
         let (world, frame) = Self::start(&self.shared, &mut self.rng, &self.params, frame)?;
         self.world = world;
         self.frame = frame;

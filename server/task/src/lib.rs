@@ -19,7 +19,7 @@ pub mod reference;
 pub mod reward;
 
 pub use batch::{BatchEnv, StepOutput};
-pub use config::{ActionOffset, TaskConfig};
+pub use config::{ActionOffset, ResetPhase, TaskConfig};
 pub use env::{EnvParams, Snapshot, Termination};
 pub use error::{Error, Result};
 pub use reward::TERMS;

@@ -356,3 +356,25 @@ fn non_finite_physics_resets_only_that_env() {
     let next = b.step(&zero).unwrap();
     assert!(next.termination[0] == 0 && next.observation.iter().all(|v| v.is_finite()));
 }
+
+#[test]
+fn spread_resets_start_env_k_of_n_at_k_over_n_of_the_cycle_every_time() {
+    let mut cfg = config();
+    cfg.reset_phase = kinecorr_task::ResetPhase::Spread;
+    let n = 4;
+    let mut b = batch(cfg, n, 3);
+    let cycle = b.shared().reference.cycle_steps;
+    let expected: Vec<usize> = (0..n).map(|k| k * cycle / n).collect();
+    let frames = |b: &BatchEnv| (0..n).map(|k| b.env(k).unwrap().frame()).collect::<Vec<_>>();
+    assert_eq!(frames(&b), expected);
+    let zeros = vec![0.0; n * b.action_size()];
+    for _ in 0..3 {
+        b.step(&zeros).unwrap();
+    }
+    assert_ne!(frames(&b), expected);
+    b.reset(&(0..n).collect::<Vec<_>>(), None, None).unwrap();
+    assert_eq!(frames(&b), expected, "resets return to the same phases");
+    // Random phases (the default) differ between envs of different seeds.
+    let random = batch(config(), n, 3);
+    assert_ne!(frames(&random), expected);
+}

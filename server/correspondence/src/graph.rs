@@ -15,9 +15,10 @@ use crate::kinematics::{Configuration, ForwardKinematics, JointKind, KinematicMo
 pub enum FixedJointRule {
     /// Every fixed joint is folded into its parent link: no fixed joint is a node.
     FoldAll,
-    /// A fixed joint is folded when either link it joins is lighter than `min_link_mass`: sensor
-    /// frames, massless helper links and a massless placeholder root disappear, a rigid hand with
-    /// mass stays an end node. Default.
+    /// A fixed joint is folded when the body it hangs from (its parent link with everything
+    /// folded into it) or its child link is lighter than `min_link_mass`: sensor frames, massless
+    /// helper links and a massless placeholder root disappear, a rigid hand with mass stays an
+    /// end node, also behind a massless flange frame. Default.
     #[default]
     FoldMassless,
     /// Every fixed joint is a node.
@@ -161,7 +162,10 @@ impl Embodiment {
         for joint in model.joints() {
             has_child_joint[joint.parent] = true;
         }
-        let is_node = |j: usize| {
+        // A fixed joint weighs the body it hangs from (every link folded into the parent's node
+        // so far), not the parent link alone: a massless frame between two bodies (a flange
+        // between a wrist and a hand) folds away without taking the second body with it.
+        let is_node = |j: usize, parent_body: f64| {
             let joint = &model.joints()[j];
             if config.exclude.contains(&joint.name) {
                 return false;
@@ -173,12 +177,9 @@ impl Embodiment {
                 FixedJointRule::FoldAll => false,
                 FixedJointRule::KeepAll => true,
                 FixedJointRule::FoldMassless => {
-                    let (parent, child) = (
-                        model.links()[joint.parent].mass,
-                        model.links()[joint.child].mass,
-                    );
+                    let child = model.links()[joint.child].mass;
                     let leaf = !has_child_joint[joint.child];
-                    parent.min(child) >= config.min_link_mass
+                    parent_body.min(child) >= config.min_link_mass
                         && !(leaf && child < config.min_leaf_mass)
                 }
             }
@@ -186,20 +187,24 @@ impl Embodiment {
         let root = model.root();
         let mut names = vec![model.links()[root].name.clone()];
         let mut node_links = vec![root];
+        let mut body_mass = vec![model.links()[root].mass];
         let mut edges = Vec::new();
         // owner[link] = the node a link's frame hangs from, after folding.
         let mut owner = vec![usize::MAX; model.links().len()];
         owner[root] = 0;
         for (j, joint) in model.joints().iter().enumerate() {
             let parent_node = owner[joint.parent];
-            if is_node(j) {
+            let child_mass = model.links()[joint.child].mass;
+            if is_node(j, body_mass[parent_node]) {
                 let node = names.len();
                 names.push(joint.name.clone());
                 node_links.push(joint.child);
+                body_mass.push(child_mass);
                 edges.push([parent_node, node]);
                 owner[joint.child] = node;
             } else {
                 owner[joint.child] = parent_node;
+                body_mass[parent_node] += child_mass;
             }
         }
         let topology = Arc::new(GraphTopology::new(names, edges)?);

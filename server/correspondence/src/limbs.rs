@@ -30,6 +30,8 @@ pub struct LimbConfig {
     pub spine_slack: f64,
     /// Slack of the head chain (height above the shoulders over the body scale). Default 0.20.
     pub head_slack: f64,
+    /// Slack of serial arms (fractions of the arm's arc length from base to tool). Default 0.20.
+    pub arm_chain_slack: f64,
 }
 
 impl Default for LimbConfig {
@@ -39,6 +41,7 @@ impl Default for LimbConfig {
             arm_slack: 0.20,
             spine_slack: 1.5,
             head_slack: 0.20,
+            arm_chain_slack: 0.20,
         }
     }
 }
@@ -560,6 +563,80 @@ fn align(a: &Chain, b: &Chain, slack: f64, anchors: Anchors) -> Vec<(usize, usiz
     }
     pairs.reverse();
     pairs
+}
+
+/// Branches beyond an arm's tool (gripper fingers) are at most this fraction of the arm's arc.
+const END_BRANCH: f64 = 0.15;
+
+/// A serial arm's main chain, base to tool, or why the graph is not one: from the root, each
+/// node has one child until the tool, past which only short branches (fingers) hang.
+pub fn arm_chain(g: &EmbodimentGraph) -> Result<Vec<usize>, NotAHumanoid> {
+    let t = Tree::new(g);
+    let mut chain = vec![0];
+    let mut arc = 0.0;
+    loop {
+        let i = *chain.last().unwrap();
+        match t.children[i].as_slice() {
+            [] => return Ok(chain),
+            [only] => {
+                arc += (t.pos[*only] - t.pos[i]).norm();
+                chain.push(*only);
+            }
+            many => {
+                let reach = |c: usize| {
+                    let d = t.geodesic(i);
+                    t.subtree(c).iter().map(|&x| d[x]).fold(0.0, f64::max)
+                };
+                let longest = many.iter().map(|&c| reach(c)).fold(0.0, f64::max);
+                if longest <= END_BRANCH * arc.max(EPS) {
+                    return Ok(chain);
+                }
+                return Err(NotAHumanoid(format!(
+                    "not a serial arm: node {i} branches into {} chains",
+                    many.len()
+                )));
+            }
+        }
+    }
+}
+
+/// Serial arms matched along their chains: each node's feature is its fraction of the arc
+/// length from base to tool, base and tool are pinned to each other, and the order-preserving
+/// alignment with slack `cfg.arm_chain_slack` pairs the rest (a joint with no counterpart,
+/// such as the Panda's seventh, stays unmatched; fingers past the tool are never matched).
+/// Pose-independent: the fractions are the same at every configuration.
+pub fn match_arms(
+    expert: &EmbodimentGraph,
+    learner: &EmbodimentGraph,
+    cfg: &LimbConfig,
+) -> Result<Vec<(usize, usize)>, NotAHumanoid> {
+    let which = |side: &str, e: NotAHumanoid| NotAHumanoid(format!("{side}: {}", e.0));
+    let features = |g: &EmbodimentGraph, chain: &[usize]| -> Chain {
+        let mut arc = vec![0.0];
+        for w in chain.windows(2) {
+            let d = (g.poses[w[1]].translation.vector - g.poses[w[0]].translation.vector).norm();
+            arc.push(arc.last().unwrap() + d);
+        }
+        let total = arc.last().copied().unwrap_or(0.0).max(EPS);
+        chain
+            .iter()
+            .zip(&arc)
+            .map(|(&i, a)| (i, [a / total, 0.0]))
+            .collect()
+    };
+    let ce = arm_chain(expert).map_err(|e| which("expert", e))?;
+    let cl = arm_chain(learner).map_err(|e| which("learner", e))?;
+    if ce.len() < 2 || cl.len() < 2 {
+        return Err(NotAHumanoid("an arm needs a base and a tool".into()));
+    }
+    let mut pairs = align(
+        &features(expert, &ce),
+        &features(learner, &cl),
+        cfg.arm_chain_slack,
+        Anchors::Ends,
+    );
+    pairs.sort_unstable();
+    Ok(pairs)
 }
 
 /// What the body-plan matcher found: pairs (expert node, learner node) sorted by expert node,

@@ -4,7 +4,7 @@ use crate::affinity::Affinity;
 use crate::config::{CorrespondenceConfig, Method};
 use crate::divergence::Correspondence;
 use crate::graph::EmbodimentGraph;
-use crate::limbs::{LimbMatch, match_limbs};
+use crate::limbs::{LimbMatch, match_arms, match_limbs};
 use crate::solver::Solver;
 
 /// The outcome of matching an expert graph to a learner graph.
@@ -66,10 +66,34 @@ impl Matcher {
                     };
                     (correspondence, objective, 0, Method::Limbs)
                 }
-                Err(e) => {
-                    notes.push(format!("not matched by limbs ({}): the QAP solved it", e.0));
-                    self.solve_qap(expert, learner)
-                }
+                Err(e) => match match_arms(expert, learner, &self.config.limbs) {
+                    Ok(pairs) => {
+                        let objective = Affinity::objective_of_pairs(
+                            expert,
+                            learner,
+                            &self.config.affinity,
+                            &self.config.distance,
+                            &pairs,
+                        );
+                        notes.push(format!(
+                            "serial arms: matched along the chains ({} pairs)",
+                            pairs.len()
+                        ));
+                        let correspondence = Correspondence {
+                            pairs,
+                            n_expert: expert.len(),
+                            n_learner: learner.len(),
+                        };
+                        (correspondence, objective, 0, Method::Limbs)
+                    }
+                    Err(arm) => {
+                        notes.push(format!(
+                            "not matched by limbs ({}; {}): the QAP solved it",
+                            e.0, arm.0
+                        ));
+                        self.solve_qap(expert, learner)
+                    }
+                },
             },
             Method::Qap => self.solve_qap(expert, learner),
         };

@@ -14,6 +14,11 @@ pub struct PoseMetric {
     pub translation_weight: f64,
     /// Metres per radian of the geodesic rotation angle. Default 0.1.
     pub rotation_weight: f64,
+    /// delta of a pseudo-Huber smoothing of both terms: each |x| becomes sqrt(x^2 + delta^2) -
+    /// delta (m, and rad for the angle), smooth at zero, so a gradient vanishes at its target
+    /// (what a controller pulling along it needs; the correspondence RMP uses it). Default 0:
+    /// the paper's distance, exactly.
+    pub smoothing: f64,
 }
 
 impl Default for PoseMetric {
@@ -21,6 +26,7 @@ impl Default for PoseMetric {
         Self {
             translation_weight: 1.0,
             rotation_weight: 0.1,
+            smoothing: 0.0,
         }
     }
 }
@@ -39,11 +45,30 @@ impl PoseMetric {
     /// d^v(a, b).
     #[inline]
     pub fn distance(&self, a: &Isometry3<f64>, b: &Isometry3<f64>) -> f64 {
-        let t = (b.translation.vector - a.translation.vector).norm();
+        let t = self.smooth((b.translation.vector - a.translation.vector).norm());
         if self.rotation_weight == 0.0 {
             return self.translation_weight * t;
         }
-        self.translation_weight * t + self.rotation_weight * rotation_angle(a, b)
+        self.translation_weight * t + self.rotation_weight * self.smooth(rotation_angle(a, b))
+    }
+
+    /// |x| under the smoothing (x >= 0).
+    #[inline]
+    fn smooth(&self, x: f64) -> f64 {
+        if self.smoothing == 0.0 {
+            x
+        } else {
+            (x * x + self.smoothing * self.smoothing).sqrt() - self.smoothing
+        }
+    }
+    /// d smooth(x) / dx, divided by x (the factor a direction of length x is scaled by).
+    #[inline]
+    fn slope_over_x(&self, x: f64) -> f64 {
+        if self.smoothing == 0.0 {
+            1.0 / x
+        } else {
+            1.0 / (x * x + self.smoothing * self.smoothing).sqrt()
+        }
     }
 
     /// d^v(a, b) and its gradient with respect to b. At coincident points the translation term
@@ -57,9 +82,9 @@ impl PoseMetric {
         let t = dp.norm();
         let mut grad = PoseGradient::default();
         if t > 0.0 {
-            grad.linear = dp * (self.translation_weight / t);
+            grad.linear = dp * (self.translation_weight * self.slope_over_x(t));
         }
-        let mut d = self.translation_weight * t;
+        let mut d = self.translation_weight * self.smooth(t);
         if self.rotation_weight != 0.0 && a.rotation != b.rotation {
             // rel = R1^T R2 = exp(theta u); d theta / d w2 = R1 u (= R2 u).
             let rel = a.rotation.inverse() * b.rotation;
@@ -71,9 +96,14 @@ impl PoseMetric {
             };
             let s = v.norm();
             let theta = 2.0 * s.atan2(w);
-            d += self.rotation_weight * theta;
+            d += self.rotation_weight * self.smooth(theta);
             if s > 1e-12 {
-                grad.angular = a.rotation * (v / s) * self.rotation_weight;
+                let slope = if self.smoothing == 0.0 {
+                    1.0
+                } else {
+                    theta * self.slope_over_x(theta)
+                };
+                grad.angular = a.rotation * (v / s) * (self.rotation_weight * slope);
             }
         }
         (d, grad)
@@ -101,6 +131,7 @@ mod tests {
         let m = PoseMetric {
             translation_weight: 2.0,
             rotation_weight: 0.5,
+            ..Default::default()
         };
         let a = Isometry3::from_parts(
             Translation3::new(0.1, 0.2, 0.3),
@@ -118,9 +149,16 @@ mod tests {
 
     #[test]
     fn gradient_matches_finite_differences() {
+        for smoothing in [0.0, 0.05] {
+            gradient_matches_finite_differences_with(smoothing);
+        }
+    }
+
+    fn gradient_matches_finite_differences_with(smoothing: f64) {
         let m = PoseMetric {
             translation_weight: 1.5,
             rotation_weight: 0.7,
+            smoothing,
         };
         let a = Isometry3::from_parts(
             Translation3::new(0.1, 0.2, 0.3),

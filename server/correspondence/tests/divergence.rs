@@ -93,6 +93,7 @@ fn check_gradient(
     let metric = PoseMetric {
         translation_weight: 1.0,
         rotation_weight: 0.3,
+        ..Default::default()
     };
     let corr = kinecorr_correspondence::Correspondence {
         pairs,

@@ -1,0 +1,150 @@
+//! Obstacles, and the spheres that stand for the arm's links in the collision RMPs (derived
+//! from the URDF's collision primitives).
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use serde::{Deserialize, Serialize};
+
+use kinecorr_correspondence::KinematicModel;
+
+/// An obstacle in the follower's world (`configs/teleop.toml`, `[[obstacle]]`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, tag = "shape", rename_all = "lowercase")]
+pub enum Obstacle {
+    /// A ball.
+    Sphere {
+        /// Centre, m (follower base frame = world).
+        center: [f64; 3],
+        /// Radius, m.
+        radius: f64,
+    },
+    /// An axis-aligned box.
+    Box {
+        /// Centre, m.
+        center: [f64; 3],
+        /// Half the side lengths, m.
+        half_extents: [f64; 3],
+    },
+}
+
+impl Obstacle {
+    /// Signed distance from `p` to the surface (negative inside) and the outward unit normal
+    /// (the distance's gradient).
+    pub fn distance(&self, p: &Vector3<f64>) -> (f64, Vector3<f64>) {
+        match self {
+            Obstacle::Sphere { center, radius } => {
+                let d = p - Vector3::from(*center);
+                let n = d.norm();
+                let dir = if n > 1e-12 { d / n } else { Vector3::z() };
+                (n - radius, dir)
+            }
+            Obstacle::Box {
+                center,
+                half_extents,
+            } => {
+                let d = p - Vector3::from(*center);
+                let h = Vector3::from(*half_extents);
+                let q = d.abs() - h;
+                let outside = q.map(|v| v.max(0.0));
+                let out_norm = outside.norm();
+                if out_norm > 0.0 {
+                    let g = outside.component_mul(&d.map(|v| v.signum())) / out_norm;
+                    (out_norm, g)
+                } else {
+                    // Inside: the nearest face.
+                    let k = q.imax();
+                    let mut g = Vector3::zeros();
+                    g[k] = d[k].signum();
+                    (q[k], g)
+                }
+            }
+        }
+    }
+
+    /// Checks sizes; the message names what is wrong.
+    pub fn validate(&self) -> Result<(), String> {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        match self {
+            Obstacle::Sphere { center, radius } if finite(center) && *radius > 0.0 => Ok(()),
+            Obstacle::Box {
+                center,
+                half_extents,
+            } if finite(center) && half_extents.iter().all(|h| h.is_finite() && *h > 0.0) => Ok(()),
+            o => Err(format!(
+                "{o:?}: expected a finite centre and positive sizes"
+            )),
+        }
+    }
+}
+
+/// A sphere fixed to a link: (link index, centre in the link frame, radius).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkSphere {
+    /// Link index in the model.
+    pub link: usize,
+    /// Centre in the link's frame, m.
+    pub center: Vector3<f64>,
+    /// Radius, m.
+    pub radius: f64,
+}
+
+fn origin_pose(o: &urdf_rs::Pose) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(o.xyz[0], o.xyz[1], o.xyz[2]),
+        UnitQuaternion::from_euler_angles(o.rpy[0], o.rpy[1], o.rpy[2]),
+    )
+}
+
+/// Spheres standing for every collision primitive of `urdf`'s links: a sphere stays itself, a
+/// cylinder or capsule becomes a row of spheres of its radius along its axis (at most one radius
+/// apart, so the row's waist stays within 13% of the radius), a box a row along its longest side
+/// with half its second-longest side as radius. Meshes are skipped (their links are returned).
+pub fn link_spheres(
+    model: &KinematicModel,
+    urdf: &urdf_rs::Robot,
+) -> (Vec<LinkSphere>, Vec<String>) {
+    let mut out = Vec::new();
+    let mut skipped = Vec::new();
+    for link in &urdf.links {
+        let Some(index) = model.link_index(&link.name) else {
+            continue;
+        };
+        for c in &link.collision {
+            let pose = origin_pose(&c.origin);
+            let row = |half: f64, radius: f64, axis: Vector3<f64>, out: &mut Vec<LinkSphere>| {
+                let count = ((2.0 * half / radius).ceil() as usize).max(1);
+                for k in 0..=count {
+                    let t = -half + 2.0 * half * k as f64 / count as f64;
+                    out.push(LinkSphere {
+                        link: index,
+                        center: (pose * nalgebra::Point3::from(axis * t)).coords,
+                        radius,
+                    });
+                }
+            };
+            match &c.geometry {
+                urdf_rs::Geometry::Sphere { radius } => out.push(LinkSphere {
+                    link: index,
+                    center: pose.translation.vector,
+                    radius: *radius,
+                }),
+                urdf_rs::Geometry::Cylinder { radius, length }
+                | urdf_rs::Geometry::Capsule { radius, length } => {
+                    row(length / 2.0, *radius, Vector3::z(), &mut out)
+                }
+                urdf_rs::Geometry::Box { size } => {
+                    let mut axes = [0usize, 1, 2];
+                    axes.sort_by(|a, b| size[*b].total_cmp(&size[*a]));
+                    let radius = 0.5 * size[axes[1]];
+                    row(
+                        (0.5 * size[axes[0]] - radius).max(0.0),
+                        radius,
+                        Vector3::ith(axes[0], 1.0),
+                        &mut out,
+                    )
+                }
+                urdf_rs::Geometry::Mesh { .. } => skipped.push(link.name.clone()),
+            }
+        }
+    }
+    (out, skipped)
+}

@@ -266,7 +266,7 @@ fn an_unreachable_leader_leaves_a_residual_but_no_limit_is_crossed() {
     let (leader, follower, urdf) = models();
     let mut cfg = shipped();
     cfg.calibration.scale = kinecorr_rmp::calibration::ScaleRule::Fixed;
-    cfg.calibration.scale_factor = 3.0;
+    cfg.calibration.scale_factor = 5.0;
     let mut f = Follower::new(leader.clone(), follower, &urdf, &cfg).unwrap();
     let traj = trajectory(
         &leader,

@@ -42,3 +42,34 @@ pub fn read(path: Option<&Path>, builtin: &Builtin) -> Result<(String, String)> 
         None => Ok((builtin.text.to_string(), builtin.name.to_string())),
     }
 }
+
+/// `configs/teleop.toml`.
+pub const TELEOP: Builtin = Builtin {
+    name: "configs/teleop.toml (built in)",
+    text: include_str!("../../../configs/teleop.toml"),
+};
+
+/// `configs/robots/panda.urdf`.
+pub const PANDA: Builtin = Builtin {
+    name: "configs/robots/panda.urdf (built in)",
+    text: include_str!("../../../configs/robots/panda.urdf"),
+};
+
+/// `configs/robots/ur10e.urdf`.
+pub const UR10E: Builtin = Builtin {
+    name: "configs/robots/ur10e.urdf (built in)",
+    text: include_str!("../../../configs/robots/ur10e.urdf"),
+};
+
+/// A robot named in a config: `builtin:<name>` or a path.
+pub fn robot(spec: &str) -> Result<(String, String)> {
+    match spec.strip_prefix("builtin:") {
+        Some("panda") => read(None, &PANDA),
+        Some("ur10e") => read(None, &UR10E),
+        Some("h1") => read(None, &H1),
+        Some(other) => anyhow::bail!(
+            "robot {spec:?}: no built-in robot {other:?} (built in: panda, ur10e, h1; or give a URDF path)"
+        ),
+        None => read(Some(Path::new(spec)), &H1),
+    }
+}

@@ -14,6 +14,7 @@ mod retarget_cmd;
 mod router_cmd;
 mod serve_cmd;
 mod service;
+mod teleop_cmd;
 mod zenoh_net;
 
 /// Kinematics correspondence as inexact graph matching.
@@ -36,6 +37,8 @@ enum Command {
     Serve(serve_cmd::ServeArgs),
     /// Run a Zenoh router that servers and trainers meet at (distributed rollouts).
     Router(router_cmd::RouterArgs),
+    /// Teleoperation by correspondence: a UR10e follows a Panda over Zenoh (docs/teleop.md).
+    Teleop(teleop_cmd::TeleopArgs),
 }
 
 fn main() -> ExitCode {
@@ -46,6 +49,7 @@ fn main() -> ExitCode {
         Command::Retarget(args) => retarget_cmd::run(&args),
         Command::Serve(args) => serve_cmd::run(&args),
         Command::Router(args) => router_cmd::run(&args),
+        Command::Teleop(args) => teleop_cmd::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -13,6 +13,9 @@ pub const PROTOCOL_VERSION: u32 = 3;
 /// Largest request the server decodes, bytes (configurable on the server; this is the default).
 pub const DEFAULT_MAX_MESSAGE_BYTES: usize = 16 << 20;
 
+/// Teleoperation by correspondence: leader and follower states.
+pub mod teleop;
+
 /// Key expressions: everything of server `id` lives under `kinecorr/<id>/`.
 pub mod keys {
     /// Opening sessions (and server info).

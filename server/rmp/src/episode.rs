@@ -110,6 +110,15 @@ impl Meter {
         }
     }
 
+    /// The follower's tool link (the end of its chain in X*).
+    pub fn tool_link(&self) -> usize {
+        self.tool_link
+    }
+    /// The leader node matched to the follower's tool.
+    pub fn leader_tool_node(&self) -> usize {
+        self.leader_tool_node
+    }
+
     /// Records the follower state (q, qd) against the leader's node poses.
     pub fn record(&mut self, trace: &mut Trace, q: &[f64], qd: &[f64], expert: &[Isometry3<f64>]) {
         let poses = self.arm.update(q).to_vec();

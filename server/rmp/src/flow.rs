@@ -64,6 +64,9 @@ pub struct Node<C> {
     curv: Vec<f64>,
     f: DVector<f64>,
     m: DMatrix<f64>,
+    /// Scratch: f - M c and M J.
+    fc: DVector<f64>,
+    mj: DMatrix<f64>,
 }
 
 impl<C> Node<C> {
@@ -132,6 +135,8 @@ impl<C> RmpFlow<C> {
             curv: vec![0.0; d],
             f: DVector::zeros(d),
             m: DMatrix::zeros(d, d),
+            fc: DVector::zeros(d),
+            mj: DMatrix::zeros(d, input),
         });
         NodeId(self.nodes.len() - 1)
     }
@@ -159,8 +164,9 @@ impl<C> RmpFlow<C> {
                 Some(p) => (&before[p].x, &before[p].xd),
             };
             node.map.jacobian(ctx, y, &mut node.x, &mut node.j);
-            let xd = &node.j * DVector::from_column_slice(yd);
-            node.xd.copy_from_slice(xd.as_slice());
+            for (r, out) in node.xd.iter_mut().enumerate() {
+                *out = (0..yd.len()).map(|c| node.j[(r, c)] * yd[c]).sum();
+            }
             node.map.curvature(ctx, y, yd, &mut node.curv);
         }
     }
@@ -179,20 +185,23 @@ impl<C> RmpFlow<C> {
         self.m_root.fill(0.0);
         for k in (0..self.nodes.len()).rev() {
             let (before, rest) = self.nodes.split_at_mut(k);
-            let node = &rest[0];
-            let curv = DVector::from_column_slice(&node.curv);
-            let f = node.j.tr_mul(&(&node.f - &node.m * curv));
-            let m = node.j.tr_mul(&(&node.m * &node.j));
-            match node.parent {
-                None => {
-                    self.f_root += f;
-                    self.m_root += m;
-                }
-                Some(p) => {
-                    before[p].f += f;
-                    before[p].m += m;
-                }
+            let node = &mut rest[0];
+            if node.m.iter().all(|v| *v == 0.0) && node.f.iter().all(|v| *v == 0.0) {
+                continue; // an inactive leaf (a barrier beyond its range) adds nothing
             }
+            // f_y += J^T (f - M c), M_y += J^T M J, through the node's scratch buffers.
+            let (f_parent, m_parent) = match node.parent {
+                None => (&mut self.f_root, &mut self.m_root),
+                Some(p) => (&mut before[p].f, &mut before[p].m),
+            };
+            let d = node.x.len();
+            for r in 0..d {
+                let mc: f64 = (0..d).map(|c| node.m[(r, c)] * node.curv[c]).sum();
+                node.fc[r] = node.f[r] - mc;
+            }
+            node.mj.gemm(1.0, &node.m, &node.j, 0.0);
+            f_parent.gemv_tr(1.0, &node.j, &node.fc, 1.0);
+            m_parent.gemm_tr(1.0, &node.j, &node.mj, 1.0);
         }
     }
 

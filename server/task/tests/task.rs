@@ -365,7 +365,11 @@ fn spread_resets_start_env_k_of_n_at_k_over_n_of_the_cycle_every_time() {
     let mut b = batch(cfg, n, 3);
     let cycle = b.shared().reference.cycle_steps;
     let expected: Vec<usize> = (0..n).map(|k| k * cycle / n).collect();
-    let frames = |b: &BatchEnv| (0..n).map(|k| b.env(k).unwrap().frame()).collect::<Vec<_>>();
+    let frames = |b: &BatchEnv| {
+        (0..n)
+            .map(|k| b.env(k).unwrap().frame())
+            .collect::<Vec<_>>()
+    };
     assert_eq!(frames(&b), expected);
     let zeros = vec![0.0; n * b.action_size()];
     for _ in 0..3 {

@@ -1,0 +1,348 @@
+//! `kinecorr teleop`: a follower arm imitating a leader over Zenoh (`docs/teleop.md`). Each
+//! control cycle reads the newest leader state, runs every RMP (or the IK baseline), resolves,
+//! integrates and publishes the follower state; with `--leader scripted:<motion>` a built-in
+//! leader publishes a Panda motion on the same key, so the whole path is exercised.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Duration, Instant};
+
+use anyhow::{Context, Result, anyhow, bail};
+use kinecorr_correspondence::KinematicModel;
+use kinecorr_protocol::teleop::{
+    FollowerState, LeaderState, MAX_LEADER_BYTES, TELEOP_VERSION, follower_key, leader_key, status,
+};
+use kinecorr_rmp::episode::{Meter, Trace};
+use kinecorr_rmp::ik::DlsIk;
+use kinecorr_rmp::maps::ArmKinematics;
+use kinecorr_rmp::scripted::{self, Motion};
+use kinecorr_rmp::{Follower, TeleopConfig};
+use serde::Serialize;
+use zenoh::Wait;
+
+/// Arguments of `kinecorr teleop`.
+#[derive(clap::Args, Debug)]
+pub struct TeleopArgs {
+    /// Teleoperation config [default: the built-in configs/teleop.toml].
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Name of this teleoperation: its keys are kinecorr/teleop/<name>/{leader,follower}.
+    #[arg(long, default_value = "default")]
+    name: String,
+    /// Zenoh endpoint to listen on (loopback unless you say otherwise).
+    #[arg(long, default_value = "tcp/127.0.0.1:7450")]
+    listen: String,
+    /// Zenoh endpoints to connect to as well (repeatable).
+    #[arg(long)]
+    connect: Vec<String>,
+    /// "zenoh": follow whatever leader publishes on the leader key; "scripted:<motion>"
+    /// (reach, circle, pick_place, overreach): a built-in Panda leader publishes it there.
+    #[arg(long, default_value = "zenoh")]
+    leader: String,
+    /// Publishing rate of the scripted leader, Hz.
+    #[arg(long, default_value_t = 250.0)]
+    leader_rate: f64,
+    /// "rmp" (the correspondence RMP in RMPflow) or "ik" (the damped-least-squares baseline).
+    #[arg(long, default_value = "rmp")]
+    follower: String,
+    /// Stop after this long, s [default: a scripted leader's motion and hold; else until Ctrl-C].
+    #[arg(long)]
+    duration: Option<f64>,
+    /// Write cycle timings and tracking figures (JSON) here when stopping.
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Turn Zenoh multicast scouting and gossip on (off by default: loopback only).
+    #[arg(long)]
+    scouting: bool,
+}
+
+#[derive(Serialize)]
+struct Report {
+    follower: String,
+    leader: String,
+    rate_hz: f64,
+    cycles: u64,
+    /// Whole cycle: read the leader, every RMP, resolve, integrate, publish.
+    cycle_us_median: f64,
+    cycle_us_p99: f64,
+    cycle_us_max: f64,
+    /// Cycles that overran the period.
+    overruns: u64,
+    leader_messages: u64,
+    bad_leader_messages: u64,
+    stale_cycles: u64,
+    rmp_nodes: usize,
+    tracking: kinecorr_rmp::episode::Summary,
+    trace: Trace,
+}
+
+enum Law {
+    Rmp,
+    Ik(Box<DlsIk>, usize),
+}
+
+fn percentile(sorted: &[f64], p: f64) -> f64 {
+    if sorted.is_empty() {
+        return 0.0;
+    }
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+pub fn run(args: &TeleopArgs) -> Result<()> {
+    let (text, origin) = crate::builtin::read(args.config.as_deref(), &crate::builtin::TELEOP)?;
+    let cfg = TeleopConfig::from_toml_str(&text, &origin)?;
+    let (leader_text, leader_origin) = crate::builtin::robot(&cfg.leader)?;
+    let (follower_text, follower_origin) = crate::builtin::robot(&cfg.follower)?;
+    let leader_model = KinematicModel::from_urdf_str(&leader_text, &leader_origin)?;
+    let follower_urdf =
+        kinecorr_correspondence::kinematics::read_urdf(&follower_text, &follower_origin)?.0;
+    let follower_model = KinematicModel::from_urdf(&follower_urdf, &follower_origin)?;
+    let mut follower = Follower::new(
+        leader_model.clone(),
+        follower_model.clone(),
+        &follower_urdf,
+        &cfg,
+    )
+    .with_context(|| format!("building the follower from {origin}"))?;
+    let mut meter = Meter::new(
+        &follower,
+        &cfg.obstacle,
+        cfg.rmp.self_collision.skip_neighbours,
+    );
+    let mut law = match args.follower.as_str() {
+        "rmp" => Law::Rmp,
+        "ik" => {
+            let tool = meter.tool_link();
+            let ik = DlsIk::new(
+                ArmKinematics::new(follower_model.clone(), nalgebra::Isometry3::identity()),
+                tool,
+                0.05,
+                0.3,
+            );
+            Law::Ik(Box::new(ik), meter.leader_tool_node())
+        }
+        other => bail!("--follower {other:?}: expected rmp or ik"),
+    };
+    let scripted = match args.leader.as_str() {
+        "zenoh" => None,
+        s => match s.strip_prefix("scripted:") {
+            Some(m) => Some(Motion::from_name(m)?),
+            None => bail!("--leader {s:?}: expected zenoh or scripted:<motion>"),
+        },
+    };
+    if !(args.leader_rate.is_finite() && args.leader_rate > 0.0) {
+        bail!(
+            "--leader-rate {}: expected a finite value > 0",
+            args.leader_rate
+        );
+    }
+    let duration = match (args.duration, scripted) {
+        (Some(d), _) if !(d.is_finite() && d > 0.0) => {
+            bail!("--duration {d}: expected a finite value > 0")
+        }
+        (Some(d), _) => Some(d),
+        (None, Some(m)) => Some(m.duration() + scripted::HOLD_S),
+        (None, None) => None,
+    };
+    let zc = crate::zenoh_net::config(
+        "peer",
+        std::slice::from_ref(&args.listen),
+        &args.connect,
+        args.scouting,
+    )?;
+    let session = zenoh::open(zc)
+        .wait()
+        .map_err(|e| anyhow!("opening Zenoh on {}: {e}", args.listen))?;
+    let subscriber = session
+        .declare_subscriber(leader_key(&args.name))
+        .wait()
+        .map_err(|e| anyhow!("{e}"))?;
+    let publisher = session
+        .declare_publisher(follower_key(&args.name))
+        .wait()
+        .map_err(|e| anyhow!("{e}"))?;
+    let stop = Arc::new(AtomicBool::new(false));
+    let flag = stop.clone();
+    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
+        .context("installing the SIGINT/SIGTERM handler")?;
+    // The scripted leader: its own thread and publisher, at its own rate.
+    let leader_thread = match scripted {
+        Some(motion) => {
+            let traj = scripted::trajectory(
+                &leader_model,
+                &follower.calibration.leader_home,
+                "panda_hand",
+                motion,
+                args.leader_rate,
+            )?;
+            let publisher = session
+                .declare_publisher(leader_key(&args.name))
+                .wait()
+                .map_err(|e| anyhow!("{e}"))?;
+            let stop = stop.clone();
+            let period = Duration::from_secs_f64(1.0 / args.leader_rate);
+            Some(std::thread::spawn(move || {
+                let start = Instant::now();
+                for (k, q) in traj.iter().enumerate() {
+                    if stop.load(Ordering::SeqCst) {
+                        break;
+                    }
+                    let msg = LeaderState {
+                        version: TELEOP_VERSION,
+                        seq: k as u64 + 1,
+                        q: q.clone(),
+                    };
+                    let _ = publisher.put(kinecorr_protocol::encode(&msg)).wait();
+                    let next = start + period * (k as u32 + 1);
+                    if let Some(wait) = next.checked_duration_since(Instant::now()) {
+                        std::thread::sleep(wait);
+                    }
+                }
+            }))
+        }
+        None => None,
+    };
+    let period = Duration::from_secs_f64(1.0 / cfg.control.rate_hz);
+    let stale_after = Duration::from_secs_f64(cfg.control.stale_after_s);
+    println!(
+        "kinecorr: teleop {} ({}) on {}",
+        args.name, args.follower, args.listen
+    );
+    let start = Instant::now();
+    let (mut last_valid, mut leader_seq, mut state) = (None::<Instant>, 0u64, status::WAITING);
+    let mut message = String::new();
+    let (mut received, mut bad, mut stale_cycles, mut overruns) = (0u64, 0u64, 0u64, 0u64);
+    let mut cycle_us = Vec::new();
+    let mut trace = Trace::default();
+    let mut cycle = 0u64;
+    while !stop.load(Ordering::SeqCst) && duration.is_none_or(|d| start.elapsed().as_secs_f64() < d)
+    {
+        let t0 = Instant::now();
+        // The newest leader state; every message is checked, the last valid one is used.
+        let mut newest = None;
+        while let Ok(Some(sample)) = subscriber.try_recv() {
+            received += 1;
+            let bytes = sample.payload().to_bytes();
+            let checked =
+                kinecorr_protocol::decode_bounded::<LeaderState>(&bytes, MAX_LEADER_BYTES)
+                    .map_err(|e| format!("malformed leader message: {e}"))
+                    .and_then(|m| {
+                        if m.version != TELEOP_VERSION {
+                            return Err(format!(
+                                "leader message version {}: expected {TELEOP_VERSION}",
+                                m.version
+                            ));
+                        }
+                        follower.check_leader(&m.q).map_err(|e| e.to_string())?;
+                        Ok(m)
+                    });
+            match checked {
+                Ok(m) => newest = Some(m),
+                Err(e) => {
+                    bad += 1;
+                    message = e;
+                    state = status::BAD_LEADER;
+                }
+            }
+        }
+        if let Some(m) = newest {
+            follower.set_leader(Some(&m.q))?;
+            leader_seq = m.seq;
+            last_valid = Some(t0);
+            state = status::FOLLOWING;
+            message.clear();
+        } else if state == status::FOLLOWING && last_valid.is_some_and(|t| t0 - t > stale_after) {
+            state = status::STALE;
+        }
+        if state != status::FOLLOWING {
+            follower.set_leader(None)?;
+            stale_cycles += u64::from(state == status::STALE);
+        }
+        let d_c = match &mut law {
+            Law::Rmp => follower.step().d_c,
+            Law::Ik(ik, tool_node) => {
+                if state == status::FOLLOWING {
+                    let target = follower.expert_poses()[*tool_node];
+                    let dq = ik.step(&follower.q, &target);
+                    let dt = follower.dt();
+                    for k in 0..follower.q.len() {
+                        let (lo, hi, vmax) = follower.limits[k];
+                        let v = (dq[k] / dt).clamp(-vmax, vmax);
+                        follower.qd[k] = v;
+                        follower.q[k] = (follower.q[k] + v * dt).clamp(lo, hi);
+                    }
+                } else {
+                    follower.qd.iter_mut().for_each(|v| *v = 0.0);
+                }
+                follower.d_c()
+            }
+        };
+        cycle += 1;
+        let out = FollowerState {
+            cycle,
+            leader_seq,
+            status: state,
+            q: follower.q.clone(),
+            qd: follower.qd.clone(),
+            d_c,
+            message: message.clone(),
+        };
+        publisher
+            .put(kinecorr_protocol::encode(&out))
+            .wait()
+            .map_err(|e| anyhow!("{e}"))?;
+        let elapsed = t0.elapsed();
+        cycle_us.push(elapsed.as_secs_f64() * 1e6);
+        if elapsed > period {
+            overruns += 1;
+        }
+        if args.report.is_some() {
+            trace.d_c.push(d_c);
+            let (q, qd, expert) = (
+                follower.q.clone(),
+                follower.qd.clone(),
+                follower.expert_poses().to_vec(),
+            );
+            meter.record(&mut trace, &q, &qd, &expert);
+        }
+        let next = start + period * (cycle as u32);
+        if let Some(wait) = next.checked_duration_since(Instant::now()) {
+            std::thread::sleep(wait);
+        }
+    }
+    stop.store(true, Ordering::SeqCst);
+    if let Some(t) = leader_thread {
+        let _ = t.join();
+    }
+    let mut sorted = cycle_us.clone();
+    sorted.sort_by(f64::total_cmp);
+    eprintln!(
+        "kinecorr: teleop stopped after {cycle} cycles: cycle median {:.1} us, p99 {:.1} us, {overruns} overruns; {received} leader messages ({bad} refused)",
+        percentile(&sorted, 0.5),
+        percentile(&sorted, 0.99)
+    );
+    if let Some(path) = &args.report {
+        let report = Report {
+            follower: args.follower.clone(),
+            leader: args.leader.clone(),
+            rate_hz: cfg.control.rate_hz,
+            cycles: cycle,
+            cycle_us_median: percentile(&sorted, 0.5),
+            cycle_us_p99: percentile(&sorted, 0.99),
+            cycle_us_max: sorted.last().copied().unwrap_or(0.0),
+            overruns,
+            leader_messages: received,
+            bad_leader_messages: bad,
+            stale_cycles,
+            rmp_nodes: follower.flow().nodes().len(),
+            tracking: trace.summary(),
+            trace,
+        };
+        std::fs::write(path, serde_json::to_string(&report)?)
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    drop(subscriber);
+    session.close().wait().map_err(|e| anyhow!("{e}"))?;
+    Ok(())
+}

@@ -91,6 +91,8 @@ def test_the_scripted_leader_keeps_limits_and_clears_the_obstacle(kinecorr_bin, 
     m = r["tracking"]
     assert m["joint_margin_min"] > 0 and m["speed_margin_min"] > 0 and m["clamped"] == 0, m
     assert m["obstacle_distance_min"] > 0 and m["self_distance_min"] > 0, m
+    # Measured with the URDF's own collision shapes, not the RMPs' spheres.
+    assert r["urdf_obstacle_distance_min"] > 0 and r["urdf_self_distance_min"] > 0, r["urdf_obstacle_distance_min"]
     assert r["trace"]["tool_error"][-1] < 0.05, "the follower rejoins the leader at home"
 
 

@@ -14,10 +14,12 @@ use kinecorr_protocol::teleop::{
     FollowerState, LeaderState, MAX_LEADER_BYTES, TELEOP_VERSION, follower_key, leader_key, status,
 };
 use kinecorr_rmp::episode::{Meter, Trace};
+use kinecorr_rmp::geometry::Obstacle;
 use kinecorr_rmp::ik::DlsIk;
 use kinecorr_rmp::maps::ArmKinematics;
 use kinecorr_rmp::scripted::{self, Motion};
 use kinecorr_rmp::{Follower, TeleopConfig};
+use kinecorr_sim::{Clearance, ObstacleShape};
 use serde::Serialize;
 use zenoh::Wait;
 
@@ -74,7 +76,14 @@ struct Report {
     stale_cycles: u64,
     rmp_nodes: usize,
     tracking: kinecorr_rmp::episode::Summary,
+    /// Smallest distances measured with the URDF's collision shapes (not the RMPs' spheres),
+    /// m, negative inside: to the obstacles, between links more than `skip_neighbours` apart.
+    urdf_obstacle_distance_min: f64,
+    urdf_self_distance_min: f64,
     trace: Trace,
+    /// The same per cycle.
+    urdf_obstacle_distance: Vec<f64>,
+    urdf_self_distance: Vec<f64>,
 }
 
 enum Law {
@@ -110,6 +119,24 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
         &cfg.obstacle,
         cfg.rmp.self_collision.skip_neighbours,
     );
+    let shapes: Vec<ObstacleShape> = cfg
+        .obstacle
+        .iter()
+        .map(|o| match o {
+            Obstacle::Sphere { center, radius } => ObstacleShape::Ball(*center, *radius),
+            Obstacle::Box {
+                center,
+                half_extents,
+            } => ObstacleShape::Cuboid(*center, *half_extents),
+        })
+        .collect();
+    let clearance = Clearance::new(
+        &follower_model,
+        &follower_urdf,
+        cfg.rmp.self_collision.skip_neighbours,
+        &shapes,
+    );
+    let (mut urdf_obstacle, mut urdf_self) = (Vec::new(), Vec::new());
     let mut law = match args.follower.as_str() {
         "rmp" => Law::Rmp,
         "ik" => {
@@ -305,6 +332,9 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
                 follower.expert_poses().to_vec(),
             );
             meter.record(&mut trace, &q, &qd, &expert);
+            let (o, own) = clearance.distances(follower.link_poses());
+            urdf_obstacle.push(o);
+            urdf_self.push(own);
         }
         let next = start + period * (cycle as u32);
         if let Some(wait) = next.checked_duration_since(Instant::now()) {
@@ -337,7 +367,11 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
             stale_cycles,
             rmp_nodes: follower.flow().nodes().len(),
             tracking: trace.summary(),
+            urdf_obstacle_distance_min: urdf_obstacle.iter().copied().fold(f64::INFINITY, f64::min),
+            urdf_self_distance_min: urdf_self.iter().copied().fold(f64::INFINITY, f64::min),
             trace,
+            urdf_obstacle_distance: urdf_obstacle,
+            urdf_self_distance: urdf_self,
         };
         std::fs::write(path, serde_json::to_string(&report)?)
             .with_context(|| format!("writing {}", path.display()))?;

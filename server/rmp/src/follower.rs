@@ -52,38 +52,9 @@ pub struct Follower {
     dt: f64,
 }
 
-/// Links at most `skip` joints apart along the tree.
+/// Links at most `skip` moving joints apart along the tree (they touch by design).
 pub(crate) fn neighbours(model: &KinematicModel, a: usize, b: usize, skip: usize) -> bool {
-    let up = |mut l: usize| {
-        let mut path = vec![l];
-        while let Some(j) = model.links()[l].parent_joint {
-            l = model.joints()[j].parent;
-            path.push(l);
-        }
-        path
-    };
-    let (pa, pb) = (up(a), up(b));
-    // Both paths end at the root, so they meet.
-    let common = pa
-        .iter()
-        .position(|x| pb.contains(x))
-        .unwrap_or(pa.len() - 1);
-    let db = pb
-        .iter()
-        .position(|&x| x == pa[common])
-        .unwrap_or(pb.len() - 1);
-    // Count moving joints only: fixed joints weld links into one body.
-    let moving = |path: &[usize], n: usize| {
-        path[..n]
-            .iter()
-            .filter(|&&l| {
-                model.links()[l]
-                    .parent_joint
-                    .is_some_and(|j| model.joints()[j].kind.dof() > 0)
-            })
-            .count()
-    };
-    moving(&pa, common) + moving(&pb, db) <= skip
+    model.moving_joints_between(a, b) <= skip
 }
 
 impl Follower {

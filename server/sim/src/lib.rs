@@ -4,13 +4,16 @@
 //! # Layout
 //! - [`config`]: time step, solver passes, friction, gains, collisions.
 //! - [`robot_world`]: building the world from a URDF, stepping it, reading the state.
+//! - [`clearance`]: distances of a robot's collision shapes to obstacles and to itself.
 
 #![warn(missing_docs)]
 
+pub mod clearance;
 pub mod config;
 pub mod error;
 pub mod robot_world;
 
+pub use clearance::{Clearance, ObstacleShape};
 pub use config::{Gains, PdModel, PhysicsConfig};
 pub use error::{Error, Result};
 pub use robot_world::{RobotState, RobotWorld};

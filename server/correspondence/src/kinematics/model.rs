@@ -117,6 +117,36 @@ impl KinematicModel {
         }
     }
 
+    /// Moving joints on the tree path between links `a` and `b` (fixed joints weld links into
+    /// one body and do not count): 0 within a body, 1 for a joint's two sides.
+    pub fn moving_joints_between(&self, a: usize, b: usize) -> usize {
+        let up = |mut l: usize| {
+            let mut path = vec![l];
+            while let Some(j) = self.links[l].parent_joint {
+                l = self.joints[j].parent;
+                path.push(l);
+            }
+            path
+        };
+        let (pa, pb) = (up(a), up(b));
+        // Both paths end at the root, so they meet.
+        let ca = pa
+            .iter()
+            .position(|x| pb.contains(x))
+            .unwrap_or(pa.len() - 1);
+        let cb = pb.iter().position(|&x| x == pa[ca]).unwrap_or(pb.len() - 1);
+        let moving = |path: &[usize]| {
+            path.iter()
+                .filter(|&&l| {
+                    self.links[l]
+                        .parent_joint
+                        .is_some_and(|j| self.joints[j].kind.dof() > 0)
+                })
+                .count()
+        };
+        moving(&pa[..ca]) + moving(&pb[..cb])
+    }
+
     /// The model's name.
     pub fn name(&self) -> &str {
         &self.name

@@ -1,0 +1,162 @@
+//! Clearance of a robot measured with its URDF's collision shapes (parry, rapier's geometry):
+//! the smallest distance to obstacles and between links that are not neighbours, negative
+//! inside (penetration depth). What the teleoperation benchmark reports, independent of the
+//! spheres the RMPs approximate the links with.
+
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use rapier3d::parry::query;
+use rapier3d::parry::shape::SharedShape;
+use rapier3d::prelude::*;
+
+use kinecorr_correspondence::KinematicModel;
+
+/// An obstacle (world frame).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ObstacleShape {
+    /// A ball: centre and radius, m.
+    Ball([f64; 3], f64),
+    /// An axis-aligned box: centre and half extents, m.
+    Cuboid([f64; 3], [f64; 3]),
+}
+
+/// The collision shapes of a robot and what to measure between them.
+pub struct Clearance {
+    /// (link, shape, pose in the link frame).
+    shapes: Vec<(usize, SharedShape, Isometry3<f64>)>,
+    pairs: Vec<(usize, usize)>,
+    obstacles: Vec<(SharedShape, Isometry3<f64>)>,
+}
+
+fn pose(p: &Isometry3<f64>) -> Pose {
+    let q = p.rotation.quaternion();
+    Pose::from_parts(
+        Vector::new(
+            p.translation.vector.x as f32,
+            p.translation.vector.y as f32,
+            p.translation.vector.z as f32,
+        ),
+        Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize(),
+    )
+}
+
+fn signed_distance(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> f64 {
+    let d = query::distance(p1, s1.as_ref(), p2, s2.as_ref())
+        .map(|d| d.distance as f64)
+        .unwrap_or(f64::INFINITY);
+    if d > 0.0 {
+        return d;
+    }
+    query::contact(p1, s1.as_ref(), p2, s2.as_ref(), 0.0)
+        .ok()
+        .flatten()
+        .map(|c| c.dist as f64)
+        .unwrap_or(0.0)
+}
+
+impl Clearance {
+    /// Shapes of `urdf`'s links (primitives; meshes are skipped), link pairs more than
+    /// `skip_neighbours` moving joints apart, and `obstacles`.
+    pub fn new(
+        model: &KinematicModel,
+        urdf: &urdf_rs::Robot,
+        skip_neighbours: usize,
+        obstacles: &[ObstacleShape],
+    ) -> Self {
+        let mut shapes = Vec::new();
+        for link in &urdf.links {
+            let Some(index) = model.link_index(&link.name) else {
+                continue;
+            };
+            for c in &link.collision {
+                let [x, y, z] = c.origin.xyz.0;
+                let [r, p, w] = c.origin.rpy.0;
+                let at = Isometry3::from_parts(
+                    Vector3::new(x, y, z).into(),
+                    UnitQuaternion::from_euler_angles(r, p, w),
+                );
+                let (shape, local) = match &c.geometry {
+                    urdf_rs::Geometry::Box { size } => (
+                        SharedShape::cuboid(
+                            size[0] as f32 / 2.0,
+                            size[1] as f32 / 2.0,
+                            size[2] as f32 / 2.0,
+                        ),
+                        at,
+                    ),
+                    // parry's cylinders run along Y, URDF's along Z.
+                    urdf_rs::Geometry::Cylinder { radius, length } => (
+                        SharedShape::cylinder(*length as f32 / 2.0, *radius as f32),
+                        at * UnitQuaternion::from_axis_angle(
+                            &Vector3::x_axis(),
+                            std::f64::consts::FRAC_PI_2,
+                        ),
+                    ),
+                    urdf_rs::Geometry::Capsule { radius, length } => (
+                        SharedShape::capsule_z(*length as f32 / 2.0, *radius as f32),
+                        at,
+                    ),
+                    urdf_rs::Geometry::Sphere { radius } => (SharedShape::ball(*radius as f32), at),
+                    urdf_rs::Geometry::Mesh { .. } => continue,
+                };
+                shapes.push((index, shape, local));
+            }
+        }
+        let mut pairs = Vec::new();
+        for a in 0..shapes.len() {
+            for b in a + 1..shapes.len() {
+                if model.moving_joints_between(shapes[a].0, shapes[b].0) > skip_neighbours {
+                    pairs.push((a, b));
+                }
+            }
+        }
+        let obstacles = obstacles
+            .iter()
+            .map(|o| match *o {
+                ObstacleShape::Ball(c, r) => (
+                    SharedShape::ball(r as f32),
+                    Isometry3::translation(c[0], c[1], c[2]),
+                ),
+                ObstacleShape::Cuboid(c, h) => (
+                    SharedShape::cuboid(h[0] as f32, h[1] as f32, h[2] as f32),
+                    Isometry3::translation(c[0], c[1], c[2]),
+                ),
+            })
+            .collect();
+        Self {
+            shapes,
+            pairs,
+            obstacles,
+        }
+    }
+
+    /// Collision shapes found.
+    pub fn shape_count(&self) -> usize {
+        self.shapes.len()
+    }
+
+    /// (smallest distance to an obstacle, smallest distance between watched links), m, at the
+    /// given link poses (indexed like the model's links); infinite where there is nothing.
+    pub fn distances(&self, link_poses: &[Isometry3<f64>]) -> (f64, f64) {
+        let world: Vec<Pose> = self
+            .shapes
+            .iter()
+            .map(|(l, _, local)| pose(&(link_poses[*l] * local)))
+            .collect();
+        let mut obstacle = f64::INFINITY;
+        for (k, (_, s, _)) in self.shapes.iter().enumerate() {
+            for (o, at) in &self.obstacles {
+                obstacle = obstacle.min(signed_distance(&world[k], s, &pose(at), o));
+            }
+        }
+        let mut own = f64::INFINITY;
+        for &(a, b) in &self.pairs {
+            own = own.min(signed_distance(
+                &world[a],
+                &self.shapes[a].1,
+                &world[b],
+                &self.shapes[b].1,
+            ));
+        }
+        (obstacle, own)
+    }
+}

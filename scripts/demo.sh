@@ -1,19 +1,24 @@
 #!/usr/bin/env bash
-# The main job on the embedded default: the correspondence between the project's human skeleton
-# and the Unitree H1 at rest (the paper's Figure 1 pair); the default human walk (DeepMimic,
-# downloaded once) calibrated and retargeted to H1; then a short PPO training run on the H1 walking
-# task through a local server that the client starts itself.
+# The main job on the embedded default: first the shipped walking policy (models/h1_walk) plays
+# the pinned evaluation (metrics and a GIF of H1 walking with the person); then the correspondence
+# between the project's human skeleton and the Unitree H1 at rest (the paper's Figure 1 pair); the
+# default human walk (DeepMimic, downloaded once) calibrated and retargeted to H1; then a short PPO
+# training run on the H1 walking task through a local server that the client starts itself.
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 cd "$KINECORR_ROOT"
 kinecorr_fetch_motion >/dev/null
 cargo build --locked --release -p kinecorr
 kinecorr="$CARGO_TARGET_DIR/release/kinecorr"
-"$kinecorr" match --expert configs/robots/human24.urdf --learner configs/robots/h1.urdf --config configs/correspondence.toml
-echo
+venv="$(kinecorr_venv venv-test tests/requirements.txt)"
 out="$KINECORR_CACHE/out"
 mkdir -p "$out"
+echo "The shipped walking policy (models/h1_walk), 16 starts at evenly spaced phases, 20 s each:"
+KINECORR_BIN="$kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py" "$venv/bin/python" training/play.py \
+    models/h1_walk/model.pt --out "$out/shipped"
+echo
+"$kinecorr" match --expert configs/robots/human24.urdf --learner configs/robots/h1.urdf --config configs/correspondence.toml
+echo
 "$kinecorr" retarget --config configs/retarget.toml --robot configs/robots/h1.urdf --duration 20 --out "$out/h1_walk.json"
 echo
-venv="$(kinecorr_venv venv-test tests/requirements.txt)"
 KINECORR_BIN="$kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py" "$venv/bin/python" training/train.py \
     --config configs/train.toml --log-dir "$out/train" "$@"

@@ -1,5 +1,6 @@
 """Training curves from rsl-rl's TensorBoard logs: mean return, episode length, each reward
-term's value and the policy's action std against the iteration, one PNG.
+term's value and the policy's action std against the iteration, one PNG; and (`progress`) the
+episode length against env-steps and against wall time.
 
 Usage: curves.py LOG_DIR [OUT.png]   (default OUT: LOG_DIR/curves.png)
 """
@@ -14,18 +15,40 @@ import matplotlib.pyplot as plt  # noqa: E402
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator  # noqa: E402
 
 
-def scalars(log_dir) -> dict[str, tuple[list[int], list[float]]]:
-    """Every scalar series in the event files under `log_dir` (resumed runs append)."""
-    out: dict[str, tuple[list[int], list[float]]] = {}
+def scalars(log_dir, wall: bool = False) -> dict[str, tuple[list, list[float]]]:
+    """Every scalar series in the event files under `log_dir` (resumed runs append), by
+    iteration, or by (iteration, wall time) with `wall`."""
+    out: dict[str, tuple[list, list[float]]] = {}
     for events in sorted(pathlib.Path(log_dir).glob("events.out.tfevents.*")):
         acc = EventAccumulator(str(events), size_guidance={"scalars": 0})
         acc.Reload()
         for tag in acc.Tags()["scalars"]:
             steps, values = out.setdefault(tag, ([], []))
             for e in acc.Scalars(tag):
-                steps.append(e.step)
+                steps.append((e.step, e.wall_time) if wall else e.step)
                 values.append(e.value)
     return out
+
+
+def progress(log_dir, out_png, steps_per_iteration: int, control_dt: float = 0.02) -> bool:
+    """Mean episode length (s, with exploration noise) against env-steps and against wall time."""
+    s = scalars(log_dir, wall=True)
+    if "Train/mean_episode_length" not in s:
+        return False
+    x, y = s["Train/mean_episode_length"]
+    t0 = min(w for _, w in x)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
+    axes[0].plot([i * steps_per_iteration / 1e6 for i, _ in x], [v * control_dt for v in y], color="tab:green")
+    axes[0].set_xlabel("env-steps (millions)")
+    axes[1].plot([(w - t0) / 60 for _, w in x], [v * control_dt for v in y], color="tab:green")
+    axes[1].set_xlabel("wall time (minutes)")
+    for ax in axes:
+        ax.set_ylabel("mean episode length (s)")
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(out_png, dpi=90)
+    plt.close(fig)
+    return True
 
 
 def plot(log_dir, out_png, control_dt: float = 0.02) -> bool:

@@ -347,6 +347,8 @@ impl Service {
     }
 
     /// The session for a request, refreshing its lease; or the error reply.
+    // The error is the reply itself, sent at once: boxing it would only add an allocation.
+    #[allow(clippy::result_large_err)]
     fn session(&mut self, id: u64, client: u64) -> Result<&mut Session, Reply> {
         match self.sessions.get_mut(&id) {
             None => Err(error(

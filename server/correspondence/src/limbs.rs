@@ -334,7 +334,7 @@ fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
             .windows(2)
             .map(|w| bone(w[0], w[1]))
             .sum();
-        repose(&t, &mut pos, plan.pelvis, leg, |v| {
+        repose(t, &mut pos, plan.pelvis, leg, |v| {
             (v.norm() > LONG_LEG_BONE * arc).then(|| -Vector3::z())
         });
     }
@@ -351,7 +351,7 @@ fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
     // Arms outward, except short bones and bones pointing up.
     for (arm, s) in plan.arms.iter().zip(SIDES) {
         let out = Vector3::new(0.0, s, 0.0);
-        repose(&t, &mut pos, plan.shoulders, arm, |v| {
+        repose(t, &mut pos, plan.shoulders, arm, |v| {
             let n = v.norm();
             let up = (v.z / n).clamp(-1.0, 1.0).acos().to_degrees();
             (n >= ARM_BONE_MIN * body_scale && up >= ARM_UP_CONE_DEG).then_some(out)

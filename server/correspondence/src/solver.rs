@@ -547,7 +547,7 @@ impl Solver {
             .extend((0..nc).filter(|&c| self.owner[c] == UNMATCHED));
         self.fill_scores(aff);
         for _ in 0..100 {
-            if !self.sweep(aff) && !(self.config.deep_moves && self.compound_sweep(aff)) {
+            if !(self.sweep(aff) || self.config.deep_moves && self.compound_sweep(aff)) {
                 break;
             }
         }

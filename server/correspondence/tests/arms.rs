@@ -38,6 +38,7 @@ fn named(panda: &Embodiment, ur: &Embodiment, qp: &[f64], qu: &[f64]) -> Vec<(St
 }
 
 #[test]
+#[allow(clippy::approx_constant)] // the home poses as published (arms.md)
 fn panda_to_ur10e_pairs_each_part_with_its_counterpart_at_any_pose() {
     let (panda, ur) = (arm("panda.urdf"), arm("ur10e.urdf"));
     // The hand behind the massless flange frame is a node; the fingers hang from it.

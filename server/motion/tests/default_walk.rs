@@ -124,7 +124,8 @@ fn calibration_matches_limbs_to_limbs_of_the_same_side() {
         );
         assert_eq!(of(&format!("{side}_elbow")), format!("{side}_elbow_joint"));
         // H1's arm ends at the elbow and it has no head: nothing is forced onto them.
-        for part in ["wrist"] {
+        {
+            let part = "wrist";
             let h = format!("{side}_{part}");
             assert!(pairs.iter().all(|p| p.0 != h), "{h} stays unmatched");
         }

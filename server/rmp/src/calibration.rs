@@ -44,6 +44,8 @@ pub struct CalibrationConfig {
 }
 
 impl Default for CalibrationConfig {
+    // The home poses as published (arms.md), not the constants they approximate.
+    #[allow(clippy::approx_constant)]
     fn default() -> Self {
         Self {
             scale: ScaleRule::Reach,

@@ -206,7 +206,7 @@ pub fn run_ik(follower: &mut Follower, leader: &[Vec<f64>], meter: &mut Meter) -
         trace.clamped += usize::from(clamped);
         follower.q.copy_from_slice(&q);
         trace.d_c.push(follower.d_c());
-        meter.record(&mut trace, &q, &qd, &follower.expert_poses().to_vec());
+        meter.record(&mut trace, &q, &qd, follower.expert_poses());
     }
     trace
 }

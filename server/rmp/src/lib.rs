@@ -15,9 +15,9 @@
 //! - [`calibration`]: scale, placement and X* of an arm pair.
 //! - [`follower`]: the tree of a pair, integrated at the control rate.
 //! - [`ik`]: the damped-least-squares baseline.
-//! - [`episode`]: a leader trajectory played through a follower, measured.
+//! - [`episode`]: leader trajectories played through a follower, measured.
 //! - [`scripted`]: the scripted leader.
-//! - [`config`]: `configs/teleop.toml`.
+//! - [`config`]: the teleoperation config file, `configs/teleop.toml` in the repository.
 
 #![warn(missing_docs)]
 

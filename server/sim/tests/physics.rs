@@ -202,12 +202,14 @@ fn a_saturating_spring_target_is_clamped_like_the_motor() {
     let knee = model.joint_index("left_knee_joint").unwrap();
     let k = model.joints()[knee].q_offset;
     let velocity = |pd: kinecorr_sim::PdModel, scale: f64| {
-        let mut cfg = PhysicsConfig::default();
-        cfg.dt = 0.02;
-        cfg.decimation = 1;
-        cfg.substeps = 2;
-        cfg.pd = pd;
-        cfg.torque_limit_scale = scale;
+        let cfg = PhysicsConfig {
+            dt: 0.02,
+            decimation: 1,
+            substeps: 2,
+            pd,
+            torque_limit_scale: scale,
+            ..PhysicsConfig::default()
+        };
         let mut w = RobotWorld::new(&model, &urdf, &cfg, &init).unwrap();
         let mut target = init.q.clone();
         target[k] += 1.5;

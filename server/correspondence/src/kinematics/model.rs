@@ -256,20 +256,23 @@ impl KinematicModel {
     }
 }
 
+/// A joint as given to the builder: name, kind, parent and child link names, origin, limits.
+type JointSpec = (
+    String,
+    JointKind,
+    String,
+    String,
+    Isometry3<f64>,
+    Option<JointLimits>,
+);
+
 /// Collects links and joints, then checks that they form one tree ([`ModelBuilder::build`]).
 #[derive(Clone, Debug)]
 #[must_use]
 pub struct ModelBuilder {
     name: String,
     links: Vec<(String, f64)>,
-    joints: Vec<(
-        String,
-        JointKind,
-        String,
-        String,
-        Isometry3<f64>,
-        Option<JointLimits>,
-    )>,
+    joints: Vec<JointSpec>,
 }
 
 impl ModelBuilder {

@@ -25,4 +25,4 @@ def test_the_shipped_policy_fits_the_task_and_walks_ten_seconds(kinecorr_bin, mo
     # It walks with the reference, not in place.
     assert m["distance_m"] > 0.8 * m["reference_distance_m"] > 2.0, m
     shipped = json.loads((MODEL / "metrics.json").read_text())
-    assert shipped["seconds_walked_median"] >= 10.0 and (MODEL / "policy.onnx").stat().st_size > 10_000
+    assert shipped["seconds_walked_median"] >= 10.0 and (MODEL / "policy.onnx").exists() and (MODEL / "policy.onnx.data").stat().st_size > 100_000

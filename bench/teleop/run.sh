@@ -26,3 +26,5 @@ for motion in reach circle pick_place overreach; do
     done
 done
 python3 bench/teleop/report.py "$out"
+venv="$(kinecorr_venv venv-test tests/requirements.txt)"
+"$venv/bin/python" scripts/draw_teleop.py "$out/pick_place-rmp.json" "$out" >/dev/null && echo "pictures: $out/teleop.gif, $out/teleop.png"

@@ -84,6 +84,23 @@ struct Report {
     /// The same per cycle.
     urdf_obstacle_distance: Vec<f64>,
     urdf_self_distance: Vec<f64>,
+    /// Both arms' graph nodes at 25 Hz, for pictures (`scripts/draw_teleop.py`).
+    frames: Frames,
+}
+
+/// Node positions of both arms over time (the leader's placed in the follower's world).
+#[derive(Serialize, Default)]
+struct Frames {
+    rate_hz: f64,
+    leader_edges: Vec<[usize; 2]>,
+    follower_edges: Vec<[usize; 2]>,
+    /// X*: (leader node, follower node).
+    pairs: Vec<(usize, usize)>,
+    leader: Vec<Vec<[f64; 3]>>,
+    follower: Vec<Vec<[f64; 3]>>,
+    /// The home anchor added to each leader node (subtract it to draw the leader's own shape).
+    leader_anchor: Vec<[f64; 3]>,
+    obstacles: Vec<Obstacle>,
 }
 
 enum Law {
@@ -137,6 +154,21 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
         &shapes,
     );
     let (mut urdf_obstacle, mut urdf_self) = (Vec::new(), Vec::new());
+    let mut frames = Frames {
+        rate_hz: 25.0,
+        leader_edges: follower.calibration.leader.topology().edges.clone(),
+        follower_edges: follower.calibration.follower.topology().edges.clone(),
+        pairs: follower.calibration.correspondence().pairs.clone(),
+        obstacles: cfg.obstacle.clone(),
+        leader_anchor: follower
+            .calibration
+            .anchor
+            .iter()
+            .map(|a| [a.x, a.y, a.z])
+            .collect(),
+        ..Frames::default()
+    };
+    let frame_every = ((cfg.control.rate_hz / frames.rate_hz).round() as u64).max(1);
     let mut law = match args.follower.as_str() {
         "rmp" => Law::Rmp,
         "ik" => {
@@ -335,6 +367,20 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
             let (o, own) = clearance.distances(follower.link_poses());
             urdf_obstacle.push(o);
             urdf_self.push(own);
+            if cycle % frame_every == 1 || frame_every == 1 {
+                let xyz = |p: &nalgebra::Isometry3<f64>| {
+                    let v = p.translation.vector;
+                    [v.x, v.y, v.z]
+                };
+                frames
+                    .leader
+                    .push(follower.expert_poses().iter().map(xyz).collect());
+                let node_links = follower.calibration.follower.node_links().to_vec();
+                let poses = follower.link_poses();
+                frames
+                    .follower
+                    .push(node_links.iter().map(|&l| xyz(&poses[l])).collect());
+            }
         }
         let next = start + period * (cycle as u32);
         if let Some(wait) = next.checked_duration_since(Instant::now()) {
@@ -372,6 +418,7 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
             trace,
             urdf_obstacle_distance: urdf_obstacle,
             urdf_self_distance: urdf_self,
+            frames,
         };
         std::fs::write(path, serde_json::to_string(&report)?)
             .with_context(|| format!("writing {}", path.display()))?;

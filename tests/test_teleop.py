@@ -1,7 +1,7 @@
 """`kinecorr teleop` end to end over Zenoh on loopback: a leader published from Python is
 followed (the follower's state read back), every bad leader input is a clear status that never
 moves the follower, a silent leader makes it hold still, and the scripted leader's run keeps the
-limits and clears the obstacle (its report)."""
+limits and clears the obstacle, with commands a simulated UR10e tracks (its report)."""
 
 import json
 import subprocess
@@ -83,7 +83,7 @@ def test_a_python_leader_is_followed_and_bad_input_never_moves_the_follower(tele
 
 def test_the_scripted_leader_keeps_limits_and_clears_the_obstacle(kinecorr_bin, tmp_path):
     port = free_port()
-    out = subprocess.run([kinecorr_bin, "teleop", "--leader", "scripted:pick_place", "--listen", f"tcp/127.0.0.1:{port}", "--report", str(tmp_path / "r.json")],
+    out = subprocess.run([kinecorr_bin, "teleop", "--leader", "scripted:pick_place", "--simulate", "--listen", f"tcp/127.0.0.1:{port}", "--report", str(tmp_path / "r.json")],
                          cwd=tmp_path, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr[-2000:]
     r = json.loads((tmp_path / "r.json").read_text())
@@ -94,6 +94,9 @@ def test_the_scripted_leader_keeps_limits_and_clears_the_obstacle(kinecorr_bin, 
     # Measured with the URDF's own collision shapes, not the RMPs' spheres.
     assert r["urdf_obstacle_distance_min"] > 0 and r["urdf_self_distance_min"] > 0, r["urdf_obstacle_distance_min"]
     assert r["trace"]["tool_error"][-1] < 0.05, "the follower rejoins the leader at home"
+    # A simulated UR10e (rapier, fixed base, PD on the commands) tracks them: the commands are
+    # trackable by a real arm model, not only by the integrator.
+    assert r["sim_tracking_error_max"] < 0.1 and r["sim_tracking_error_mean"] < 0.03, (r["sim_tracking_error_max"], r["sim_tracking_error_mean"])
 
 
 def test_bad_teleop_arguments_are_clear_errors(run, tmp_path):

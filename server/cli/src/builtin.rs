@@ -49,6 +49,12 @@ pub const TELEOP: Builtin = Builtin {
     text: include_str!("../../../configs/teleop.toml"),
 };
 
+/// `configs/ur10e_sim.toml`.
+pub const UR10E_SIM: Builtin = Builtin {
+    name: "configs/ur10e_sim.toml (built in)",
+    text: include_str!("../../../configs/ur10e_sim.toml"),
+};
+
 /// `configs/robots/panda.urdf`.
 pub const PANDA: Builtin = Builtin {
     name: "configs/robots/panda.urdf (built in)",

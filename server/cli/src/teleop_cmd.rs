@@ -54,6 +54,13 @@ pub struct TeleopArgs {
     /// Write cycle timings and tracking figures (JSON) here when stopping.
     #[arg(long)]
     report: Option<PathBuf>,
+    /// Also drive a simulated follower: a fixed-base rapier multibody tracking the commands
+    /// with PD (its tracking error goes in the report).
+    #[arg(long)]
+    simulate: bool,
+    /// Physics of the simulated follower [default: the built-in configs/ur10e_sim.toml].
+    #[arg(long)]
+    sim_config: Option<PathBuf>,
     /// Turn Zenoh multicast scouting and gossip on (off by default: loopback only).
     #[arg(long)]
     scouting: bool,
@@ -86,6 +93,11 @@ struct Report {
     urdf_self_distance: Vec<f64>,
     /// Both arms' graph nodes at 25 Hz, for pictures (`scripts/draw_teleop.py`).
     frames: Frames,
+    /// With `--simulate`: the largest joint error of the simulated arm against the commands
+    /// per cycle (rad), and its maximum and mean over the run.
+    sim_tracking_error: Vec<f64>,
+    sim_tracking_error_max: Option<f64>,
+    sim_tracking_error_mean: Option<f64>,
 }
 
 /// Node positions of both arms over time (the leader's placed in the follower's world).
@@ -154,6 +166,21 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
         &shapes,
     );
     let (mut urdf_obstacle, mut urdf_self) = (Vec::new(), Vec::new());
+    let mut sim = if args.simulate {
+        let (text, origin) =
+            crate::builtin::read(args.sim_config.as_deref(), &crate::builtin::UR10E_SIM)?;
+        let physics: kinecorr_sim::PhysicsConfig =
+            toml::from_str(&text).map_err(|e| anyhow!("{origin}: {}", e.to_string().trim_end()))?;
+        physics.validate().with_context(|| origin.clone())?;
+        let mut init = follower_model.zero_configuration();
+        init.q.copy_from_slice(&follower.q);
+        let world = kinecorr_sim::RobotWorld::new(&follower_model, &follower_urdf, &physics, &init)
+            .with_context(|| format!("building the simulated follower from {origin}"))?;
+        Some(world)
+    } else {
+        None
+    };
+    let mut sim_error = Vec::new();
     let mut frames = Frames {
         rate_hz: 25.0,
         leader_edges: follower.calibration.leader.topology().edges.clone(),
@@ -353,6 +380,18 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
             .map_err(|e| anyhow!("{e}"))?;
         let elapsed = t0.elapsed();
         cycle_us.push(elapsed.as_secs_f64() * 1e6);
+        // The plant, outside the timed cycle: the simulated arm tracks the commands.
+        if let Some(world) = sim.as_mut() {
+            world.set_targets(&follower.q);
+            world.step();
+            let q = world.state().config.q;
+            sim_error.push(
+                q.iter()
+                    .zip(&follower.q)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max),
+            );
+        }
         if elapsed > period {
             overruns += 1;
         }
@@ -419,6 +458,11 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
             urdf_obstacle_distance: urdf_obstacle,
             urdf_self_distance: urdf_self,
             frames,
+            sim_tracking_error_max: (!sim_error.is_empty())
+                .then(|| sim_error.iter().copied().fold(0.0, f64::max)),
+            sim_tracking_error_mean: (!sim_error.is_empty())
+                .then(|| sim_error.iter().sum::<f64>() / sim_error.len() as f64),
+            sim_tracking_error: sim_error,
         };
         std::fs::write(path, serde_json::to_string(&report)?)
             .with_context(|| format!("writing {}", path.display()))?;

@@ -152,7 +152,8 @@ impl RobotWorld {
                     unsupported(format!("link {:?} is not in the URDF given", link.name))
                 })?;
             let has_shape = !urdf.collision.is_empty();
-            if link.mass <= 0.0 && !has_shape {
+            let fixed_root = config.fixed_base && l == model.root();
+            if link.mass <= 0.0 && !has_shape && !fixed_root {
                 continue; // a massless frame (sensor, helper): nothing to simulate
             }
             let inertial = &urdf.inertial;

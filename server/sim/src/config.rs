@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
-/// PD gains for the joints whose name contains `pattern` (the first matching entry wins).
+/// PD gains for the joints whose name contains `pattern` (the longest matching pattern wins).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Gains {

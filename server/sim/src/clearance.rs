@@ -39,6 +39,32 @@ fn pose(p: &Isometry3<f64>) -> Pose {
     )
 }
 
+/// A URDF collision primitive as a parry shape and its pose in the link frame (parry's
+/// cylinders run along Y, URDF's along Z); `None` for a mesh. The simulation's colliders and
+/// the clearance measurement share it.
+pub(crate) fn urdf_shape(c: &urdf_rs::Collision) -> Option<(SharedShape, Isometry3<f64>)> {
+    let at = crate::robot_world::urdf_pose(&c.origin);
+    Some(match &c.geometry {
+        urdf_rs::Geometry::Box { size } => {
+            let [x, y, z] = size.0;
+            (
+                SharedShape::cuboid(x as f32 / 2.0, y as f32 / 2.0, z as f32 / 2.0),
+                at,
+            )
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => (
+            SharedShape::cylinder(*length as f32 / 2.0, *radius as f32),
+            at * UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::FRAC_PI_2),
+        ),
+        urdf_rs::Geometry::Capsule { radius, length } => (
+            SharedShape::capsule_z(*length as f32 / 2.0, *radius as f32),
+            at,
+        ),
+        urdf_rs::Geometry::Sphere { radius } => (SharedShape::ball(*radius as f32), at),
+        urdf_rs::Geometry::Mesh { .. } => return None,
+    })
+}
+
 fn signed_distance(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> f64 {
     let d = query::distance(p1, s1.as_ref(), p2, s2.as_ref())
         .map(|d| d.distance as f64)
@@ -68,37 +94,9 @@ impl Clearance {
                 continue;
             };
             for c in &link.collision {
-                let [x, y, z] = c.origin.xyz.0;
-                let [r, p, w] = c.origin.rpy.0;
-                let at = Isometry3::from_parts(
-                    Vector3::new(x, y, z).into(),
-                    UnitQuaternion::from_euler_angles(r, p, w),
-                );
-                let (shape, local) = match &c.geometry {
-                    urdf_rs::Geometry::Box { size } => (
-                        SharedShape::cuboid(
-                            size[0] as f32 / 2.0,
-                            size[1] as f32 / 2.0,
-                            size[2] as f32 / 2.0,
-                        ),
-                        at,
-                    ),
-                    // parry's cylinders run along Y, URDF's along Z.
-                    urdf_rs::Geometry::Cylinder { radius, length } => (
-                        SharedShape::cylinder(*length as f32 / 2.0, *radius as f32),
-                        at * UnitQuaternion::from_axis_angle(
-                            &Vector3::x_axis(),
-                            std::f64::consts::FRAC_PI_2,
-                        ),
-                    ),
-                    urdf_rs::Geometry::Capsule { radius, length } => (
-                        SharedShape::capsule_z(*length as f32 / 2.0, *radius as f32),
-                        at,
-                    ),
-                    urdf_rs::Geometry::Sphere { radius } => (SharedShape::ball(*radius as f32), at),
-                    urdf_rs::Geometry::Mesh { .. } => continue,
-                };
-                shapes.push((index, shape, local));
+                if let Some((shape, local)) = urdf_shape(c) {
+                    shapes.push((index, shape, local));
+                }
             }
         }
         let mut pairs = Vec::new();

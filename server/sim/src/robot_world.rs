@@ -75,7 +75,7 @@ fn isometry(p: &Pose) -> Isometry3<f64> {
     )
 }
 
-fn urdf_pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+pub(crate) fn urdf_pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let [x, y, z] = p.xyz.0;
     let [r, pi, ya] = p.rpy.0;
     Isometry3::from_parts(
@@ -196,32 +196,10 @@ impl RobotWorld {
                 (false, false) => Group::NONE,
             };
             for c in urdf.collision.iter().filter(|_| filter != Group::NONE) {
-                let at = urdf_pose(&c.origin);
-                let (shape, local) = match &c.geometry {
-                    urdf_rs::Geometry::Box { size } => {
-                        let [x, y, z] = size.0;
-                        (
-                            ColliderBuilder::cuboid(x as f32 / 2.0, y as f32 / 2.0, z as f32 / 2.0),
-                            at,
-                        )
-                    }
-                    // rapier's cylinders run along Y, URDF's along Z.
-                    urdf_rs::Geometry::Cylinder { radius, length } => (
-                        ColliderBuilder::cylinder(*length as f32 / 2.0, *radius as f32),
-                        at * UnitQuaternion::from_axis_angle(
-                            &Vector3::x_axis(),
-                            std::f64::consts::FRAC_PI_2,
-                        ),
-                    ),
-                    urdf_rs::Geometry::Capsule { radius, length } => (
-                        ColliderBuilder::capsule_z(*length as f32 / 2.0, *radius as f32),
-                        at,
-                    ),
-                    urdf_rs::Geometry::Sphere { radius } => {
-                        (ColliderBuilder::ball(*radius as f32), at)
-                    }
-                    urdf_rs::Geometry::Mesh { .. } => continue, // meshes are not simulated; primitives only
+                let Some((shape, local)) = crate::clearance::urdf_shape(c) else {
+                    continue; // meshes are not simulated; primitives only
                 };
+                let shape = ColliderBuilder::new(shape);
                 let collider = shape
                     .position(pose(&local))
                     .density(0.0)

@@ -109,3 +109,10 @@ def test_bad_teleop_arguments_are_clear_errors(run, tmp_path):
     bad.write_text('follower = "builtin:kuka"\n')
     out = run("teleop", "--config", str(bad))
     assert out.returncode == 1 and "no built-in robot" in out.stderr
+    bad.write_text(f'follower = "{tmp_path / "missing.urdf"}"\n')
+    out = run("teleop", "--config", str(bad))
+    assert out.returncode == 1 and "missing.urdf" in out.stderr
+    # A robot whose graph is not an arm (H1, with its home pose of the right length).
+    bad.write_text('follower = "builtin:h1"\n[calibration]\nfollower_home = [' + ", ".join(["0.0"] * 19) + "]\n")
+    out = run("teleop", "--config", str(bad))
+    assert out.returncode == 1 and "not a serial arm" in out.stderr, out.stderr

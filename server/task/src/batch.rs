@@ -136,7 +136,9 @@ impl BatchEnv {
             matched_expert.len(),
             config.reference_lookahead.len(),
         );
+        let weights = TERMS.map(|name| config.reward.weights.get(name).copied().unwrap_or(0.0));
         let shared = Arc::new(Shared {
+            weights,
             config,
             reference,
             model,

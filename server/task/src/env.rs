@@ -38,6 +38,8 @@ pub struct Shared {
     pub standing: Vec<f64>,
     /// Expert nodes that X* matches, in pair order.
     pub matched_expert: Vec<usize>,
+    /// `reward.weights` resolved once, in the order of [`TERMS`] (0 for terms left out).
+    pub weights: [f64; TERMS.len()],
 }
 
 /// Why an episode ended early (the wire carries it as the discriminant).
@@ -330,11 +332,7 @@ impl Env {
             reward::torque(&self.torques),
             reward::joint_limit(&self.state.config.q, &self.limits),
         ];
-        let reward = TERMS
-            .iter()
-            .zip(&terms)
-            .map(|(name, v)| cfg.reward.weights.get(*name).copied().unwrap_or(0.0) * v)
-            .sum();
+        let reward = shared.weights.iter().zip(&terms).map(|(w, v)| w * v).sum();
         self.last_action.copy_from_slice(action);
         let base = &self.state.config.base;
         let up = base.rotation * Vector3::z();

@@ -28,10 +28,10 @@ import numpy as np
 import tomli_w
 import torch
 
+import common
 import curves
-import train
 
-sys.path.insert(0, str(train.ROOT / "scripts"))
+sys.path.insert(0, str(common.ROOT / "scripts"))
 import draw  # noqa: E402
 from kinecorr_client import protocol  # noqa: E402
 
@@ -45,7 +45,7 @@ def config_for(checkpoint, config=None) -> dict:
         return json.loads(saved.read_text())
     if str(config).endswith(".json"):
         return json.loads(pathlib.Path(config).read_text())
-    return train.load_config(config)
+    return common.load_config(config)
 
 
 def matched_error(ins: dict) -> np.ndarray:
@@ -68,14 +68,14 @@ def evaluation_config(c: dict, reference: bool = False) -> dict:
 def evaluate(checkpoint, c: dict, num_envs: int = 16, seconds: float | None = None, seed: int = 1000, endpoint=None) -> dict:
     """Plays `checkpoint` (None: the reference's own targets, zero residual) with the pinned
     evaluation; returns the metrics and env 0's rollout (for the GIF)."""
-    env = train.make_env(evaluation_config(c, reference=checkpoint is None), num_envs=num_envs, seed=seed, endpoint=endpoint)
+    env = common.make_env(evaluation_config(c, reference=checkpoint is None), num_envs=num_envs, seed=seed, endpoint=endpoint)
     try:
         if checkpoint is None:
             zeros = torch.zeros(num_envs, env.num_actions)
             policy = lambda obs: zeros  # noqa: E731
         else:
-            runner = train.make_runner(env, c)
-            train.load_checkpoint(runner, checkpoint)
+            runner = common.make_runner(env, c)
+            common.load_checkpoint(runner, checkpoint)
             policy = runner.get_inference_policy(device=c["runner"]["device"])
         vec, dt = env.vec, env.vec.control_dt
         horizon = env.max_episode_length if seconds is None else min(env.max_episode_length, round(seconds / dt))
@@ -186,7 +186,7 @@ def main() -> None:
     if args.envs < 1:
         raise SystemExit(f"--envs {args.envs}: expected at least 1")
     if args.reference:
-        c = config_for(None, args.config or train.ROOT / "configs/train_walk.toml")
+        c = config_for(None, args.config or common.ROOT / "configs/train_walk.toml")
         if args.out is None:
             raise SystemExit("--reference needs --out")
     else:

@@ -15,6 +15,7 @@ import argparse
 
 import numpy as np
 
+import common  # noqa: F401  (puts client_py on the path)
 from kinecorr_client import protocol
 from kinecorr_client.envs import RemoteVecEnv
 

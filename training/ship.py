@@ -15,15 +15,15 @@ import shutil
 
 import torch
 
+import common
 import curves
 import play
-import train
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("checkpoint")
-    ap.add_argument("--out", default=str(train.ROOT / "models/h1_walk"))
+    ap.add_argument("--out", default=str(common.ROOT / "models/h1_walk"))
     ap.add_argument("--commit", default="", help="the commit the run trained at")
     args = ap.parse_args()
     ckpt = pathlib.Path(args.checkpoint)
@@ -37,10 +37,10 @@ def main() -> None:
     shutil.copy(ckpt, out / "model.pt")
     state = torch.load(ckpt, map_location="cpu", weights_only=False)
     (out / "train_config.json").write_text(json.dumps(c, indent=1))
-    env = train.make_env(c, num_envs=1)
+    env = common.make_env(c, num_envs=1)
     try:
-        runner = train.make_runner(env, c)
-        train.load_checkpoint(runner, out / "model.pt")
+        runner = common.make_runner(env, c)
+        common.load_checkpoint(runner, out / "model.pt")
         runner.export_policy_to_onnx(str(out))
     finally:
         env.close()
@@ -52,7 +52,7 @@ def main() -> None:
     m["env_steps"] = m["iteration"] * steps_per_iteration
     m["commit"] = args.commit
     (out / "metrics.json").write_text(json.dumps(m, indent=1))
-    gif_dir = train.DEFAULT_OUT / "shipped"
+    gif_dir = common.DEFAULT_OUT / "shipped"
     gif_dir.mkdir(parents=True, exist_ok=True)
     play.write_gif(result["rollout"], gif_dir / "rollout.gif")
     logs = ckpt.parent

@@ -20,6 +20,7 @@ import tomllib
 import tomli_w
 import torch
 
+import common
 import play
 import train
 from kinecorr_client import LocalServer
@@ -78,14 +79,14 @@ def table(rows: list[dict]) -> str:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--sweep", default=str(train.ROOT / "configs/sweep.toml"))
-    ap.add_argument("--out", default=str(train.DEFAULT_OUT / "sweep"))
+    ap.add_argument("--sweep", default=str(common.ROOT / "configs/sweep.toml"))
+    ap.add_argument("--out", default=str(common.DEFAULT_OUT / "sweep"))
     ap.add_argument("--iterations", type=int, help="overrides the sweep file's")
     ap.add_argument("--num-envs", type=int, help="overrides the base config's")
     ap.add_argument("--endpoint", help="a running server (default: one local server for the sweep)")
     args = ap.parse_args()
     s = load_sweep(args.sweep)
-    base = train.load_config(train.ROOT / s["train_config"])
+    base = common.load_config(common.ROOT / s["train_config"])
     base["runner"]["max_iterations"] = args.iterations or s["iterations"]
     if args.num_envs:
         base["env"]["num_envs"] = args.num_envs
@@ -97,7 +98,7 @@ def main() -> None:
     torch.set_num_threads(1)
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    server = None if args.endpoint else LocalServer("--config", str(train.TASK_CONFIG))
+    server = None if args.endpoint else LocalServer("--config", str(common.TASK_CONFIG))
     endpoint = args.endpoint or server.endpoint
     rows = []
     try:

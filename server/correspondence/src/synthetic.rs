@@ -1,5 +1,6 @@
-//! Synthetic embodiment graphs for tests and benchmarks: random geometric trees with a known
-//! structure, so a matcher's answer can be checked against the truth.
+//! Synthetic inputs for tests and benchmarks: random geometric trees with a known structure, so
+//! a matcher's answer can be checked against the truth, and random mutations of a text file, so
+//! a parser can be fuzzed from a real file.
 
 use std::ops::Range;
 use std::sync::Arc;
@@ -46,4 +47,99 @@ pub fn permutation(rng: &mut impl Rng, n: usize) -> Vec<usize> {
         p.swap(i, rng.random_range(0..=i));
     }
     p
+}
+
+/// One random mutation of `text`, for fuzzing parsers: truncated, a few bytes changed, a line
+/// deleted or repeated, or a number replaced by an extreme (1e308, NaN, inf, 20 digits, -1, a
+/// subnormal).
+pub fn mutate_text(text: &str, rng: &mut impl Rng) -> String {
+    let mut bytes = text.as_bytes().to_vec();
+    match rng.random_range(0..5) {
+        0 => bytes.truncate(rng.random_range(0..bytes.len())),
+        1 => {
+            for _ in 0..rng.random_range(1..8) {
+                let k = rng.random_range(0..bytes.len());
+                bytes[k] = rng.random_range(0x20..0x7f);
+            }
+        }
+        2 | 3 => {
+            let lines: Vec<&str> = text.lines().collect();
+            let k = rng.random_range(0..lines.len());
+            let mut out: Vec<&str> = lines.clone();
+            if rng.random_bool(0.5) {
+                out.remove(k);
+            } else {
+                out.insert(k, lines[k]);
+            }
+            return out.join("\n");
+        }
+        _ => {
+            // A number token replaced by an extreme.
+            let extremes = [
+                "1e308",
+                "-1e308",
+                "NaN",
+                "nan",
+                "inf",
+                "-inf",
+                "99999999999999999999",
+                "-1",
+                "0",
+                "1e-320",
+            ];
+            let starts: Vec<usize> = (1..bytes.len())
+                .filter(|&i| {
+                    bytes[i].is_ascii_digit()
+                        && !bytes[i - 1].is_ascii_digit()
+                        && bytes[i - 1] != b'.'
+                })
+                .collect();
+            if starts.is_empty() {
+                return text.to_owned();
+            }
+            let s = starts[rng.random_range(0..starts.len())];
+            let mut e = s;
+            while e < bytes.len() && (bytes[e].is_ascii_digit() || b".eE-+".contains(&bytes[e])) {
+                e += 1;
+            }
+            let rep = extremes[rng.random_range(0..extremes.len())].as_bytes();
+            bytes.splice(s..e, rep.iter().copied());
+        }
+    }
+    String::from_utf8_lossy(&bytes).into_owned()
+}
+
+/// Runs `parse` on `cases` mutations of `text` drawn with `rng` ([`mutate_text`]) and returns how many it
+/// refused. Panics (for a test to fail) if a case panics, takes over 2 s, or is refused with an
+/// empty message; `check` inspects what it accepted.
+pub fn fuzz_parser<T>(
+    name: &str,
+    text: &str,
+    rng: &mut impl Rng,
+    cases: usize,
+    parse: impl Fn(&str) -> Result<T, String>,
+    check: impl Fn(&T),
+) -> usize {
+    use std::panic::{AssertUnwindSafe, catch_unwind};
+    use std::time::{Duration, Instant};
+    let mut refused = 0;
+    for case in 0..cases {
+        let input = mutate_text(text, rng);
+        let start = Instant::now();
+        let out = catch_unwind(AssertUnwindSafe(|| parse(&input)));
+        assert!(
+            start.elapsed() < Duration::from_secs(2),
+            "{name} case {case}: {:?} to parse",
+            start.elapsed()
+        );
+        match out {
+            Err(_) => panic!("{name} case {case}: the parser panicked"),
+            Ok(Ok(v)) => check(&v),
+            Ok(Err(message)) => {
+                assert!(!message.is_empty(), "{name} case {case}: an empty error");
+                refused += 1;
+            }
+        }
+    }
+    refused
 }

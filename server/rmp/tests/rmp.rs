@@ -384,3 +384,18 @@ fn config_errors_name_the_key() {
         "{e}"
     );
 }
+
+#[test]
+fn the_teleop_config_parser_refuses_or_accepts_every_mutation_without_panicking() {
+    use rand::SeedableRng;
+    let text = std::fs::read_to_string(root().join("configs/teleop.toml")).unwrap();
+    let refused = kinecorr_correspondence::synthetic::fuzz_parser(
+        "teleop.toml",
+        &text,
+        &mut rand_pcg::Pcg64::seed_from_u64(50),
+        1000,
+        |t| TeleopConfig::from_toml_str(t, "mutated").map_err(|e| e.to_string()),
+        |c| c.validate().expect("an accepted config is valid"),
+    );
+    assert!(refused > 100, "mutations are refused ({refused} of 1000)");
+}

@@ -382,3 +382,18 @@ fn spread_resets_start_env_k_of_n_at_k_over_n_of_the_cycle_every_time() {
     let random = batch(config(), n, 3);
     assert_ne!(frames(&random), expected);
 }
+
+#[test]
+fn the_task_config_parser_refuses_or_accepts_every_mutation_without_panicking() {
+    use rand::SeedableRng;
+    let text = std::fs::read_to_string(root().join("configs/h1_imitation.toml")).unwrap();
+    let refused = kinecorr_correspondence::synthetic::fuzz_parser(
+        "h1_imitation.toml",
+        &text,
+        &mut rand_pcg::Pcg64::seed_from_u64(40),
+        1000,
+        |t| TaskConfig::from_toml_str(t, "mutated").map_err(|e| e.to_string()),
+        |c| c.validate().expect("an accepted config is valid"),
+    );
+    assert!(refused > 100, "mutations are refused ({refused} of 1000)");
+}

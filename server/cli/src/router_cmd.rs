@@ -18,9 +18,17 @@ pub struct RouterArgs {
     /// Turn Zenoh multicast scouting and gossip on (off by default).
     #[arg(long)]
     scouting: bool,
+    /// Allow endpoints beyond loopback (plain TCP: unencrypted, unauthenticated).
+    #[arg(long)]
+    insecure_network: bool,
 }
 
 pub fn run(args: &RouterArgs) -> Result<()> {
+    crate::zenoh_net::check_network(
+        std::slice::from_ref(&args.listen),
+        &[],
+        args.insecure_network,
+    )?;
     let config = crate::zenoh_net::config(
         "router",
         std::slice::from_ref(&args.listen),

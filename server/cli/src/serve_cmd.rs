@@ -51,6 +51,9 @@ pub struct ServeArgs {
     /// Turn Zenoh multicast scouting and gossip on (off by default: loopback only).
     #[arg(long)]
     scouting: bool,
+    /// Allow endpoints beyond loopback (plain TCP: unencrypted, unauthenticated).
+    #[arg(long)]
+    insecure_network: bool,
 }
 
 pub fn run(args: &ServeArgs) -> Result<()> {
@@ -62,6 +65,11 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
+    crate::zenoh_net::check_network(
+        std::slice::from_ref(&args.listen),
+        &args.connect,
+        args.insecure_network,
+    )?;
     if !(args.lease_s.is_finite() && args.lease_s > 0.0) {
         bail!("--lease-s {}: expected a finite value > 0", args.lease_s);
     }

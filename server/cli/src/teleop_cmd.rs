@@ -64,6 +64,9 @@ pub struct TeleopArgs {
     /// Turn Zenoh multicast scouting and gossip on (off by default: loopback only).
     #[arg(long)]
     scouting: bool,
+    /// Allow endpoints beyond loopback (plain TCP: unencrypted, unauthenticated).
+    #[arg(long)]
+    insecure_network: bool,
 }
 
 #[derive(Serialize)]
@@ -128,6 +131,11 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 pub fn run(args: &TeleopArgs) -> Result<()> {
+    crate::zenoh_net::check_network(
+        std::slice::from_ref(&args.listen),
+        &args.connect,
+        args.insecure_network,
+    )?;
     let (text, origin) = crate::builtin::read(args.config.as_deref(), &crate::builtin::TELEOP)?;
     let cfg = TeleopConfig::from_toml_str(&text, &origin)?;
     let (leader_text, leader_origin) = crate::builtin::robot(&cfg.leader)?;

@@ -144,6 +144,7 @@ def main():
     warm = [m for s, m in rss if s > seconds / 10]
     tenth = max(1, len(warm) // 10)
     report["rss_mb_first_tenth"], report["rss_mb_last_tenth"] = float(np.mean(warm[:tenth])), float(np.mean(warm[-tenth:]))
+    report["rss_mb_per_second"] = [round(m, 2) for _, m in rss]
     if not freed:
         report["not_freed"] = why
     out = pathlib.Path(a.out)

@@ -29,15 +29,7 @@ pub fn run(args: &RouterArgs) -> Result<()> {
         &[],
         args.insecure_network,
     )?;
-    let config = crate::zenoh_net::config(
-        "router",
-        std::slice::from_ref(&args.listen),
-        &[],
-        args.scouting,
-    )?;
-    let session = zenoh::open(config)
-        .wait()
-        .map_err(|e| anyhow!("opening a Zenoh router on {}: {e}", args.listen))?;
+    let session = crate::zenoh_net::open("router", &args.listen, &[], args.scouting)?;
     let stop = Arc::new(AtomicBool::new(false));
     let flag = stop.clone();
     ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))

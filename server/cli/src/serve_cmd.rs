@@ -105,15 +105,7 @@ pub fn run(args: &ServeArgs) -> Result<()> {
     };
     let service = Service::new(assets, limits);
 
-    let config = crate::zenoh_net::config(
-        "peer",
-        std::slice::from_ref(&args.listen),
-        &args.connect,
-        args.scouting,
-    )?;
-    let session = zenoh::open(config)
-        .wait()
-        .map_err(|e| anyhow!("opening Zenoh on {}: {e}", args.listen))?;
+    let session = crate::zenoh_net::open("peer", &args.listen, &args.connect, args.scouting)?;
     let capacity = service.capacity();
     let service = Arc::new(Mutex::new(service));
     // Requests are handled in the queryable's callback, in arrival order, one at a time (the

@@ -239,15 +239,7 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
         (None, Some(m)) => Some(m.duration() + scripted::HOLD_S),
         (None, None) => None,
     };
-    let zc = crate::zenoh_net::config(
-        "peer",
-        std::slice::from_ref(&args.listen),
-        &args.connect,
-        args.scouting,
-    )?;
-    let session = zenoh::open(zc)
-        .wait()
-        .map_err(|e| anyhow!("opening Zenoh on {}: {e}", args.listen))?;
+    let session = crate::zenoh_net::open("peer", &args.listen, &args.connect, args.scouting)?;
     let subscriber = session
         .declare_subscriber(leader_key(&args.name))
         .wait()

@@ -70,6 +70,20 @@ pub fn config(
     Ok(c)
 }
 
+/// Opens a Zenoh session in `mode` on `listen` (see [`config`]); the error names the endpoint.
+pub fn open(
+    mode: &str,
+    listen: &str,
+    connect: &[String],
+    scouting: bool,
+) -> Result<zenoh::Session> {
+    use zenoh::Wait;
+    let config = config(mode, &[listen.to_owned()], connect, scouting)?;
+    zenoh::open(config)
+        .wait()
+        .map_err(|e| anyhow!("opening a Zenoh {mode} on {listen}: {e}"))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -2,11 +2,10 @@
 //! (`kinecorr serve --connect`), a trainer connects to it alone, finds the servers through their
 //! announcements and opens sessions on each by id (docs/protocol.md, "Many servers").
 
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::time::Duration;
 
-use anyhow::{Context, Result, anyhow};
+use anyhow::{Result, anyhow};
 use zenoh::Wait;
 
 /// Arguments of `kinecorr router`.
@@ -30,10 +29,7 @@ pub fn run(args: &RouterArgs) -> Result<()> {
         args.insecure_network,
     )?;
     let session = crate::zenoh_net::open("router", &args.listen, &[], args.scouting)?;
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
-        .context("installing the SIGINT/SIGTERM handler")?;
+    let stop = crate::stop_on_signal()?;
     println!("kinecorr: routing on {}", args.listen);
     while !stop.load(Ordering::SeqCst) {
         std::thread::sleep(Duration::from_millis(100));

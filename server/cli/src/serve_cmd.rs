@@ -2,11 +2,11 @@
 //! server (`kinecorr/<id>/**`, see `docs/protocol.md`); a liveliness token announces it.
 
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use anyhow::{Context, Result, anyhow, bail};
+use anyhow::{Result, anyhow, bail};
 use kinecorr_protocol::keys;
 use zenoh::Wait;
 
@@ -153,10 +153,7 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         .declare_token(keys::announce(&args.id, capacity))
         .wait()
         .map_err(|e| anyhow!("{e}"))?;
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
-        .context("installing the SIGINT/SIGTERM handler")?;
+    let stop = crate::stop_on_signal()?;
     tracing::info!(listen = %args.listen, id = %args.id, "serving");
     // The readiness line scripts and tests wait for.
     println!("kinecorr: serving {} on {}", args.id, args.listen);

@@ -4,8 +4,7 @@
 //! leader publishes a Panda motion on the same key, so the whole path is exercised.
 
 use std::path::PathBuf;
-use std::sync::Arc;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result, anyhow, bail};
@@ -16,7 +15,6 @@ use kinecorr_protocol::teleop::{
 use kinecorr_rmp::episode::{Meter, Trace};
 use kinecorr_rmp::geometry::Obstacle;
 use kinecorr_rmp::ik::DlsIk;
-use kinecorr_rmp::maps::ArmKinematics;
 use kinecorr_rmp::scripted::{self, Motion};
 use kinecorr_rmp::{Follower, TeleopConfig};
 use kinecorr_sim::{Clearance, ObstacleShape};
@@ -120,7 +118,7 @@ struct Frames {
 
 enum Law {
     Rmp,
-    Ik(Box<DlsIk>, usize),
+    Ik(Box<DlsIk>),
 }
 
 fn percentile(sorted: &[f64], p: f64) -> f64 {
@@ -206,16 +204,7 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
     let frame_every = ((cfg.control.rate_hz / frames.rate_hz).round() as u64).max(1);
     let mut law = match args.follower.as_str() {
         "rmp" => Law::Rmp,
-        "ik" => {
-            let tool = meter.tool_link();
-            let ik = DlsIk::new(
-                ArmKinematics::new(follower_model.clone(), nalgebra::Isometry3::identity()),
-                tool,
-                0.05,
-                0.3,
-            );
-            Law::Ik(Box::new(ik), meter.leader_tool_node())
-        }
+        "ik" => Law::Ik(Box::new(follower.ik_baseline())),
         other => bail!("--follower {other:?}: expected rmp or ik"),
     };
     let scripted = match args.leader.as_str() {
@@ -248,10 +237,7 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
         .declare_publisher(follower_key(&args.name))
         .wait()
         .map_err(|e| anyhow!("{e}"))?;
-    let stop = Arc::new(AtomicBool::new(false));
-    let flag = stop.clone();
-    ctrlc::set_handler(move || flag.store(true, Ordering::SeqCst))
-        .context("installing the SIGINT/SIGTERM handler")?;
+    let stop = crate::stop_on_signal()?;
     // The scripted leader: its own thread and publisher, at its own rate.
     let leader_thread = match scripted {
         Some(motion) => {
@@ -347,22 +333,7 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
         }
         let d_c = match &mut law {
             Law::Rmp => follower.step().d_c,
-            Law::Ik(ik, tool_node) => {
-                if state == status::FOLLOWING {
-                    let target = follower.expert_poses()[*tool_node];
-                    let dq = ik.step(&follower.q, &target);
-                    let dt = follower.dt();
-                    for k in 0..follower.q.len() {
-                        let (lo, hi, vmax) = follower.limits[k];
-                        let v = (dq[k] / dt).clamp(-vmax, vmax);
-                        follower.qd[k] = v;
-                        follower.q[k] = (follower.q[k] + v * dt).clamp(lo, hi);
-                    }
-                } else {
-                    follower.qd.iter_mut().for_each(|v| *v = 0.0);
-                }
-                follower.d_c()
-            }
+            Law::Ik(ik) => follower.step_ik(ik).d_c,
         };
         cycle += 1;
         let out = FollowerState {

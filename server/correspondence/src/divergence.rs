@@ -44,6 +44,19 @@ impl Correspondence {
         x
     }
 
+    /// d^v(T1_i, T2_a) of each matched pair, in the order of `pairs` (their sum is d_C).
+    pub fn pair_distances(
+        &self,
+        metric: &PoseMetric,
+        expert: &[Isometry3<f64>],
+        learner: &[Isometry3<f64>],
+    ) -> Vec<f64> {
+        self.pairs
+            .iter()
+            .map(|&(i, a)| metric.distance(&expert[i], &learner[a]))
+            .collect()
+    }
+
     /// d_C = tr(X* D^T) = sum over matched pairs of d^v(T1_i, T2_a).
     pub fn divergence(
         &self,

@@ -5,6 +5,7 @@ use crate::config::{CorrespondenceConfig, Method};
 use crate::divergence::Correspondence;
 use crate::graph::EmbodimentGraph;
 use crate::limbs::{LimbMatch, match_arms, match_limbs};
+use crate::se3::PoseMetric;
 use crate::solver::Solver;
 
 /// The outcome of matching an expert graph to a learner graph.
@@ -24,6 +25,22 @@ pub struct MatchResult {
     pub method: Method,
     /// Why nodes stayed unmatched, or why the method fell back; for people, not for code.
     pub notes: Vec<String>,
+}
+
+impl MatchResult {
+    /// Sets `distances` and `d_c` for X* between `expert` and `learner` (the graphs it was
+    /// solved on, or the same bodies placed anew, e.g. after a calibration moves one).
+    pub fn evaluate(
+        &mut self,
+        metric: &PoseMetric,
+        expert: &EmbodimentGraph,
+        learner: &EmbodimentGraph,
+    ) {
+        self.distances = self
+            .correspondence
+            .pair_distances(metric, &expert.poses, &learner.poses);
+        self.d_c = self.distances.iter().sum();
+    }
 }
 
 /// Matches graphs under one configuration, reusing its buffers across calls.
@@ -97,22 +114,17 @@ impl Matcher {
             },
             Method::Qap => self.solve_qap(expert, learner),
         };
-        let metric = &self.config.distance;
-        let distances: Vec<f64> = correspondence
-            .pairs
-            .iter()
-            .map(|&(i, a)| metric.distance(&expert.poses[i], &learner.poses[a]))
-            .collect();
-        let d_c = distances.iter().sum();
-        MatchResult {
+        let mut result = MatchResult {
             correspondence,
-            distances,
+            distances: Vec::new(),
             objective,
-            d_c,
+            d_c: 0.0,
             iterations,
             method,
             notes,
-        }
+        };
+        result.evaluate(&self.config.distance, expert, learner);
+        result
     }
 
     fn solve_qap(

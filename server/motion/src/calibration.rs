@@ -239,18 +239,8 @@ impl Calibration {
         // X* is fixed now; from here on the person stands where d_C is evaluated.
         me.offset = offset_for(cfg.align);
         let expert = me.expert_graph(&motion.rest)?;
-        me.rest_match.distances = me
-            .rest_match
-            .correspondence
-            .pairs
-            .iter()
-            .map(|&(i, a)| {
-                correspondence
-                    .distance
-                    .distance(&expert.poses[i], &learner.poses[a])
-            })
-            .collect();
-        me.rest_match.d_c = me.rest_match.distances.iter().sum();
+        me.rest_match
+            .evaluate(&correspondence.distance, &expert, &learner);
         Ok(me)
     }
 

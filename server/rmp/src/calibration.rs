@@ -174,18 +174,8 @@ impl ArmCalibration {
         }
         // With the alignment, d^v at home is the position part alone (0 when anchored).
         let placed = me.expert_graph(&me.leader_home.q.clone())?;
-        me.rest_match.distances = me
-            .rest_match
-            .correspondence
-            .pairs
-            .iter()
-            .map(|&(i, a)| {
-                correspondence
-                    .distance
-                    .distance(&placed.poses[i], &fg.poses[a])
-            })
-            .collect();
-        me.rest_match.d_c = me.rest_match.distances.iter().sum();
+        me.rest_match
+            .evaluate(&correspondence.distance, &placed, &fg);
         Ok(me)
     }
 

@@ -7,7 +7,6 @@ use serde::Serialize;
 
 use crate::follower::Follower;
 use crate::geometry::LinkSphere;
-use crate::ik::DlsIk;
 use crate::maps::ArmKinematics;
 
 /// Per-step figures of one episode.
@@ -94,11 +93,7 @@ impl Meter {
                 }
             }
         }
-        // The tool: the follower node matched last along the chain (its end), and its partner.
-        let x = follower.calibration.correspondence();
-        let &(leader_tool_node, tool_node) =
-            x.pairs.iter().max_by_key(|p| p.1).expect("X* has pairs");
-        let tool_link = follower.calibration.follower.node_links()[tool_node];
+        let (leader_tool_node, tool_link) = follower.tool;
         Self {
             arm: ArmKinematics::new(model, Isometry3::identity()),
             spheres,
@@ -108,15 +103,6 @@ impl Meter {
             tool_link,
             leader_tool_node,
         }
-    }
-
-    /// The follower's tool link (the end of its chain in X*).
-    pub fn tool_link(&self) -> usize {
-        self.tool_link
-    }
-    /// The leader node matched to the follower's tool.
-    pub fn leader_tool_node(&self) -> usize {
-        self.leader_tool_node
     }
 
     /// Records the follower state (q, qd) against the leader's node poses.
@@ -170,42 +156,16 @@ pub fn run_follower(follower: &mut Follower, leader: &[Vec<f64>], meter: &mut Me
     trace
 }
 
-/// Plays `leader` through the damped-least-squares IK baseline: each step, a few DLS iterations
-/// toward the leader's tool pose (position and orientation), joint speeds clamped to the limits.
+/// Plays `leader` through the damped-least-squares IK baseline ([`Follower::step_ik`]).
 pub fn run_ik(follower: &mut Follower, leader: &[Vec<f64>], meter: &mut Meter) -> Trace {
     let mut trace = Trace::default();
-    let model = follower.calibration.follower.model().clone();
-    let mut ik = DlsIk::new(
-        ArmKinematics::new(model, Isometry3::identity()),
-        meter.tool_link,
-        0.05,
-        0.3,
-    );
-    let dt = follower.dt();
-    let limits: Vec<(f64, f64)> = follower.limits.iter().map(|l| (l.0, l.1)).collect();
-    let mut q = follower.q.clone();
+    let mut ik = follower.ik_baseline();
     for ql in leader {
         follower.set_leader(Some(ql)).expect("scripted leader fits");
-        let target = follower.expert_poses()[meter.leader_tool_node];
-        let before = q.clone();
-        let dq = ik.step(&q, &target);
-        let mut clamped = false;
-        let qd: Vec<f64> = (0..q.len())
-            .map(|k| {
-                let vmax = follower.limits[k].2;
-                let v = dq[k] / dt;
-                if v.abs() > vmax {
-                    clamped = true;
-                }
-                v.clamp(-vmax, vmax)
-            })
-            .collect();
-        for k in 0..q.len() {
-            q[k] = (before[k] + qd[k] * dt).clamp(limits[k].0, limits[k].1);
-        }
-        trace.clamped += usize::from(clamped);
-        follower.q.copy_from_slice(&q);
-        trace.d_c.push(follower.d_c());
+        let r = follower.step_ik(&mut ik);
+        trace.d_c.push(r.d_c);
+        trace.clamped += usize::from(r.clamped > 0);
+        let (q, qd) = (follower.q.clone(), follower.qd.clone());
         meter.record(&mut trace, &q, &qd, follower.expert_poses());
     }
     trace

@@ -15,6 +15,7 @@ use crate::config::TeleopConfig;
 use crate::error::{Error, Result};
 use crate::flow::RmpFlow;
 use crate::geometry::{LinkSphere, link_spheres};
+use crate::ik::DlsIk;
 use crate::leaves::{Context, CorrespondenceRmp, Damping, VelocityLimit};
 use crate::maps::{ArmKinematics, Coordinate, Identity, LinkPoint, ObstacleDistance, SphereGap};
 
@@ -42,6 +43,9 @@ pub struct Follower {
     pub limits: Vec<(f64, f64, f64)>,
     /// The spheres standing for the links.
     pub spheres: Vec<LinkSphere>,
+    /// X*'s tool pair: (leader node, follower link) of the follower node matched last along
+    /// its chain.
+    pub tool: (usize, usize),
     leader_config: Configuration,
     leader_fk: ForwardKinematics,
     arm: ArmKinematics,
@@ -188,6 +192,13 @@ impl Follower {
                 );
             }
         }
+        let &(leader_tool, tool_node) = calibration
+            .correspondence()
+            .pairs
+            .iter()
+            .max_by_key(|p| p.1)
+            .ok_or_else(|| Error::config("correspondence", "X* matched no pair"))?;
+        let tool = (leader_tool, calibration.follower.node_links()[tool_node]);
         let q = calibration.follower_home.q.clone();
         let leader_config = calibration.leader_home.clone();
         let leader_fk = ForwardKinematics::new(calibration.leader.model());
@@ -205,6 +216,7 @@ impl Follower {
             q,
             limits,
             spheres,
+            tool,
             leader_config,
             leader_fk,
             dt: 1.0 / cfg.control.rate_hz,
@@ -308,6 +320,44 @@ impl Follower {
             }
             self.q[k] = q;
             self.qd[k] = v;
+        }
+        CycleReport {
+            d_c: self.d_c(),
+            clamped,
+        }
+    }
+
+    /// The damped-least-squares baseline on this follower's tool (the benchmark's anchor).
+    pub fn ik_baseline(&self) -> DlsIk {
+        let model = self.calibration.follower.model().clone();
+        DlsIk::new(
+            ArmKinematics::new(model, Isometry3::identity()),
+            self.tool.1,
+            0.05,
+            0.3,
+        )
+    }
+
+    /// One cycle of the IK baseline in place of the RMPs: a DLS step toward the leader's tool
+    /// pose, speeds clamped to their limits and positions to theirs (each clamp counted); without
+    /// a valid leader it holds still.
+    pub fn step_ik(&mut self, ik: &mut DlsIk) -> CycleReport {
+        let mut clamped = 0;
+        if self.following() {
+            let target = self.ctx.expert[self.tool.0];
+            let dq = ik.step(&self.q, &target);
+            for k in 0..self.q.len() {
+                let (lo, hi, vmax) = self.limits[k];
+                let v = dq[k] / self.dt;
+                clamped += usize::from(v.abs() > vmax);
+                let v = v.clamp(-vmax, vmax);
+                let q = self.q[k] + v * self.dt;
+                clamped += usize::from(q < lo || q > hi);
+                self.qd[k] = v;
+                self.q[k] = q.clamp(lo, hi);
+            }
+        } else {
+            self.qd.iter_mut().for_each(|v| *v = 0.0);
         }
         CycleReport {
             d_c: self.d_c(),

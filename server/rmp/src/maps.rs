@@ -277,6 +277,22 @@ impl<C> TaskMap<C> for ObstacleDistance {
             j[(0, k)] = n[k];
         }
     }
+    /// The second difference of the distance along the point's velocity (the trait's default,
+    /// without its buffers: this runs per sphere and obstacle every cycle).
+    fn curvature(&mut self, _: &C, y: &[f64], yd: &[f64], out: &mut [f64]) {
+        let (p, v) = (
+            Vector3::new(y[0], y[1], y[2]),
+            Vector3::new(yd[0], yd[1], yd[2]),
+        );
+        let speed = v.norm();
+        if speed < 1e-12 {
+            out[0] = 0.0;
+            return;
+        }
+        let h = 1e-4 / speed;
+        let d = |q: Vector3<f64>| self.obstacle.distance(&q).0;
+        out[0] = (d(p + v * h) - 2.0 * d(p) + d(p - v * h)) / (h * h);
+    }
 }
 
 /// x = |p_a - p_b| - r_a - r_b: the gap between two spheres on the arm's links.

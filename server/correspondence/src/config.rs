@@ -100,6 +100,7 @@ impl CorrespondenceConfig {
         positive("limbs.arm_slack", self.limbs.arm_slack)?;
         positive("limbs.spine_slack", self.limbs.spine_slack)?;
         positive("limbs.head_slack", self.limbs.head_slack)?;
+        positive("limbs.arm_chain_slack", self.limbs.arm_chain_slack)?;
         positive("affinity.sigma_e", self.affinity.sigma_e)?;
         non_negative("affinity.w_v", self.affinity.w_v)?;
         non_negative("affinity.w_s", self.affinity.w_s)?;
@@ -108,6 +109,7 @@ impl CorrespondenceConfig {
             self.distance.translation_weight,
         )?;
         non_negative("distance.rotation_weight", self.distance.rotation_weight)?;
+        non_negative("distance.smoothing", self.distance.smoothing)?;
         for (key, g) in [
             ("graph", Some(&self.graph)),
             ("expert_graph", self.expert_graph.as_ref()),

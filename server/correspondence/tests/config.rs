@@ -28,6 +28,9 @@ fn unknown_keys_and_bad_values_are_rejected() {
         err("[affinity]\nsigma = 1.0\n")
     );
     assert!(err("[solvr]\n").contains("unknown field `solvr`"));
+    assert!(err("[distance]\nsmoothing = -0.1\n").contains("distance.smoothing = -0.1"));
+    assert!(err("[distance]\nsmoothing = nan\n").contains("distance.smoothing = NaN"));
+    assert!(err("[limbs]\narm_chain_slack = 0.0\n").contains("limbs.arm_chain_slack = 0"));
     assert!(err("[affinity]\nsigma_v = -1.0\n").contains("affinity.sigma_v = -1"));
     assert!(
         err("[affinity]\nsigma_e = 0.0\n")

@@ -13,12 +13,12 @@ venv="$(kinecorr_venv venv-test tests/requirements.txt)"
 out="$KINECORR_CACHE/out"
 mkdir -p "$out"
 echo "The shipped walking policy (models/h1_walk), 16 starts at evenly spaced phases, 20 s each:"
-KINECORR_BIN="$kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py" "$venv/bin/python" training/play.py \
+KINECORR_BIN="$kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py:$KINECORR_ROOT/training" "$venv/bin/python" -m kinecorr_training.play \
     models/h1_walk/model.pt --out "$out/shipped"
 echo
 "$kinecorr" match --expert configs/robots/human24.urdf --learner configs/robots/h1.urdf --config configs/correspondence.toml
 echo
 "$kinecorr" retarget --config configs/retarget.toml --robot configs/robots/h1.urdf --duration 20 --out "$out/h1_walk.json"
 echo
-KINECORR_BIN="$kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py" "$venv/bin/python" training/train.py \
+KINECORR_BIN="$kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py:$KINECORR_ROOT/training" "$venv/bin/python" -m kinecorr_training.train \
     --config configs/train.toml --log-dir "$out/train" "$@"

@@ -57,11 +57,11 @@ def gif(r: dict, out: pathlib.Path) -> None:
     def draw(k):
         ax.clear()
         for a, b in f["follower_edges"]:
-            ax.plot(*zip(foll[k, a], foll[k, b]), color="dimgray", lw=3)
+            ax.plot(*zip(foll[k, a], foll[k, b], strict=True), color="dimgray", lw=3)
         for a, b in f["leader_edges"]:
-            ax.plot(*zip(lead[k, a] + shift, lead[k, b] + shift), color="tab:blue", lw=3)
+            ax.plot(*zip(lead[k, a] + shift, lead[k, b] + shift, strict=True), color="tab:blue", lw=3)
         for i, j in f["pairs"]:
-            ax.plot(*zip(lead[k, i] + shift, foll[k, j]), color="gold", lw=0.8)
+            ax.plot(*zip(lead[k, i] + shift, foll[k, j], strict=True), color="gold", lw=0.8)
         for o in f["obstacles"]:
             if o["shape"] == "sphere":
                 c, rad = np.array(o["center"]), o["radius"]

@@ -48,7 +48,7 @@ def parse_args(argv: list[str]) -> tuple[pathlib.Path, list[str]]:
             only = argv[i + 1]
             i += 2
         elif a.startswith("--only="):
-            only = a[len("--only="):]
+            only = a[len("--only=") :]
             i += 1
         elif a.startswith("-") or cache is not None:
             raise SystemExit(f"fetch_robots: error: unexpected argument {a!r}\n{usage}")

@@ -11,7 +11,7 @@ out="$KINECORR_CACHE/out"
 mkdir -p "$out"
 "$CARGO_TARGET_DIR/release/kinecorr" retarget --duration 2.54 --out "$out/h1_walk_short.json" --poses-out "$out/h1_walk_poses.json" >/dev/null
 case "$what" in
-    figure) "$venv/bin/python" scripts/draw.py figure "$out/h1_walk_poses.json" "$out/calibration.png" ;;
-    gif) "$venv/bin/python" scripts/draw.py gif "$out/h1_walk_poses.json" "$out/retarget.gif" ;;
+    figure) PYTHONPATH="$KINECORR_ROOT/client_py:$KINECORR_ROOT/training" "$venv/bin/python" -m kinecorr_training.draw figure "$out/h1_walk_poses.json" "$out/calibration.png" ;;
+    gif) PYTHONPATH="$KINECORR_ROOT/client_py:$KINECORR_ROOT/training" "$venv/bin/python" -m kinecorr_training.draw gif "$out/h1_walk_poses.json" "$out/retarget.gif" ;;
     *) echo "usage: scripts/pictures.sh figure|gif" >&2; exit 2 ;;
 esac

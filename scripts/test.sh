@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Runs every test: formatting and lints (cargo fmt --check, clippy -D warnings), the Rust
-# workspace, then the Python suite against the built binary. Fetches the default walk first
-# (cached after the first run).
+# Runs every test: formatting and lints (cargo fmt --check, clippy -D warnings; ruff format
+# --check, ruff check), the Rust workspace, then the Python suite against the built binary.
+# Fetches the default walk first (cached after the first run).
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
 cd "$KINECORR_ROOT"
 kinecorr_fetch_motion >/dev/null
@@ -12,4 +12,6 @@ cargo clippy --workspace --all-targets --locked -q -- -D warnings
 cargo test --workspace --locked
 cargo build --locked -p kinecorr
 venv="$(kinecorr_venv venv-test tests/requirements.txt)"
-KINECORR_BIN="$CARGO_TARGET_DIR/debug/kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py" "$venv/bin/python" -m pytest -q tests
+"$venv/bin/ruff" format --check --quiet .
+"$venv/bin/ruff" check --quiet .
+KINECORR_BIN="$CARGO_TARGET_DIR/debug/kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py:$KINECORR_ROOT/training" "$venv/bin/python" -m pytest -q tests

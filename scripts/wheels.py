@@ -23,6 +23,7 @@ def extract(tool: str, requirement: str, members: dict[str, tuple[str, pathlib.P
     """Downloads the wheel of `requirement` into a temporary folder under `workdir` and writes each
     member {name: (sha256, target)} to its target, atomically; exits 1 with a message naming what
     failed (download, missing member, wrong sum). The wheel is deleted afterwards."""
+
     def fail(message: str):
         print(f"{tool}: error: {message}", file=sys.stderr)
         raise SystemExit(1)

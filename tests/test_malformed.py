@@ -4,14 +4,11 @@ server. Each gets a reply the client decodes (an error reply, or a valid one), a
 opened before the barrage steps afterwards exactly like a fresh one with the same seed."""
 
 import json
-import sys
 
 import numpy as np
 import pytest
 
 from conftest import ROOT
-
-sys.path.insert(0, str(ROOT / "client_py"))
 from kinecorr_client import KinecorrError, LocalServer, ProtocolError, Session, protocol  # noqa: E402
 from kinecorr_client.client import zenoh_session  # noqa: E402
 
@@ -53,7 +50,7 @@ def variants():
             yield f"{name}[:{end}]", message[:end]
         for at in range(len(message)):
             for b in {0x00, 0xFF, message[at] ^ 0x01, message[at] ^ 0x80} - {message[at]}:
-                yield f"{name}[{at}]={b}", message[:at] + bytes([b]) + message[at + 1:]
+                yield f"{name}[{at}]={b}", message[:at] + bytes([b]) + message[at + 1 :]
 
 
 def test_truncated_and_changed_messages_get_replies_and_leave_sessions_alone(server):

@@ -1,7 +1,6 @@
 """The rsl-rl adapter against the real server: the VecEnv contract, time-outs, per-term logs, and
 one real PPO iteration of rsl-rl's OnPolicyRunner with torch."""
 
-import numpy as np
 import pytest
 import torch
 
@@ -23,11 +22,12 @@ def test_the_vecenv_contract(server):
     assert (env.num_envs, env.num_actions, env.max_episode_length) == (3, 19, 5)
     obs = env.get_observations()
     assert set(obs.keys()) == {"policy", "critic"} and obs["policy"].shape == (3, 141) and obs["policy"].dtype == torch.float32
-    for k in range(5):
+    for _ in range(5):
         obs, reward, dones, extras = env.step(torch.zeros(3, 19))
         assert reward.shape == (3,) and reward.dtype == torch.float32 and dones.shape == (3,)
         assert set(extras["log"]) == {f"Episode_Reward/{t}" for t in ("correspondence", "alive", "action_rate", "torque", "joint_limit")} | {
-            f"Episode_Termination/{c}" for c in ("height", "tilt", "tracking", "physics")}
+            f"Episode_Termination/{c}" for c in ("height", "tilt", "tracking", "physics")
+        }
         assert extras["termination"].shape == (3,) and not extras["termination"].any(), "nothing falls with these limits"
     # The 5th step reaches the episode length: truncated, so a time-out the runner bootstraps.
     assert extras["time_outs"].all() and dones.all()
@@ -40,13 +40,36 @@ def test_one_ppo_iteration_of_rsl_rl_runs_and_saves(server, tmp_path):
 
     env = RslRlVecEnv(2, endpoint=server.endpoint, seed=2)
     cfg = {
-        "num_steps_per_env": 8, "save_interval": 1, "logger": "tensorboard", "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
-        "algorithm": {"class_name": "PPO", "num_learning_epochs": 1, "num_mini_batches": 1, "clip_param": 0.2, "gamma": 0.99, "lam": 0.95,
-                      "value_loss_coef": 1.0, "entropy_coef": 0.005, "learning_rate": 1e-3, "max_grad_norm": 1.0, "optimizer": "adam",
-                      "use_clipped_value_loss": True, "schedule": "adaptive", "desired_kl": 0.01, "normalize_advantage_per_mini_batch": False,
-                      "rnd_cfg": None, "symmetry_cfg": None},
-        "actor": {"class_name": "MLPModel", "hidden_dims": [32, 32], "activation": "elu", "obs_normalization": True,
-                  "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"}},
+        "num_steps_per_env": 8,
+        "save_interval": 1,
+        "logger": "tensorboard",
+        "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
+        "algorithm": {
+            "class_name": "PPO",
+            "num_learning_epochs": 1,
+            "num_mini_batches": 1,
+            "clip_param": 0.2,
+            "gamma": 0.99,
+            "lam": 0.95,
+            "value_loss_coef": 1.0,
+            "entropy_coef": 0.005,
+            "learning_rate": 1e-3,
+            "max_grad_norm": 1.0,
+            "optimizer": "adam",
+            "use_clipped_value_loss": True,
+            "schedule": "adaptive",
+            "desired_kl": 0.01,
+            "normalize_advantage_per_mini_batch": False,
+            "rnd_cfg": None,
+            "symmetry_cfg": None,
+        },
+        "actor": {
+            "class_name": "MLPModel",
+            "hidden_dims": [32, 32],
+            "activation": "elu",
+            "obs_normalization": True,
+            "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": 1.0, "std_type": "scalar"},
+        },
         "critic": {"class_name": "MLPModel", "hidden_dims": [32, 32], "activation": "elu", "obs_normalization": True},
     }
     runner = OnPolicyRunner(env, cfg, log_dir=str(tmp_path), device="cpu")

@@ -14,8 +14,12 @@ DATA = pathlib.Path(os.environ.get("KINECORR_CACHE", pathlib.Path.home() / ".cac
 
 
 def score(kinecorr_bin, method):
-    r = subprocess.run([sys.executable, str(ROOT / "bench/semantic/score.py"), kinecorr_bin, str(DATA), "--robots", "h1,jvrc1", "--method", method, "--json"],
-                       capture_output=True, text=True, timeout=300)
+    r = subprocess.run(
+        [sys.executable, str(ROOT / "bench/semantic/score.py"), kinecorr_bin, str(DATA), "--robots", "h1,jvrc1", "--method", method, "--json"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
     assert r.returncode == 0, r.stderr
     return json.loads(r.stdout)
 
@@ -33,8 +37,12 @@ def test_the_reward_pairs_are_right_and_names_do_not_matter(kinecorr_bin):
 
 
 def test_a_real_robots_fingers_are_on_no_chain_and_said_so(kinecorr_bin):
-    r = subprocess.run([kinecorr_bin, "match", "--expert", str(ROOT / "configs/robots/human24.urdf"), "--learner", str(DATA / "robots/jvrc1.urdf"), "--json"],
-                       capture_output=True, text=True, timeout=60)
+    r = subprocess.run(
+        [kinecorr_bin, "match", "--expert", str(ROOT / "configs/robots/human24.urdf"), "--learner", str(DATA / "robots/jvrc1.urdf"), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert r.returncode == 0, r.stderr
     report = json.loads(r.stdout)
     off = next(n for n in report["notes"] if n.startswith("learner: on no limb chain"))
@@ -46,4 +54,4 @@ def test_the_limbs_method_beats_the_papers_qap_at_rest(kinecorr_bin):
     limbs, qap = score(kinecorr_bin, "limbs")["rows"], score(kinecorr_bin, "qap")["rows"]
     # 8 pairs: about 87% against 56% on average (docs/correspondence.md has the table).
     assert sum(r["score"] for r in limbs) > sum(r["score"] for r in qap) + 2.0
-    assert all(a["score"] >= b["score"] for a, b in zip(limbs, qap) if a["robot"] == "h1")
+    assert all(a["score"] >= b["score"] for a, b in zip(limbs, qap, strict=True) if a["robot"] == "h1")

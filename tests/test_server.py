@@ -12,9 +12,6 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 from conftest import ROOT
-
-sys.path.insert(0, str(ROOT / "client_py"))
-import kinecorr_client  # noqa: E402  (registers the env ids)
 from kinecorr_client import KinecorrError, LocalServer, Session, protocol  # noqa: E402
 
 
@@ -62,6 +59,7 @@ def test_the_same_seed_gives_the_same_observation_bytes(server):
             frames.append(s.step(np.full((2, 19), 0.1 * np.sin(k), np.float32))["observation"].tobytes())
         s.close()
         return frames
+
     assert run() == run()
 
 
@@ -122,7 +120,9 @@ def test_bad_inputs_get_clear_errors_and_the_server_keeps_serving(server):
     expect_error(s, protocol.step_request(s.id, s.client, bad), 6, "env 1 joint 4 is NaN")
     expect_error(s, protocol.step_request(999, s.client, np.zeros(38)), 4, "no session 999")
     expect_error(s, b"\xff\xff\xff\xff garbage", 1, "undecodable request")
-    expect_error(s, protocol.open_request(1, 1, 0, version=99), 3, f"protocol version 99; this server speaks {protocol.PROTOCOL_VERSION}", key="kinecorr/kinecorr/open")
+    expect_error(
+        s, protocol.open_request(1, 1, 0, version=99), 3, f"protocol version 99; this server speaks {protocol.PROTOCOL_VERSION}", key="kinecorr/kinecorr/open"
+    )
     expect_error(s, protocol.open_request(1, 100000, 0), 7, "a session may have 1 to", key="kinecorr/kinecorr/open")
     expect_error(s, protocol.open_request(1, 1, 0, "[reward]\nsigma = -1\n"), 6, "reward.sigma", key="kinecorr/kinecorr/open")
     expect_error(s, protocol.reset_request(s.id, s.client, [7]), 6, "env index 7 out of range")
@@ -151,7 +151,7 @@ def test_a_reward_shaping_experiment_is_a_session_option(server):
 
 def _holder(endpoint):
     """A child process that opens a session and then sits idle, its Zenoh session alive."""
-    code = f"import sys; sys.path.insert(0, {str(ROOT / 'client_py')!r}); from kinecorr_client import Session; s = Session({endpoint!r}, 1); print(s.id, flush=True); import time; time.sleep(60)"
+    code = f"from kinecorr_client import Session; s = Session({endpoint!r}, 1); print(s.id, flush=True); import time; time.sleep(60)"
     child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     assert child.stdout.readline().strip()
     return child
@@ -219,7 +219,7 @@ def test_leases_expire_while_another_client_keeps_the_server_busy(kinecorr_bin):
 
 
 def test_a_killed_trainer_leaves_no_local_server_behind(kinecorr_bin):
-    code = f"import sys; sys.path.insert(0, {str(ROOT / 'client_py')!r}); from kinecorr_client import LocalServer; s = LocalServer(); print(s.proc.pid, flush=True); import time; time.sleep(60)"
+    code = "from kinecorr_client import LocalServer; s = LocalServer(); print(s.proc.pid, flush=True); import time; time.sleep(60)"
     child = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
     pid = int(child.stdout.readline())
     child.kill()
@@ -274,7 +274,9 @@ def test_two_servers_feed_one_vector_env(server, kinecorr_bin):
     o1, _ = single.reset(seed=3)
     single.close()
     with LocalServer(cwd=str(ROOT)) as second:
-        split = gym.make_vec("kinecorr/H1Imitation-v0", num_envs=5, vectorization_mode="vector_entry_point", endpoint=[server.endpoint, second.endpoint], seed=3)
+        split = gym.make_vec(
+            "kinecorr/H1Imitation-v0", num_envs=5, vectorization_mode="vector_entry_point", endpoint=[server.endpoint, second.endpoint], seed=3
+        )
         o2, _ = split.reset(seed=3)
         split.close()
     assert np.array_equal(o1, o2)
@@ -284,13 +286,17 @@ def test_servers_behind_a_router_are_discovered_and_feed_one_vector_env(kinecorr
     from kinecorr_client import LocalRouter, discover
 
     with LocalRouter() as router:
-        with LocalServer("--id", "alpha", "--connect", router.endpoint, "--max-envs", "64", cwd=str(ROOT)), \
-             LocalServer("--id", "beta", "--connect", router.endpoint, "--max-sessions", "2", cwd=str(ROOT)):
+        with (
+            LocalServer("--id", "alpha", "--connect", router.endpoint, "--max-envs", "64", cwd=str(ROOT)),
+            LocalServer("--id", "beta", "--connect", router.endpoint, "--max-sessions", "2", cwd=str(ROOT)),
+        ):
             deadline = time.monotonic() + 10
             while (found := discover(router.endpoint)) != {"alpha": 8 * 64, "beta": 2 * 1024} and time.monotonic() < deadline:
                 time.sleep(0.2)
             assert found == {"alpha": 8 * 64, "beta": 2 * 1024}, "each server's id and capacity at start"
-            v = gym.make_vec("kinecorr/H1Imitation-v0", num_envs=3, vectorization_mode="vector_entry_point", endpoint=router.endpoint, servers="discover", seed=3)
+            v = gym.make_vec(
+                "kinecorr/H1Imitation-v0", num_envs=3, vectorization_mode="vector_entry_point", endpoint=router.endpoint, servers="discover", seed=3
+            )
             remotes = v.unwrapped._remotes if hasattr(v, "unwrapped") else v._remotes
             assert [(r.server_id, r.session.num_envs) for r in remotes] == [("alpha", 2), ("beta", 1)]
             obs, reward, terminated, truncated, info = v.step(np.zeros((3, 19), np.float32))
@@ -302,7 +308,7 @@ def test_servers_behind_a_router_are_discovered_and_feed_one_vector_env(kinecorr
 
 def test_a_server_id_that_is_not_one_key_chunk_is_refused(run):
     out = run("serve", "--id", "a/b")
-    assert out.returncode == 1 and "--id \"a/b\": expected letters, digits" in out.stderr
+    assert out.returncode == 1 and '--id "a/b": expected letters, digits' in out.stderr
 
 
 def test_a_dead_server_raises_a_timeout_and_a_new_one_can_be_used(kinecorr_bin):

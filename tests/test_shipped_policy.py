@@ -4,23 +4,20 @@ a fixed start (phase 0 of the clip, seed 1000) H1 walks at least 10 s without a 
 change that breaks it fails here, and the model is retrained in the same change."""
 
 import json
-import sys
+
+import torch
 
 from conftest import ROOT
-
-sys.path.insert(0, str(ROOT / "training"))
+from kinecorr_training import evaluate
 
 MODEL = ROOT / "models/h1_walk"
 
 
 def test_the_shipped_policy_fits_the_task_and_walks_ten_seconds(kinecorr_bin, monkeypatch):
-    import play
-    import torch
-
     torch.set_num_threads(1)
     monkeypatch.setenv("KINECORR_BIN", kinecorr_bin)
     c = json.loads((MODEL / "train_config.json").read_text())
-    m = play.evaluate(MODEL / "model.pt", c, num_envs=1, seconds=10.0)["metrics"]
+    m = evaluate.evaluate(MODEL / "model.pt", c, num_envs=1, seconds=10.0)["metrics"]
     assert m["falls"] == 0 and m["seconds_walked"] >= 10.0, m
     # It walks with the reference, not in place.
     assert m["distance_m"] > 0.8 * m["reference_distance_m"] > 2.0, m

@@ -20,8 +20,13 @@ HOME = [0.0, 0.0, 0.0, -1.57079, 0.0, 1.57079, -0.7853, 0.04, 0.04]
 def teleop(kinecorr_bin, tmp_path):
     port = free_port()
     endpoint = f"tcp/127.0.0.1:{port}"
-    proc = subprocess.Popen([kinecorr_bin, "teleop", "--listen", endpoint, "--name", "t", "--report", str(tmp_path / "report.json")],
-                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen(
+        [kinecorr_bin, "teleop", "--listen", endpoint, "--name", "t", "--report", str(tmp_path / "report.json")],
+        cwd=tmp_path,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
     assert "kinecorr: teleop t" in proc.stdout.readline()
     yield endpoint, proc
     proc.terminate()
@@ -83,8 +88,13 @@ def test_a_python_leader_is_followed_and_bad_input_never_moves_the_follower(tele
 
 def test_the_scripted_leader_keeps_limits_and_clears_the_obstacle(kinecorr_bin, tmp_path):
     port = free_port()
-    out = subprocess.run([kinecorr_bin, "teleop", "--leader", "scripted:pick_place", "--simulate", "--listen", f"tcp/127.0.0.1:{port}", "--report", str(tmp_path / "r.json")],
-                         cwd=tmp_path, capture_output=True, text=True, timeout=120)
+    out = subprocess.run(
+        [kinecorr_bin, "teleop", "--leader", "scripted:pick_place", "--simulate", "--listen", f"tcp/127.0.0.1:{port}", "--report", str(tmp_path / "r.json")],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert out.returncode == 0, out.stderr[-2000:]
     r = json.loads((tmp_path / "r.json").read_text())
     assert r["leader_messages"] > 1000 and r["bad_leader_messages"] == 0 and r["cycles"] > 5000

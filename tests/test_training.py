@@ -3,21 +3,25 @@ evaluation and its pictures; a resume; playing a checkpoint (reproducible metric
 two tiny settings; and the bad inputs that must fail before any long work."""
 
 import json
+import os
 import subprocess
 import sys
 import time
+import tomllib
 
 from conftest import ROOT
+from kinecorr_training import evaluate
 
 PY = sys.executable
 
 
-def run(script, *args, timeout=300):
-    return subprocess.run([PY, str(ROOT / "training" / script), *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout)
+def run(command, *args, timeout=300):
+    """`python -m kinecorr_training.<command>`, as the console scripts run it."""
+    return subprocess.run([PY, "-m", f"kinecorr_training.{command}", *args], cwd=ROOT, capture_output=True, text=True, timeout=timeout)
 
 
 def test_a_smoke_run_writes_checkpoints_exports_and_evaluation_then_resumes_and_plays(tmp_path, kinecorr_bin):
-    out = run("train.py", "--iterations", "2", "--num-envs", "2", "--log-dir", str(tmp_path))
+    out = run("train", "--iterations", "2", "--num-envs", "2", "--log-dir", str(tmp_path))
     assert out.returncode == 0, out.stderr[-3000:]
     for name in ("model_1.pt", "policy.pt", "policy.onnx", "train_config.json", "metrics.json", "rollout.gif", "curves.png"):
         assert (tmp_path / name).exists(), name
@@ -34,7 +38,7 @@ def test_a_smoke_run_writes_checkpoints_exports_and_evaluation_then_resumes_and_
     assert m["joint_error_cm"] > 5.0 and m["d_c_m"] > 1.0 and 0 < m["reward_per_step"] < 0.3
 
     resumed = tmp_path / "resumed"
-    out = run("train.py", "--iterations", "1", "--num-envs", "2", "--log-dir", str(resumed), "--resume", str(tmp_path / "model_1.pt"), "--no-eval")
+    out = run("train", "--iterations", "1", "--num-envs", "2", "--log-dir", str(resumed), "--resume", str(tmp_path / "model_1.pt"), "--no-eval")
     assert out.returncode == 0, out.stderr[-3000:]
     # rsl-rl continues from the checkpoint's iteration (1) instead of starting at 0.
     assert "to iteration 1" in out.stdout, out.stdout
@@ -45,7 +49,7 @@ def test_a_smoke_run_writes_checkpoints_exports_and_evaluation_then_resumes_and_
     plays = []
     for k in range(2):
         o = tmp_path / f"play{k}"
-        out = run("play.py", str(tmp_path / "model_1.pt"), "--envs", "3", "--seconds", "2", "--out", str(o))
+        out = run("play", str(tmp_path / "model_1.pt"), "--envs", "3", "--seconds", "2", "--out", str(o))
         assert out.returncode == 0, out.stderr[-3000:]
         plays.append(json.loads((o / "metrics.json").read_text()))
         assert (o / "rollout.gif").exists() and (o / "curves.png").exists()
@@ -54,35 +58,31 @@ def test_a_smoke_run_writes_checkpoints_exports_and_evaluation_then_resumes_and_
 
 
 def test_the_evaluation_starts_at_spread_phases_without_tracking_termination_and_plays_the_reference(tmp_path, kinecorr_bin):
-    sys.path.insert(0, str(ROOT / "training"))
-    import play
-
     c = {"env": {"task_overrides": "action_offset = 'reference'\n[termination]\nmax_d_c = 3.0\nmax_tilt = 0.8\n"}, "runner": {}}
-    e = play.evaluation_config(c)
-    import tomllib
+    e = evaluate.evaluation_config(c)
 
     task = tomllib.loads(e["env"]["task_overrides"])
     assert task == {"action_offset": "reference", "reset_phase": "spread", "termination": {"max_tilt": 0.8}}
     assert "max_d_c" in c["env"]["task_overrides"], "the training config is left as it was"
 
-    out = run("play.py", "--reference", "--envs", "4", "--seconds", "3", "--out", str(tmp_path))
+    out = run("play", "--reference", "--envs", "4", "--seconds", "3", "--out", str(tmp_path))
     assert out.returncode == 0, out.stderr[-3000:]
     m = json.loads((tmp_path / "metrics.json").read_text())
     assert m["checkpoint"] == "reference (zero residual)" and len(m["seconds_walked_per_start"]) == 4
     assert m["reference_distance_m"] > 0.1 and (tmp_path / "rollout.gif").exists()
     # Different phases start differently: the four episodes are not copies of one another.
     assert len(set(m["seconds_walked_per_start"])) > 1 or m["falls"] == 0
-    assert run("play.py").returncode != 0
+    assert run("play").returncode != 0
 
 
 def test_a_checkpoint_of_another_layout_is_refused(tmp_path, kinecorr_bin):
-    out = run("train.py", "--iterations", "1", "--num-envs", "2", "--log-dir", str(tmp_path), "--no-eval")
+    out = run("train", "--iterations", "1", "--num-envs", "2", "--log-dir", str(tmp_path), "--no-eval")
     assert out.returncode == 0, out.stderr[-3000:]
     other = tmp_path / "other.toml"
     other.write_text("[env]\nnum_envs = 2\ntask_overrides = 'reference_lookahead = [1]'\n")  # 105 observations instead of 141
-    out = run("play.py", str(tmp_path / "model_0.pt"), "--config", str(other), "--envs", "1")
+    out = run("play", str(tmp_path / "model_0.pt"), "--config", str(other), "--envs", "1")
     assert out.returncode != 0 and "does not fit this observation/action layout" in out.stderr, out.stderr[-2000:]
-    out = run("play.py", str(tmp_path / "none.pt"))
+    out = run("play", str(tmp_path / "none.pt"))
     assert out.returncode != 0 and "no such file" in out.stderr
 
 
@@ -93,7 +93,7 @@ def test_the_sweep_trains_and_evaluates_each_setting_in_its_own_session(tmp_path
         '[[setting]]\nname = "sigma-1"\ntask = { reward = { sigma = 1.0 } }\n'
         '[[setting]]\nname = "alive"\ntask = { reward = { weights = { correspondence = 1.0, alive = 0.5 } } }\n'
     )
-    out = run("sweep.py", "--sweep", str(sweep), "--out", str(tmp_path / "out"), "--num-envs", "2")
+    out = run("sweep", "--sweep", str(sweep), "--out", str(tmp_path / "out"), "--num-envs", "2")
     assert out.returncode == 0, out.stderr[-3000:]
     rows = (tmp_path / "out/sweep.csv").read_text().strip().splitlines()
     assert rows[0].startswith("setting,") and [r.split(",")[0] for r in rows[1:]] == ["sigma-1", "alive"]
@@ -111,37 +111,62 @@ def test_one_trainer_uses_every_server_announced_at_a_router(tmp_path, kinecorr_
     from kinecorr_client import LocalRouter, LocalServer, discover
 
     with LocalRouter() as router:
-        with LocalServer("--id", "a", "--connect", router.endpoint, cwd=str(ROOT)) as a, LocalServer("--id", "b", "--connect", router.endpoint, cwd=str(ROOT)) as b:
+        with (
+            LocalServer("--id", "a", "--connect", router.endpoint, cwd=str(ROOT)) as a,
+            LocalServer("--id", "b", "--connect", router.endpoint, cwd=str(ROOT)) as b,
+        ):
             deadline = time.monotonic() + 10
             while len(discover(router.endpoint)) < 2 and time.monotonic() < deadline:
                 time.sleep(0.2)
             cfg = tmp_path / "router.toml"
             cfg.write_text(f'[env]\nnum_envs = 4\nendpoints = ["{router.endpoint}"]\ndiscover = true\n')
-            out = run("train.py", "--config", str(cfg), "--iterations", "1", "--log-dir", str(tmp_path / "run"), "--no-eval")
+            out = run("train", "--config", str(cfg), "--iterations", "1", "--log-dir", str(tmp_path / "run"), "--no-eval")
             assert out.returncode == 0, out.stderr[-3000:]
             assert (tmp_path / "run/model_0.pt").exists()
             for server in (a, b):
                 assert "session opened" in server.log_tail(20000) and "envs=2" in server.log_tail(20000), "two envs on each server"
-    cfg.write_text('[env]\nnum_envs = 4\ndiscover = true\n')
-    out = run("train.py", "--config", str(cfg), "--iterations", "1", "--log-dir", str(tmp_path / "bad"))
+    cfg.write_text("[env]\nnum_envs = 4\ndiscover = true\n")
+    out = run("train", "--config", str(cfg), "--iterations", "1", "--log-dir", str(tmp_path / "bad"))
     assert out.returncode != 0 and "env.discover needs exactly one endpoint" in out.stderr
 
 
 def test_bad_inputs_fail_before_training(tmp_path, kinecorr_bin):
     bad = tmp_path / "bad.toml"
     bad.write_text("[runner]\nmax_iteration = 3\n")
-    out = run("train.py", "--config", str(bad))
+    out = run("train", "--config", str(bad))
     assert out.returncode != 0 and "unknown key 'runner.max_iteration'" in out.stderr
-    bad.write_text("[policy]\nhidden_dims = \"big\"\n")
-    out = run("train.py", "--config", str(bad))
+    bad.write_text('[policy]\nhidden_dims = "big"\n')
+    out = run("train", "--config", str(bad))
     assert out.returncode != 0 and "policy.hidden_dims" in out.stderr
-    out = run("train.py", "--resume", str(tmp_path / "none.pt"))
+    out = run("train", "--resume", str(tmp_path / "none.pt"))
     assert out.returncode != 0 and "no such checkpoint" in out.stderr
     dead = tmp_path / "dead.toml"
-    dead.write_text("[env]\nendpoints = [\"tcp/127.0.0.1:1\"]\nnum_envs = 2\n")
-    out = run("train.py", "--config", str(dead), timeout=120)
+    dead.write_text('[env]\nendpoints = ["tcp/127.0.0.1:1"]\nnum_envs = 2\n')
+    out = run("train", "--config", str(dead), timeout=120)
     assert out.returncode != 0 and "cannot reach the server" in out.stderr
     sweep = tmp_path / "sweep.toml"
     sweep.write_text('train_config = "configs/train.toml"\niterations = 1\n[[setting]]\nname = "a"\ntsk = {}\n')
-    out = run("sweep.py", "--sweep", str(sweep), "--out", str(tmp_path / "s"))
+    out = run("sweep", "--sweep", str(sweep), "--out", str(tmp_path / "s"))
     assert out.returncode != 0 and "unknown key 'tsk'" in out.stderr
+
+
+def test_the_package_installs_with_its_console_scripts_and_needs_a_checkout(tmp_path):
+    """`pip install ./training` gives the kinecorr-* commands; installed outside a checkout, the
+    package says it needs one (KINECORR_ROOT) instead of failing later on a missing file."""
+    target = tmp_path / "site"
+    out = subprocess.run(
+        [PY, "-m", "pip", "install", "-q", "--no-deps", "--no-build-isolation", "--target", str(target), str(ROOT / "training")],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr[-2000:]
+    scripts = {p.name for p in (target / "bin").iterdir()}
+    assert {"kinecorr-train", "kinecorr-play", "kinecorr-sweep", "kinecorr-ship", "kinecorr-curves", "kinecorr-reference-check"} <= scripts
+    env = {k: v for k, v in os.environ.items() if k != "KINECORR_ROOT"}
+    env["PYTHONPATH"] = f"{target}{os.pathsep}{ROOT / 'client_py'}"
+    out = subprocess.run([PY, str(target / "bin/kinecorr-play"), "--help"], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    assert out.returncode != 0 and "set KINECORR_ROOT" in out.stderr, out.stderr[-2000:]
+    env["KINECORR_ROOT"] = str(ROOT)
+    out = subprocess.run([PY, str(target / "bin/kinecorr-play"), "--help"], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.startswith("usage: kinecorr-play"), out.stderr[-2000:]

@@ -86,7 +86,8 @@ def main():
                 ours[i, a] = 1.0
         r = {"ours_s": inst["seconds"], "ours_obj": objective(K, ours)}
         assert abs(r["ours_obj"] - inst["objective"]) <= 1e-6 * max(1.0, abs(r["ours_obj"])), (
-            f"K differs between the implementations: {r['ours_obj']} vs {inst['objective']}")
+            f"K differs between the implementations: {r['ours_obj']} vs {inst['objective']}"
+        )
         times = []
         for _ in range(args.reps):
             t0 = time.perf_counter()
@@ -133,7 +134,8 @@ def main():
         lines.append(
             f"| {fam} | {len(rs)} | {1e6 * med(r['ours_s'] for r in rs):.0f} | {1e6 * med(r['ipfp_s'] for r in rs):.0f} | "
             f"{1e6 * med(r['rrwm_s'] for r in rs):.0f} | {1e6 * med(r['sm_s'] for r in rs):.0f} | {speed:.1f}x | "
-            f"{ratio['ipfp']:.3f} | {ratio['rrwm']:.3f} | {ratio['sm']:.3f} | {vs_best:.4f} | {below} | {acc} |")
+            f"{ratio['ipfp']:.3f} | {ratio['rrwm']:.3f} | {ratio['sm']:.3f} | {vs_best:.4f} | {below} | {acc} |"
+        )
     lines.append("")
     lines.append(f"Worst objective ratio Kinecorr / best pygmtools solver on any instance: {worst:.4f}")
     text = "\n".join(lines)

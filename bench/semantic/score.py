@@ -62,8 +62,8 @@ def blind_urdf(path, out, seed):
     rename = {}
     for k, j in enumerate(rng.sample(joints, len(joints))):
         rename[("j", j.get("name"))] = f"j{k}"
-    for k, l in enumerate(rng.sample(links, len(links))):
-        rename[("l", l.get("name"))] = f"k{k}"
+    for k, link in enumerate(rng.sample(links, len(links))):
+        rename[("l", link.get("name"))] = f"k{k}"
     for e in robot.iter():
         if e.tag == "joint" and ("j", e.get("name")) in rename:
             e.set("name", rename[("j", e.get("name"))])
@@ -107,15 +107,19 @@ def calibrated(binary, data, hname, method, tmp):
     rel, leg, bvh = CALIBRATED[hname]
     motion = (data / rel) if hname == "deepmimic" else (HERE / rel)
     text = (ROOT / "configs/retarget.toml").read_text()
-    text = text.replace("[calibration]\n", f"[correspondence]\nmethod = \"{method}\"\n\n[calibration]\n", 1)
+    text = text.replace("[calibration]\n", f'[correspondence]\nmethod = "{method}"\n\n[calibration]\n', 1)
     if leg:
         text = text.replace('human_leg = ["left_hip", "left_ankle"]', f'human_leg = ["{leg[0]}", "{leg[1]}"]')
     if bvh:
         text = text.split("\n[bvh]")[0] + "\n[bvh]\n" + bvh
     cfg = tmp / "retarget.toml"
     cfg.write_text(text)
-    r = subprocess.run([binary, "retarget", "--motion", str(motion), "--config", str(cfg), "--out", str(tmp / "t.json"), "--duration", "0.1", "--json"],
-                       capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [binary, "retarget", "--motion", str(motion), "--config", str(cfg), "--out", str(tmp / "t.json"), "--duration", "0.1", "--json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     if r.returncode != 0:
         raise RuntimeError(f"retarget {motion}: {r.stderr.strip()}")
     return [(p["expert"], p["learner"]) for p in json.loads(r.stdout)["pairs"]]
@@ -125,8 +129,12 @@ def match(binary, expert, learner, extra, method):
     cfg = tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False)
     cfg.write(f'method = "{method}"\n')
     cfg.close()
-    r = subprocess.run([binary, "match", "--expert", str(expert), "--learner", str(learner), "--config", cfg.name, "--json", *extra],
-                       capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [binary, "match", "--expert", str(expert), "--learner", str(learner), "--config", cfg.name, "--json", *extra],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     if r.returncode != 0:
         raise RuntimeError(f"{expert} vs {learner}: {r.stderr.strip()}")
     return json.loads(r.stdout)
@@ -137,7 +145,10 @@ def main():
     as_json = "--json" in args
     method = args[args.index("--method") + 1] if "--method" in args else "limbs"
     binary, data = args[0], pathlib.Path(args[1])
-    pick = lambda flag, all_: {k: v for k, v in all_.items() if flag not in args or k in args[args.index(flag) + 1].split(",")}
+
+    def pick(flag, all_):
+        return {k: v for k, v in all_.items() if flag not in args or k in args[args.index(flag) + 1].split(",")}
+
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
@@ -164,9 +175,16 @@ def main():
     tuned = [r["score"] for r in rows if not r["held_out"]] or [float("nan")]
     held = [r["score"] for r in rows if r["held_out"]] or [float("nan")]
     reward = [r["score"] for r in rows if r["robot"] == "h1" and r["human"] in ("human24", "deepmimic")] or [float("nan")]
-    summary = dict(method=method, mean=sum(tuned) / len(tuned), worst=min(tuned), held_out_mean=sum(held) / len(held), held_out_worst=min(held),
-                   reward_pairs_worst=min(reward), calibrated_worst=min([r["calibrated"] for r in rows if r["calibrated"] is not None] or [float("nan")]),
-                   name_blind_equal=all(abs(r["score"] - r["blind"]) < 1e-12 for r in rows))
+    summary = dict(
+        method=method,
+        mean=sum(tuned) / len(tuned),
+        worst=min(tuned),
+        held_out_mean=sum(held) / len(held),
+        held_out_worst=min(held),
+        reward_pairs_worst=min(reward),
+        calibrated_worst=min([r["calibrated"] for r in rows if r["calibrated"] is not None] or [float("nan")]),
+        name_blind_equal=all(abs(r["score"] - r["blind"]) < 1e-12 for r in rows),
+    )
     if as_json:
         print(json.dumps(dict(rows=rows, summary=summary)))
         return
@@ -175,11 +193,15 @@ def main():
     for r in rows:
         tag = "  (held out)" if r["held_out"] else ""
         cal = f"{100 * r['calibrated']:>9.1f}%" if r["calibrated"] is not None else f"{'-':>10}"
-        print(f"{r['human']:<10} {r['robot']:<10} {100 * r['score']:>5.1f}% {r['right']:>5} {r['made']:>4} {r['could']:>5} {100 * r['blind']:>5.1f}% {cal}{tag}")
-    print(f"mean {100 * summary['mean']:.1f}%, worst {100 * summary['worst']:.1f}% (held out {HELD_OUT}: mean {100 * summary['held_out_mean']:.1f}%, "
-          f"worst {100 * summary['held_out_worst']:.1f}%); reward pairs worst {100 * summary['reward_pairs_worst']:.1f}%; "
-          f"after calibration to H1 worst {100 * summary['calibrated_worst']:.1f}%; "
-          f"name-blind identical: {summary['name_blind_equal']}")
+        print(
+            f"{r['human']:<10} {r['robot']:<10} {100 * r['score']:>5.1f}% {r['right']:>5} {r['made']:>4} {r['could']:>5} {100 * r['blind']:>5.1f}% {cal}{tag}"
+        )
+    print(
+        f"mean {100 * summary['mean']:.1f}%, worst {100 * summary['worst']:.1f}% (held out {HELD_OUT}: mean {100 * summary['held_out_mean']:.1f}%, "
+        f"worst {100 * summary['held_out_worst']:.1f}%); reward pairs worst {100 * summary['reward_pairs_worst']:.1f}%; "
+        f"after calibration to H1 worst {100 * summary['calibrated_worst']:.1f}%; "
+        f"name-blind identical: {summary['name_blind_equal']}"
+    )
 
 
 if __name__ == "__main__":

@@ -36,11 +36,16 @@ def build(urdf_path, gains, dt, ground_contact=(), fixed_base=False):
         ET.SubElement(pelvis, "freejoint", name="root")
     # The pelvis link's inertial, from the URDF (MuJoCo merged it into the world).
     urdf = ET.parse(urdf_path).getroot()
-    link = next(l for l in urdf.findall("link") if l.get("name") == "pelvis")
+    link = next(e for e in urdf.findall("link") if e.get("name") == "pelvis")
     inertial = link.find("inertial")
     i = inertial.find("inertia").attrib
-    ET.SubElement(pelvis, "inertial", pos=inertial.find("origin").get("xyz"), mass=inertial.find("mass").get("value"),
-                  fullinertia=" ".join(i[k] for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")))
+    ET.SubElement(
+        pelvis,
+        "inertial",
+        pos=inertial.find("origin").get("xyz"),
+        mass=inertial.find("mass").get("value"),
+        fullinertia=" ".join(i[k] for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")),
+    )
     for child in list(world):
         world.remove(child)
         pelvis.append(child)
@@ -60,8 +65,17 @@ def build(urdf_path, gains, dt, ground_contact=(), fixed_base=False):
         name = j.get("name")
         pattern = max((p for p in gains if p in name), key=len)
         lo, hi = j.get("actuatorfrcrange", "-1000 1000").split()
-        ET.SubElement(act, "position", joint=name, kp=str(gains[pattern]["kp"]), kv=str(gains[pattern]["kd"]),
-                      forcerange=f"{lo} {hi}", forcelimited="true", ctrlrange=j.get("range"), ctrllimited="true")
+        ET.SubElement(
+            act,
+            "position",
+            joint=name,
+            kp=str(gains[pattern]["kp"]),
+            kv=str(gains[pattern]["kd"]),
+            forcerange=f"{lo} {hi}",
+            forcelimited="true",
+            ctrlrange=j.get("range"),
+            ctrllimited="true",
+        )
     opt = root.find("option")
     if opt is None:
         opt = ET.SubElement(root, "option")
@@ -109,7 +123,9 @@ def main():
         k += 1
         steps += 1
     rate = steps / (time.perf_counter() - start)
-    print(json.dumps({"env_steps_per_s": rate, "dt": args.dt, "substeps": args.substeps, "resets": resets, "nq": m.nq, "nu": m.nu, "mujoco": mujoco.__version__}))
+    print(
+        json.dumps({"env_steps_per_s": rate, "dt": args.dt, "substeps": args.substeps, "resets": resets, "nq": m.nq, "nu": m.nu, "mujoco": mujoco.__version__})
+    )
 
 
 STEP_GROUPS = ("hip_pitch", "knee", "ankle", "torso", "shoulder_pitch", "elbow")
@@ -170,10 +186,26 @@ def fidelity(m, d, names, standing, args, fixed):
         if d.qpos[2] < 0.6:
             fall = k * args.dt * args.substeps
             break
-    print(json.dumps({"steps": step_responses(fixed, standing, args), "engine": f"mujoco {mujoco.__version__}", "dt": args.dt, "substeps": args.substeps, "joint_names": traj["joint_names"],
-                      "stand_height": float(end[2]), "stand_min_height": min(heights), "stand_drift": float(np.linalg.norm((end - start)[:2])),
-                      "stand_height_1s": heights[49], "stand_fall": next(((k + 1) * args.dt * args.substeps for k, h in enumerate(heights) if h < 0.6), None),
-                      "replay_q": q, "replay_tau": tau, "time_to_fall": fall, "replay_seconds": 500 * args.dt * args.substeps}))
+    print(
+        json.dumps(
+            {
+                "steps": step_responses(fixed, standing, args),
+                "engine": f"mujoco {mujoco.__version__}",
+                "dt": args.dt,
+                "substeps": args.substeps,
+                "joint_names": traj["joint_names"],
+                "stand_height": float(end[2]),
+                "stand_min_height": min(heights),
+                "stand_drift": float(np.linalg.norm((end - start)[:2])),
+                "stand_height_1s": heights[49],
+                "stand_fall": next(((k + 1) * args.dt * args.substeps for k, h in enumerate(heights) if h < 0.6), None),
+                "replay_q": q,
+                "replay_tau": tau,
+                "time_to_fall": fall,
+                "replay_seconds": 500 * args.dt * args.substeps,
+            }
+        )
+    )
 
 
 if __name__ == "__main__":

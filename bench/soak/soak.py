@@ -101,8 +101,10 @@ def main():
     t0 = time.time()
     churn_start = t0 + seconds / 5
     procs = [ctx.Process(target=stepper, args=(server.endpoint, n, seconds, q)) for n in (32, 8)]
-    procs += [ctx.Process(target=churner, args=(server.endpoint, churn_start, seconds * 4 / 5 - 1, q)),
-              ctx.Process(target=vanisher, args=(server.endpoint, churn_start, seconds * 4 / 5 - 4, q))]
+    procs += [
+        ctx.Process(target=churner, args=(server.endpoint, churn_start, seconds * 4 / 5 - 1, q)),
+        ctx.Process(target=vanisher, args=(server.endpoint, churn_start, seconds * 4 / 5 - 4, q)),
+    ]
     for p in procs:
         p.start()
     rss, results = [], []
@@ -136,10 +138,16 @@ def main():
             t = np.array([s[0] for s in r["samples"]]) - t0
             lat = np.array([s[1] for s in r["samples"]]) * 1e3
             alone, churn = t < seconds / 5, t >= seconds / 5
-            rate = lambda m, span: r["envs"] * m.sum() / span  # noqa: E731
+            rate = lambda m, span, envs=r["envs"]: envs * m.sum() / span  # noqa: E731
             fifths = [np.percentile(lat[(t >= k * seconds / 5) & (t < (k + 1) * seconds / 5)], [50, 99]).round(2).tolist() for k in range(5)]
-            report["steppers"].append({"envs": r["envs"], "env_steps_per_s_alone": rate(alone, seconds / 5), "env_steps_per_s_under_churn": rate(churn, seconds * 4 / 5),
-                                        "latency_ms_p50_p99_per_fifth": fifths})
+            report["steppers"].append(
+                {
+                    "envs": r["envs"],
+                    "env_steps_per_s_alone": rate(alone, seconds / 5),
+                    "env_steps_per_s_under_churn": rate(churn, seconds * 4 / 5),
+                    "latency_ms_p50_p99_per_fifth": fifths,
+                }
+            )
         report.update({k: v for k, v in r.items() if k in ("churned", "vanished")})
     warm = [m for s, m in rss if s > seconds / 10]
     tenth = max(1, len(warm) // 10)
@@ -151,11 +159,15 @@ def main():
     out.mkdir(parents=True, exist_ok=True)
     (out / "soak.json").write_text(json.dumps(report, indent=1))
     for s in report["steppers"]:
-        print(f"stepper {s['envs']:2d} envs: {s['env_steps_per_s_alone']:.0f} env-steps/s alone, {s['env_steps_per_s_under_churn']:.0f} under churn "
-              f"({100 * s['env_steps_per_s_under_churn'] / s['env_steps_per_s_alone']:.0f}%); latency p50/p99 ms per fifth {s['latency_ms_p50_p99_per_fifth']}")
-    print(f"churned sessions {report.get('churned')}, vanished clients {report.get('vanished')}, errors {len(report['errors'])}, "
-          f"every session freed at the end: {freed}; server RSS {report['rss_mb_first_tenth']:.1f} MB -> {report['rss_mb_last_tenth']:.1f} MB "
-          f"({100 * (report['rss_mb_last_tenth'] / report['rss_mb_first_tenth'] - 1):+.1f}%)")
+        print(
+            f"stepper {s['envs']:2d} envs: {s['env_steps_per_s_alone']:.0f} env-steps/s alone, {s['env_steps_per_s_under_churn']:.0f} under churn "
+            f"({100 * s['env_steps_per_s_under_churn'] / s['env_steps_per_s_alone']:.0f}%); latency p50/p99 ms per fifth {s['latency_ms_p50_p99_per_fifth']}"
+        )
+    print(
+        f"churned sessions {report.get('churned')}, vanished clients {report.get('vanished')}, errors {len(report['errors'])}, "
+        f"every session freed at the end: {freed}; server RSS {report['rss_mb_first_tenth']:.1f} MB -> {report['rss_mb_last_tenth']:.1f} MB "
+        f"({100 * (report['rss_mb_last_tenth'] / report['rss_mb_first_tenth'] - 1):+.1f}%)"
+    )
     ok = freed and not report["errors"] and report["rss_mb_last_tenth"] <= 1.05 * report["rss_mb_first_tenth"]
     sys.exit(0 if ok else 1)
 

@@ -64,6 +64,7 @@ def main():
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 16, 64, 256])
     args = ap.parse_args()
     import os
+
     os.environ["KINECORR_BIN"] = args.kinecorr
     rows = []
     with LocalServer() as server:
@@ -78,14 +79,18 @@ def main():
             zero = np.zeros((n, 19), np.float32)
             for _ in range(3):
                 s.step(zero)
-            remote = median_us(lambda: s.step(zero), steps)
+            remote = median_us(lambda s=s, zero=zero: s.step(zero), steps)
             s.close()
-            local = json.loads(subprocess.run([args.bench_sim, args.motion_dir, "inprocess", str(n), str(steps)], capture_output=True, text=True, check=True).stdout)["median_step_us"]
+            local = json.loads(
+                subprocess.run([args.bench_sim, args.motion_dir, "inprocess", str(n), str(steps)], capture_output=True, text=True, check=True).stdout
+            )["median_step_us"]
             rows.append((n, remote, local))
     anchor = async_overhead_us()
     print(f"gymnasium AsyncVectorEnv overhead (2 no-op workers, H1-sized spaces): {anchor:.0f} us per vector step")
     print(f"bare round trip (a request answered with no work, same client path): {bare:.0f} us ({bare / anchor:.2f}x AsyncVectorEnv)")
-    print("| envs per request | remote step (us) | in-process step (us) | remote throughput / in-process | overhead per request (us) | overhead / AsyncVectorEnv |")
+    print(
+        "| envs per request | remote step (us) | in-process step (us) | remote throughput / in-process | overhead per request (us) | overhead / AsyncVectorEnv |"
+    )
     print("|---|---|---|---|---|---|")
     for n, remote, local in rows:
         print(f"| {n} | {remote:.0f} | {local:.0f} | {100 * local / remote:.1f}% | {remote - local:.0f} | {(remote - local) / anchor:.2f}x |")

@@ -14,7 +14,7 @@ class KinecorrTimeout(TimeoutError):
 
 def zenoh_session(endpoint: str) -> "zenoh.Session":
     conf = zenoh.Config()
-    conf.insert_json5("mode", "\"client\"")
+    conf.insert_json5("mode", '"client"')
     conf.insert_json5("connect/endpoints", f'["{endpoint}"]')
     conf.insert_json5("listen/endpoints", "[]")
     conf.insert_json5("scouting/multicast/enabled", "false")

@@ -90,8 +90,11 @@ class H1ImitationEnv(gym.Env):
         if terminated or truncated:
             self._pending = obs.copy()
             obs = out["final_observation"][0]
-        info = {"terms": dict(zip(self._remote.session.terms, out["terms"][0].tolist())), "phase": float(out["phase"][0]),
-                "termination": protocol.TERMINATIONS.get(int(out["termination"][0]), "unknown")}
+        info = {
+            "terms": dict(zip(self._remote.session.terms, out["terms"][0].tolist(), strict=True)),
+            "phase": float(out["phase"][0]),
+            "termination": protocol.TERMINATIONS.get(int(out["termination"][0]), "unknown"),
+        }
         return obs.copy(), float(out["reward"][0]), terminated, truncated, info
 
     def render(self):
@@ -120,7 +123,7 @@ class H1ImitationEnv(gym.Env):
 
 
 def _check_display():
-    """"human" rendering needs a display: say so at construction, not at the first frame."""
+    """ "human" rendering needs a display: say so at construction, not at the first frame."""
     import os
 
     if not (os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
@@ -161,7 +164,7 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         shares = [num_envs // len(targets) + (k < num_envs % len(targets)) for k in range(len(targets))]
         # Env j of the whole batch keeps seed + j wherever it lives.
         offsets = np.concatenate([[0], np.cumsum(shares)[:-1]]).astype(int)
-        self._remotes = [_Remote(e, n, seed + int(o), task_overrides, server_args, server_id=i) for (e, i), n, o in zip(targets, shares, offsets)]
+        self._remotes = [_Remote(e, n, seed + int(o), task_overrides, server_args, server_id=i) for (e, i), n, o in zip(targets, shares, offsets, strict=True)]
         self._pool = ThreadPoolExecutor(max_workers=len(self._remotes)) if len(self._remotes) > 1 else None
         s = self._remotes[0].session
         self.num_envs = num_envs
@@ -200,7 +203,9 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         """The world state of all N envs (`Session.inspect`), rows in env order; the graph
         structure (`robot_edges`, `reference_edges`, `pairs`) is the first server's."""
         outs = self._each(lambda k, r: r.session.inspect())
-        cat = {key: np.concatenate([o[key] for o in outs]) for key in ("steps", "frame", "base", "q", "d_c", "reference_base", "robot_nodes", "reference_nodes")}
+        cat = {
+            key: np.concatenate([o[key] for o in outs]) for key in ("steps", "frame", "base", "q", "d_c", "reference_base", "robot_nodes", "reference_nodes")
+        }
         cat["envs"] = np.concatenate([o["envs"] + self._bounds[k] for k, o in enumerate(outs)])
         for key in ("robot_edges", "reference_edges", "pairs"):
             cat[key] = outs[0][key]

@@ -57,9 +57,30 @@ def inspect_request(session: int, client: int, envs=()) -> bytes:
     return struct.pack("<IQQQ", INSPECT, session, client, e.size) + e.tobytes()
 
 
-STEPPED_FIELDS = (("observation", "<f4"), ("reward", "<f4"), ("terms", "<f4"), ("terminated", "u1"), ("truncated", "u1"), ("final_observation", "<f4"), ("termination", "u1"), ("phase", "<f4"))
-INSPECTED_FIELDS = (("envs", "<u4"), ("steps", "<u4"), ("frame", "<u4"), ("base", "<f4"), ("q", "<f4"), ("d_c", "<f4"), ("reference_base", "<f4"),
-                    ("robot_nodes", "<f4"), ("reference_nodes", "<f4"), ("robot_edges", "<u4"), ("reference_edges", "<u4"), ("pairs", "<u4"))
+STEPPED_FIELDS = (
+    ("observation", "<f4"),
+    ("reward", "<f4"),
+    ("terms", "<f4"),
+    ("terminated", "u1"),
+    ("truncated", "u1"),
+    ("final_observation", "<f4"),
+    ("termination", "u1"),
+    ("phase", "<f4"),
+)
+INSPECTED_FIELDS = (
+    ("envs", "<u4"),
+    ("steps", "<u4"),
+    ("frame", "<u4"),
+    ("base", "<f4"),
+    ("q", "<f4"),
+    ("d_c", "<f4"),
+    ("reference_base", "<f4"),
+    ("robot_nodes", "<f4"),
+    ("reference_nodes", "<f4"),
+    ("robot_edges", "<u4"),
+    ("reference_edges", "<u4"),
+    ("pairs", "<u4"),
+)
 
 
 # Stepped.termination: why an episode ended early.
@@ -128,7 +149,17 @@ def decode_reply(data: bytes) -> tuple[int, dict]:
         n_terms = r.length("terms", 8)
         terms = [r.string("terms") for _ in range(n_terms)]
         (lease,) = r.unpack("<d", "lease_s")
-        fields = dict(session=session, num_envs=num_envs, observation_size=obs, action_size=act, episode_steps=steps, control_dt=control_dt, terms=terms, lease_s=lease, observation=r.array("<f4", "observation"))
+        fields = dict(
+            session=session,
+            num_envs=num_envs,
+            observation_size=obs,
+            action_size=act,
+            episode_steps=steps,
+            control_dt=control_dt,
+            terms=terms,
+            lease_s=lease,
+            observation=r.array("<f4", "observation"),
+        )
     elif tag == STEPPED:
         fields = {name: r.array(dtype, name) for name, dtype in STEPPED_FIELDS}
     elif tag == OBSERVATIONS:

@@ -42,8 +42,14 @@ class LocalServer:
         self.endpoint = f"tcp/127.0.0.1:{self.port}"
         # The log goes to a file, not a pipe nobody reads, so a chatty server never blocks.
         self.log = tempfile.TemporaryFile(mode="w+")
-        self.proc = subprocess.Popen([find_binary(), self.COMMAND, "--listen", self.endpoint, *args], cwd=cwd, stdout=subprocess.PIPE, stderr=self.log, text=True,
-                                     preexec_fn=_die_with_parent if sys.platform == "linux" else None)
+        self.proc = subprocess.Popen(
+            [find_binary(), self.COMMAND, "--listen", self.endpoint, *args],
+            cwd=cwd,
+            stdout=subprocess.PIPE,
+            stderr=self.log,
+            text=True,
+            preexec_fn=_die_with_parent if sys.platform == "linux" else None,
+        )
         deadline = time.monotonic() + startup_timeout
         while time.monotonic() < deadline:
             line = self.proc.stdout.readline()

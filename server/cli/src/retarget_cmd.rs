@@ -68,7 +68,7 @@ fn positions(poses: &[nalgebra::Isometry3<f64>]) -> Vec<[f64; 3]> {
     poses.iter().map(|p| p.translation.vector.into()).collect()
 }
 
-/// Node positions of person and robot at rest and per frame, for `scripts/draw.py`.
+/// Node positions of person and robot at rest and per frame, for `kinecorr_training.draw`.
 fn write_poses(
     path: &Path,
     calibration: &Calibration,

@@ -2,7 +2,7 @@
 term's value and the policy's action std against the iteration, one PNG; and (`progress`) the
 episode length against env-steps and against wall time.
 
-Usage: curves.py LOG_DIR [OUT.png]   (default OUT: LOG_DIR/curves.png)
+Usage: kinecorr-curves (python -m kinecorr_training.curves) LOG_DIR [OUT.png]   (default OUT: LOG_DIR/curves.png)
 """
 
 import pathlib
@@ -65,12 +65,12 @@ def plot(log_dir, out_png, control_dt: float = 0.02) -> bool:
     rows = -(-len(panels) // cols)
     fig, axes = plt.subplots(rows, cols, figsize=(4 * cols, 3.2 * rows), squeeze=False)
     axes = axes.ravel()
-    for ax, (tag, title, scale) in zip(axes, panels):
+    for ax, (tag, title, scale) in zip(axes, panels, strict=False):  # more axes than panels: the rest are blank
         x, y = s[tag]
         ax.plot(x, [v * scale for v in y], color="tab:green" if "length" in tag else "tab:blue")
         ax.set_title(title, fontsize=10)
         ax.set_xlabel("iteration")
-    for ax in axes[len(panels):]:
+    for ax in axes[len(panels) :]:
         ax.axis("off")
     for ax in axes:
         ax.grid(alpha=0.3)
@@ -80,10 +80,14 @@ def plot(log_dir, out_png, control_dt: float = 0.02) -> bool:
     return True
 
 
-if __name__ == "__main__":
+def main() -> None:
     if len(sys.argv) not in (2, 3):
         sys.exit(__doc__)
     out = sys.argv[2] if len(sys.argv) == 3 else str(pathlib.Path(sys.argv[1]) / "curves.png")
     if not plot(sys.argv[1], out):
         sys.exit(f"{sys.argv[1]}: no rsl-rl TensorBoard logs")
     print(out)
+
+
+if __name__ == "__main__":
+    main()

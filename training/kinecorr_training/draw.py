@@ -2,7 +2,7 @@
 side, X* as yellow lines, joints labelled, in the style of the paper's Figure 1) and a GIF of the
 retargeted motion (person and robot moving together, seen from the side).
 
-Usage: draw.py figure POSES.json OUT.png | draw.py gif POSES.json OUT.gif
+Usage: python -m kinecorr_training.draw figure POSES.json OUT.png | ... gif POSES.json OUT.gif
 """
 
 import json
@@ -41,7 +41,7 @@ def figure(poses, out):
     body(d, pe, e["edges"], PERSON)
     body(d, pr, r["edges"], ROBOT)
     for pts, names, anchor in ((pe, e["nodes"], "rm"), (pr, r["nodes"], "lm")):
-        for k, (p, n) in enumerate(zip(pts, names)):
+        for k, (p, n) in enumerate(zip(pts, names, strict=True)):
             dx = -8 if anchor == "rm" else 8
             d.text((p[0] + dx, p[1] + (k % 2) * 9 - 4), n, fill="black", font=font, anchor=anchor)
     d.text((20, 16), f"X* between {e['name'].split('/')[-1]} and {r['name']} at calibration (yellow: matched joints)", fill="black", font=font)
@@ -58,7 +58,10 @@ def gif(poses, out, fps=25, robot="H1 (retargeted)"):
         img = Image.new("RGB", (W, H), "white")
         d = ImageDraw.Draw(img)
         root_x = r["frames"][k][0][0]
-        shift = lambda pts: [(x - root_x, y, z) for x, y, z in pts]
+
+        def shift(pts, root_x=root_x):
+            return [(x - root_x, y, z) for x, y, z in pts]
+
         pe = [to_screen(p, W / 2, scale, side=True) for p in shift(e["frames"][k])]
         pr = [to_screen(p, W / 2, scale, side=True) for p in shift(r["frames"][k])]
         d.line([(0, H - 60), (W, H - 60)], fill=LINK, width=2)

@@ -1,6 +1,6 @@
 """Is the retargeted reference physically trackable, and does sigma separate good from poor tracking?
 
-Usage: reference_check.py [--envs 16] [--variant 'TOML' ...] [--sigmas 0.5 1 2 4] [--endpoint E]
+Usage: kinecorr-reference-check (python -m kinecorr_training.reference_check) [--envs 16] [--variant 'TOML' ...] [--sigmas 0.5 1 2 4] [--endpoint E]
 
 Plays the reference's joint targets with a zero residual (`action_offset = "reference"`) from
 `--envs` evenly spaced phases (`reset_phase = "spread"`), once as shipped and once per
@@ -15,7 +15,6 @@ import argparse
 
 import numpy as np
 
-import common  # noqa: F401  (puts client_py on the path)
 from kinecorr_client import protocol
 from kinecorr_client.envs import RemoteVecEnv
 
@@ -38,7 +37,7 @@ def play(envs: int, overrides: str, endpoint=None, seconds: float = 20.0) -> dic
         d_start, d_02, sink = prev["d_c"].copy(), None, []
         for k in range(round(seconds / v.control_dt)):
             _, _, term, trunc, info = v.step(zeros)
-            walked[alive] += v.control_dt  # as play.py counts: the step that ends an episode is walked
+            walked[alive] += v.control_dt  # as kinecorr-play counts: the step that ends an episode is walked
             done = alive & (term | trunc)
             fell = done & term
             cause[fell] = info["termination"][fell]
@@ -52,16 +51,21 @@ def play(envs: int, overrides: str, endpoint=None, seconds: float = 20.0) -> dic
             if not alive.any():
                 break
         return {
-            "walked": walked, "cause": cause, "forward": int((up_at_fall[:, 0] > np.abs(up_at_fall[:, 1])).sum()),
-            "backward": int((-up_at_fall[:, 0] > np.abs(up_at_fall[:, 1])).sum()), "sink_mid_m": sink[len(sink) // 2] if sink else float("nan"),
-            "d_start": d_start, "d_02": d_02, "d_fall": d_fall,
+            "walked": walked,
+            "cause": cause,
+            "forward": int((up_at_fall[:, 0] > np.abs(up_at_fall[:, 1])).sum()),
+            "backward": int((-up_at_fall[:, 0] > np.abs(up_at_fall[:, 1])).sum()),
+            "sink_mid_m": sink[len(sink) // 2] if sink else float("nan"),
+            "d_start": d_start,
+            "d_02": d_02,
+            "d_fall": d_fall,
         }
     finally:
         v.close()
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(prog="kinecorr-reference-check", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--envs", type=int, default=16)
     ap.add_argument("--variant", action="append", default=[], help="task overrides (TOML) of one more row")
     ap.add_argument("--sigmas", type=float, nargs="+", default=[0.5, 1.0, 2.0, 4.0])
@@ -75,7 +79,9 @@ def main() -> None:
         shipped = shipped or r
         counts = np.bincount(r["cause"], minlength=len(protocol.TERMINATIONS))
         name = overrides.replace("\n", "; ") or "as shipped"
-        print(f"| `{name}` | {r['walked'].mean():.2f} ({np.median(r['walked']):.2f}) | {counts[1]} / {counts[2]} | {r['forward']} / {r['backward']} | {100 * r['sink_mid_m']:.1f} cm |")
+        print(
+            f"| `{name}` | {r['walked'].mean():.2f} ({np.median(r['walked']):.2f}) | {counts[1]} / {counts[2]} | {r['forward']} / {r['backward']} | {100 * r['sink_mid_m']:.1f} cm |"
+        )
     d = {"reference": shipped["d_start"], "0.2 s in": shipped["d_02"], "at a fall": shipped["d_fall"][np.isfinite(shipped["d_fall"])]}
     print("\nd_C (m): " + ", ".join(f"{k} {v.mean():.2f}" for k, v in d.items() if v is not None and len(v)))
     print("\n| sigma (m) | " + " | ".join(k for k in d) + " | reference / fall |")

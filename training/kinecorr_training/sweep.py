@@ -1,7 +1,7 @@
 """Reward-shaping sweep: one short training per setting, each in its own session on one server,
-then play.py's evaluation of each; writes a table of the metrics.
+then kinecorr-play's evaluation of each; writes a table of the metrics.
 
-Usage: sweep.py [--sweep configs/sweep.toml] [--out DIR] [--iterations N] [--endpoint E]
+Usage: kinecorr-sweep (python -m kinecorr_training.sweep) [--sweep configs/sweep.toml] [--out DIR] [--iterations N] [--endpoint E]
 
 The sweep file names a base training config, the iterations per setting and a list of
 `[[setting]]` entries, each a `name` and a `task` table merged over the base config's task
@@ -20,14 +20,24 @@ import tomllib
 import tomli_w
 import torch
 
-import common
-import play
-import train
 from kinecorr_client import LocalServer
+
+from . import config, evaluate, runner
 
 KEYS = {"train_config": str, "iterations": int, "eval_envs": int, "eval_seconds": float, "setting": list}
 SETTING_KEYS = {"name": str, "task": dict}
-COLUMNS = ["setting", "task overrides", "seconds walked", "falls", "distance (m)", "reference distance (m)", "joint error (cm)", "d_C (m)", "reward/step", "train s"]
+COLUMNS = [
+    "setting",
+    "task overrides",
+    "seconds walked",
+    "falls",
+    "distance (m)",
+    "reference distance (m)",
+    "joint error (cm)",
+    "d_C (m)",
+    "reward/step",
+    "train s",
+]
 
 
 def load_sweep(path) -> dict:
@@ -78,15 +88,15 @@ def table(rows: list[dict]) -> str:
 
 
 def main() -> None:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--sweep", default=str(common.ROOT / "configs/sweep.toml"))
-    ap.add_argument("--out", default=str(common.DEFAULT_OUT / "sweep"))
+    ap = argparse.ArgumentParser(prog="kinecorr-sweep", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--sweep", default=str(config.ROOT / "configs/sweep.toml"))
+    ap.add_argument("--out", default=str(config.DEFAULT_OUT / "sweep"))
     ap.add_argument("--iterations", type=int, help="overrides the sweep file's")
     ap.add_argument("--num-envs", type=int, help="overrides the base config's")
     ap.add_argument("--endpoint", help="a running server (default: one local server for the sweep)")
     args = ap.parse_args()
     s = load_sweep(args.sweep)
-    base = common.load_config(common.ROOT / s["train_config"])
+    base = config.load_config(config.ROOT / s["train_config"])
     base["runner"]["max_iterations"] = args.iterations or s["iterations"]
     if args.num_envs:
         base["env"]["num_envs"] = args.num_envs
@@ -98,20 +108,31 @@ def main() -> None:
     torch.set_num_threads(1)
     out = pathlib.Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    server = None if args.endpoint else LocalServer("--config", str(common.TASK_CONFIG))
+    server = None if args.endpoint else LocalServer("--config", str(config.TASK_CONFIG))
     endpoint = args.endpoint or server.endpoint
     rows = []
     try:
         for name, c, task in runs:
             print(f"== {name}: {task}", flush=True)
             start = time.perf_counter()
-            final = train.train(c, out / name, endpoint=endpoint)
+            final = runner.train(c, out / name, endpoint=endpoint)
             seconds = time.perf_counter() - start
-            result = play.evaluate(final, c, num_envs=s.get("eval_envs", 8), seconds=s.get("eval_seconds"), endpoint=endpoint)
-            m = play.report(result, out / name, pictures=False)
-            rows.append({"setting": name, "task overrides": f"`{task}`", "seconds walked": f"{m['seconds_walked']:.2f}", "falls": f"{m['falls']}/{m['envs']}",
-                         "distance (m)": f"{m['distance_m']:.2f}", "reference distance (m)": f"{m['reference_distance_m']:.2f}",
-                         "joint error (cm)": f"{m['joint_error_cm']:.1f}", "d_C (m)": f"{m['d_c_m']:.2f}", "reward/step": f"{m['reward_per_step']:.4f}", "train s": f"{seconds:.0f}"})
+            result = evaluate.evaluate(final, c, num_envs=s.get("eval_envs", 8), seconds=s.get("eval_seconds"), endpoint=endpoint)
+            m = evaluate.report(result, out / name, pictures=False)
+            rows.append(
+                {
+                    "setting": name,
+                    "task overrides": f"`{task}`",
+                    "seconds walked": f"{m['seconds_walked']:.2f}",
+                    "falls": f"{m['falls']}/{m['envs']}",
+                    "distance (m)": f"{m['distance_m']:.2f}",
+                    "reference distance (m)": f"{m['reference_distance_m']:.2f}",
+                    "joint error (cm)": f"{m['joint_error_cm']:.1f}",
+                    "d_C (m)": f"{m['d_c_m']:.2f}",
+                    "reward/step": f"{m['reward_per_step']:.4f}",
+                    "train s": f"{seconds:.0f}",
+                }
+            )
     finally:
         if server is not None:
             server.close()

@@ -1,0 +1,58 @@
+"""Plays a checkpoint deterministically and reports how well H1 walks.
+
+Usage: kinecorr-play (python -m kinecorr_training.play) CHECKPOINT [--config train_config.json|train.toml]
+           [--envs 16] [--seconds S] [--seed 1000] [--out DIR] [--endpoint ENDPOINT]
+       kinecorr-play --reference [--config train.toml] ...   (the retargeted reference's targets, zero residual)
+
+The pinned evaluation (docs/training.md): the task as trained, except that env k of the `--envs`
+envs starts at phase k / envs of the clip (`reset_phase = "spread"`) and only falls end an episode
+(any tracking termination `termination.max_d_c` is off); each env plays one episode (the task's
+20 s, or --seconds) with the policy's mean action; env k is seeded seed + k, so a run is
+reproducible. Reported, over the envs:
+  seconds walked before a fall (mean, median, min), falls by cause and the clip phase at each,
+  forward distance of the robot's base (m) against the reference's over the same frames,
+  mean matched-joint position error (cm, over X*'s pairs; the retargeted reference itself is
+  about 7 cm off, see docs/motion.md), d_C and the reward per step.
+Writes metrics.json, rollout.gif (env 0: H1 in grey, the reference person in blue, X* yellow)
+and curves.png (from the TensorBoard logs next to the checkpoint) into --out (default: the
+checkpoint's folder). The config defaults to the train_config.json saved next to the checkpoint.
+"""
+
+import argparse
+import pathlib
+
+import torch
+
+from . import config, evaluate
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(prog="kinecorr-play", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("checkpoint", nargs="?")
+    ap.add_argument("--reference", action="store_true", help="play the retargeted reference's targets (zero residual) instead of a checkpoint")
+    ap.add_argument("--config", help="train_config.json or a train TOML (default: the one next to the checkpoint; configs/train_walk.toml with --reference)")
+    ap.add_argument("--envs", type=int, default=16)
+    ap.add_argument("--seconds", type=float, help="stop after this long (default: the task's episode length)")
+    ap.add_argument("--seed", type=int, default=1000)
+    ap.add_argument("--endpoint", help="a running server (default: the config's, else a local server)")
+    ap.add_argument("--out", help="output folder (default: the checkpoint's)")
+    args = ap.parse_args()
+    if args.reference == (args.checkpoint is not None):
+        raise SystemExit("give a checkpoint or --reference, not both or neither")
+    if args.checkpoint is not None and not pathlib.Path(args.checkpoint).exists():
+        raise SystemExit(f"checkpoint {args.checkpoint}: no such file")
+    if args.envs < 1:
+        raise SystemExit(f"--envs {args.envs}: expected at least 1")
+    if args.reference:
+        c = config.config_for(None, args.config or config.ROOT / "configs/train_walk.toml")
+        if args.out is None:
+            raise SystemExit("--reference needs --out")
+    else:
+        c = config.config_for(args.checkpoint, args.config)
+    torch.set_num_threads(1)
+    result = evaluate.evaluate(args.checkpoint, c, num_envs=args.envs, seconds=args.seconds, seed=args.seed, endpoint=args.endpoint)
+    evaluate.report(result, pathlib.Path(args.out or pathlib.Path(args.checkpoint).parent))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,101 @@
+"""The remote env, rsl-rl's OnPolicyRunner over it, checkpoints, and a training run: what
+training, evaluation, sweeps and shipping share.
+"""
+
+import json
+import pathlib
+
+from kinecorr_client import KinecorrTimeout
+
+from . import config
+
+
+def runner_config(c: dict) -> dict:
+    p, a = c["policy"], c["algorithm"]
+    return {
+        "num_steps_per_env": c["runner"]["num_steps_per_env"],
+        "save_interval": c["runner"]["save_interval"],
+        "logger": "tensorboard",
+        "obs_groups": {"actor": ["policy"], "critic": ["critic"]},
+        "algorithm": {
+            "class_name": "PPO",
+            "optimizer": "adam",
+            "use_clipped_value_loss": True,
+            "schedule": "adaptive",
+            "normalize_advantage_per_mini_batch": False,
+            "rnd_cfg": None,
+            "symmetry_cfg": None,
+            **a,
+        },
+        "actor": {
+            "class_name": "MLPModel",
+            "hidden_dims": p["hidden_dims"],
+            "activation": p["activation"],
+            "obs_normalization": p["obs_normalization"],
+            "distribution_cfg": {"class_name": "GaussianDistribution", "init_std": p["init_std"], "std_type": "scalar"},
+        },
+        "critic": {"class_name": "MLPModel", "hidden_dims": p["hidden_dims"], "activation": p["activation"], "obs_normalization": p["obs_normalization"]},
+    }
+
+
+def make_env(c: dict, num_envs: int | None = None, seed: int | None = None, endpoint=None):
+    """The rsl-rl env of config `c` (a local server when no endpoint is configured or given)."""
+    from kinecorr_client.rsl_rl import RslRlVecEnv
+
+    e = c["env"]
+    endpoint = endpoint or e["endpoints"] or None
+    servers = None
+    if e["discover"]:
+        if not isinstance(endpoint, str) and (endpoint is None or len(endpoint) != 1):
+            raise SystemExit(f"env.discover needs exactly one endpoint (the router), not {endpoint}")
+        endpoint, servers = (endpoint if isinstance(endpoint, str) else endpoint[0]), "discover"
+    try:
+        return RslRlVecEnv(
+            num_envs or e["num_envs"],
+            endpoint=endpoint,
+            seed=e["seed"] if seed is None else seed,
+            task_overrides=e["task_overrides"],
+            device=c["runner"]["device"],
+            server_args=("--config", str(config.TASK_CONFIG)),
+            servers=servers,
+        )
+    except KinecorrTimeout as err:
+        raise SystemExit(f"cannot reach the server at {endpoint}: {err}") from err
+    except ValueError as err:
+        raise SystemExit(f"env: {err}") from err
+
+
+def make_runner(env, c: dict, log_dir=None):
+    from rsl_rl.runners import OnPolicyRunner
+
+    return OnPolicyRunner(env, runner_config(c), log_dir=None if log_dir is None else str(log_dir), device=c["runner"]["device"])
+
+
+def load_checkpoint(runner, path) -> None:
+    if not pathlib.Path(path).exists():
+        raise SystemExit(f"checkpoint {path}: no such file")
+    try:
+        runner.load(str(path))
+    except (RuntimeError, KeyError) as err:
+        raise SystemExit(f"checkpoint {path} does not fit this observation/action layout or network ({err})") from err
+
+
+def train(c: dict, log_dir, resume=None, endpoint=None) -> pathlib.Path:
+    """Trains `c["runner"]["max_iterations"]` iterations; returns the final checkpoint's path."""
+    log_dir = pathlib.Path(log_dir)
+    log_dir.mkdir(parents=True, exist_ok=True)
+    (log_dir / "train_config.json").write_text(json.dumps(c, indent=1))
+    env = make_env(c, endpoint=endpoint)
+    try:
+        runner = make_runner(env, c, log_dir)
+        if resume:
+            load_checkpoint(runner, resume)
+        runner.learn(num_learning_iterations=c["runner"]["max_iterations"])
+        final = log_dir / f"model_{runner.current_learning_iteration}.pt"
+        runner.save(str(final))
+        runner.export_policy_to_jit(str(log_dir))
+        runner.export_policy_to_onnx(str(log_dir))
+        print(f"trained {c['runner']['max_iterations']} iterations (to iteration {runner.current_learning_iteration}); logs and checkpoints in {log_dir}")
+        return final
+    finally:
+        env.close()

@@ -15,7 +15,7 @@ use kinecorr_motion::{Motion, RetargetingConfig};
 use kinecorr_protocol::{
     self as protocol, ErrorReply, Inspected, Observations, Opened, Reply, Request, Stepped, codes,
 };
-use kinecorr_task::{BatchEnv, TERMS, TaskConfig, reference::Reference};
+use kinecorr_task::{BatchEnv, TaskConfig, reference::Reference};
 
 /// Server limits.
 #[derive(Clone, Debug)]
@@ -463,7 +463,7 @@ impl Service {
             action_size: batch.action_size() as u32,
             episode_steps: batch.shared().config.episode_steps() as u32,
             control_dt: batch.shared().config.physics.control_dt(),
-            terms: TERMS.iter().map(|t| t.to_string()).collect(),
+            terms: kinecorr_task::reward::names().map(String::from).collect(),
             lease_s: self.limits.lease.as_secs_f64(),
             observation: batch.observations(),
         };

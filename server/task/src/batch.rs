@@ -14,7 +14,7 @@ use crate::config::{ResetPhase, TaskConfig};
 use crate::env::{Env, EnvParams, Shared, Snapshot, Termination, observation_size};
 use crate::error::{Error, Result};
 use crate::reference::Reference;
-use crate::reward::TERMS;
+use crate::reward::{self, TERM_COUNT};
 
 /// Everything one batched step returns; arrays are row-major, one row per env.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -23,7 +23,7 @@ pub struct StepOutput {
     pub observation: Vec<f32>,
     /// Rewards, N.
     pub reward: Vec<f32>,
-    /// Per-term rewards (unweighted), N x TERMS.len().
+    /// Per-term rewards (unweighted), N x TERM_COUNT.
     pub terms: Vec<f32>,
     /// Ended early, N.
     pub terminated: Vec<bool>,
@@ -136,7 +136,7 @@ impl BatchEnv {
             matched_expert.len(),
             config.reference_lookahead.len(),
         );
-        let weights = TERMS.map(|name| config.reward.weights.get(name).copied().unwrap_or(0.0));
+        let weights = reward::Weights::new(&config.reward.weights);
         let shared = Arc::new(Shared {
             weights,
             config,
@@ -277,7 +277,7 @@ impl BatchEnv {
         let mut out = StepOutput {
             observation: vec![0.0; n * obs],
             reward: vec![0.0; n],
-            terms: vec![0.0; n * TERMS.len()],
+            terms: vec![0.0; n * TERM_COUNT],
             terminated: vec![false; n],
             truncated: vec![false; n],
             final_observation: vec![0.0; n * obs],
@@ -290,7 +290,7 @@ impl BatchEnv {
             .zip(actions.par_chunks(a))
             .zip(out.observation.par_chunks_mut(obs))
             .zip(out.final_observation.par_chunks_mut(obs))
-            .zip(out.terms.par_chunks_mut(TERMS.len()))
+            .zip(out.terms.par_chunks_mut(TERM_COUNT))
             .zip(out.reward.par_iter_mut())
             .zip(
                 out.terminated

@@ -8,7 +8,7 @@ use kinecorr_sim::PhysicsConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, config};
-use crate::reward::TERMS;
+use crate::reward;
 
 /// Reward settings: r = sum over terms of weight * term.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -171,10 +171,13 @@ impl TaskConfig {
             ));
         }
         for (name, w) in &self.reward.weights {
-            if !TERMS.contains(&name.as_str()) {
+            if reward::term(name).is_none() {
                 return Err(config(
                     format!("reward.weights.{name}"),
-                    format!("unknown term; expected one of {TERMS:?}"),
+                    format!(
+                        "unknown term; expected one of {:?}",
+                        reward::names().collect::<Vec<_>>()
+                    ),
                 ));
             }
             if !w.is_finite() {

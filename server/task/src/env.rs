@@ -11,7 +11,7 @@ use rand_pcg::Pcg64;
 use crate::config::{ActionOffset, TaskConfig};
 use crate::error::Result;
 use crate::reference::Reference;
-use crate::reward::{self, TERMS};
+use crate::reward::{self, StepView, TERM_COUNT};
 
 /// Per-env physical parameters, drawn at reset (domain randomisation) or set by the caller.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -38,8 +38,8 @@ pub struct Shared {
     pub standing: Vec<f64>,
     /// Expert nodes that X* matches, in pair order.
     pub matched_expert: Vec<usize>,
-    /// `reward.weights` resolved once, in the order of [`TERMS`] (0 for terms left out).
-    pub weights: [f64; TERMS.len()],
+    /// `reward.weights` resolved once.
+    pub weights: reward::Weights,
 }
 
 /// Why an episode ended early (the wire carries it as the discriminant).
@@ -63,8 +63,8 @@ pub enum Termination {
 pub struct StepResult {
     /// Weighted sum of the terms.
     pub reward: f64,
-    /// Each term's unweighted value, in `TERMS` order.
-    pub terms: [f64; TERMS.len()],
+    /// Each term's unweighted value, in [`reward::TERMS`] order.
+    pub terms: [f64; TERM_COUNT],
     /// The episode reached its length.
     pub truncated: bool,
     /// Why the episode ended early (fall, lost reference, non-finite physics), if it did: the
@@ -316,7 +316,7 @@ impl Env {
         if !finite {
             return StepResult {
                 reward: 0.0,
-                terms: [0.0; TERMS.len()],
+                terms: [0.0; TERM_COUNT],
                 truncated: false,
                 termination: Termination::Physics,
                 phase,
@@ -325,14 +325,17 @@ impl Env {
         let d_c = self.d_c();
         self.world
             .pd_torques(&self.targets, &self.state, &mut self.torques);
-        let terms = [
-            reward::correspondence(d_c, cfg.reward.sigma),
-            reward::alive(),
-            reward::action_rate(action, &self.last_action),
-            reward::torque(&self.torques),
-            reward::joint_limit(&self.state.config.q, &self.limits),
-        ];
-        let reward = shared.weights.iter().zip(&terms).map(|(w, v)| w * v).sum();
+        let mut terms = [0.0; TERM_COUNT];
+        let step = StepView {
+            d_c,
+            sigma: cfg.reward.sigma,
+            action,
+            previous_action: &self.last_action,
+            torques: &self.torques,
+            q: &self.state.config.q,
+            limits: &self.limits,
+        };
+        let reward = shared.weights.evaluate(&step, &mut terms);
         self.last_action.copy_from_slice(action);
         let base = &self.state.config.base;
         let up = base.rotation * Vector3::z();

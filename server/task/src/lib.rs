@@ -22,4 +22,4 @@ pub use batch::{BatchEnv, StepOutput};
 pub use config::{ActionOffset, ResetPhase, TaskConfig};
 pub use env::{EnvParams, Snapshot, Termination};
 pub use error::{Error, Result};
-pub use reward::TERMS;
+pub use reward::{TERM_COUNT, TERMS};

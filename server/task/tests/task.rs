@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use kinecorr_correspondence::KinematicModel;
 use kinecorr_motion::{Motion, RetargetingConfig, load_deepmimic};
-use kinecorr_task::{BatchEnv, EnvParams, TERMS, TaskConfig, Termination};
+use kinecorr_task::{BatchEnv, EnvParams, TaskConfig, Termination};
 
 fn root() -> PathBuf {
     PathBuf::from(&std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test")).join("../..")
@@ -283,7 +283,6 @@ fn bad_inputs_are_clear_errors_and_change_nothing() {
     assert!(err("[reward.weights]\nspeed = 1.0\n").contains("reward.weights.speed: unknown term"));
     assert!(err("episode_lenght_s = 3\n").contains("unknown field `episode_lenght_s`"));
     assert!(err("[physics]\ndt = 0\n").contains("dt"));
-    assert_eq!(TERMS.len(), 5);
 }
 
 #[test]

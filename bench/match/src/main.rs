@@ -6,6 +6,7 @@
 //! of jitter and up to three leaves removed; and the project's 24-node human skeleton against
 //! the 20-node H1, both at random small joint angles around rest and the human randomly scaled.
 
+use kinecorr_config::TomlConfig;
 use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;

@@ -4,6 +4,7 @@
 //!
 //! Usage: bench-sim MOTION_DIR [envs (16)] [seconds per measurement (3)]
 
+use kinecorr_config::TomlConfig;
 use std::path::PathBuf;
 use std::time::Instant;
 

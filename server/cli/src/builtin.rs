@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 
 /// A file of `configs/` as shipped.
 pub struct Builtin {
@@ -35,8 +35,7 @@ pub const H1: Builtin = Builtin {
 pub fn read(path: Option<&Path>, builtin: &Builtin) -> Result<(String, String)> {
     match path {
         Some(p) => {
-            let text =
-                std::fs::read_to_string(p).with_context(|| format!("reading {}", p.display()))?;
+            let text = kinecorr_config::read(p)?;
             Ok((text, p.display().to_string()))
         }
         None => Ok((builtin.text.to_string(), builtin.name.to_string())),

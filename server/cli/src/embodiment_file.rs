@@ -3,6 +3,7 @@
 //! frame: the T-pose frame if the file has one, else the first frame). Either way the root sits at
 //! the world origin.
 
+use kinecorr_config::TomlConfig;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, Result, bail};

@@ -1,5 +1,6 @@
 //! `kinecorr retarget`: a human clip to robot joint trajectories by minimising d_C per frame.
 
+use kinecorr_config::TomlConfig;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 

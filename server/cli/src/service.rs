@@ -2,6 +2,7 @@
 //! envs, encodes replies. Transport-free, so the protocol's error handling is testable without
 //! Zenoh; `serve_cmd` wires it to a queryable.
 
+use kinecorr_config::TomlConfig;
 use std::collections::HashMap;
 use std::path::Path;
 use std::sync::Arc;
@@ -60,7 +61,7 @@ impl Assets {
     ) -> anyhow::Result<Self> {
         let (text, origin) = builtin::read(config, &builtin::TASK)?;
         let task = TaskConfig::from_toml_str(&text, &origin)?;
-        let task_toml: toml::Table = toml::from_str(&text)?;
+        let task_toml: toml::Table = kinecorr_config::parse(&text, &origin)?;
         let (text, origin) = builtin::read(retarget_config, &builtin::RETARGET)?;
         let retargeting = RetargetingConfig::from_toml_str(&text, &origin)?;
         let Source::Motion(motion_clip) = embodiment_file::read(motion, None, &retargeting.bvh)?
@@ -498,7 +499,7 @@ mod tests {
     use super::*;
 
     fn root() -> PathBuf {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+        PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test")).join("../..")
     }
 
     fn service(max_envs_per_session: usize) -> Service {

@@ -3,6 +3,7 @@
 //! integrates and publishes the follower state; with `--leader scripted:<motion>` a built-in
 //! leader publishes a Panda motion on the same key, so the whole path is exercised.
 
+use kinecorr_config::TomlConfig;
 use std::path::PathBuf;
 use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
@@ -175,9 +176,7 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
     let mut sim = if args.simulate {
         let (text, origin) =
             crate::builtin::read(args.sim_config.as_deref(), &crate::builtin::UR10E_SIM)?;
-        let physics: kinecorr_sim::PhysicsConfig =
-            toml::from_str(&text).map_err(|e| anyhow!("{origin}: {}", e.to_string().trim_end()))?;
-        physics.validate().with_context(|| origin.clone())?;
+        let physics = kinecorr_sim::PhysicsConfig::from_toml_str(&text, &origin)?;
         let mut init = follower_model.zero_configuration();
         init.q.copy_from_slice(&follower.q);
         let world = kinecorr_sim::RobotWorld::new(&follower_model, &follower_urdf, &physics, &init)

@@ -1,12 +1,11 @@
-//! The matcher's configuration file (TOML): every key has a documented default, unknown keys and
-//! out-of-range values are errors that name the key.
+//! The matcher's configuration file (TOML, read through `kinecorr_config::TomlConfig`): every key
+//! has a documented default (the shipped file's value), unknown keys and out-of-range values are
+//! errors that name the key.
 
-use std::path::Path;
-
+use kinecorr_config::{ConfigError, TomlConfig};
 use serde::{Deserialize, Serialize};
 
 use crate::affinity::AffinityConfig;
-use crate::error::{Error, Result};
 use crate::graph::GraphConfig;
 use crate::limbs::LimbConfig;
 use crate::se3::PoseMetric;
@@ -47,29 +46,6 @@ pub struct CorrespondenceConfig {
 }
 
 impl CorrespondenceConfig {
-    /// Reads and validates a TOML file.
-    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_owned(),
-            source,
-        })?;
-        Self::from_toml_str(&text, &path.display().to_string())
-    }
-
-    /// Parses and validates TOML text; `origin` names it in errors.
-    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
-        let cfg: Self = toml::from_str(text).map_err(|e| Error::Config {
-            origin: origin.to_owned(),
-            message: e.to_string().trim_end().to_owned(),
-        })?;
-        cfg.validate().map_err(|message| Error::Config {
-            origin: origin.to_owned(),
-            message,
-        })?;
-        Ok(cfg)
-    }
-
     /// The graph rule for the expert.
     pub fn expert_graph(&self) -> &GraphConfig {
         self.expert_graph.as_ref().unwrap_or(&self.graph)
@@ -78,21 +54,27 @@ impl CorrespondenceConfig {
     pub fn learner_graph(&self) -> &GraphConfig {
         self.learner_graph.as_ref().unwrap_or(&self.graph)
     }
+}
 
+impl TomlConfig for CorrespondenceConfig {
     /// Checks value ranges; the message names the key.
-    pub fn validate(&self) -> std::result::Result<(), String> {
+    fn validate(&self) -> Result<(), ConfigError> {
         let positive = |key: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(format!("{key} = {v}: expected a finite value > 0"))
+                Err(ConfigError::invalid(format!(
+                    "{key} = {v}: expected a finite value > 0"
+                )))
             }
         };
         let non_negative = |key: &str, v: f64| {
             if v.is_finite() && v >= 0.0 {
                 Ok(())
             } else {
-                Err(format!("{key} = {v}: expected a finite value >= 0"))
+                Err(ConfigError::invalid(format!(
+                    "{key} = {v}: expected a finite value >= 0"
+                )))
             }
         };
         positive("affinity.sigma_v", self.affinity.sigma_v)?;
@@ -121,16 +103,19 @@ impl CorrespondenceConfig {
             }
         }
         if self.distance.translation_weight == 0.0 && self.distance.rotation_weight == 0.0 {
-            return Err("distance.translation_weight and distance.rotation_weight are both 0: d^v would vanish".into());
+            return Err(ConfigError::invalid(
+                "distance.translation_weight and distance.rotation_weight are both 0: d^v would vanish",
+            ));
         }
         if self.solver.max_iterations == 0 {
-            return Err("solver.max_iterations = 0: expected at least 1".into());
+            return Err(ConfigError::invalid(
+                "solver.max_iterations = 0: expected at least 1",
+            ));
         }
         if self.solver.starts.is_empty() {
-            return Err(
-                "solver.starts is empty: expected at least one of \"node_affinity\", \"uniform\""
-                    .into(),
-            );
+            return Err(ConfigError::invalid(
+                "solver.starts is empty: expected at least one of \"node_affinity\", \"uniform\"",
+            ));
         }
         Ok(())
     }

@@ -29,14 +29,9 @@ pub enum Error {
         /// Which link or joint is at fault, and why.
         message: String,
     },
-    /// A configuration file could not be parsed or has keys we do not know.
-    #[error("invalid config {origin}: {message}")]
-    Config {
-        /// File path, or `<string>`.
-        origin: String,
-        /// The key and what was expected.
-        message: String,
-    },
+    /// A configuration that cannot be read, parsed or used.
+    #[error(transparent)]
+    Config(#[from] kinecorr_config::ConfigError),
     /// A graph ended up with no nodes.
     #[error("embodiment graph of {model} has no nodes")]
     EmptyGraph {

@@ -150,12 +150,13 @@ impl Embodiment {
         for name in &config.include {
             let j = &model.joints()[model.joint_index(name)?];
             if j.kind != JointKind::Fixed {
-                return Err(Error::Config {
-                    origin: "graph.include".into(),
-                    message: format!(
+                return Err(kinecorr_config::ConfigError::key(
+                    "graph.include",
+                    format!(
                         "{name:?} is a moving joint; include lists fixed joints (moving joints are always nodes)"
                     ),
-                });
+                )
+                .into());
             }
         }
         let mut has_child_joint = vec![false; model.links().len()];

@@ -6,7 +6,8 @@ use kinecorr_correspondence::limbs::arm_chain;
 use kinecorr_correspondence::{Configuration, CorrespondenceConfig, Embodiment, Matcher};
 
 fn root() -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+    std::path::PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test"))
+        .join("../..")
 }
 
 fn arm(file: &str) -> Embodiment {

@@ -1,6 +1,7 @@
 //! The configuration file: the shipped file equals the documented defaults; unknown keys and bad
 //! values are errors that name the key.
 
+use kinecorr_config::TomlConfig;
 use kinecorr_correspondence::CorrespondenceConfig;
 
 fn err(text: &str) -> String {

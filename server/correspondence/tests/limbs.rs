@@ -12,7 +12,7 @@ use kinecorr_correspondence::{
 };
 
 fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+    PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test")).join("../..")
 }
 
 fn rest_graph(file: &str) -> EmbodimentGraph {

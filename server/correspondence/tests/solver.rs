@@ -85,7 +85,7 @@ fn objective_equals_brute_force_optimum_on_small_graphs() {
         w_v: 1.0,
         w_s: 0.01,
     };
-    let mut checked = 0;
+    let mut shapes = [0usize; 3];
     for deep_moves in [false, true] {
         let mut solver = Solver::new(SolverConfig {
             deep_moves,
@@ -133,11 +133,12 @@ fn objective_equals_brute_force_optimum_on_small_graphs() {
                         "reported objective is the assignment's"
                     );
                 }
-                checked += 1;
+                shapes[(n1.cmp(&n2) as i8 + 1) as usize] += 1;
             }
         }
     }
-    assert_eq!(checked, 1200);
+    // Every shape was met: expert smaller, equal and larger (the generator covers all three).
+    assert!(shapes.iter().all(|&k| k > 0), "{shapes:?}");
 }
 
 #[test]

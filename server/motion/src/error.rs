@@ -39,6 +39,9 @@ pub enum Error {
         /// What was wrong and what was expected.
         message: String,
     },
+    /// A configuration that cannot be read, parsed or used.
+    #[error(transparent)]
+    Config(#[from] kinecorr_config::ConfigError),
     /// From the correspondence library (URDF, graphs, configuration).
     #[error(transparent)]
     Correspondence(#[from] kinecorr_correspondence::Error),

@@ -5,12 +5,13 @@
 //! safeguard (spectral projected gradient): it needs only the gradient, handles the joint boxes by
 //! clamping, and converges in a few dozen steps from a warm start.
 
+use kinecorr_config::ConfigError;
 use kinecorr_correspondence::{Configuration, ForwardKinematics, PoseMetric};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::calibration::Calibration;
-use crate::error::{Result, invalid};
+use crate::error::Result;
 use crate::motion::Motion;
 use crate::trajectory::Trajectory;
 
@@ -28,7 +29,7 @@ pub struct RetargetConfig {
     pub rest_weight: f64,
     /// Weight (m) of the base's tilt, |horizontal part of its up axis|^2 (sin^2 of the tilt).
     /// A robot base that leans with the person's chest (H1's torso turns only about yaw) puts
-    /// the centre of mass ahead of the feet; this keeps the reference balanced. Default 0.
+    /// the centre of mass ahead of the feet; this keeps the reference balanced. Default 1 (as shipped).
     pub upright_weight: f64,
 }
 
@@ -39,16 +40,19 @@ impl Default for RetargetConfig {
             tolerance: 1e-7,
             smoothness: 0.01,
             rest_weight: 0.001,
-            upright_weight: 0.0,
+            upright_weight: 1.0,
         }
     }
 }
 
 impl RetargetConfig {
     /// Checks ranges; the message names the key.
-    pub fn validate(&self) -> Result<()> {
+    pub fn validate(&self) -> std::result::Result<(), ConfigError> {
         if self.max_iterations == 0 {
-            return Err(invalid("retarget.max_iterations", "0: expected at least 1"));
+            return Err(ConfigError::key(
+                "retarget.max_iterations",
+                "0: expected at least 1",
+            ));
         }
         for (key, v) in [
             ("retarget.tolerance", self.tolerance),
@@ -57,7 +61,10 @@ impl RetargetConfig {
             ("retarget.upright_weight", self.upright_weight),
         ] {
             if !(v.is_finite() && v >= 0.0) {
-                return Err(invalid(key, format!("{v}: expected a finite value >= 0")));
+                return Err(ConfigError::key(
+                    key,
+                    format!("{v}: expected a finite value >= 0"),
+                ));
             }
         }
         Ok(())

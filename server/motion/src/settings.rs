@@ -1,14 +1,13 @@
 //! The retargeting configuration file (`configs/retarget.toml`): the correspondence used for the
-//! task, calibration, the optimiser, and how BVH files are read. Unknown keys are errors.
+//! task, calibration, the optimiser, and how BVH files are read (through `kinecorr_config`).
+//! Unknown keys are errors; a key left out takes the shipped file's value.
 
-use std::path::Path;
-
+use kinecorr_config::{ConfigError, TomlConfig};
 use kinecorr_correspondence::CorrespondenceConfig;
 use serde::{Deserialize, Serialize};
 
 use crate::bvh::BvhOptions;
 use crate::calibration::CalibrationConfig;
-use crate::error::{Error, Result, invalid};
 use crate::retarget::RetargetConfig;
 
 /// Everything `kinecorr retarget` and the imitation task read from one file.
@@ -25,44 +24,25 @@ pub struct RetargetingConfig {
     pub bvh: BvhOptions,
 }
 
-impl RetargetingConfig {
-    /// Reads and validates a TOML file.
-    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.to_owned(),
-            source,
-        })?;
-        Self::from_toml_str(&text, &path.display().to_string())
-    }
-
-    /// Parses and validates TOML text; `origin` names it in errors.
-    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
-        let cfg: Self = toml::from_str(text).map_err(|e| {
-            invalid(
-                format!("config {origin}"),
-                e.to_string().trim_end().to_owned(),
-            )
-        })?;
-        cfg.correspondence
+impl TomlConfig for RetargetingConfig {
+    /// Checks every section's ranges; the message names the key.
+    fn validate(&self) -> Result<(), ConfigError> {
+        self.correspondence
             .validate()
-            .map_err(|m| invalid(format!("config {origin}"), format!("correspondence.{m}")))?;
-        cfg.retarget.validate()?;
-        if !(cfg.bvh.scale.is_finite() && cfg.bvh.scale > 0.0) {
-            return Err(invalid(
-                format!("config {origin}"),
-                format!("bvh.scale = {}: expected a finite value > 0", cfg.bvh.scale),
-            ));
+            .map_err(|e| e.under("correspondence"))?;
+        self.retarget.validate()?;
+        if !(self.bvh.scale.is_finite() && self.bvh.scale > 0.0) {
+            return Err(ConfigError::invalid(format!(
+                "bvh.scale = {}: expected a finite value > 0",
+                self.bvh.scale
+            )));
         }
-        if !(cfg.calibration.scale_factor.is_finite() && cfg.calibration.scale_factor > 0.0) {
-            return Err(invalid(
-                format!("config {origin}"),
-                format!(
-                    "calibration.scale_factor = {}: expected a finite value > 0",
-                    cfg.calibration.scale_factor
-                ),
-            ));
+        if !(self.calibration.scale_factor.is_finite() && self.calibration.scale_factor > 0.0) {
+            return Err(ConfigError::invalid(format!(
+                "calibration.scale_factor = {}: expected a finite value > 0",
+                self.calibration.scale_factor
+            )));
         }
-        Ok(cfg)
+        Ok(())
     }
 }

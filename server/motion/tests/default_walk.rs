@@ -2,6 +2,7 @@
 //! calibration to H1 and retargeting. Needs KINECORR_MOTION_DIR (scripts/test.sh fetches the clip
 //! and sets it); without it these tests fail and say so.
 
+use kinecorr_config::TomlConfig;
 use std::path::PathBuf;
 
 use kinecorr_correspondence::{ForwardKinematics, KinematicModel};
@@ -270,4 +271,11 @@ fn upright_weight_keeps_the_robot_base_upright_at_a_small_cost_in_residual() {
     assert!(free_tilt < 5.0, "{free_tilt} deg without the weight");
     assert!(tilt <= free_tilt, "{tilt} vs {free_tilt}");
     assert!(cm < free_cm + 2.0, "{cm} vs {free_cm}");
+}
+
+/// The rule for defaults (`kinecorr_config`): a key left out takes the shipped file's value.
+#[test]
+fn the_default_is_the_shipped_retargeting_config() {
+    let shipped = RetargetingConfig::from_file(root().join("configs/retarget.toml")).unwrap();
+    assert_eq!(shipped, RetargetingConfig::default());
 }

@@ -4,6 +4,7 @@
 //! ends in a model or motion that passes its own checks or in an error naming the file, never in
 //! a panic, a non-finite value or a hang.
 
+use kinecorr_config::TomlConfig;
 use std::path::PathBuf;
 
 use kinecorr_correspondence::KinematicModel;
@@ -16,7 +17,7 @@ use rand_pcg::Pcg64;
 const CASES: usize = 1000;
 
 fn root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+    PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test")).join("../..")
 }
 
 #[test]

@@ -11,7 +11,8 @@ use kinecorr_protocol::{Reply, Request, decode_bounded};
 fn no_decode_allocates_more_than_the_limit() {
     let _profiler = dhat::Profiler::builder().testing().build();
     let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/protocol.json");
+        std::path::PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test"))
+            .join("../../tests/golden/protocol.json");
     let text = std::fs::read_to_string(path).unwrap();
     let messages: Vec<Vec<u8>> = text
         .lines()

@@ -5,7 +5,8 @@ use kinecorr_protocol::*;
 
 fn golden() -> Vec<(String, Vec<u8>)> {
     let path =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/golden/protocol.json");
+        std::path::PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test"))
+            .join("../../tests/golden/protocol.json");
     let text = std::fs::read_to_string(path).unwrap();
     text.lines()
         .filter_map(|l| {

@@ -125,6 +125,11 @@ fn encodings_match_the_golden_file() {
             .map(|(n, h)| format!("  \"{n}\": \"{h}\""))
             .collect();
         std::fs::write(&path, format!("{{\n{}\n}}\n", body.join(",\n"))).unwrap();
+        // A rewritten file would match by construction: never pass on it.
+        panic!(
+            "rewrote {}: review the diff, then rerun without KINECORR_WRITE_GOLDEN",
+            path.display()
+        );
     }
     let text = std::fs::read_to_string(&path).expect("tests/golden/protocol.json");
     for (name, h) in &ours {

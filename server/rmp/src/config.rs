@@ -1,14 +1,12 @@
-//! `configs/teleop.toml`: the robots, calibration, every RMP's gains, obstacles, rates. Unknown
-//! keys are errors; every key has a documented default (`docs/teleop.md`).
+//! `configs/teleop.toml`: the robots, calibration, every RMP's gains, obstacles, rates, read
+//! through `kinecorr_config`. Unknown keys are errors; every key has a documented default, the
+//! shipped file's value (`docs/teleop.md`).
 
-use std::path::Path;
-
+use kinecorr_config::{ConfigError, TomlConfig};
+use kinecorr_correspondence::{CorrespondenceConfig, PoseMetric};
 use serde::{Deserialize, Serialize};
 
-use kinecorr_correspondence::{CorrespondenceConfig, PoseMetric};
-
 use crate::calibration::CalibrationConfig;
-use crate::error::{Error, Result};
 use crate::geometry::Obstacle;
 use crate::leaves::{Barrier, CorrespondenceGains, Damping};
 
@@ -139,33 +137,17 @@ impl Default for TeleopConfig {
     }
 }
 
-impl TeleopConfig {
-    /// Reads and validates a TOML file.
-    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| Error::config(path.display().to_string(), e.to_string()))?;
-        Self::from_toml_str(&text, &path.display().to_string())
-    }
-
-    /// Parses and validates TOML text.
-    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
-        let cfg: Self =
-            toml::from_str(text).map_err(|e| Error::config(origin, e.to_string().trim_end()))?;
-        cfg.validate()?;
-        Ok(cfg)
-    }
-
+impl TomlConfig for TeleopConfig {
     /// Checks ranges; the message names the key.
-    pub fn validate(&self) -> Result<()> {
+    fn validate(&self) -> Result<(), ConfigError> {
         self.correspondence
             .validate()
-            .map_err(|m| Error::config("correspondence", m))?;
+            .map_err(|e| e.under("correspondence"))?;
         let positive = |key: &str, v: f64| {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(Error::config(
+                Err(ConfigError::key(
                     key,
                     format!("{v}: expected a finite value > 0"),
                 ))
@@ -175,7 +157,7 @@ impl TeleopConfig {
             if v.is_finite() && v >= 0.0 {
                 Ok(())
             } else {
-                Err(Error::config(
+                Err(ConfigError::key(
                     key,
                     format!("{v}: expected a finite value >= 0"),
                 ))
@@ -201,7 +183,7 @@ impl TeleopConfig {
             positive(&format!("{key}.range"), b.range)?;
             non_negative(&format!("{key}.weight"), b.weight)?;
             if !(0.0..=1.0).contains(&b.floor) {
-                return Err(Error::config(
+                return Err(ConfigError::key(
                     format!("{key}.floor"),
                     format!("{}: expected 0..1", b.floor),
                 ));
@@ -217,7 +199,7 @@ impl TeleopConfig {
         positive("calibration.scale_factor", self.calibration.scale_factor)?;
         for (k, o) in self.obstacle.iter().enumerate() {
             o.validate()
-                .map_err(|m| Error::config(format!("obstacle[{k}]"), m))?;
+                .map_err(|m| ConfigError::key(format!("obstacle[{k}]"), m))?;
         }
         Ok(())
     }

@@ -3,14 +3,9 @@
 /// Everything that can go wrong building or running a follower.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// A configuration value (the key names it).
-    #[error("{key}: {message}")]
-    Config {
-        /// The key.
-        key: String,
-        /// What is wrong and what was expected.
-        message: String,
-    },
+    /// A configuration value, or a robot that does not fit the configuration (the key names it).
+    #[error(transparent)]
+    Config(#[from] kinecorr_config::ConfigError),
     /// A leader message that does not fit the leader.
     #[error("leader message: {0}")]
     Leader(String),
@@ -21,11 +16,8 @@ pub enum Error {
 
 impl Error {
     /// A configuration error.
-    pub fn config(key: impl Into<String>, message: impl Into<String>) -> Self {
-        Error::Config {
-            key: key.into(),
-            message: message.into(),
-        }
+    pub fn config(key: impl AsRef<str>, message: impl AsRef<str>) -> Self {
+        Error::Config(kinecorr_config::ConfigError::key(key, message))
     }
 }
 

@@ -8,6 +8,7 @@
 
 use nalgebra::{DVector, Isometry3};
 
+use kinecorr_config::TomlConfig;
 use kinecorr_correspondence::{Configuration, ForwardKinematics, KinematicModel, PoseMetric};
 
 use crate::calibration::ArmCalibration;

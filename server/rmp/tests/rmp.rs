@@ -3,6 +3,7 @@
 //! and the obstacle is avoided (while the IK baseline hits it), an unreachable leader, and
 //! every bad input.
 
+use kinecorr_config::TomlConfig;
 use kinecorr_correspondence::KinematicModel;
 use kinecorr_rmp::episode::{Meter, run_follower, run_ik};
 use kinecorr_rmp::flow::{Policy, RmpFlow, TaskMap};
@@ -12,7 +13,8 @@ use kinecorr_rmp::{Follower, TeleopConfig};
 use nalgebra::{DMatrix, DVector, Isometry3, Point3};
 
 fn root() -> std::path::PathBuf {
-    std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../..")
+    std::path::PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test"))
+        .join("../..")
 }
 
 fn models() -> (KinematicModel, KinematicModel, urdf_rs::Robot) {

@@ -1,10 +1,10 @@
 //! Physics settings: time step, solver passes, ground friction, PD gains per joint, collisions.
+//! The defaults are the shipped H1 task's `[physics]` (`configs/h1_imitation.toml`).
 
 use std::collections::BTreeMap;
 
+use kinecorr_config::{ConfigError, TomlConfig};
 use serde::{Deserialize, Serialize};
-
-use crate::error::{Error, Result};
 
 /// PD gains for the joints whose name contains `pattern` (the longest matching pattern wins).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -21,13 +21,13 @@ pub struct Gains {
 #[serde(rename_all = "snake_case")]
 pub enum PdModel {
     /// rapier force-based joint motors: one velocity constraint per joint and solver substep,
-    /// the torque clamped to the effort limit inside the solver. Default.
-    #[default]
+    /// the torque clamped to the effort limit inside the solver.
     Motor,
     /// An implicit joint spring (kp) and joint damping (kd) in the multibody's own dynamics: no
     /// constraint rows, unconditionally stable at long steps. A joint whose PD torque predicted
     /// from the state at the start of the control step would exceed its effort limit takes the
     /// clamped motor for that step instead.
+    #[default]
     Spring,
 }
 
@@ -35,9 +35,9 @@ pub enum PdModel {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PhysicsConfig {
-    /// Physics time step, seconds. Default 0.005.
+    /// Physics time step, seconds. Default 0.02 (as shipped).
     pub dt: f64,
-    /// Physics steps per control step (50 Hz control at dt 0.005 needs 4). Default 4.
+    /// Physics steps per control step (50 Hz control at dt 0.005 needs 4). Default 1.
     pub decimation: usize,
     /// rapier substeps per physics step (`num_solver_iterations`). Default 1.
     pub substeps: usize,
@@ -49,7 +49,7 @@ pub struct PhysicsConfig {
     pub self_collision: bool,
     /// Link-name patterns whose shapes touch the ground (e.g. `["ankle"]` for H1's feet); empty:
     /// every link. Without self-collision the other links get no collider at all, which the
-    /// contact pipeline then never visits. Default empty.
+    /// contact pipeline then never visits. Default `["ankle"]` (H1's feet, as shipped).
     pub ground_contact: Vec<String>,
     /// PD gains by joint-name pattern, e.g. `hip = { kp = 150, kd = 2 }`. Defaults: the public
     /// H1 RL gains (hip 150/2, knee 200/4, ankle 40/2, torso 300/6, shoulder 150/2, elbow 100/2).
@@ -58,10 +58,10 @@ pub struct PhysicsConfig {
     pub torque_limit_scale: f64,
     /// Multiplies every link's mass and inertia (domain randomisation). Default 1.0.
     pub mass_scale: f64,
-    /// How the PD law is applied: `"motor"` or `"spring"`. Default `"motor"`.
+    /// How the PD law is applied: `"motor"` or `"spring"`. Default `"spring"`.
     pub pd: PdModel,
     /// With the spring PD: joint damping max(kd - kp h, 0) instead of kd, h the solver substep,
-    /// since the implicit (backward Euler) spring already damps by kp h. Default false.
+    /// since the implicit (backward Euler) spring already damps by kp h. Default true.
     pub spring_damping_correction: bool,
     /// The root link is fixed in the world (step responses of the joints alone). Default false.
     pub fixed_base: bool,
@@ -79,24 +79,38 @@ impl Default for PhysicsConfig {
             ("elbow".to_string(), g(100.0, 2.0)),
         ]);
         Self {
-            dt: 0.005,
-            decimation: 4,
+            dt: 0.02,
+            decimation: 1,
             substeps: 1,
             pgs_iterations: 4,
             friction: 1.0,
             self_collision: false,
-            ground_contact: Vec::new(),
+            ground_contact: vec!["ankle".to_string()],
             gains,
             torque_limit_scale: 1.0,
             mass_scale: 1.0,
-            pd: PdModel::Motor,
-            spring_damping_correction: false,
+            pd: PdModel::Spring,
+            spring_damping_correction: true,
             fixed_base: false,
         }
     }
 }
 
 impl PhysicsConfig {
+    /// rapier's joint motors at 200 Hz (dt 0.005, 4 steps per 50 Hz control step), every link
+    /// touching the ground, the shipped gains: the physics the motor tests and the benchmark's
+    /// motor rows were measured with.
+    pub fn motor() -> Self {
+        Self {
+            dt: 0.005,
+            decimation: 4,
+            ground_contact: Vec::new(),
+            pd: PdModel::Motor,
+            spring_damping_correction: false,
+            ..Self::default()
+        }
+    }
+
     /// The documented stiff "stand" set, for tests of the physics: kp 5000 N m/rad and kd 50 on
     /// every joint, torque limits x10. Passive PD then holds the standing pose (at kp 1000 the
     /// knees sag 0.04 rad and the robot tips backwards within 2 s).
@@ -111,18 +125,29 @@ impl PhysicsConfig {
         Self {
             gains,
             torque_limit_scale: 10.0,
-            ..Self::default()
+            ..Self::motor()
         }
     }
 
+    /// Gains for a joint: the entry with the longest pattern contained in its name.
+    pub fn gains_for(&self, joint: &str) -> Option<&Gains> {
+        self.gains
+            .iter()
+            .filter(|(p, _)| joint.contains(p.as_str()))
+            .max_by_key(|(p, _)| p.len())
+            .map(|(_, g)| g)
+    }
+
+    /// Control period, seconds.
+    pub fn control_dt(&self) -> f64 {
+        self.dt * self.decimation as f64
+    }
+}
+
+impl TomlConfig for PhysicsConfig {
     /// Checks ranges; the message names the key.
-    pub fn validate(&self) -> Result<()> {
-        let bad = |key: &str, message: String| {
-            Err(Error::Config {
-                key: key.into(),
-                message,
-            })
-        };
+    fn validate(&self) -> Result<(), ConfigError> {
+        let bad = |key: &str, message: String| Err(ConfigError::key(key, message));
         if !(self.dt.is_finite() && self.dt > 0.0) {
             return bad("dt", format!("{}: expected a finite value > 0", self.dt));
         }
@@ -159,19 +184,5 @@ impl PhysicsConfig {
             }
         }
         Ok(())
-    }
-
-    /// Gains for a joint: the entry with the longest pattern contained in its name.
-    pub fn gains_for(&self, joint: &str) -> Option<&Gains> {
-        self.gains
-            .iter()
-            .filter(|(p, _)| joint.contains(p.as_str()))
-            .max_by_key(|(p, _)| p.len())
-            .map(|(_, g)| g)
-    }
-
-    /// Control period, seconds.
-    pub fn control_dt(&self) -> f64 {
-        self.dt * self.decimation as f64
     }
 }

@@ -11,14 +11,9 @@ pub enum Error {
         /// Which link or joint, and why.
         message: String,
     },
-    /// A physics setting is out of range or names something unknown.
-    #[error("invalid physics config {key}: {message}")]
-    Config {
-        /// The key.
-        key: String,
-        /// What was expected.
-        message: String,
-    },
+    /// A physics setting that is out of range or does not fit the robot.
+    #[error(transparent)]
+    Config(#[from] kinecorr_config::ConfigError),
     /// From the correspondence library (URDF, configurations).
     #[error(transparent)]
     Model(#[from] kinecorr_correspondence::Error),

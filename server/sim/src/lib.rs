@@ -1,13 +1,15 @@
 //! Kinecorr's physics: a URDF robot (the Unitree H1 by default) as a rapier3d multibody with
-//! force-based PD motors on a ground plane.
+//! PD joints (implicit springs or force-based motors) on a ground plane.
 //!
 //! # Layout
 //! - [`config`]: time step, solver passes, friction, gains, collisions.
-//! - [`robot_world`]: building the world from a URDF, stepping it, reading the state.
+//! - [`robot_world`]: the world of one robot: stepping it, reading the state; `build.rs` holds
+//!   the stages that build it (world, ground, bodies, colliders, joints).
 //! - [`clearance`]: distances of a robot's collision shapes to obstacles and to itself.
 
 #![warn(missing_docs)]
 
+mod build;
 pub mod clearance;
 pub mod config;
 pub mod error;

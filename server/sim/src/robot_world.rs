@@ -1,13 +1,14 @@
-//! A URDF robot as a rapier3d multibody (reduced coordinates) on a ground plane, driven by
-//! force-based PD motors. One `RobotWorld` is one environment; batches hold many.
+//! A URDF robot as a rapier3d multibody (reduced coordinates) on a ground plane, driven by PD
+//! joints. One `RobotWorld` is one environment; batches hold many.
 
-use kinecorr_correspondence::kinematics::JointKind;
+use kinecorr_config::TomlConfig;
 use kinecorr_correspondence::{Configuration, ForwardKinematics, KinematicModel};
-use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
+use crate::build;
 use crate::config::{PdModel, PhysicsConfig};
-use crate::error::{Error, Result};
+use crate::error::Result;
 
 /// The angular X axis in rapier's spatial layout (3 linear, then 3 angular): the axis every
 /// revolute joint here turns about.
@@ -17,18 +18,18 @@ const DEFAULT_DAMPING: f32 = 0.1;
 
 /// One motor-driven joint.
 #[derive(Clone, Debug)]
-struct Actuator {
-    handle: MultibodyJointHandle,
-    q_offset: usize,
-    kp: f32,
-    kd: f32,
+pub(crate) struct Actuator {
+    pub(crate) handle: MultibodyJointHandle,
+    pub(crate) q_offset: usize,
+    pub(crate) kp: f32,
+    pub(crate) kd: f32,
     /// The joint damping that goes with the spring PD: kd, or with `spring_damping_correction`
     /// max(kd - kp h, 0), since backward Euler on the spring already damps by kp h per solver
     /// substep h.
-    spring_kd: f32,
-    effort: f32,
-    lower: f64,
-    upper: f64,
+    pub(crate) spring_kd: f32,
+    pub(crate) effort: f32,
+    pub(crate) lower: f64,
+    pub(crate) upper: f64,
 }
 
 /// Robot state read back from the simulation.
@@ -53,11 +54,11 @@ pub struct RobotWorld {
     config: PhysicsConfig,
 }
 
-fn v3(v: &Vector3<f64>) -> Vector {
+pub(crate) fn v3(v: &Vector3<f64>) -> Vector {
     Vector::new(v.x as f32, v.y as f32, v.z as f32)
 }
 
-fn pose(p: &Isometry3<f64>) -> Pose {
+pub(crate) fn pose(p: &Isometry3<f64>) -> Pose {
     let q = p.rotation.quaternion();
     Pose::from_parts(
         v3(&p.translation.vector),
@@ -84,19 +85,11 @@ pub(crate) fn urdf_pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     )
 }
 
-/// The rotation taking +X to `axis` (rapier's revolute joints turn about their frames' X).
-fn x_to(axis: &Vector3<f64>) -> UnitQuaternion<f64> {
-    UnitQuaternion::rotation_between(&Vector3::x(), axis).unwrap_or_else(|| {
-        UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f64::consts::PI)
-    })
-}
-
-const ROBOT: Group = Group::GROUP_1;
-const GROUND: Group = Group::GROUP_2;
-
 impl RobotWorld {
     /// Builds the world: the robot from `model` (tree, joints, limits) and `robot` (the same URDF's
-    /// inertials and collision shapes) at configuration `init`, and a ground plane at z = 0.
+    /// inertials and collision shapes) at configuration `init`, and a ground plane at z = 0. The
+    /// stages are rapier's (`build.rs`): the world, the ground, a body and its colliders per
+    /// simulated link, then a multibody joint per URDF joint.
     pub fn new(
         model: &KinematicModel,
         robot: &urdf_rs::Robot,
@@ -105,41 +98,9 @@ impl RobotWorld {
     ) -> Result<Self> {
         config.validate()?;
         model.check_configuration(init)?;
-        let unsupported = |message: String| Error::Unsupported {
-            model: model.name().to_owned(),
-            message,
-        };
-        let mut world = PhysicsWorld::new();
-        world.gravity = Vector::new(0.0, 0.0, -9.81);
-        let ip = &mut world.integration_parameters;
-        ip.dt = config.dt as f32;
-        ip.num_solver_iterations = config.substeps;
-        ip.num_internal_pgs_iterations = config.pgs_iterations;
-
-        let ground = world.bodies.insert(RigidBodyBuilder::fixed());
-        let ground_collider =
-            ColliderBuilder::halfspace(rapier3d::na::Unit::new_unchecked(Vector::Z))
-                .friction(config.friction as f32)
-                .collision_groups(InteractionGroups::new(
-                    GROUND,
-                    ROBOT,
-                    InteractionTestMode::And,
-                ))
-                .build();
-        world
-            .colliders
-            .insert_with_parent(ground_collider, ground, &mut world.bodies);
-
-        if let Some(p) = config
-            .ground_contact
-            .iter()
-            .find(|p| !model.links().iter().any(|l| l.name.contains(p.as_str())))
-        {
-            return Err(Error::Config {
-                key: "ground_contact".into(),
-                message: format!("{p:?} matches no link of {}", model.name()),
-            });
-        }
+        build::check_ground_contact(model, config)?;
+        let mut world = build::world(config);
+        build::ground(&mut world, config);
         let mut fk = ForwardKinematics::new(model);
         fk.update(model, init);
         let mut bodies: Vec<Option<RigidBodyHandle>> = vec![None; model.links().len()];
@@ -149,158 +110,25 @@ impl RobotWorld {
                 .iter()
                 .find(|u| u.name == link.name)
                 .ok_or_else(|| {
-                    unsupported(format!("link {:?} is not in the URDF given", link.name))
+                    build::unsupported(
+                        model,
+                        format!("link {:?} is not in the URDF given", link.name),
+                    )
                 })?;
-            let has_shape = !urdf.collision.is_empty();
-            let fixed_root = config.fixed_base && l == model.root();
-            if link.mass <= 0.0 && !has_shape && !fixed_root {
+            let Some(handle) = build::body(&mut world, model, l, urdf, &fk.link_poses[l], config)
+            else {
                 continue; // a massless frame (sensor, helper): nothing to simulate
-            }
-            let inertial = &urdf.inertial;
-            let frame = urdf_pose(&inertial.origin);
-            let i = &inertial.inertia;
-            let tensor = Matrix3::new(
-                i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
-            );
-            let r = frame.rotation.to_rotation_matrix();
-            let inertia = r.matrix() * tensor * r.matrix().transpose();
-            let inertia = inertia * config.mass_scale;
-            let inertia = Matrix::from_cols_array(&std::array::from_fn::<f32, 9, _>(|k| {
-                inertia[(k % 3, k / 3)] as f32
-            }));
-            let mass = MassProperties::with_inertia_matrix(
-                v3(&frame.translation.vector),
-                (link.mass.max(1e-3) * config.mass_scale) as f32,
-                inertia,
-            );
-            let builder = if config.fixed_base && l == model.root() {
-                RigidBodyBuilder::fixed()
-            } else {
-                RigidBodyBuilder::dynamic()
             };
-            let body = builder
-                .pose(pose(&fk.link_poses[l]))
-                .additional_mass_properties(mass)
-                .can_sleep(false)
-                .build();
-            let handle = world.bodies.insert(body);
-            let touches_ground = config.ground_contact.is_empty()
-                || config
-                    .ground_contact
-                    .iter()
-                    .any(|p| link.name.contains(p.as_str()));
-            let filter = match (touches_ground, config.self_collision) {
-                (true, true) => ROBOT | GROUND,
-                (true, false) => GROUND,
-                (false, true) => ROBOT,
-                (false, false) => Group::NONE,
-            };
-            for c in urdf.collision.iter().filter(|_| filter != Group::NONE) {
-                let Some((shape, local)) = crate::clearance::urdf_shape(c) else {
-                    continue; // meshes are not simulated; primitives only
-                };
-                let shape = ColliderBuilder::new(shape);
-                let collider = shape
-                    .position(pose(&local))
-                    .density(0.0)
-                    .friction(config.friction as f32)
-                    .collision_groups(InteractionGroups::new(
-                        ROBOT,
-                        filter,
-                        InteractionTestMode::And,
-                    ))
-                    .build();
-                world
-                    .colliders
-                    .insert_with_parent(collider, handle, &mut world.bodies);
-            }
-            // Mass properties are otherwise only computed at the first step.
-            world.bodies[handle].recompute_mass_properties_from_colliders(&world.colliders);
+            build::colliders(&mut world, handle, &link.name, urdf, config);
             bodies[l] = Some(handle);
         }
-        let root = bodies[model.root()]
-            .ok_or_else(|| unsupported("the root link has no mass and no shape".into()))?;
-
+        let root = bodies[model.root()].ok_or_else(|| {
+            build::unsupported(model, "the root link has no mass and no shape".into())
+        })?;
         let mut actuators = Vec::new();
-        let mut displacements = Vec::new();
         for joint in model.joints() {
-            let Some(child) = bodies[joint.child] else {
-                if joint.kind.dof() > 0 {
-                    return Err(unsupported(format!(
-                        "joint {:?} moves link {:?}, which has no mass and no shape",
-                        joint.name,
-                        model.links()[joint.child].name
-                    )));
-                }
-                continue;
-            };
-            // Walk up past skipped (massless) links to the nearest simulated ancestor.
-            let mut parent_link = joint.parent;
-            let mut offset = joint.origin;
-            while bodies[parent_link].is_none() {
-                let j = model.links()[parent_link]
-                    .parent_joint
-                    .expect("the root is simulated");
-                offset = model.joints()[j].origin * offset;
-                parent_link = model.joints()[j].parent;
-            }
-            let parent = bodies[parent_link].expect("found above");
-            let data = match &joint.kind {
-                JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
-                    let turn = x_to(&axis.into_inner());
-                    let mut b = GenericJointBuilder::new(JointAxesMask::LOCKED_REVOLUTE_AXES)
-                        .local_frame1(pose(&(offset * turn)))
-                        .local_frame2(pose(&Isometry3::from_parts(Translation3::identity(), turn)))
-                        .motor_model(JointAxis::AngX, MotorModel::ForceBased);
-                    if let (JointKind::Revolute { .. }, Some(l)) = (&joint.kind, joint.limits) {
-                        b = b.limits(JointAxis::AngX, [l.lower as f32, l.upper as f32]);
-                    }
-                    b.build()
-                }
-                JointKind::Fixed => GenericJointBuilder::new(JointAxesMask::LOCKED_FIXED_AXES)
-                    .local_frame1(pose(&offset))
-                    .build(),
-                other => {
-                    return Err(unsupported(format!(
-                        "joint {:?} is {other:?}; the simulation drives revolute, continuous and fixed joints",
-                        joint.name
-                    )));
-                }
-            };
-            let handle = world
-                .multibody_joints
-                .insert(parent, child, data, true)
-                .ok_or_else(|| unsupported(format!("joint {:?} closes a loop", joint.name)))?;
-            if joint.kind.dof() == 1 {
-                let gains = config.gains_for(&joint.name).ok_or_else(|| Error::Config {
-                    key: "gains".into(),
-                    message: format!("no entry matches joint {:?}", joint.name),
-                })?;
-                let limits =
-                    joint
-                        .limits
-                        .unwrap_or(kinecorr_correspondence::kinematics::JointLimits {
-                            lower: f64::NEG_INFINITY,
-                            upper: f64::INFINITY,
-                            effort: f64::INFINITY,
-                            velocity: f64::INFINITY,
-                        });
-                actuators.push(Actuator {
-                    handle,
-                    q_offset: joint.q_offset,
-                    kp: gains.kp as f32,
-                    kd: gains.kd as f32,
-                    spring_kd: if config.spring_damping_correction {
-                        let h = config.dt / config.substeps as f64;
-                        (gains.kd - gains.kp * h).max(0.0) as f32
-                    } else {
-                        gains.kd as f32
-                    },
-                    effort: (limits.effort * config.torque_limit_scale) as f32,
-                    lower: limits.lower,
-                    upper: limits.upper,
-                });
-                displacements.push((handle, init.q[joint.q_offset] as f32));
+            if let Some(a) = build::joint(&mut world, model, joint, &bodies, config)? {
+                actuators.push(a);
             }
         }
         let mut me = Self {
@@ -311,12 +139,12 @@ impl RobotWorld {
             config: config.clone(),
         };
         // Joints start at zero in rapier: move them to the initial configuration.
-        for (handle, angle) in displacements {
-            if let Some((mb, link)) = me.world.multibody_joints.get_mut(handle) {
+        for a in &me.actuators {
+            if let Some((mb, link)) = me.world.multibody_joints.get_mut(a.handle) {
                 mb.link_mut(link)
                     .expect("link of its own joint")
                     .joint
-                    .apply_displacement(&[angle]);
+                    .apply_displacement(&[init.q[a.q_offset] as f32]);
             }
         }
         me.refresh_kinematics();

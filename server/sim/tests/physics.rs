@@ -37,7 +37,7 @@ fn standing(model: &KinematicModel) -> Configuration {
 fn the_simulated_h1_has_19_motors_and_its_mass() {
     let (model, urdf) = h1();
     let init = standing(&model);
-    let w = RobotWorld::new(&model, &urdf, &PhysicsConfig::default(), &init).unwrap();
+    let w = RobotWorld::new(&model, &urdf, &PhysicsConfig::motor(), &init).unwrap();
     assert!((w.mass() - 59.338).abs() < 0.01, "mass {}", w.mass());
     let s = w.state();
     assert_eq!(s.config.q.len(), 19);
@@ -86,7 +86,7 @@ fn with_the_real_gains_and_torque_limits_passive_pd_falls() {
     // An inverted pendulum this tall needs active balance (MuJoCo's H1 tips over too).
     let (model, urdf) = h1();
     let init = standing(&model);
-    let mut w = RobotWorld::new(&model, &urdf, &PhysicsConfig::default(), &init).unwrap();
+    let mut w = RobotWorld::new(&model, &urdf, &PhysicsConfig::motor(), &init).unwrap();
     for _ in 0..150 {
         w.step(); // 3 s
     }
@@ -102,7 +102,7 @@ fn the_same_start_gives_the_same_trajectory_bit_for_bit() {
     let (model, urdf) = h1();
     let init = standing(&model);
     let run = || {
-        let mut w = RobotWorld::new(&model, &urdf, &PhysicsConfig::default(), &init).unwrap();
+        let mut w = RobotWorld::new(&model, &urdf, &PhysicsConfig::motor(), &init).unwrap();
         let mut targets = init.q.clone();
         let mut out = Vec::new();
         for k in 0..100 {
@@ -140,13 +140,13 @@ fn bad_physics_settings_are_rejected_by_key() {
         })
         .contains("friction")
     );
-    let mut no_gains = PhysicsConfig::default();
+    let mut no_gains = PhysicsConfig::motor();
     no_gains.gains.remove("elbow");
     assert!(err(no_gains).contains("no entry matches joint \"left_elbow_joint\""));
     let mut wrong = init.clone();
     wrong.q.pop();
     assert!(
-        RobotWorld::new(&model, &urdf, &PhysicsConfig::default(), &wrong)
+        RobotWorld::new(&model, &urdf, &PhysicsConfig::motor(), &wrong)
             .err()
             .unwrap()
             .to_string()
@@ -167,10 +167,10 @@ fn only_the_links_named_in_ground_contact_touch_the_ground() {
         }
         w.state().config.base.translation.vector.z
     };
-    let all = pelvis_after_fall(PhysicsConfig::default());
+    let all = pelvis_after_fall(PhysicsConfig::motor());
     let feet = pelvis_after_fall(PhysicsConfig {
         ground_contact: vec!["ankle".into()],
-        ..PhysicsConfig::default()
+        ..PhysicsConfig::motor()
     });
     println!("pelvis after the fall: every link {all:.3} m, feet only {feet:.3} m");
     assert!(all > 0.03 && all < 0.6, "fallen onto its links: {all}");
@@ -180,7 +180,7 @@ fn only_the_links_named_in_ground_contact_touch_the_ground() {
     );
     let typo = PhysicsConfig {
         ground_contact: vec!["ankel".into()],
-        ..PhysicsConfig::default()
+        ..PhysicsConfig::motor()
     };
     let err = RobotWorld::new(&model, &urdf, &typo, &init)
         .err()
@@ -208,7 +208,7 @@ fn a_saturating_spring_target_is_clamped_like_the_motor() {
             substeps: 2,
             pd,
             torque_limit_scale: scale,
-            ..PhysicsConfig::default()
+            ..PhysicsConfig::motor()
         };
         let mut w = RobotWorld::new(&model, &urdf, &cfg, &init).unwrap();
         let mut target = init.q.clone();
@@ -242,7 +242,7 @@ fn a_fixed_base_stays_where_it_was_put_and_a_free_one_falls() {
     let height = |fixed: bool| {
         let cfg = PhysicsConfig {
             fixed_base: fixed,
-            ..PhysicsConfig::default()
+            ..PhysicsConfig::motor()
         };
         let mut w = RobotWorld::new(&model, &urdf, &cfg, &init).unwrap();
         for _ in 0..25 {

@@ -6,13 +6,14 @@
 
 use std::sync::Arc;
 
+use kinecorr_config::TomlConfig;
 use kinecorr_correspondence::KinematicModel;
 use kinecorr_motion::{Motion, RetargetingConfig};
 use rayon::prelude::*;
 
 use crate::config::{ResetPhase, TaskConfig};
 use crate::env::{Env, EnvParams, Shared, Snapshot, Termination, observation_size};
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, argument};
 use crate::reference::Reference;
 use crate::reward::{self, TERM_COUNT};
 
@@ -111,10 +112,7 @@ impl BatchEnv {
     ) -> Result<Self> {
         config.validate()?;
         if n == 0 {
-            return Err(Error::Config {
-                key: "num_envs".into(),
-                message: "0: expected at least 1".into(),
-            });
+            return Err(argument("num_envs", "0: expected at least 1"));
         }
         let mut standing = retargeting.calibration.robot_rest.iter().fold(
             model.zero_configuration(),
@@ -209,10 +207,7 @@ impl BatchEnv {
             .get_mut(index)
             .ok_or(Error::EnvIndex { index, envs: n })?;
         if !dv.iter().all(|v| v.is_finite()) {
-            return Err(Error::Config {
-                key: "push".into(),
-                message: format!("{dv:?}: expected finite values"),
-            });
+            return Err(argument("push", format!("{dv:?}: expected finite values")));
         }
         env.push(&dv);
         Ok(())
@@ -243,10 +238,10 @@ impl BatchEnv {
         if let Some(p) = params
             && p.len() != indices.len()
         {
-            return Err(Error::Config {
-                key: "params".into(),
-                message: format!("{} entries for {} envs", p.len(), indices.len()),
-            });
+            return Err(argument(
+                "params",
+                format!("{} entries for {} envs", p.len(), indices.len()),
+            ));
         }
         for (k, &i) in indices.iter().enumerate() {
             self.envs[i].reset(params.map(|p| p[k]), frame)?;

@@ -1,13 +1,13 @@
 //! The task configuration (`configs/h1_imitation.toml`): physics, reward terms and weights,
-//! termination, episodes, actions, observations, domain randomisation. Unknown keys are errors.
+//! termination, episodes, actions, observations, domain randomisation, read through
+//! `kinecorr_config`. Unknown keys are errors; a key left out takes the shipped file's value.
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
+use kinecorr_config::{ConfigError, TomlConfig};
 use kinecorr_sim::PhysicsConfig;
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Result, config};
 use crate::reward;
 
 /// Reward settings: r = sum over terms of weight * term.
@@ -145,34 +145,25 @@ impl Default for TaskConfig {
 }
 
 impl TaskConfig {
-    /// Reads and validates a TOML file.
-    pub fn from_file(path: impl AsRef<Path>) -> Result<Self> {
-        let path = path.as_ref();
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| config(path.display().to_string(), e.to_string()))?;
-        Self::from_toml_str(&text, &path.display().to_string())
+    /// Control steps per episode.
+    pub fn episode_steps(&self) -> usize {
+        (self.episode_length_s / self.physics.control_dt()).round() as usize
     }
+}
 
-    /// Parses and validates TOML text.
-    pub fn from_toml_str(text: &str, origin: &str) -> Result<Self> {
-        let cfg: Self = toml::from_str(text)
-            .map_err(|e| config(origin, e.to_string().trim_end().to_owned()))?;
-        cfg.validate()?;
-        Ok(cfg)
-    }
-
+impl TomlConfig for TaskConfig {
     /// Checks ranges and term names; the message names the key.
-    pub fn validate(&self) -> Result<()> {
-        self.physics.validate()?;
+    fn validate(&self) -> Result<(), ConfigError> {
+        self.physics.validate().map_err(|e| e.under("physics"))?;
         if !(self.reward.sigma.is_finite() && self.reward.sigma > 0.0) {
-            return Err(config(
+            return Err(ConfigError::key(
                 "reward.sigma",
                 format!("{}: expected a finite value > 0", self.reward.sigma),
             ));
         }
         for (name, w) in &self.reward.weights {
             if reward::term(name).is_none() {
-                return Err(config(
+                return Err(ConfigError::key(
                     format!("reward.weights.{name}"),
                     format!(
                         "unknown term; expected one of {:?}",
@@ -181,7 +172,7 @@ impl TaskConfig {
                 ));
             }
             if !w.is_finite() {
-                return Err(config(
+                return Err(ConfigError::key(
                     format!("reward.weights.{name}"),
                     "expected a finite number",
                 ));
@@ -191,7 +182,10 @@ impl TaskConfig {
             if v.is_finite() && v > 0.0 {
                 Ok(())
             } else {
-                Err(config(key, format!("{v}: expected a finite value > 0")))
+                Err(ConfigError::key(
+                    key,
+                    format!("{v}: expected a finite value > 0"),
+                ))
             }
         };
         positive("episode_length_s", self.episode_length_s)?;
@@ -201,7 +195,10 @@ impl TaskConfig {
             positive("termination.max_d_c", d)?;
         }
         if !(self.reset_joint_noise.is_finite() && self.reset_joint_noise >= 0.0) {
-            return Err(config("reset_joint_noise", "expected a finite value >= 0"));
+            return Err(ConfigError::key(
+                "reset_joint_noise",
+                "expected a finite value >= 0",
+            ));
         }
         for (key, [lo, hi]) in [
             ("randomization.friction", self.randomization.friction),
@@ -209,17 +206,12 @@ impl TaskConfig {
             ("randomization.gain_scale", self.randomization.gain_scale),
         ] {
             if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && lo <= hi) {
-                return Err(config(
+                return Err(ConfigError::key(
                     key,
                     format!("[{lo}, {hi}]: expected 0 < low <= high"),
                 ));
             }
         }
         Ok(())
-    }
-
-    /// Control steps per episode.
-    pub fn episode_steps(&self) -> usize {
-        (self.episode_length_s / self.physics.control_dt()).round() as usize
     }
 }

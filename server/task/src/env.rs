@@ -173,7 +173,7 @@ impl Env {
         let frame = match frame {
             Some(f) if f < shared.reference.cycle_steps => f,
             Some(f) => {
-                return Err(crate::error::config(
+                return Err(crate::error::argument(
                     "reset frame",
                     format!(
                         "{f}: expected below {} (one cycle)",

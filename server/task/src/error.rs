@@ -33,12 +33,15 @@ pub enum Error {
         /// Batch size.
         envs: usize,
     },
-    /// A configuration key or value that is not valid.
-    #[error("invalid task config {key}: {message}")]
-    Config {
-        /// The key.
-        key: String,
-        /// What was expected.
+    /// A configuration that cannot be read, parsed or used.
+    #[error(transparent)]
+    Config(#[from] kinecorr_config::ConfigError),
+    /// A call's argument (not a config key) that is not valid.
+    #[error("invalid {what}: {message}")]
+    Argument {
+        /// The argument.
+        what: String,
+        /// What it held and what was expected.
         message: String,
     },
     /// From the physics.
@@ -55,9 +58,9 @@ pub enum Error {
 /// Shorthand for results of this crate.
 pub type Result<T> = std::result::Result<T, Error>;
 
-pub(crate) fn config(key: impl Into<String>, message: impl Into<String>) -> Error {
-    Error::Config {
-        key: key.into(),
+pub(crate) fn argument(what: impl Into<String>, message: impl Into<String>) -> Error {
+    Error::Argument {
+        what: what.into(),
         message: message.into(),
     }
 }

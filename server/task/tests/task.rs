@@ -1,6 +1,7 @@
 //! The imitation task on the default walk: shapes, the paper's reward at the reference, falls,
 //! truncation, seeds, isolation of envs, and every bad input.
 
+use kinecorr_config::TomlConfig;
 use std::path::PathBuf;
 
 use kinecorr_correspondence::KinematicModel;
@@ -395,4 +396,13 @@ fn the_task_config_parser_refuses_or_accepts_every_mutation_without_panicking() 
         |c| c.validate().expect("an accepted config is valid"),
     );
     assert!(refused > 100, "mutations are refused ({refused} of 1000)");
+}
+
+/// The rule for defaults (`kinecorr_config`): a key left out takes the shipped file's value.
+#[test]
+fn the_default_is_the_shipped_task() {
+    let shipped = TaskConfig::from_file(root().join("configs/h1_imitation.toml")).unwrap();
+    assert_eq!(shipped, TaskConfig::default());
+    // An empty file is the default too, so leaving a key out means "as shipped".
+    assert_eq!(TaskConfig::from_toml_str("", "empty").unwrap(), shipped);
 }

@@ -5,6 +5,7 @@
 //! configured step stays to MuJoCo is the fidelity benchmark's part (`bench/sim/run.sh`,
 //! `docs/benchmarks.md`).
 
+use kinecorr_config::TomlConfig;
 use std::path::PathBuf;
 
 use kinecorr_correspondence::KinematicModel;

@@ -2,7 +2,8 @@
 opening and closing sessions in a loop, and one that keeps vanishing without closing (SIGKILL),
 for a configurable time. Reports the steppers' throughput alone (the first fifth of the run,
 before the others start) and under churn, step latency percentiles per fifth of the run, errors,
-the server's resident memory (last tenth against the first tenth after warm-up), and whether
+the server's resident memory (last tenth against the first tenth of the loaded phase, once
+every client has started), and whether
 every session was freed at the end (all `--max-sessions` open again).
 
 Usage: soak.py KINECORR_BIN [--minutes 1] [--out DIR]
@@ -149,7 +150,9 @@ def main():
                 }
             )
         report.update({k: v for k, v in r.items() if k in ("churned", "vanished")})
-    warm = [m for s, m in rss if s > seconds / 10]
+    # Memory over the loaded phase: from a tenth of the way into the churn (every client started,
+    # the allocator's working set reached) to the end.
+    warm = [m for s, m in rss if s > seconds / 5 + seconds * 4 / 50]
     tenth = max(1, len(warm) // 10)
     report["rss_mb_first_tenth"], report["rss_mb_last_tenth"] = float(np.mean(warm[:tenth])), float(np.mean(warm[-tenth:]))
     report["rss_mb_per_second"] = [round(m, 2) for _, m in rss]

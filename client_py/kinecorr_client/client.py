@@ -73,7 +73,7 @@ class Session:
 
     @property
     def key(self) -> str:
-        return f"kinecorr/{self.server_id}/session/{self.id}"
+        return f"kinecorr/{self.server_id}/session"
 
     def step(self, actions) -> dict:
         actions = np.asarray(actions, dtype=np.float32)
@@ -112,4 +112,11 @@ class Session:
         except (protocol.KinecorrError, KinecorrTimeout):
             pass
         finally:
+            # Undeclared before the Zenoh session closes: Zenoh frees a declaration's routing
+            # state on undeclare, not always when the session just goes.
+            for declared in (self._querier, self._token):
+                try:
+                    declared.undeclare()
+                except zenoh.ZError:
+                    pass
             self.zenoh.close()

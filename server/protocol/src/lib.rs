@@ -22,9 +22,12 @@ pub mod keys {
     pub fn open(server: &str) -> String {
         format!("kinecorr/{server}/open")
     }
-    /// Requests of one session.
-    pub fn session(server: &str, session: u64) -> String {
-        format!("kinecorr/{server}/session/{session}")
+    /// Requests of every session (the session is named in the request). One key per server, not
+    /// one per session: Zenoh 1.10 keeps a routing-table entry per key expression a client
+    /// declared a querier on when the client disconnects without undeclaring it (about 1.6 KB
+    /// each: `docs/benchmarks.md`), so per-session keys grew a long-running server without bound.
+    pub fn session(server: &str) -> String {
+        format!("kinecorr/{server}/session")
     }
     /// The queryable a server declares: all of its keys.
     pub fn server(server: &str) -> String {

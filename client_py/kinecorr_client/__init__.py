@@ -6,6 +6,9 @@ Importing it registers `kinecorr/H1Imitation-v0` with Gymnasium (`gym.make("kine
 import gymnasium as gym
 
 from .client import KinecorrTimeout, Session, discover
+
+# After the registration's imports: envs imports the modules above.
+from .envs import ServerLost  # noqa: E402
 from .protocol import KinecorrError, ProtocolError
 from .server import LocalRouter, LocalServer
 
@@ -16,4 +19,4 @@ if "kinecorr/H1Imitation-v0" not in gym.registry:
         vector_entry_point="kinecorr_client.envs:RemoteVecEnv",
     )
 
-__all__ = ["KinecorrError", "ProtocolError", "KinecorrTimeout", "LocalRouter", "LocalServer", "Session", "discover"]
+__all__ = ["KinecorrError", "ProtocolError", "KinecorrTimeout", "LocalRouter", "LocalServer", "ServerLost", "Session", "discover"]

@@ -6,6 +6,7 @@ server session and step in one request. With no endpoint a local server is start
 `kinecorr` binary from $KINECORR_BIN or PATH) and stopped on close.
 """
 
+import time
 from concurrent.futures import ThreadPoolExecutor
 
 import gymnasium as gym
@@ -13,26 +14,75 @@ import numpy as np
 from gymnasium.vector.utils import batch_space
 
 from . import protocol
-from .client import Session, discover
+from .client import KinecorrTimeout, Session, discover
 from .server import LocalServer
 
 ACTION_BOUND = 5.0  # actions are offsets in units of action_scale (0.25 rad by default)
+RETRY_S = 0.5  # between attempts to reopen a lost session
+
+
+class ServerLost(RuntimeError):
+    """A server stopped answering and no server took its envs back within the grace period."""
+
+
+def _lost(e: Exception) -> bool:
+    """Does `e` say the session's server is gone (dead, or restarted without the session)?"""
+    return isinstance(e, KinecorrTimeout) or (isinstance(e, protocol.KinecorrError) and e.code == 4)
 
 
 class _Remote:
     """A session plus, when no endpoint is given, the local server it runs on."""
 
     def __init__(self, endpoint, num_envs, seed, task_overrides, server_args, server_id="kinecorr"):
-        self.server = None
+        self.server, self.server_args = None, server_args
         if endpoint is None:
             self.server = LocalServer(*server_args)
             endpoint = self.server.endpoint
         self.endpoint, self.num_envs, self.task_overrides, self.server_id = endpoint, num_envs, task_overrides, server_id
-        self.session = Session(endpoint, num_envs, seed or 0, task_overrides, server_id=server_id)
+        self.seed = seed or 0
+        self.session = Session(endpoint, num_envs, self.seed, task_overrides, server_id=server_id)
 
     def reopen(self, seed):
         self.session.close()
+        self.seed = seed
         self.session = Session(self.endpoint, self.num_envs, seed, self.task_overrides, server_id=self.server_id)
+
+    def recover(self, grace_s: float, others=(), no_room: str = "fail"):
+        """Reopens the session after its server was lost: on the same server when it answers
+        again within `grace_s` (a local server this client started is restarted), else on one of
+        `others` (server ids behind the same router) that has room. The envs restart from reset
+        with the session's first seed. Raises ServerLost when none takes them in time."""
+        lost = f"{self.server_id} at {self.endpoint}"
+        try:
+            self.session.zenoh.close()
+        except Exception:  # noqa: BLE001 (the old Zenoh session may already be gone)
+            pass
+        self.session = None
+        if self.server is not None and self.server.proc.poll() is not None:
+            self.server.close()  # it died: this client started it, so it starts it again
+            self.server = LocalServer(*self.server_args)
+            self.endpoint = self.server.endpoint
+        deadline, no_room_seen = time.monotonic() + grace_s, None
+        while True:
+            for server_id in [self.server_id, *[o for o in others if o != self.server_id]]:
+                try:
+                    self.session = Session(
+                        self.endpoint, self.num_envs, self.seed, self.task_overrides, server_id=server_id, timeout=max(1.0, min(30.0, grace_s))
+                    )
+                    self.server_id = server_id
+                    return
+                except protocol.KinecorrError as e:
+                    if e.code != 7:  # CAPACITY: try another, or wait
+                        raise
+                    no_room_seen = f"{server_id}: {e.message}"
+                    if no_room == "fail":
+                        raise ServerLost(f"{lost} was lost and no other server has room for its {self.num_envs} envs ({no_room_seen})") from e
+                except KinecorrTimeout:
+                    pass
+            if time.monotonic() >= deadline:
+                why = f"; the others had no room ({no_room_seen})" if no_room_seen else ""
+                raise ServerLost(f"{lost} stopped answering and no server took its {self.num_envs} envs back within {grace_s:g} s{why}")
+            time.sleep(RETRY_S)
 
     def close(self):
         if self.session is not None:
@@ -146,7 +196,24 @@ class RemoteVecEnv(gym.vector.VectorEnv):
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
 
-    def __init__(self, num_envs: int = 1, endpoint=None, seed: int = 0, task_overrides: str = "", server_args: tuple = (), servers=None, **kwargs):
+    def __init__(
+        self,
+        num_envs: int = 1,
+        endpoint=None,
+        seed: int = 0,
+        task_overrides: str = "",
+        server_args: tuple = (),
+        servers=None,
+        reconnect_s: float = 30.0,
+        no_room: str = "fail",
+        **kwargs,
+    ):
+        if no_room not in ("fail", "wait"):
+            raise ValueError(f'no_room={no_room!r}: expected "fail" or "wait"')
+        if not reconnect_s >= 0:
+            raise ValueError(f"reconnect_s={reconnect_s}: expected a number of seconds >= 0")
+        self.reconnect_s, self.no_room = float(reconnect_s), no_room
+        self._discover, self._ids = servers == "discover", [] if servers in (None, "discover") else list(servers)
         endpoints = endpoint if isinstance(endpoint, (list, tuple)) else [endpoint]
         # (endpoint, server id) per server: one per endpoint, or the given or discovered ids
         # behind one endpoint (a router that several servers connect to).
@@ -173,6 +240,7 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.term_names = s.terms
         self._bounds = np.concatenate([[0], np.cumsum(shares)]).astype(int)
+        self._last_obs = np.concatenate([r.session.first_observation for r in self._remotes])
 
     def _each(self, fn):
         if self._pool is None:
@@ -183,16 +251,53 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         if seed is not None:
             base = int(seed if np.isscalar(seed) else seed[0])
             self._each(lambda k, r: r.reopen(base + int(self._bounds[k])))
-            return np.concatenate([r.session.first_observation for r in self._remotes]), {}
-        return np.concatenate(self._each(lambda k, r: r.session.reset())), {}
+            self._last_obs = np.concatenate([r.session.first_observation for r in self._remotes])
+            return self._last_obs, {}
+        self._last_obs = np.concatenate(self._each(lambda k, r: r.session.reset()))
+        return self._last_obs, {}
 
     def step(self, actions):
         actions = np.asarray(actions, np.float32)
-        outs = self._each(lambda k, r: r.session.step(actions[self._bounds[k] : self._bounds[k + 1]]))
+        outs = self._each(lambda k, r: self._step_one(k, r, actions[self._bounds[k] : self._bounds[k + 1]]))
         cat = {key: np.concatenate([o[key] for o in outs]) for key in outs[0]}
+        self._last_obs = cat["observation"]
         done = cat["terminated"] | cat["truncated"]
-        info = {"terms": cat["terms"], "final_obs": cat["final_observation"], "_final_obs": done, "termination": cat["termination"], "phase": cat["phase"]}
+        info = {
+            "terms": cat["terms"],
+            "final_obs": cat["final_observation"],
+            "_final_obs": done,
+            "termination": cat["termination"],
+            "phase": cat["phase"],
+            "reconnected": cat["reconnected"],
+        }
         return cat["observation"], cat["reward"], cat["terminated"], cat["truncated"], info
+
+    def _step_one(self, k, r, actions):
+        """One session's step; when its server is lost, the session reopened (`_Remote.recover`)
+        and its envs reported as time-outs whose next observation is the new episode's first."""
+        try:
+            out = r.session.step(actions)
+            out["reconnected"] = np.zeros(r.num_envs, bool)
+            return out
+        except Exception as e:  # noqa: BLE001 (only a lost server is recovered; the rest re-raised)
+            if not _lost(e) or self.reconnect_s <= 0:
+                if _lost(e):
+                    raise ServerLost(f"{r.server_id} at {r.endpoint} was lost ({e}); reconnect_s = 0 does not wait for it") from e
+                raise
+        others = list(discover(r.endpoint)) if self._discover else self._ids
+        r.recover(self.reconnect_s, others, self.no_room)
+        n, last = r.num_envs, self._last_obs[self._bounds[k] : self._bounds[k + 1]]
+        return {
+            "observation": r.session.first_observation,
+            "reward": np.zeros(n, np.float32),
+            "terms": np.zeros((n, len(self.term_names)), np.float32),
+            "terminated": np.zeros(n, bool),
+            "truncated": np.ones(n, bool),
+            "final_observation": last,
+            "termination": np.zeros(n, np.uint8),
+            "phase": np.zeros(n, np.float32),
+            "reconnected": np.ones(n, bool),
+        }
 
     @property
     def control_dt(self) -> float:

@@ -18,8 +18,28 @@ class RslRlVecEnv(VecEnv):
     """`num_envs` H1 imitation envs on one or more servers (`endpoint`: a string or a list;
     `servers`: ids behind one router endpoint, or "discover")."""
 
-    def __init__(self, num_envs: int, endpoint=None, seed: int = 0, task_overrides: str = "", device: str = "cpu", server_args: tuple = (), servers=None):
-        self.vec = RemoteVecEnv(num_envs=num_envs, endpoint=endpoint, seed=seed, task_overrides=task_overrides, server_args=server_args, servers=servers)
+    def __init__(
+        self,
+        num_envs: int,
+        endpoint=None,
+        seed: int = 0,
+        task_overrides: str = "",
+        device: str = "cpu",
+        server_args: tuple = (),
+        servers=None,
+        reconnect_s: float = 30.0,
+        no_room: str = "fail",
+    ):
+        self.vec = RemoteVecEnv(
+            num_envs=num_envs,
+            endpoint=endpoint,
+            seed=seed,
+            task_overrides=task_overrides,
+            server_args=server_args,
+            servers=servers,
+            reconnect_s=reconnect_s,
+            no_room=no_room,
+        )
         self.num_envs = num_envs
         self.num_actions = self.vec.single_action_space.shape[0]
         session = self.vec._remotes[0].session

@@ -37,8 +37,8 @@ class LocalServer:
 
     COMMAND, READY = "serve", "kinecorr: serving"
 
-    def __init__(self, *args: str, cwd: str | None = None, startup_timeout: float = 120.0):
-        self.port = free_port()
+    def __init__(self, *args: str, cwd: str | None = None, startup_timeout: float = 120.0, port: int | None = None):
+        self.port = port or free_port()
         self.endpoint = f"tcp/127.0.0.1:{self.port}"
         # The log goes to a file, not a pipe nobody reads, so a chatty server never blocks.
         self.log = tempfile.TemporaryFile(mode="w+")

@@ -6,6 +6,7 @@ import json
 import pathlib
 
 from kinecorr_client import KinecorrTimeout
+from kinecorr_client.envs import ServerLost
 
 from . import config
 
@@ -58,6 +59,9 @@ def make_env(c: dict, num_envs: int | None = None, seed: int | None = None, endp
             device=c["runner"]["device"],
             server_args=("--config", str(config.TASK_CONFIG)),
             servers=servers,
+            # Configs saved before these keys existed (a shipped model's) take the defaults.
+            reconnect_s=e.get("reconnect_s", config.TEMPLATE["env"]["reconnect_s"]),
+            no_room=e.get("no_room", config.TEMPLATE["env"]["no_room"]),
         )
     except KinecorrTimeout as err:
         raise SystemExit(f"cannot reach the server at {endpoint}: {err}") from err
@@ -90,7 +94,12 @@ def train(c: dict, log_dir, resume=None, endpoint=None) -> pathlib.Path:
         runner = make_runner(env, c, log_dir)
         if resume:
             load_checkpoint(runner, resume)
-        runner.learn(num_learning_iterations=c["runner"]["max_iterations"])
+        try:
+            runner.learn(num_learning_iterations=c["runner"]["max_iterations"])
+        except ServerLost as err:
+            saved = log_dir / f"model_{runner.current_learning_iteration}.pt"
+            runner.save(str(saved))
+            raise SystemExit(f"training stopped at iteration {runner.current_learning_iteration}: {err}\nsaved {saved}; go on with --resume {saved}") from err
         final = log_dir / f"model_{runner.current_learning_iteration}.pt"
         runner.save(str(final))
         runner.export_policy_to_jit(str(log_dir))

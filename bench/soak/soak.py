@@ -43,8 +43,9 @@ def stepper(endpoint, envs, seconds, out):
     out.put({"envs": envs, "samples": samples, "errors": errors})
 
 
-def churner(endpoint, start, seconds, out):
+def churner(endpoint, start, seconds, out, nice=0):
     """Opens a 4-env session, steps it 5 times, closes it; again and again."""
+    os.nice(nice)
     time.sleep(max(0.0, start - time.time()))
     opened, errors, end = 0, [], time.time() + seconds
     while time.time() < end:
@@ -66,8 +67,9 @@ def vanisher_child(endpoint):
         s.step(np.zeros((4, s.action_size), np.float32))
 
 
-def vanisher(endpoint, start, seconds, out):
+def vanisher(endpoint, start, seconds, out, nice=0):
     """Every 3 s: a client process opens a session, steps, and is killed without closing."""
+    os.nice(nice)  # inherited by the vanishing children
     time.sleep(max(0.0, start - time.time()))
     killed, end = 0, time.time() + seconds
     ctx = mp.get_context("spawn")
@@ -93,6 +95,9 @@ def main():
     ap.add_argument("binary")
     ap.add_argument("--minutes", type=float, default=1.0)
     ap.add_argument("--out", default=str(pathlib.Path.home() / ".cache/kinecorr/bench/soak"))
+    ap.add_argument(
+        "--load-nice", type=int, default=0, help="run the churning and vanishing clients at this niceness (separates their CPU from the server's cost)"
+    )
     a = ap.parse_args()
     os.environ["KINECORR_BIN"] = a.binary
     seconds = 60 * a.minutes
@@ -103,8 +108,8 @@ def main():
     churn_start = t0 + seconds / 5
     procs = [ctx.Process(target=stepper, args=(server.endpoint, n, seconds, q)) for n in (32, 8)]
     procs += [
-        ctx.Process(target=churner, args=(server.endpoint, churn_start, seconds * 4 / 5 - 1, q)),
-        ctx.Process(target=vanisher, args=(server.endpoint, churn_start, seconds * 4 / 5 - 4, q)),
+        ctx.Process(target=churner, args=(server.endpoint, churn_start, seconds * 4 / 5 - 1, q, a.load_nice)),
+        ctx.Process(target=vanisher, args=(server.endpoint, churn_start, seconds * 4 / 5 - 4, q, a.load_nice)),
     ]
     for p in procs:
         p.start()
@@ -132,7 +137,7 @@ def main():
     for s in free:
         s.close()
     server.close()
-    report = {"minutes": a.minutes, "sessions_freed": freed, "errors": [], "steppers": []}
+    report = {"minutes": a.minutes, "load_nice": a.load_nice, "sessions_freed": freed, "errors": [], "steppers": []}
     for r in results:
         report["errors"] += r.get("errors", [])
         if "envs" in r:

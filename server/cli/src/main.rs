@@ -13,9 +13,7 @@ mod match_cmd;
 mod retarget_cmd;
 mod router_cmd;
 mod serve_cmd;
-mod service;
 mod teleop_cmd;
-mod zenoh_net;
 
 /// Kinematics correspondence as inexact graph matching.
 #[derive(Parser, Debug)]

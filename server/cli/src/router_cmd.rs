@@ -23,12 +23,12 @@ pub struct RouterArgs {
 }
 
 pub fn run(args: &RouterArgs) -> Result<()> {
-    crate::zenoh_net::check_network(
+    kinecorr_serve::net::check_network(
         std::slice::from_ref(&args.listen),
         &[],
         args.insecure_network,
     )?;
-    let session = crate::zenoh_net::open("router", &args.listen, &[], args.scouting)?;
+    let session = kinecorr_serve::net::open("router", &args.listen, &[], args.scouting)?;
     let stop = crate::stop_on_signal()?;
     println!("kinecorr: routing on {}", args.listen);
     while !stop.load(Ordering::SeqCst) {

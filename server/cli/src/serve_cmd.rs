@@ -1,16 +1,17 @@
-//! `kinecorr serve`: the imitation task over Zenoh. One queryable answers every key of this
-//! server (`kinecorr/<id>/**`, see `docs/protocol.md`); a liveliness token announces it.
+//! `kinecorr serve`: the imitation task over Zenoh, a thin main over `kinecorr_serve` (arguments,
+//! the built-in or given files, the signal that stops it).
 
-use std::path::PathBuf;
-use std::sync::atomic::Ordering;
-use std::sync::{Arc, Mutex};
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::{Result, anyhow, bail};
-use kinecorr_protocol::keys;
+use kinecorr_config::TomlConfig;
+use kinecorr_motion::RetargetingConfig;
+use kinecorr_serve::{Assets, Limits, Service};
 use zenoh::Wait;
 
-use crate::service::{Assets, Limits, Service};
+use crate::builtin;
+use crate::embodiment_file::{self, Source};
 
 /// Arguments of `kinecorr serve`.
 #[derive(clap::Args, Debug)]
@@ -65,7 +66,7 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
-    crate::zenoh_net::check_network(
+    kinecorr_serve::net::check_network(
         std::slice::from_ref(&args.listen),
         &args.connect,
         args.insecure_network,
@@ -91,7 +92,7 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         .motion
         .clone()
         .unwrap_or_else(|| crate::retarget_cmd::default_motion_dir().join("humanoid3d_walk.txt"));
-    let assets = Assets::load(
+    let assets = load_assets(
         args.config.as_deref(),
         args.retarget_config.as_deref(),
         args.robot.as_deref(),
@@ -104,66 +105,36 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         lease: Duration::from_secs_f64(args.lease_s),
     };
     let service = Service::new(assets, limits);
-
-    let session = crate::zenoh_net::open("peer", &args.listen, &args.connect, args.scouting)?;
-    let capacity = service.capacity();
-    let service = Arc::new(Mutex::new(service));
-    // Requests are handled in the queryable's callback, in arrival order, one at a time (the
-    // lock), so the main thread is free to check leases on a clock, busy or idle.
-    let handler = service.clone();
-    let queryable = session
-        .declare_queryable(keys::server(&args.id))
-        .callback(move |query| {
-            let bytes = query
-                .payload()
-                .map(|p| p.to_bytes().into_owned())
-                .unwrap_or_default();
-            let reply = handler
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .handle(&bytes);
-            if let Err(e) = query.reply(query.key_expr().clone(), reply).wait() {
-                tracing::warn!("reply failed: {e}");
-            }
-        })
-        .wait()
-        .map_err(|e| anyhow!("{e}"))?;
-    // A client's liveliness token vanishes when it closes or dies: free its sessions then,
-    // rather than when their lease runs out (the lease stays the fallback).
-    let dropper = service.clone();
-    let _clients = session
-        .liveliness()
-        .declare_subscriber(keys::clients(&args.id))
-        .callback(move |sample| {
-            if sample.kind() != zenoh::sample::SampleKind::Delete {
-                return;
-            }
-            let client = sample.key_expr().as_str().rsplit('/').next();
-            if let Some(client) = client.and_then(|c| c.parse::<u64>().ok()) {
-                dropper
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .drop_client(client);
-            }
-        })
-        .wait()
-        .map_err(|e| anyhow!("{e}"))?;
-    let _token = session
-        .liveliness()
-        .declare_token(keys::announce(&args.id, capacity))
-        .wait()
-        .map_err(|e| anyhow!("{e}"))?;
+    let session = kinecorr_serve::net::open("peer", &args.listen, &args.connect, args.scouting)?;
     let stop = crate::stop_on_signal()?;
-    tracing::info!(listen = %args.listen, id = %args.id, "serving");
-    // The readiness line scripts and tests wait for.
-    println!("kinecorr: serving {} on {}", args.id, args.listen);
-    // Leases are checked every 200 ms, busy or not.
-    while !stop.load(Ordering::SeqCst) {
-        std::thread::sleep(Duration::from_millis(200));
-        service.lock().unwrap_or_else(|e| e.into_inner()).expire();
-    }
-    tracing::info!("shutting down");
-    drop(queryable);
+    kinecorr_serve::server::run(&session, &args.id, service, &stop, || {
+        tracing::info!(listen = %args.listen, id = %args.id, "serving");
+        // The readiness line scripts and tests wait for.
+        println!("kinecorr: serving {} on {}", args.id, args.listen);
+    })?;
     session.close().wait().map_err(|e| anyhow!("{e}"))?;
     Ok(())
+}
+
+/// The task config, retargeting settings and robot (each the built-in file when no path is
+/// given) and the clip.
+pub fn load_assets(
+    config: Option<&Path>,
+    retarget_config: Option<&Path>,
+    robot: Option<&Path>,
+    motion: &Path,
+) -> Result<Assets> {
+    let task = builtin::read(config, &builtin::TASK)?;
+    let retarget = builtin::read(retarget_config, &builtin::RETARGET)?;
+    let bvh = RetargetingConfig::from_toml_str(&retarget.0, &retarget.1)?.bvh;
+    let Source::Motion(clip) = embodiment_file::read(motion, None, &bvh)? else {
+        bail!("{} is not a motion", motion.display());
+    };
+    let robot = builtin::read(robot, &builtin::H1)?;
+    Assets::new(
+        (&task.0, &task.1),
+        (&retarget.0, &retarget.1),
+        (&robot.0, &robot.1),
+        clip,
+    )
 }

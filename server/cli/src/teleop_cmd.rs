@@ -130,7 +130,7 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 pub fn run(args: &TeleopArgs) -> Result<()> {
-    crate::zenoh_net::check_network(
+    kinecorr_serve::net::check_network(
         std::slice::from_ref(&args.listen),
         &args.connect,
         args.insecure_network,
@@ -227,7 +227,7 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
         (None, Some(m)) => Some(m.duration() + scripted::HOLD_S),
         (None, None) => None,
     };
-    let session = crate::zenoh_net::open("peer", &args.listen, &args.connect, args.scouting)?;
+    let session = kinecorr_serve::net::open("peer", &args.listen, &args.connect, args.scouting)?;
     let subscriber = session
         .declare_subscriber(leader_key(&args.name))
         .wait()

@@ -1,16 +1,12 @@
-//! The session service behind `kinecorr serve`: decodes requests, runs each session's batch of
-//! envs, encodes replies. Transport-free, so the protocol's error handling is testable without
-//! Zenoh; `serve_cmd` wires it to a queryable.
+//! The session service: decodes requests, runs each session's batch of envs, encodes replies.
+//! Transport-free, so the protocol's error handling is testable without Zenoh; `server.rs` wires
+//! it to a queryable.
 
 use kinecorr_config::TomlConfig;
 use std::collections::HashMap;
-use std::path::Path;
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
-use crate::builtin;
-use crate::embodiment_file::{self, Source};
-use anyhow::bail;
 use kinecorr_correspondence::KinematicModel;
 use kinecorr_motion::{Motion, RetargetingConfig};
 use kinecorr_protocol::{
@@ -51,33 +47,27 @@ pub struct Assets {
 const MAX_CACHED_REFERENCES: usize = 8;
 
 impl Assets {
-    /// Reads the task config, retargeting settings and robot (each the built-in file when no
-    /// path is given) and the clip.
-    pub fn load(
-        config: Option<&Path>,
-        retarget_config: Option<&Path>,
-        robot: Option<&Path>,
-        motion: &Path,
+    /// Parses and checks the task config and retargeting settings (TOML text, `origin` naming
+    /// each in errors) and the robot's URDF, for the clip `motion`.
+    pub fn new(
+        (task_text, task_origin): (&str, &str),
+        (retarget_text, retarget_origin): (&str, &str),
+        (urdf_text, urdf_origin): (&str, &str),
+        motion: Motion,
     ) -> anyhow::Result<Self> {
-        let (text, origin) = builtin::read(config, &builtin::TASK)?;
-        let task = TaskConfig::from_toml_str(&text, &origin)?;
-        let task_toml: toml::Table = kinecorr_config::parse(&text, &origin)?;
-        let (text, origin) = builtin::read(retarget_config, &builtin::RETARGET)?;
-        let retargeting = RetargetingConfig::from_toml_str(&text, &origin)?;
-        let Source::Motion(motion_clip) = embodiment_file::read(motion, None, &retargeting.bvh)?
-        else {
-            bail!("{} is not a motion", motion.display());
-        };
-        let (text, origin) = builtin::read(robot, &builtin::H1)?;
-        let (urdf, warning) = kinecorr_correspondence::kinematics::read_urdf(&text, &origin)?;
+        let task = TaskConfig::from_toml_str(task_text, task_origin)?;
+        let task_toml: toml::Table = kinecorr_config::parse(task_text, task_origin)?;
+        let retargeting = RetargetingConfig::from_toml_str(retarget_text, retarget_origin)?;
+        let (urdf, warning) =
+            kinecorr_correspondence::kinematics::read_urdf(urdf_text, urdf_origin)?;
         if let Some(w) = warning {
             tracing::warn!("{w}");
         }
-        let model = KinematicModel::from_urdf(&urdf, &origin)?;
+        let model = KinematicModel::from_urdf(&urdf, urdf_origin)?;
         Ok(Self {
             task,
             task_toml,
-            motion: motion_clip,
+            motion,
             model,
             urdf,
             retargeting,
@@ -211,11 +201,16 @@ impl Service {
 
     /// Frees sessions whose lease ran out; returns their ids.
     pub fn expire(&mut self) -> Vec<u64> {
+        self.expire_at(Instant::now())
+    }
+
+    /// Frees sessions whose lease had run out at `now` (a clock the tests move on).
+    pub fn expire_at(&mut self, now: Instant) -> Vec<u64> {
         let lease = self.limits.lease;
         let gone: Vec<u64> = self
             .sessions
             .iter()
-            .filter(|(_, s)| s.last_seen.elapsed() > lease)
+            .filter(|(_, s)| now.saturating_duration_since(s.last_seen) > lease)
             .map(|(id, _)| *id)
             .collect();
         for id in &gone {
@@ -504,13 +499,24 @@ mod tests {
 
     fn service(max_envs_per_session: usize) -> Service {
         let r = root();
-        let assets = Assets::load(
-            Some(&r.join("configs/h1_imitation.toml")),
-            Some(&r.join("configs/retarget.toml")),
-            None,
-            &crate::retarget_cmd::default_motion_dir().join("humanoid3d_walk.txt"),
+        let read = |p: &str| std::fs::read_to_string(r.join(p)).unwrap();
+        let dir = PathBuf::from(
+            std::env::var("KINECORR_MOTION_DIR")
+                .expect("KINECORR_MOTION_DIR is not set: run scripts/test.sh"),
+        );
+        let motion = kinecorr_motion::load_deepmimic(
+            dir.join("humanoid3d_walk.txt"),
+            dir.join("humanoid.urdf"),
+            0.25,
         )
-        .expect("the shipped configs and the default walk (scripts/test.sh fetches it)");
+        .expect("the default walk (scripts/test.sh fetches it)");
+        let assets = Assets::new(
+            (&read("configs/h1_imitation.toml"), "h1_imitation.toml"),
+            (&read("configs/retarget.toml"), "retarget.toml"),
+            (&read("configs/robots/h1.urdf"), "h1.urdf"),
+            motion,
+        )
+        .expect("the shipped configs");
         Service::new(
             assets,
             Limits {
@@ -771,5 +777,125 @@ mod tests {
         );
         let shared = &s.sessions[&a.session].batch.shared().reference;
         assert_eq!(Arc::strong_count(shared), 3, "the cache and two sessions");
+    }
+
+    fn open_with(s: &mut Service, o: Open) -> Reply {
+        ask(s, &Request::Open(o))
+    }
+
+    fn code(reply: &Reply) -> (u32, bool) {
+        match reply {
+            Reply::Error(e) => (e.code, e.fatal),
+            other => panic!("expected an error reply, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn every_error_code_on_encoded_requests() {
+        let mut s = service(4);
+        let valid = Open {
+            protocol_version: protocol::PROTOCOL_VERSION,
+            client: 1,
+            num_envs: 2,
+            seed: 0,
+            task_overrides: String::new(),
+        };
+        // 1 MALFORMED: bytes that are no request.
+        assert_eq!(error_of(&s.handle(&[9, 9, 9])).code, codes::MALFORMED);
+        // 2 TOO_LARGE: over the message limit (64 KiB here).
+        assert_eq!(
+            error_of(&s.handle(&vec![0; 1 << 17])).code,
+            codes::TOO_LARGE
+        );
+        // 3 VERSION.
+        let old = Open {
+            protocol_version: 1,
+            ..valid.clone()
+        };
+        assert_eq!(code(&open_with(&mut s, old)), (codes::VERSION, true));
+        // 7 CAPACITY: too many envs, then too many sessions.
+        let big = Open {
+            num_envs: 5,
+            ..valid.clone()
+        };
+        assert_eq!(code(&open_with(&mut s, big)), (codes::CAPACITY, false));
+        let o = open(&mut s, 1, 2, 0);
+        for k in 0..3 {
+            open(&mut s, 10 + k, 1, k);
+        }
+        assert_eq!(
+            code(&open_with(&mut s, valid.clone())),
+            (codes::CAPACITY, false)
+        );
+        // 6 BAD_REQUEST: a wrong action count, NaN, overrides that are not TOML.
+        let step = |actions: Vec<f32>, client| {
+            Request::Step(Step {
+                session: o.session,
+                client,
+                actions,
+            })
+        };
+        assert_eq!(
+            code(&ask(&mut s, &step(vec![0.0; 3], 1))),
+            (codes::BAD_REQUEST, false)
+        );
+        let mut nan = vec![0.0; (o.num_envs * o.action_size) as usize];
+        nan[4] = f32::NAN;
+        assert_eq!(
+            code(&ask(&mut s, &step(nan, 1))),
+            (codes::BAD_REQUEST, false)
+        );
+        // 5 NOT_YOURS: another client's session.
+        let zeros = vec![0.0; (o.num_envs * o.action_size) as usize];
+        assert_eq!(
+            code(&ask(&mut s, &step(zeros.clone(), 2))),
+            (codes::NOT_YOURS, false)
+        );
+        // 4 UNKNOWN_SESSION: closed.
+        ask(
+            &mut s,
+            &Request::Close(Close {
+                session: o.session,
+                client: 1,
+            }),
+        );
+        assert_eq!(
+            code(&ask(&mut s, &step(zeros, 1))),
+            (codes::UNKNOWN_SESSION, true)
+        );
+        let toml = Open {
+            task_overrides: "[reward\n".into(),
+            ..valid
+        };
+        assert_eq!(code(&open_with(&mut s, toml)), (codes::BAD_REQUEST, false));
+        // 8 INTERNAL: a_panic_while_handling_closes_that_session_only_and_the_server_goes_on.
+    }
+
+    #[test]
+    fn leases_expire_on_the_clock_and_a_request_renews_them() {
+        let mut s = service(2);
+        let (a, b) = (open(&mut s, 1, 1, 0), open(&mut s, 2, 1, 0));
+        let lease = Duration::from_secs(600);
+        let start = Instant::now();
+        assert!(s.expire_at(start + lease / 2).is_empty());
+        // A request half a lease later renews a's lease; b's is not renewed.
+        std::thread::sleep(Duration::from_millis(20));
+        step_zeros(&mut s, &a, 1);
+        assert_eq!(
+            s.expire_at(start + lease + Duration::from_millis(10)),
+            vec![b.session]
+        );
+        let gone = ask(
+            &mut s,
+            &Request::Step(Step {
+                session: b.session,
+                client: 2,
+                actions: vec![0.0; b.action_size as usize],
+            }),
+        );
+        assert_eq!(code(&gone), (codes::UNKNOWN_SESSION, true));
+        step_zeros(&mut s, &a, 1);
+        assert_eq!(s.expire_at(Instant::now() + lease * 2), vec![a.session]);
+        assert_eq!(s.capacity(), 4 * 2, "every slot is free again");
     }
 }

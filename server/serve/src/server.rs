@@ -1,0 +1,82 @@
+//! The service on Zenoh: one queryable answers every key of a server (`kinecorr/<id>/**`,
+//! `docs/protocol.md`), a liveliness subscriber frees the sessions of clients that are gone, a
+//! liveliness token announces the server, and leases are checked on a clock.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+use anyhow::{Result, anyhow};
+use kinecorr_protocol::keys;
+use zenoh::Wait;
+
+use crate::service::Service;
+
+/// How often leases are checked, busy or idle.
+const LEASE_CHECK: Duration = Duration::from_millis(200);
+
+/// Serves `service` as server `id` on `session` until `stop` is set; `ready` runs once every
+/// declaration is in place (the readiness line of `kinecorr serve`).
+pub fn run(
+    session: &zenoh::Session,
+    id: &str,
+    service: Service,
+    stop: &AtomicBool,
+    ready: impl FnOnce(),
+) -> Result<()> {
+    let capacity = service.capacity();
+    let service = Arc::new(Mutex::new(service));
+    // Requests are handled in the queryable's callback, in arrival order, one at a time (the
+    // lock), so this thread is free to check leases on a clock, busy or idle.
+    let handler = service.clone();
+    let queryable = session
+        .declare_queryable(keys::server(id))
+        .callback(move |query| {
+            let bytes = query
+                .payload()
+                .map(|p| p.to_bytes().into_owned())
+                .unwrap_or_default();
+            let reply = handler
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .handle(&bytes);
+            if let Err(e) = query.reply(query.key_expr().clone(), reply).wait() {
+                tracing::warn!("reply failed: {e}");
+            }
+        })
+        .wait()
+        .map_err(|e| anyhow!("{e}"))?;
+    // A client's liveliness token vanishes when it closes or dies: free its sessions then,
+    // rather than when their lease runs out (the lease stays the fallback).
+    let dropper = service.clone();
+    let clients = session
+        .liveliness()
+        .declare_subscriber(keys::clients(id))
+        .callback(move |sample| {
+            if sample.kind() != zenoh::sample::SampleKind::Delete {
+                return;
+            }
+            let client = sample.key_expr().as_str().rsplit('/').next();
+            if let Some(client) = client.and_then(|c| c.parse::<u64>().ok()) {
+                dropper
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .drop_client(client);
+            }
+        })
+        .wait()
+        .map_err(|e| anyhow!("{e}"))?;
+    let token = session
+        .liveliness()
+        .declare_token(keys::announce(id, capacity))
+        .wait()
+        .map_err(|e| anyhow!("{e}"))?;
+    ready();
+    while !stop.load(Ordering::SeqCst) {
+        std::thread::sleep(LEASE_CHECK);
+        service.lock().unwrap_or_else(|e| e.into_inner()).expire();
+    }
+    tracing::info!("shutting down");
+    drop((queryable, clients, token));
+    Ok(())
+}

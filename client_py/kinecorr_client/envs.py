@@ -187,7 +187,10 @@ class RemoteVecEnv(gym.vector.VectorEnv):
     possible) and all sessions step concurrently, so two servers give one trainer twice the envs.
     Or one endpoint (a `kinecorr router`) and `servers`: a list of server ids behind it, or
     "discover" for every server that announces itself there.
-    Auto-reset mode SAME_STEP: an env that finishes is reset inside the step; the returned
+    `autoreset_mode=gym.vector.AutoresetMode.NEXT_STEP` (or "NextStep") gives gymnasium's
+    NEXT_STEP instead, which its vector observation wrappers need: a finished env returns its
+    final observation, and the next step resets it (that step's action unused; reward 0).
+    Default auto-reset mode SAME_STEP: an env that finishes is reset inside the step; the returned
     observation is its new episode's first, the finished episode's last is in
     `info["final_obs"]` (masked by `info["_final_obs"]`). `info["terms"]` is N x terms;
     `info["termination"]` (N, u8: 0 none, 1 height, 2 tilt, 3 tracking, 4 physics) and
@@ -206,8 +209,16 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         servers=None,
         reconnect_s: float = 30.0,
         no_room: str = "fail",
+        autoreset_mode=gym.vector.AutoresetMode.SAME_STEP,
         **kwargs,
     ):
+        modes = {m.value: m for m in (gym.vector.AutoresetMode.SAME_STEP, gym.vector.AutoresetMode.NEXT_STEP)}
+        mode = modes.get(getattr(autoreset_mode, "value", autoreset_mode))
+        if mode is None:
+            raise ValueError(f"autoreset_mode={autoreset_mode!r}: expected one of {sorted(modes)}")
+        self.metadata = {**self.metadata, "autoreset_mode": mode}
+        self._next_step = mode == gym.vector.AutoresetMode.NEXT_STEP
+        self._pending = np.zeros(num_envs, bool)  # NEXT_STEP: envs whose episode ended last step
         if no_room not in ("fail", "wait"):
             raise ValueError(f'no_room={no_room!r}: expected "fail" or "wait"')
         if not reconnect_s >= 0:
@@ -248,6 +259,7 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         return list(self._pool.map(lambda kr: fn(*kr), enumerate(self._remotes)))
 
     def reset(self, *, seed=None, options=None):
+        self._pending[:] = False
         if seed is not None:
             base = int(seed if np.isscalar(seed) else seed[0])
             self._each(lambda k, r: r.reopen(base + int(self._bounds[k])))
@@ -260,6 +272,8 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         actions = np.asarray(actions, np.float32)
         outs = self._each(lambda k, r: self._step_one(k, r, actions[self._bounds[k] : self._bounds[k + 1]]))
         cat = {key: np.concatenate([o[key] for o in outs]) for key in outs[0]}
+        if self._next_step:
+            return self._as_next_step(cat)
         self._last_obs = cat["observation"]
         done = cat["terminated"] | cat["truncated"]
         info = {
@@ -271,6 +285,34 @@ class RemoteVecEnv(gym.vector.VectorEnv):
             "reconnected": cat["reconnected"],
         }
         return cat["observation"], cat["reward"], cat["terminated"], cat["truncated"], info
+
+    def _as_next_step(self, cat):
+        """NEXT_STEP from the server's same-step resets: an env that finishes returns its final
+        observation; at the next step it is reset again on the server (so its state is the one
+        observed; its action and that step are unused) and returns the new episode's first
+        observation, reward 0, neither terminated nor truncated."""
+        pending = self._pending
+        done = (cat["terminated"] | cat["truncated"]) & ~pending
+        obs = np.where(done[:, None], cat["final_observation"], cat["observation"])
+        if pending.any():
+            obs[pending] = self._reset_envs(np.flatnonzero(pending))[pending]
+            for key in ("reward", "terms", "phase", "termination"):
+                cat[key][pending] = 0
+            cat["terminated"][pending] = cat["truncated"][pending] = False
+        self._pending = done
+        self._last_obs = obs
+        info = {"terms": cat["terms"], "termination": cat["termination"], "phase": cat["phase"], "reconnected": cat["reconnected"]}
+        return obs, cat["reward"], cat["terminated"], cat["truncated"], info
+
+    def _reset_envs(self, envs):
+        """Resets the given envs of the whole batch on their servers; all N observations."""
+        out = self._last_obs.copy()
+        for k, r in enumerate(self._remotes):
+            lo, hi = self._bounds[k], self._bounds[k + 1]
+            mine = [int(e - lo) for e in envs if lo <= e < hi]
+            if mine:
+                out[lo:hi] = r.session.reset(mine)
+        return out
 
     def _step_one(self, k, r, actions):
         """One session's step; when its server is lost, the session reopened (`_Remote.recover`)

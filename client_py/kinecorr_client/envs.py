@@ -326,7 +326,12 @@ class RemoteVecEnv(gym.vector.VectorEnv):
                 if _lost(e):
                     raise ServerLost(f"{r.server_id} at {r.endpoint} was lost ({e}); reconnect_s = 0 does not wait for it") from e
                 raise
-        others = list(discover(r.endpoint)) if self._discover else self._ids
+        others = self._ids
+        if self._discover:
+            try:
+                others = list(discover(r.endpoint))
+            except KinecorrTimeout:  # the router itself is down: wait for it in recover
+                others = []
         r.recover(self.reconnect_s, others, self.no_room)
         n, last = r.num_envs, self._last_obs[self._bounds[k] : self._bounds[k + 1]]
         return {

@@ -2,7 +2,10 @@
 1, 16, 64 and 256 envs per request, plus the per-request overhead; gymnasium's AsyncVectorEnv
 overhead (no-op envs with H1-sized spaces, shared memory) is the anchor, measured in the same run.
 
-Usage: bench.py KINECORR_BIN BENCH_SIM_BIN MOTION_DIR [--sizes 1 16 64 256]
+With `--rust-client BENCH_TRANSPORT_BIN`, the same bare round trip and one-env step from a Rust
+Zenoh client (no Python binding), against the same server: the hops of the overhead.
+
+Usage: bench.py KINECORR_BIN BENCH_SIM_BIN MOTION_DIR [--sizes 1 16 64 256] [--rust-client BIN]
 """
 
 import argparse
@@ -62,6 +65,7 @@ def main():
     ap.add_argument("bench_sim")
     ap.add_argument("motion_dir")
     ap.add_argument("--sizes", type=int, nargs="+", default=[1, 16, 64, 256])
+    ap.add_argument("--rust-client", help="bench-transport: the round trips from a Rust Zenoh client")
     args = ap.parse_args()
     import os
 
@@ -85,6 +89,9 @@ def main():
                 subprocess.run([args.bench_sim, args.motion_dir, "inprocess", str(n), str(steps)], capture_output=True, text=True, check=True).stdout
             )["median_step_us"]
             rows.append((n, remote, local))
+        rust = None
+        if args.rust_client:
+            rust = json.loads(subprocess.run([args.rust_client, server.endpoint, "3000"], capture_output=True, text=True, check=True).stdout)
     anchor = async_overhead_us()
     print(f"gymnasium AsyncVectorEnv overhead (2 no-op workers, H1-sized spaces): {anchor:.0f} us per vector step")
     print(f"bare round trip (a request answered with no work, same client path): {bare:.0f} us ({bare / anchor:.2f}x AsyncVectorEnv)")
@@ -94,6 +101,13 @@ def main():
     print("|---|---|---|---|---|---|")
     for n, remote, local in rows:
         print(f"| {n} | {remote:.0f} | {local:.0f} | {100 * local / remote:.1f}% | {remote - local:.0f} | {(remote - local) / anchor:.2f}x |")
+    if rust is not None:
+        one = next((remote for n, remote, _ in rows if n == 1), float("nan"))
+        print(
+            f"Rust Zenoh client, same server: bare round trip {rust['bare_round_trip_us']:.0f} us ({rust['bare_round_trip_us'] / anchor:.2f}x), "
+            f"one-env step {rust['one_env_step_us']:.0f} us; the Python client adds {bare - rust['bare_round_trip_us']:.0f} us to a bare round trip "
+            f"and {one - rust['one_env_step_us']:.0f} us to a one-env step"
+        )
 
 
 if __name__ == "__main__":

@@ -4,6 +4,6 @@
 source "$(dirname "${BASH_SOURCE[0]}")/../../scripts/env.sh"
 cd "$KINECORR_ROOT"
 kinecorr_fetch_motion >/dev/null
-cargo build --locked --release -p kinecorr -p kinecorr-bench-sim
+cargo build --locked --release -p kinecorr -p kinecorr-bench-sim -p kinecorr-bench-transport
 venv="$(kinecorr_venv venv-test tests/requirements.txt)"
-"$venv/bin/python" bench/transport/bench.py "$CARGO_TARGET_DIR/release/kinecorr" "$CARGO_TARGET_DIR/release/bench-sim" "$KINECORR_MOTION_DIR" ${1:+--sizes "$@"}
+"$venv/bin/python" bench/transport/bench.py "$CARGO_TARGET_DIR/release/kinecorr" "$CARGO_TARGET_DIR/release/bench-sim" "$KINECORR_MOTION_DIR" --rust-client "$CARGO_TARGET_DIR/release/bench-transport" ${1:+--sizes "$@"}

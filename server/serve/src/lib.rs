@@ -11,4 +11,4 @@ pub mod net;
 pub mod server;
 pub mod service;
 
-pub use service::{Assets, Limits, Service};
+pub use service::{Assets, Limits, ReferenceJob, Service};

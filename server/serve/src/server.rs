@@ -36,6 +36,19 @@ pub fn run(
                 .payload()
                 .map(|p| p.to_bytes().into_owned())
                 .unwrap_or_default();
+            // A first Open of a new configuration builds its reference unlocked, so the other
+            // clients' requests go on meanwhile.
+            let job = handler
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .reference_job(&bytes);
+            if let Some(job) = job {
+                let built = job.build();
+                handler
+                    .lock()
+                    .unwrap_or_else(|e| e.into_inner())
+                    .add_reference(job.key, built);
+            }
             let reply = handler
                 .lock()
                 .unwrap_or_else(|e| e.into_inner())

@@ -75,6 +75,23 @@ impl Assets {
     }
 }
 
+/// What building one reference needs, taken from the service so that the build runs unlocked.
+pub struct ReferenceJob {
+    /// The reference cache's key.
+    pub key: (u64, usize),
+    task: TaskConfig,
+    motion: Motion,
+    model: KinematicModel,
+    retargeting: RetargetingConfig,
+}
+
+impl ReferenceJob {
+    /// Calibrates and retargets the clip (None if that fails; the `Open` then says why).
+    pub fn build(&self) -> Option<Reference> {
+        BatchEnv::build_reference(&self.task, &self.motion, &self.model, &self.retargeting).ok()
+    }
+}
+
 struct Session {
     client: u64,
     batch: BatchEnv,
@@ -366,6 +383,67 @@ impl Service {
         }
     }
 
+    /// The task config of a session: the server's, with `overrides` (TOML) merged over it.
+    fn task_of(&self, overrides: &str) -> Result<TaskConfig, String> {
+        if overrides.trim().is_empty() {
+            return Ok(self.assets.task.clone());
+        }
+        let over: toml::Table =
+            toml::from_str(overrides).map_err(|e| format!("task_overrides is not TOML: {e}"))?;
+        let mut merged = self.assets.task_toml.clone();
+        merge(&mut merged, over);
+        TaskConfig::from_toml_str(
+            &toml::to_string(&merged).unwrap_or_default(),
+            "task_overrides",
+        )
+        .map_err(|e| e.to_string())
+    }
+
+    /// Caches `reference` under `key` (unless one is there already) and returns the cached one.
+    fn keep_reference(&mut self, key: (u64, usize), reference: Reference) -> Arc<Reference> {
+        // Keep the cache small: forget references no open session uses.
+        if self.references.len() >= MAX_CACHED_REFERENCES {
+            self.references.retain(|_, r| Arc::strong_count(r) > 1);
+        }
+        self.references
+            .entry(key)
+            .or_insert(Arc::new(reference))
+            .clone()
+    }
+
+    /// For an `Open` whose configuration has no reference yet, the work of building it, to be
+    /// done without holding the service (retargeting takes about 0.4 s, during which other
+    /// clients' requests would wait); None for any other request.
+    pub fn reference_job(&self, bytes: &[u8]) -> Option<ReferenceJob> {
+        if bytes.len() > self.limits.max_message_bytes {
+            return None;
+        }
+        let Ok(Request::Open(o)) = protocol::decode_bounded(bytes, self.limits.max_message_bytes)
+        else {
+            return None;
+        };
+        let task = self.task_of(&o.task_overrides).ok()?;
+        let key = BatchEnv::reference_key(&task, &self.assets.motion);
+        if self.references.contains_key(&key) {
+            return None;
+        }
+        Some(ReferenceJob {
+            key,
+            task,
+            motion: self.assets.motion.clone(),
+            model: self.assets.model.clone(),
+            retargeting: self.assets.retargeting.clone(),
+        })
+    }
+
+    /// Caches the reference a [`ReferenceJob`] built; a failed build is left to the `Open`
+    /// itself, which reports the error.
+    pub fn add_reference(&mut self, key: (u64, usize), reference: Option<Reference>) {
+        if let Some(r) = reference {
+            self.keep_reference(key, r);
+        }
+    }
+
     fn open(&mut self, o: protocol::Open) -> Reply {
         if o.protocol_version != protocol::PROTOCOL_VERSION {
             return error(
@@ -400,44 +478,22 @@ impl Service {
                 ),
             );
         }
-        let task = if o.task_overrides.trim().is_empty() {
-            self.assets.task.clone()
-        } else {
-            let over: toml::Table = match toml::from_str(&o.task_overrides) {
-                Ok(t) => t,
-                Err(e) => {
-                    return error(
-                        codes::BAD_REQUEST,
-                        false,
-                        format!("task_overrides is not TOML: {e}"),
-                    );
+        let task = match self.task_of(&o.task_overrides) {
+            Ok(t) => t,
+            Err(message) => return error(codes::BAD_REQUEST, false, message),
+        };
+        let key = BatchEnv::reference_key(&task, &self.assets.motion);
+        let reference = match self.references.get(&key) {
+            Some(r) => r.clone(),
+            None => {
+                let a = &self.assets;
+                match BatchEnv::build_reference(&task, &a.motion, &a.model, &a.retargeting) {
+                    Ok(r) => self.keep_reference(key, r),
+                    Err(e) => return error(codes::BAD_REQUEST, false, e.to_string()),
                 }
-            };
-            let mut merged = self.assets.task_toml.clone();
-            merge(&mut merged, over);
-            match TaskConfig::from_toml_str(
-                &toml::to_string(&merged).unwrap_or_default(),
-                "task_overrides",
-            ) {
-                Ok(t) => t,
-                Err(e) => return error(codes::BAD_REQUEST, false, e.to_string()),
             }
         };
         let a = &self.assets;
-        let key = BatchEnv::reference_key(&task, &a.motion);
-        let reference = match self.references.get(&key) {
-            Some(r) => r.clone(),
-            None => match BatchEnv::build_reference(&task, &a.motion, &a.model, &a.retargeting) {
-                Ok(r) => {
-                    // Keep the cache small: forget references no open session uses.
-                    if self.references.len() >= MAX_CACHED_REFERENCES {
-                        self.references.retain(|_, r| Arc::strong_count(r) > 1);
-                    }
-                    self.references.entry(key).or_insert(Arc::new(r)).clone()
-                }
-                Err(e) => return error(codes::BAD_REQUEST, false, e.to_string()),
-            },
-        };
         let batch = match BatchEnv::with_reference(
             task,
             reference,
@@ -897,5 +953,40 @@ mod tests {
         step_zeros(&mut s, &a, 1);
         assert_eq!(s.expire_at(Instant::now() + lease * 2), vec![a.session]);
         assert_eq!(s.capacity(), 4 * 2, "every slot is free again");
+    }
+
+    #[test]
+    fn a_new_configuration_s_reference_is_built_by_a_job_outside_the_service() {
+        let mut s = service(2);
+        let open = |overrides: &str| {
+            protocol::encode(&Request::Open(Open {
+                protocol_version: protocol::PROTOCOL_VERSION,
+                client: 1,
+                num_envs: 1,
+                seed: 0,
+                task_overrides: overrides.into(),
+            }))
+        };
+        // Not an Open, or an Open whose reference is cached: nothing to build.
+        assert!(s.reference_job(&[1, 2, 3]).is_none());
+        let first = s.reference_job(&open("")).expect("nothing is cached yet");
+        s.add_reference(first.key, first.build());
+        assert!(s.reference_job(&open("")).is_none());
+        assert!(matches!(
+            protocol::decode::<Reply>(&s.handle(&open(""))),
+            Ok(Reply::Opened(_))
+        ));
+        // Another lookahead is another reference; a reward override is not.
+        assert!(s.reference_job(&open("[reward]\nsigma = 1.0\n")).is_none());
+        let other = s
+            .reference_job(&open("reference_lookahead = [1, 10]\n"))
+            .expect("a new key");
+        assert_ne!(other.key, first.key);
+        // A build that fails is left to the Open, which says why.
+        s.add_reference(other.key, None);
+        assert!(
+            s.reference_job(&open("reference_lookahead = [1, 10]\n"))
+                .is_some()
+        );
     }
 }

@@ -40,6 +40,33 @@ pub(crate) fn check_ground_contact(model: &KinematicModel, config: &PhysicsConfi
     }
 }
 
+/// Something touches the ground: a robot whose ground-contact links have only meshes (not
+/// simulated) would fall through it without a word.
+pub(crate) fn check_ground_shapes(
+    world: &PhysicsWorld,
+    model: &KinematicModel,
+    config: &PhysicsConfig,
+) -> Result<()> {
+    // The ground's half-space is one collider; the robot's are the rest.
+    if world.colliders.len() > 1 {
+        return Ok(());
+    }
+    let which = if config.ground_contact.is_empty() {
+        "no link".to_string()
+    } else {
+        format!(
+            "no link matching ground_contact {:?}",
+            config.ground_contact
+        )
+    };
+    Err(unsupported(
+        model,
+        format!(
+            "{which} has a primitive collision shape (box, cylinder, capsule or sphere; meshes are not simulated), so nothing would touch the ground: add primitive <collision> shapes for the feet"
+        ),
+    ))
+}
+
 /// An empty world with gravity and the configured step and solver passes.
 pub(crate) fn world(config: &PhysicsConfig) -> PhysicsWorld {
     let mut world = PhysicsWorld::new();

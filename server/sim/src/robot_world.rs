@@ -122,6 +122,7 @@ impl RobotWorld {
             build::colliders(&mut world, handle, &link.name, urdf, config);
             bodies[l] = Some(handle);
         }
+        build::check_ground_shapes(&world, model, config)?;
         let root = bodies[model.root()].ok_or_else(|| {
             build::unsupported(model, "the root link has no mass and no shape".into())
         })?;

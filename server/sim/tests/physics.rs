@@ -254,3 +254,40 @@ fn a_fixed_base_stays_where_it_was_put_and_a_free_one_falls() {
     assert!((height(true) - 2.0).abs() < 1e-4);
     assert!(height(false) < 1.0, "half a second of free fall from 2 m");
 }
+
+/// A URDF whose feet have only meshes (or no collision at all) cannot stand on the ground: the
+/// error says so and what to add, instead of a robot falling through the floor.
+#[test]
+fn a_robot_with_no_primitive_foot_shapes_is_refused_naming_the_fix() {
+    let (model, mut urdf) = h1();
+    for link in &mut urdf.links {
+        for c in &mut link.collision {
+            c.geometry = urdf_rs::Geometry::Mesh {
+                filename: "foot.stl".into(),
+                scale: None,
+            };
+        }
+    }
+    let init = standing(&model);
+    let err = RobotWorld::new(&model, &urdf, &PhysicsConfig::default(), &init)
+        .err()
+        .expect("meshes only")
+        .to_string();
+    assert!(
+        err.contains("no link matching ground_contact [\"ankle\"] has a primitive collision shape")
+            && err.contains("add primitive <collision> shapes for the feet"),
+        "{err}"
+    );
+    let every = PhysicsConfig {
+        ground_contact: vec![],
+        ..PhysicsConfig::default()
+    };
+    let err = RobotWorld::new(&model, &urdf, &every, &init)
+        .err()
+        .expect("meshes only")
+        .to_string();
+    assert!(
+        err.contains("no link has a primitive collision shape"),
+        "{err}"
+    );
+}

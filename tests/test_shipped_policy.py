@@ -8,7 +8,7 @@ import json
 import torch
 
 from conftest import ROOT
-from kinecorr_training import evaluate
+from kinecorr_training import config, evaluate
 
 MODEL = ROOT / "models/h1_walk"
 
@@ -16,7 +16,7 @@ MODEL = ROOT / "models/h1_walk"
 def test_the_shipped_policy_fits_the_task_and_walks_ten_seconds(kinecorr_bin, monkeypatch):
     torch.set_num_threads(1)
     monkeypatch.setenv("KINECORR_BIN", kinecorr_bin)
-    c = json.loads((MODEL / "train_config.json").read_text())
+    c = config.config_for(MODEL / "model.pt")  # its train_config.json over the current defaults
     m = evaluate.evaluate(MODEL / "model.pt", c, num_envs=1, seconds=10.0)["metrics"]
     assert m["falls"] == 0 and m["seconds_walked"] >= 10.0, m
     # It walks with the reference, not in place.

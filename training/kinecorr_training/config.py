@@ -50,9 +50,15 @@ def load_config(path) -> dict:
         raise SystemExit(f"train config {path}: no such file")
     raw = tomllib.loads(path.read_text())
     check(raw)
+    return over_template(raw)
+
+
+def over_template(raw: dict) -> dict:
+    """`raw`'s tables over configs/train.toml's values (a config saved before a key existed
+    takes its default)."""
     out = {k: dict(v) for k, v in TEMPLATE.items()}
     for k, v in raw.items():
-        out[k].update(v)
+        out.setdefault(k, {}).update(v)
     return out
 
 
@@ -63,7 +69,7 @@ def config_for(checkpoint, config=None) -> dict:
         saved = pathlib.Path(checkpoint).parent / "train_config.json"
         if not saved.exists():
             raise SystemExit(f"no train_config.json next to {checkpoint}: pass --config")
-        return json.loads(saved.read_text())
+        return over_template(json.loads(saved.read_text()))
     if str(config).endswith(".json"):
-        return json.loads(pathlib.Path(config).read_text())
+        return over_template(json.loads(pathlib.Path(config).read_text()))
     return load_config(config)

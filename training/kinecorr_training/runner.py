@@ -59,9 +59,8 @@ def make_env(c: dict, num_envs: int | None = None, seed: int | None = None, endp
             device=c["runner"]["device"],
             server_args=("--config", str(config.TASK_CONFIG)),
             servers=servers,
-            # Configs saved before these keys existed (a shipped model's) take the defaults.
-            reconnect_s=e.get("reconnect_s", config.TEMPLATE["env"]["reconnect_s"]),
-            no_room=e.get("no_room", config.TEMPLATE["env"]["no_room"]),
+            reconnect_s=e["reconnect_s"],
+            no_room=e["no_room"],
         )
     except KinecorrTimeout as err:
         raise SystemExit(f"cannot reach the server at {endpoint}: {err}") from err

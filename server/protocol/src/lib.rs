@@ -64,6 +64,13 @@ pub enum Request {
 }
 
 impl Request {
+    /// Whether encoded bytes are an `Open`, from their tag (the leading little-endian u32, the
+    /// variant's index) alone: a look at a request without decoding it (a `Step` carries every
+    /// action).
+    pub fn is_open(bytes: &[u8]) -> bool {
+        bytes.get(..4) == Some(&[0, 0, 0, 0][..])
+    }
+
     /// The session a request names (none for `Open`).
     pub fn session(&self) -> Option<u64> {
         match self {

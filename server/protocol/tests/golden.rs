@@ -170,3 +170,23 @@ fn messages_round_trip_and_garbage_is_an_error() {
     );
     assert!(decode::<Request>(&encode(&r)[..10]).is_err(), "truncated");
 }
+
+#[test]
+fn only_an_open_is_recognised_as_one_without_decoding() {
+    let requests: Vec<_> = messages()
+        .into_iter()
+        .filter_map(|(name, bytes)| decode::<Request>(&bytes).ok().map(|r| (name, r, bytes)))
+        .collect();
+    assert!(
+        requests.len() >= 5,
+        "every request kind is in the golden set"
+    );
+    for (name, request, bytes) in requests {
+        assert_eq!(
+            Request::is_open(&bytes),
+            matches!(request, Request::Open(_)),
+            "{name}"
+        );
+    }
+    assert!(!Request::is_open(&[0, 0, 0]) && !Request::is_open(&[]));
+}

@@ -415,7 +415,8 @@ impl Service {
     /// done without holding the service (retargeting takes about 0.4 s, during which other
     /// clients' requests would wait); None for any other request.
     pub fn reference_job(&self, bytes: &[u8]) -> Option<ReferenceJob> {
-        if bytes.len() > self.limits.max_message_bytes {
+        // Only an Open is decoded here; every other request is decoded once, by `handle`.
+        if !Request::is_open(bytes) || bytes.len() > self.limits.max_message_bytes {
             return None;
         }
         let Ok(Request::Open(o)) = protocol::decode_bounded(bytes, self.limits.max_message_bytes)

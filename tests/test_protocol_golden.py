@@ -24,12 +24,14 @@ def test_replies_decode_from_the_golden_bytes():
     assert tag == protocol.OPENED
     assert (o["session"], o["num_envs"], o["observation_size"], o["action_size"], o["episode_steps"]) == (7, 1, 2, 1, 1000)
     assert o["control_dt"] == 0.02 and o["terms"] == ["correspondence"] and o["lease_s"] == 30.0
+    assert o["clips"] == ["walk", "run"]
     assert o["observation"].tolist() == [0.25, 2.0]
     tag, s = protocol.decode_reply(GOLDEN["stepped"])
     assert tag == protocol.STEPPED
     assert s["observation"].tolist() == [1.0] and s["reward"].tolist() == [0.5]
     assert s["terminated"].tolist() == [1] and s["truncated"].tolist() == [0] and s["final_observation"].tolist() == [-1.0]
     assert s["termination"].tolist() == [2] and protocol.TERMINATIONS[2] == "tilt" and s["phase"].tolist() == [0.25]
+    assert s["clip"].tolist() == [1]
     assert protocol.decode_reply(GOLDEN["observations"])[1]["observation"].tolist() == [3.0]
     assert protocol.decode_reply(GOLDEN["closed"]) == (protocol.CLOSED, {})
     tag, i = protocol.decode_reply(GOLDEN["inspected"])
@@ -38,7 +40,7 @@ def test_replies_decode_from_the_golden_bytes():
     assert i["base"].tolist() == [0, 0, 1, 0, 0, 0, 1] and i["q"].tolist() == [0.5] and i["d_c"].tolist() == [2.5]
     assert i["reference_base"].tolist() == [0.25, 0, 1] and i["robot_nodes"].tolist() == [0, 0, 1, 0, 0, 0.5]
     assert i["reference_nodes"].tolist() == [0, 0, 0.75] and i["robot_edges"].tolist() == [0, 1]
-    assert i["reference_edges"].tolist() == [] and i["pairs"].tolist() == [0, 1]
+    assert i["reference_edges"].tolist() == [] and i["pairs"].tolist() == [0, 1] and i["clip"].tolist() == [1]
     with pytest.raises(protocol.KinecorrError) as e:
         protocol.decode_reply(GOLDEN["error"])
     assert e.value.code == 4 and e.value.fatal and e.value.message == "gone"

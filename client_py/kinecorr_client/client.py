@@ -52,6 +52,7 @@ class Session:
         self.id = info["session"]
         self.num_envs, self.observation_size, self.action_size = info["num_envs"], info["observation_size"], info["action_size"]
         self.terms = info["terms"]
+        self.clips = info["clips"]  # the clips imitated; `step()["clip"]` indexes this list
         self.first_observation = info["observation"].reshape(self.num_envs, self.observation_size)
         # Held while the session lives: when this process closes or dies, Zenoh drops the token
         # and the server frees the session at once instead of when its lease runs out.

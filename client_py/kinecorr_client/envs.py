@@ -106,7 +106,7 @@ class H1ImitationEnv(gym.Env):
     task's action_scale. Episodes end on falls (terminated) or at the episode length (truncated).
     `info["terms"]` holds each reward term's value; `info["termination"]` why an episode ended
     early ("none", "height", "tilt", "tracking", "physics"), `info["phase"]` the step's place in
-    the clip's cycle.
+    the clip's cycle, `info["clip"]` the name of the step's clip (`clips` lists the session's).
     """
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
@@ -119,6 +119,7 @@ class H1ImitationEnv(gym.Env):
         self.render_mode = render_mode
         self._remote = _Remote(endpoint, 1, seed, task_overrides, server_args)
         self.observation_space, self.action_space = _spaces(self._remote.session)
+        self.clips = self._remote.session.clips
         self._pending = None
 
     def reset(self, *, seed=None, options=None):
@@ -143,6 +144,7 @@ class H1ImitationEnv(gym.Env):
         info = {
             "terms": dict(zip(self._remote.session.terms, out["terms"][0].tolist(), strict=True)),
             "phase": float(out["phase"][0]),
+            "clip": self.clips[int(out["clip"][0])],
             "termination": protocol.TERMINATIONS.get(int(out["termination"][0]), "unknown"),
         }
         return obs.copy(), float(out["reward"][0]), terminated, truncated, info
@@ -194,7 +196,8 @@ class RemoteVecEnv(gym.vector.VectorEnv):
     observation is its new episode's first, the finished episode's last is in
     `info["final_obs"]` (masked by `info["_final_obs"]`). `info["terms"]` is N x terms;
     `info["termination"]` (N, u8: 0 none, 1 height, 2 tilt, 3 tracking, 4 physics) and
-    `info["phase"]` (N) as in `protocol.TERMINATIONS` and `Stepped`.
+    `info["phase"]` (N) as in `protocol.TERMINATIONS` and `Stepped`; `info["clip"]` (N) the
+    step's clip, an index into `clips` (the session's clip names).
     """
 
     metadata = {"autoreset_mode": gym.vector.AutoresetMode.SAME_STEP}
@@ -250,6 +253,7 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
         self.term_names = s.terms
+        self.clips = s.clips
         self._bounds = np.concatenate([[0], np.cumsum(shares)]).astype(int)
         self._last_obs = np.concatenate([r.session.first_observation for r in self._remotes])
 
@@ -282,6 +286,7 @@ class RemoteVecEnv(gym.vector.VectorEnv):
             "_final_obs": done,
             "termination": cat["termination"],
             "phase": cat["phase"],
+            "clip": cat["clip"],
             "reconnected": cat["reconnected"],
         }
         return cat["observation"], cat["reward"], cat["terminated"], cat["truncated"], info
@@ -296,12 +301,12 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         obs = np.where(done[:, None], cat["final_observation"], cat["observation"])
         if pending.any():
             obs[pending] = self._reset_envs(np.flatnonzero(pending))[pending]
-            for key in ("reward", "terms", "phase", "termination"):
+            for key in ("reward", "terms", "phase", "termination"):  # the clip stays: the new episode's is unknown here
                 cat[key][pending] = 0
             cat["terminated"][pending] = cat["truncated"][pending] = False
         self._pending = done
         self._last_obs = obs
-        info = {"terms": cat["terms"], "termination": cat["termination"], "phase": cat["phase"], "reconnected": cat["reconnected"]}
+        info = {"terms": cat["terms"], "termination": cat["termination"], "phase": cat["phase"], "clip": cat["clip"], "reconnected": cat["reconnected"]}
         return obs, cat["reward"], cat["terminated"], cat["truncated"], info
 
     def _reset_envs(self, envs):
@@ -343,6 +348,7 @@ class RemoteVecEnv(gym.vector.VectorEnv):
             "final_observation": last,
             "termination": np.zeros(n, np.uint8),
             "phase": np.zeros(n, np.float32),
+            "clip": np.zeros(n, np.uint16),
             "reconnected": np.ones(n, bool),
         }
 
@@ -356,7 +362,7 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         structure (`robot_edges`, `reference_edges`, `pairs`) is the first server's."""
         outs = self._each(lambda k, r: r.session.inspect())
         cat = {
-            key: np.concatenate([o[key] for o in outs]) for key in ("steps", "frame", "base", "q", "d_c", "reference_base", "robot_nodes", "reference_nodes")
+            key: np.concatenate([o[key] for o in outs]) for key in ("steps", "clip", "frame", "base", "q", "d_c", "reference_base", "robot_nodes", "reference_nodes")
         }
         cat["envs"] = np.concatenate([o["envs"] + self._bounds[k] for k, o in enumerate(outs)])
         for key in ("robot_edges", "reference_edges", "pairs"):

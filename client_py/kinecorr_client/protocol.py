@@ -8,7 +8,7 @@ import struct
 
 import numpy as np
 
-PROTOCOL_VERSION = 3
+PROTOCOL_VERSION = 4
 
 # Request and reply variant tags, in the order of the Rust enums.
 OPEN, STEP, RESET, CLOSE, INSPECT = range(5)
@@ -66,6 +66,7 @@ STEPPED_FIELDS = (
     ("final_observation", "<f4"),
     ("termination", "u1"),
     ("phase", "<f4"),
+    ("clip", "<u2"),
 )
 INSPECTED_FIELDS = (
     ("envs", "<u4"),
@@ -80,6 +81,7 @@ INSPECTED_FIELDS = (
     ("robot_edges", "<u4"),
     ("reference_edges", "<u4"),
     ("pairs", "<u4"),
+    ("clip", "<u4"),
 )
 
 
@@ -148,6 +150,8 @@ def decode_reply(data: bytes) -> tuple[int, dict]:
         session, num_envs, obs, act, steps, control_dt = r.unpack("<QIIIId", "session to control_dt")
         n_terms = r.length("terms", 8)
         terms = [r.string("terms") for _ in range(n_terms)]
+        n_clips = r.length("clips", 8)
+        clips = [r.string("clips") for _ in range(n_clips)]
         (lease,) = r.unpack("<d", "lease_s")
         fields = dict(
             session=session,
@@ -157,6 +161,7 @@ def decode_reply(data: bytes) -> tuple[int, dict]:
             episode_steps=steps,
             control_dt=control_dt,
             terms=terms,
+            clips=clips,
             lease_s=lease,
             observation=r.array("<f4", "observation"),
         )

@@ -69,6 +69,7 @@ class RslRlVecEnv(VecEnv):
             # Why each env ended early (protocol.TERMINATIONS codes) and where in the clip.
             "termination": np.asarray(info["termination"]),
             "phase": np.asarray(info["phase"]),
+            "clip": np.asarray(info["clip"]),
             "log": {f"Episode_Reward/{name}": float(terms[:, k].mean()) for k, name in enumerate(self.term_names)},
         }
         # Terminations by cause, per env-step (how often each ends an episode).

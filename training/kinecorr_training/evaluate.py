@@ -48,6 +48,7 @@ def evaluate(checkpoint, c: dict, num_envs: int = 16, seconds: float | None = No
         vec, dt = env.vec, env.vec.control_dt
         horizon = env.max_episode_length if seconds is None else min(env.max_episode_length, round(seconds / dt))
         ins = vec.inspect()
+        clip = ins["clip"].copy()  # each env's clip for the whole evaluation (a fall ends its run)
         start_base, start_ref = ins["base"][:, :3].copy(), ins["reference_base"].copy()
         end_base, end_ref = start_base.copy(), start_ref.copy()
         alive = np.ones(num_envs, bool)
@@ -97,6 +98,19 @@ def evaluate(checkpoint, c: dict, num_envs: int = 16, seconds: float | None = No
             "falls_by_cause": {name: int((cause[fell] == code).sum()) for code, name in protocol.TERMINATIONS.items() if code},
             "fall_phase_histogram": np.histogram(fall_phase[fell], bins=10, range=(0.0, 1.0))[0].tolist(),
         }
+        if len(vec.clips) > 1:
+            per_env = {
+                "seconds_walked": steps * dt,
+                "falls": fell,
+                "joint_error_cm": 100 * error / measured,
+                "d_c_m": d_c / measured,
+                "reward_per_step": reward / np.maximum(steps, 1),
+            }
+            metrics["per_clip"] = {
+                name: {"envs": int((clip == k).sum())} | {key: (int(v[clip == k].sum()) if key == "falls" else float(v[clip == k].mean())) for key, v in per_env.items()}
+                for k, name in enumerate(vec.clips)
+                if (clip == k).any()
+            }
         rollout.update(rate_hz=1.0 / dt, pairs=ins["pairs"].tolist(), robot_edges=ins["robot_edges"].tolist(), reference_edges=ins["reference_edges"].tolist())
         return {"metrics": metrics, "rollout": rollout}
     finally:
@@ -116,11 +130,16 @@ def write_gif(rollout: dict, out, gif_seconds: float = 10.0) -> None:
 
 
 def summary(m: dict) -> str:
+    per_clip = "".join(
+        f"\n  {name}: {c['envs']} envs, {c['seconds_walked']:.2f} s, falls {c['falls']}, joint error {c['joint_error_cm']:.1f} cm, d_C {c['d_c_m']:.2f} m"
+        for name, c in m.get("per_clip", {}).items()
+    )
     return (
         f"seconds walked: median {m['seconds_walked_median']:.2f}, mean {m['seconds_walked']:.2f} of {m['horizon_s']:.1f} (min {m['seconds_walked_min']:.2f}, falls {m['falls']}/{m['envs']}); "
         f"distance {m['distance_m']:.2f} m vs reference {m['reference_distance_m']:.2f} m; "
         f"joint error {m['joint_error_cm']:.1f} cm; d_C {m['d_c_m']:.2f} m; reward {m['reward_per_step']:.4f} per step; "
         f"falls by cause {m.get('falls_by_cause', {})}, fall phase in tenths of the cycle {m.get('fall_phase_histogram', [])}"
+        + per_clip
     )
 
 

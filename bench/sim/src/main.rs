@@ -288,7 +288,7 @@ fn main() {
             std::hint::black_box(b.observations());
         }
         let obs_us = start.elapsed().as_secs_f64() * 1e6 / reps as f64;
-        let init = b.shared().reference.robot[0].clone();
+        let init = b.shared().clips[0].reference.robot[0].clone();
         let mut w = RobotWorld::new(&model, &urdf, &cfg.physics, &init).expect("world");
         let start = Instant::now();
         for _ in 0..reps {

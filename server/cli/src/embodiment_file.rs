@@ -49,7 +49,13 @@ pub fn read(path: &Path, skeleton: Option<&Path>, bvh: &BvhOptions) -> Result<So
         .map(str::to_ascii_lowercase);
     Ok(match ext.as_deref() {
         Some("urdf") | Some("xml") => Source::Urdf(read_urdf_file(path)?),
-        Some("bvh") => Source::Motion(kinecorr_motion::load_bvh(path, bvh)?),
+        Some("bvh") => {
+            let motion = kinecorr_motion::load_bvh(path, bvh)?;
+            for note in &motion.notes {
+                eprintln!("kinecorr: {}: {note}", path.display());
+            }
+            Source::Motion(motion)
+        }
         _ => {
             let skeleton: PathBuf = match skeleton {
                 Some(s) => s.to_owned(),
@@ -69,6 +75,66 @@ pub fn read(path: &Path, skeleton: Option<&Path>, bvh: &BvhOptions) -> Result<So
             )?)
         }
     })
+}
+
+/// The clips of `paths` (files, or folders of `.bvh` and DeepMimic `.txt` files), named by file
+/// stem, in the order given (a folder's sorted); a file named twice (a folder holding the
+/// default clip) is read once.
+pub fn read_clips(
+    paths: &[PathBuf],
+    skeleton: Option<&Path>,
+    bvh: &BvhOptions,
+) -> Result<Vec<(String, Motion)>> {
+    let mut files: Vec<PathBuf> = Vec::new();
+    for path in paths {
+        if path.is_dir() {
+            let mut inside: Vec<PathBuf> = std::fs::read_dir(path)
+                .with_context(|| format!("reading the folder {}", path.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| {
+                    matches!(
+                        p.extension().and_then(|x| x.to_str()),
+                        Some("bvh" | "BVH" | "txt")
+                    )
+                })
+                .collect();
+            inside.sort();
+            if inside.is_empty() {
+                bail!(
+                    "{}: no .bvh or DeepMimic .txt clips in this folder",
+                    path.display()
+                );
+            }
+            files.extend(inside);
+        } else {
+            files.push(path.clone());
+        }
+    }
+    let mut clips: Vec<(String, Motion)> = Vec::new();
+    let mut seen: Vec<PathBuf> = Vec::new();
+    for file in files {
+        let canonical = file.canonicalize().unwrap_or_else(|_| file.clone());
+        if seen.contains(&canonical) {
+            continue;
+        }
+        seen.push(canonical);
+        let Source::Motion(clip) = read(&file, skeleton, bvh)? else {
+            bail!("{} is not a motion", file.display());
+        };
+        let name = file
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        if let Some((_, other)) = clips.iter().find(|(n, _)| *n == name) {
+            bail!(
+                "{} and {} are both named {name:?}: clips are named by file stem, so serve one of them",
+                other.name,
+                file.display()
+            );
+        }
+        clips.push((name, clip));
+    }
+    Ok(clips)
 }
 
 /// Loads any [`read`]-able file and builds its rest graph under `graph`.

@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
 use kinecorr_correspondence::KinematicModel;
-use kinecorr_motion::{Calibration, Retargeter, RetargetingConfig};
+use kinecorr_motion::{Calibration, Motion, Plausibility, Retargeter, RetargetingConfig};
 use serde::Serialize;
 
 use crate::embodiment_file::{self, Source};
@@ -14,7 +14,8 @@ use crate::embodiment_file::{self, Source};
 /// Arguments of `kinecorr retarget`.
 #[derive(clap::Args, Debug)]
 pub struct RetargetArgs {
-    /// The motion: a BVH file or a DeepMimic motion. Default: the downloaded default walk
+    /// The motion: a BVH file or a DeepMimic motion, or a folder of them (then `--out` is a
+    /// folder: one trajectory per clip and `summary.json`). Default: the downloaded default walk
     /// ($KINECORR_MOTION_DIR or ~/.cache/kinecorr/data/deepmimic).
     #[arg(long)]
     motion: Option<PathBuf>,
@@ -34,9 +35,13 @@ pub struct RetargetArgs {
     /// Seconds to produce; looping clips tile. Default: the clip's length.
     #[arg(long)]
     duration: Option<f64>,
-    /// Where to write the trajectory (JSON, see docs/motion.md).
+    /// Where to write the trajectory (JSON, see docs/motion.md); a folder for a folder of clips.
     #[arg(long)]
     out: PathBuf,
+    /// Link-name patterns of the feet, for the plausibility figures (repeatable) [default: the
+    /// built-in task's physics.ground_contact].
+    #[arg(long)]
+    feet: Vec<String>,
     /// Also write node positions per frame (person and robot, with edges and X*) for pictures.
     #[arg(long)]
     poses_out: Option<PathBuf>,
@@ -111,22 +116,32 @@ fn write_poses(
 }
 
 #[derive(Serialize)]
-struct Pair<'a> {
-    expert: &'a str,
-    learner: &'a str,
+struct Pair {
+    expert: String,
+    learner: String,
 }
 
+/// One clip's retargeting: what `--json` prints and `summary.json` holds per clip.
 #[derive(Serialize)]
-struct Report<'a> {
+struct Report {
+    clip: String,
+    source: String,
+    looping: bool,
     frames: usize,
     rate_hz: f64,
     duration_s: f64,
     scale: f64,
-    pairs: Vec<Pair<'a>>,
+    /// "own" (calibrated at its rest pose) or "shared" (the folder's first clip's X* and scale).
+    calibration: &'static str,
+    pairs: Vec<Pair>,
     residual_cm_mean: f64,
     residual_cm_max: f64,
+    #[serde(flatten)]
+    plausibility: Plausibility,
+    /// What the loader assumed (BVH unit and up axis).
+    notes: Vec<String>,
     frames_per_second: f64,
-    out: &'a Path,
+    out: PathBuf,
 }
 
 /// The default walk's folder: `$KINECORR_MOTION_DIR`, else the cache.
@@ -142,11 +157,69 @@ pub fn default_motion_dir() -> PathBuf {
     cache.join("data/deepmimic")
 }
 
+/// The robot, its URDF and what retargeting needs of the command line.
+struct Setup {
+    cfg: RetargetingConfig,
+    model: KinematicModel,
+    urdf: urdf_rs::Robot,
+    origin: String,
+    feet: Vec<String>,
+}
+
+/// Retargets one clip with `calibration` and writes its trajectory to `out`.
+fn retarget(
+    args: &RetargetArgs,
+    setup: &Setup,
+    (name, motion): (&str, &Motion),
+    (calibration, shared): (&Calibration, bool),
+    out: &Path,
+) -> Result<Report> {
+    let mut retargeter = Retargeter::new(calibration, setup.cfg.retarget.clone())?;
+    let duration = args.duration.unwrap_or_else(|| motion.duration());
+    let start = Instant::now();
+    let trajectory = retargeter.run(motion, args.rate, duration)?;
+    let seconds = start.elapsed().as_secs_f64();
+    trajectory.save(out)?;
+    if let Some(p) = &args.poses_out {
+        write_poses(p, calibration, motion, &trajectory, args.rate, duration)?;
+    }
+    let n = trajectory.len();
+    Ok(Report {
+        clip: name.to_owned(),
+        source: motion.name.clone(),
+        looping: motion.cycle_offset.is_some(),
+        frames: n,
+        rate_hz: args.rate,
+        duration_s: duration,
+        scale: calibration.scale,
+        calibration: if shared { "shared" } else { "own" },
+        pairs: calibration
+            .named_pairs()
+            .into_iter()
+            .map(|(a, b)| Pair {
+                expert: a.to_owned(),
+                learner: b.to_owned(),
+            })
+            .collect(),
+        residual_cm_mean: trajectory.residual_cm.iter().sum::<f64>() / n as f64,
+        residual_cm_max: trajectory.residual_cm.iter().copied().fold(0.0, f64::max),
+        plausibility: kinecorr_motion::plausibility(
+            &trajectory,
+            &setup.model,
+            &setup.urdf,
+            &setup.feet,
+        ),
+        notes: motion.notes.clone(),
+        frames_per_second: n as f64 / seconds,
+        out: out.to_owned(),
+    })
+}
+
 pub fn run(args: &RetargetArgs) -> Result<()> {
     let (text, cfg_origin) =
         crate::builtin::read(args.config.as_deref(), &crate::builtin::RETARGET)?;
-    let cfg = RetargetingConfig::from_toml_str(&text, &cfg_origin)?;
-    let bvh = args.bvh.apply(cfg.bvh)?;
+    let mut cfg = RetargetingConfig::from_toml_str(&text, &cfg_origin)?;
+    cfg.bvh = args.bvh.apply(cfg.bvh)?;
     let motion_path = match &args.motion {
         Some(p) => p.clone(),
         None => {
@@ -160,45 +233,47 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
             p
         }
     };
+    let (text, origin) = crate::builtin::read(args.robot.as_deref(), &crate::builtin::H1)?;
+    let (urdf, warning) = kinecorr_correspondence::kinematics::read_urdf(&text, &origin)?;
+    if let Some(w) = warning {
+        eprintln!("kinecorr: warning: {w}");
+    }
+    let model = KinematicModel::from_urdf(&urdf, &origin)?;
+    let feet = if args.feet.is_empty() {
+        let (task, task_origin) = crate::builtin::read(None, &crate::builtin::TASK)?;
+        kinecorr_task::TaskConfig::from_toml_str(&task, &task_origin)?
+            .physics
+            .ground_contact
+    } else {
+        args.feet.clone()
+    };
+    let setup = Setup {
+        cfg,
+        model,
+        urdf,
+        origin,
+        feet,
+    };
+    if motion_path.is_dir() {
+        return run_folder(args, &setup, &motion_path);
+    }
     let Source::Motion(motion) =
-        embodiment_file::read(&motion_path, args.skeleton.as_deref(), &bvh)?
+        embodiment_file::read(&motion_path, args.skeleton.as_deref(), &setup.cfg.bvh)?
     else {
         bail!(
             "{} is a robot description; retarget takes a motion (BVH or DeepMimic)",
             motion_path.display()
         );
     };
-    let (text, robot_origin) = crate::builtin::read(args.robot.as_deref(), &crate::builtin::H1)?;
-    let robot = KinematicModel::from_urdf_str(&text, &robot_origin)?;
-    let calibration = Calibration::new(&motion, robot, &cfg.correspondence, &cfg.calibration)?;
-    let mut retargeter = Retargeter::new(&calibration, cfg.retarget.clone())?;
-    let duration = args.duration.unwrap_or_else(|| motion.duration());
-    let start = Instant::now();
-    let trajectory = retargeter.run(&motion, args.rate, duration)?;
-    let seconds = start.elapsed().as_secs_f64();
-    trajectory.save(&args.out)?;
-    if let Some(p) = &args.poses_out {
-        write_poses(p, &calibration, &motion, &trajectory, args.rate, duration)?;
-    }
-    let n = trajectory.len();
-    let mean = trajectory.residual_cm.iter().sum::<f64>() / n as f64;
-    let max = trajectory.residual_cm.iter().copied().fold(0.0, f64::max);
-    let pairs: Vec<Pair> = calibration
-        .named_pairs()
-        .into_iter()
-        .map(|(expert, learner)| Pair { expert, learner })
-        .collect();
-    let report = Report {
-        frames: n,
-        rate_hz: args.rate,
-        duration_s: duration,
-        scale: calibration.scale,
-        pairs,
-        residual_cm_mean: mean,
-        residual_cm_max: max,
-        frames_per_second: n as f64 / seconds,
-        out: &args.out,
-    };
+    let calibration = calibrate(&setup, &motion)?;
+    let name = stem(&motion_path);
+    let report = retarget(
+        args,
+        &setup,
+        (&name, &motion),
+        (&calibration, false),
+        &args.out,
+    )?;
     if args.json {
         println!("{}", serde_json::to_string(&report)?);
         return Ok(());
@@ -208,16 +283,12 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
         motion.name,
         motion.frames.len(),
         1.0 / motion.frame_time,
-        if motion.cycle_offset.is_some() {
-            ", looping"
-        } else {
-            ""
-        }
+        if report.looping { ", looping" } else { "" }
     );
     println!(
         "robot:   {} from {}",
         calibration.robot.model().name(),
-        robot_origin
+        setup.origin
     );
     println!("scale:   {:.4} (person to robot)", calibration.scale);
     println!("X* at rest:");
@@ -226,12 +297,110 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
     }
     println!(
         "wrote {} frames ({:.2} s at {} Hz) to {}",
-        n,
-        duration,
+        report.frames,
+        report.duration_s,
         args.rate,
         args.out.display()
     );
-    println!("residual (mean matched-node distance): mean {mean:.2} cm, max {max:.2} cm");
+    println!(
+        "residual (mean matched-node distance): mean {:.2} cm, max {:.2} cm",
+        report.residual_cm_mean, report.residual_cm_max
+    );
+    let p = &report.plausibility;
+    println!(
+        "plausibility: root height {:.2} to {:.2} m (mean {:.2}); feet {:.3} to {:.3} m above the ground; deepest penetration {:.1} cm ({} frames past 1 cm); {} frames with both feet above 5 cm",
+        p.root_height_m[0],
+        p.root_height_m[2],
+        p.root_height_m[1],
+        p.foot_height_m[0],
+        p.foot_height_m[1],
+        p.penetration_cm_max,
+        p.frames_penetrating,
+        p.frames_airborne
+    );
     println!("speed: {:.0} frames/s", report.frames_per_second);
+    Ok(())
+}
+
+fn calibrate(setup: &Setup, motion: &Motion) -> Result<Calibration> {
+    Ok(Calibration::new(
+        motion,
+        setup.model.clone(),
+        &setup.cfg.correspondence,
+        &setup.cfg.calibration,
+    )?)
+}
+
+fn stem(path: &Path) -> String {
+    path.file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default()
+}
+
+/// Every clip of `folder`: the first calibrates the rest that share its skeleton (as `serve`
+/// does); one of another skeleton is calibrated at its own rest pose. Writes one trajectory
+/// per clip and `summary.json` into `--out`, and prints the table.
+fn run_folder(args: &RetargetArgs, setup: &Setup, folder: &Path) -> Result<()> {
+    if args.poses_out.is_some() {
+        bail!("--poses-out takes one clip; retarget a single file for pictures");
+    }
+    let clips = embodiment_file::read_clips(
+        &[folder.to_owned()],
+        args.skeleton.as_deref(),
+        &setup.cfg.bvh,
+    )?;
+    std::fs::create_dir_all(&args.out)
+        .with_context(|| format!("creating the folder {}", args.out.display()))?;
+    let first = calibrate(setup, &clips[0].1)?;
+    let root = clips[0].1.rest.base.translation.vector;
+    let mut reports = Vec::with_capacity(clips.len());
+    for (name, motion) in &clips {
+        let (calibration, shared) = match first.for_clip(&root, motion) {
+            Ok(c) => (c, true),
+            Err(_) => (calibrate(setup, motion)?, false),
+        };
+        let out = args.out.join(format!("{name}.json"));
+        reports.push(retarget(
+            args,
+            setup,
+            (name, motion),
+            (&calibration, shared),
+            &out,
+        )?);
+    }
+    let summary = args.out.join("summary.json");
+    std::fs::write(&summary, serde_json::to_string_pretty(&reports)?)
+        .with_context(|| format!("writing {}", summary.display()))?;
+    if args.json {
+        println!("{}", serde_json::to_string(&reports)?);
+        return Ok(());
+    }
+    println!(
+        "{:<28} {:>6} {:>7} {:>9} {:>8} {:>8} {:>15} {:>9} {:>9}",
+        "clip", "frames", "loops", "X*", "res cm", "max cm", "root m", "feet min", "sink cm"
+    );
+    for r in &reports {
+        let p = &r.plausibility;
+        println!(
+            "{:<28} {:>6} {:>7} {:>9} {:>8.2} {:>8.2} {:>6.2} to {:<5.2} {:>9.3} {:>9.1}",
+            r.clip,
+            r.frames,
+            if r.looping { "yes" } else { "no" },
+            r.calibration,
+            r.residual_cm_mean,
+            r.residual_cm_max,
+            p.root_height_m[0],
+            p.root_height_m[2],
+            p.foot_height_m[0],
+            p.penetration_cm_max
+        );
+    }
+    println!(
+        "wrote {} trajectories and {} ({} at {} Hz)",
+        reports.len(),
+        summary.display(),
+        setup.origin,
+        args.rate
+    );
     Ok(())
 }

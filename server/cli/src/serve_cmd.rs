@@ -11,7 +11,7 @@ use kinecorr_serve::{Assets, Limits, Service};
 use zenoh::Wait;
 
 use crate::builtin;
-use crate::embodiment_file::{self, Source};
+use crate::embodiment_file;
 
 /// Arguments of `kinecorr serve`.
 #[derive(clap::Args, Debug)]
@@ -34,9 +34,12 @@ pub struct ServeArgs {
     /// The robot [default: the built-in configs/robots/h1.urdf].
     #[arg(long)]
     robot: Option<PathBuf>,
-    /// The reference motion (default: the downloaded default walk).
+    /// Clips to serve: a BVH or DeepMimic file, or a folder of them (repeatable). The first clip
+    /// is the default one and calibrates the rest, which need its skeleton; a clip is named by
+    /// its file stem [default: the downloaded default walk, then the other DeepMimic clips
+    /// beside it].
     #[arg(long)]
-    motion: Option<PathBuf>,
+    motion: Vec<PathBuf>,
     /// Sessions open at once.
     #[arg(long, default_value_t = 8)]
     max_sessions: usize,
@@ -88,15 +91,17 @@ pub fn run(args: &ServeArgs) -> Result<()> {
     if args.max_sessions == 0 || args.max_envs == 0 {
         bail!("--max-sessions and --max-envs must be at least 1");
     }
-    let motion_path = args
-        .motion
-        .clone()
-        .unwrap_or_else(|| crate::retarget_cmd::default_motion_dir().join("humanoid3d_walk.txt"));
+    let motions = if args.motion.is_empty() {
+        let dir = crate::retarget_cmd::default_motion_dir();
+        vec![dir.join("humanoid3d_walk.txt"), dir]
+    } else {
+        args.motion.clone()
+    };
     let assets = load_assets(
         args.config.as_deref(),
         args.retarget_config.as_deref(),
         args.robot.as_deref(),
-        &motion_path,
+        &motions,
     )?;
     let limits = Limits {
         max_sessions: args.max_sessions,
@@ -117,24 +122,22 @@ pub fn run(args: &ServeArgs) -> Result<()> {
 }
 
 /// The task config, retargeting settings and robot (each the built-in file when no path is
-/// given) and the clip.
+/// given) and the clips.
 pub fn load_assets(
     config: Option<&Path>,
     retarget_config: Option<&Path>,
     robot: Option<&Path>,
-    motion: &Path,
+    motions: &[PathBuf],
 ) -> Result<Assets> {
     let task = builtin::read(config, &builtin::TASK)?;
     let retarget = builtin::read(retarget_config, &builtin::RETARGET)?;
     let bvh = RetargetingConfig::from_toml_str(&retarget.0, &retarget.1)?.bvh;
-    let Source::Motion(clip) = embodiment_file::read(motion, None, &bvh)? else {
-        bail!("{} is not a motion", motion.display());
-    };
+    let clips = embodiment_file::read_clips(motions, None, &bvh)?;
     let robot = builtin::read(robot, &builtin::H1)?;
     Assets::new(
         (&task.0, &task.1),
         (&retarget.0, &retarget.1),
         (&robot.0, &robot.1),
-        clip,
+        clips,
     )
 }

@@ -12,25 +12,59 @@ use crate::error::{Error, Result, invalid};
 use crate::motion::{Motion, UpAxis};
 
 /// How to read a BVH file.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BvhOptions {
-    /// Metres per file unit (CMU conversions: 0.056444; centimetres: 0.01). Default 1.0.
-    pub scale: f64,
+    /// Metres per file unit (CMU conversions: 0.056444; centimetres: 0.01; inches: 0.0254).
+    /// Left out: detected from the skeleton's height (see [`detect_scale`]), and said so.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub scale: Option<f64>,
     /// Frame 0 is a T-pose, not part of the motion: it becomes the rest frame. Default false.
     pub tpose_frame: bool,
-    /// The file's vertical axis. Default "y".
-    pub up: UpAxis,
+    /// The file's vertical axis, "y" or "z". Left out: detected (the skeleton's taller
+    /// extent), and said so.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub up: Option<UpAxis>,
 }
 
-impl Default for BvhOptions {
-    fn default() -> Self {
-        Self {
-            scale: 1.0,
-            tpose_frame: false,
-            up: UpAxis::Y,
-        }
-    }
+/// Units BVH files come in, as (metres per unit, name).
+const UNITS: [(f64, &str); 5] = [
+    (1.0, "metres"),
+    (0.01, "centimetres"),
+    (0.001, "millimetres"),
+    (0.0254, "inches"),
+    (0.056444, "CMU units (0.056444 m)"),
+];
+
+/// The height of a person the unit detection aims for, metres.
+const PERSON_HEIGHT: f64 = 1.7;
+
+/// The vertical axis of a skeleton whose joints sit at `positions` (file units, zero pose): the
+/// one of y and z along which it is taller (a standing or T-posed person is taller than deep).
+pub fn detect_up(positions: &[Vector3<f64>]) -> (UpAxis, f64, f64) {
+    let extent = |axis: usize| {
+        let (lo, hi) = positions
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| {
+                (lo.min(p[axis]), hi.max(p[axis]))
+            });
+        (hi - lo).max(0.0)
+    };
+    let (y, z) = (extent(1), extent(2));
+    (if z > y { UpAxis::Z } else { UpAxis::Y }, y, z)
+}
+
+/// The unit of a skeleton `height` file units tall: the one of [`UNITS`] that makes it closest
+/// to a 1.7 m person (the units differ by factors of 2.2 or more, people by less).
+pub fn detect_scale(height: f64) -> (f64, &'static str) {
+    UNITS
+        .iter()
+        .copied()
+        .min_by(|a, b| {
+            let off = |s: f64| (height * s / PERSON_HEIGHT).ln().abs();
+            off(a.0).total_cmp(&off(b.0))
+        })
+        .expect("UNITS is not empty")
 }
 
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -246,13 +280,12 @@ pub fn load_bvh(path: impl AsRef<Path>, options: &BvhOptions) -> Result<Motion> 
 
 /// Parses BVH text; `origin` names it in errors.
 pub fn parse_bvh(text: &str, origin: &str, options: &BvhOptions) -> Result<Motion> {
-    if !(options.scale.is_finite() && options.scale > 0.0) {
+    if let Some(scale) = options.scale
+        && !(scale.is_finite() && scale > 0.0)
+    {
         return Err(invalid(
             "bvh.scale",
-            format!(
-                "{}: expected a finite value > 0 (metres per file unit)",
-                options.scale
-            ),
+            format!("{scale}: expected a finite value > 0 (metres per file unit)"),
         ));
     }
     let lines: Vec<(usize, Vec<&str>)> = text
@@ -275,7 +308,12 @@ pub fn parse_bvh(text: &str, origin: &str, options: &BvhOptions) -> Result<Motio
         ));
     }
     let mut joints = Vec::new();
-    p.joint_body(&mut joints, t[1].to_string(), None, rline, options.scale)?;
+    p.joint_body(&mut joints, t[1].to_string(), None, rline, 1.0)?;
+    let mut notes = Vec::new();
+    let (scale, up) = units(&joints, options, &mut notes);
+    for j in &mut joints {
+        j.offset *= scale;
+    }
     p.expect("MOTION")?;
     let (fline, t) = p.next("Frames:")?;
     let frames: usize = match t.as_slice() {
@@ -374,11 +412,7 @@ pub fn parse_bvh(text: &str, origin: &str, options: &BvhOptions) -> Result<Motio
                 })?;
         }
         configs.push(configuration(
-            &joints,
-            &q_offsets,
-            &skeleton,
-            &values,
-            options.scale,
+            &joints, &q_offsets, &skeleton, &values, scale,
         ));
     }
     if let Some((line, _)) = p.lines.get(p.at) {
@@ -398,10 +432,41 @@ pub fn parse_bvh(text: &str, origin: &str, options: &BvhOptions) -> Result<Motio
         frame_time,
         cycle_offset: None,
         rest,
+        notes,
     };
-    motion.to_convention(options.up);
+    motion.to_convention(up);
     motion.validate()?;
     Ok(motion)
+}
+
+/// The scale and up axis of a file, given or detected from its hierarchy (file units, before
+/// scaling); what was detected is said in `notes`.
+fn units(joints: &[BvhJoint], options: &BvhOptions, notes: &mut Vec<String>) -> (f64, UpAxis) {
+    let mut positions: Vec<Vector3<f64>> = Vec::with_capacity(joints.len());
+    for j in joints {
+        let base = j.parent.map_or_else(Vector3::zeros, |p| positions[p]);
+        positions.push(base + j.offset);
+    }
+    let (detected, y, z) = detect_up(&positions);
+    let up = options.up.unwrap_or_else(|| {
+        notes.push(format!(
+            "assumed {} up: the skeleton is {y:.3} units tall along y and {z:.3} along z \
+             (set [bvh] up or --bvh-up if that is wrong)",
+            if detected == UpAxis::Z { "z" } else { "y" }
+        ));
+        detected
+    });
+    let scale = options.scale.unwrap_or_else(|| {
+        let height = if up == UpAxis::Z { z } else { y };
+        let (s, name) = detect_scale(height);
+        notes.push(format!(
+            "assumed {name}: the skeleton is {height:.3} units tall, {:.2} m at {s} m per unit \
+             (set [bvh] scale or --bvh-scale if that is wrong)",
+            height * s
+        ));
+        s
+    });
+    (scale, up)
 }
 
 /// The skeleton: the root joint is the root link; every other joint a ball joint (or a fixed

@@ -244,6 +244,37 @@ impl Calibration {
         Ok(me)
     }
 
+    /// This calibration for another clip of the same skeleton (a motion library): X*, scale, the
+    /// height and the rest alignment stay this clip's, solved once at its rest pose, and only the
+    /// horizontal placement follows `motion`'s first root position, so the person starts over
+    /// the robot. A crawl or a roll starts far from any rest pose: solving X* there would pair the
+    /// wrong joints, which is why a library shares one calibration.
+    pub fn for_clip(&self, rest_root: &Vector3<f64>, motion: &Motion) -> Result<Self> {
+        let (ours, theirs) = (self.human.model().joints(), motion.skeleton.joints());
+        let same = ours.len() == theirs.len()
+            && ours
+                .iter()
+                .zip(theirs)
+                .all(|(a, b)| a.name == b.name && a.kind == b.kind && a.parent == b.parent);
+        if !same {
+            return Err(invalid(
+                &motion.name,
+                format!(
+                    "its skeleton {:?} is not the calibrated one ({:?}, {} joints): clips served \
+                     together share one calibration, so they need the same skeleton",
+                    motion.skeleton.name(),
+                    self.human.model().name(),
+                    ours.len()
+                ),
+            ));
+        }
+        let mut me = self.clone();
+        let shift = self.scale * (motion.rest.base.translation.vector - rest_root);
+        me.offset.x -= shift.x;
+        me.offset.y -= shift.y;
+        Ok(me)
+    }
+
     /// X*.
     pub fn correspondence(&self) -> &Correspondence {
         &self.rest_match.correspondence

@@ -164,6 +164,7 @@ pub fn parse_deepmimic(text: &str, origin: &str, skeleton: KinematicModel) -> Re
         frame_time: frame_time.unwrap_or(1.0 / 30.0),
         cycle_offset,
         rest,
+        notes: Vec::new(),
     };
     motion.close_loop();
     motion.to_convention(UpAxis::Y);

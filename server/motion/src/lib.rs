@@ -8,6 +8,7 @@
 //! - [`calibration`]: scaling, rest alignment, X* between the person and the robot.
 //! - [`retarget`]: per-frame minimisation of d_C over the robot's base and joints.
 //! - [`trajectory`]: the retargeted trajectory file.
+//! - [`plausibility`]: root height, foot height and ground penetration of a trajectory.
 //! - [`settings`]: the retargeting configuration file.
 
 #![warn(missing_docs)]
@@ -17,6 +18,7 @@ pub mod calibration;
 pub mod deepmimic;
 pub mod error;
 pub mod motion;
+pub mod plausibility;
 pub mod retarget;
 pub mod settings;
 pub mod trajectory;
@@ -26,6 +28,7 @@ pub use calibration::{Calibration, CalibrationConfig};
 pub use deepmimic::load_deepmimic;
 pub use error::{Error, Result};
 pub use motion::{Motion, UpAxis};
+pub use plausibility::{Plausibility, plausibility};
 pub use retarget::{RetargetConfig, Retargeter};
 pub use settings::RetargetingConfig;
 pub use trajectory::Trajectory;

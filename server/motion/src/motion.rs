@@ -36,6 +36,9 @@ pub struct Motion {
     /// The rest configuration used for calibration: the T-pose frame where the file has one,
     /// else the first frame.
     pub rest: Configuration,
+    /// What the loader assumed where the file did not say (a BVH's detected unit and up axis),
+    /// for the reports that read it.
+    pub notes: Vec<String>,
 }
 
 impl Motion {

@@ -31,10 +31,11 @@ impl TomlConfig for RetargetingConfig {
             .validate()
             .map_err(|e| e.under("correspondence"))?;
         self.retarget.validate()?;
-        if !(self.bvh.scale.is_finite() && self.bvh.scale > 0.0) {
+        if let Some(scale) = self.bvh.scale
+            && !(scale.is_finite() && scale > 0.0)
+        {
             return Err(ConfigError::invalid(format!(
-                "bvh.scale = {}: expected a finite value > 0",
-                self.bvh.scale
+                "bvh.scale = {scale}: expected a finite value > 0 (or leave it out: detected)"
             )));
         }
         if !(self.calibration.scale_factor.is_finite() && self.calibration.scale_factor > 0.0) {

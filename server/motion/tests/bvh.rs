@@ -18,9 +18,9 @@ fn chain(order: &str, frames: &[&str]) -> String {
 
 fn z_up(scale: f64) -> BvhOptions {
     BvhOptions {
-        scale,
+        scale: Some(scale),
         tpose_frame: false,
-        up: UpAxis::Z,
+        up: Some(UpAxis::Z),
     }
 }
 
@@ -139,9 +139,9 @@ fn y_up_files_walking_along_z_become_z_up_walking_along_x() {
         &text,
         "<t>",
         &BvhOptions {
-            scale: 0.01,
+            scale: Some(0.01),
             tpose_frame: false,
-            up: UpAxis::Y,
+            up: Some(UpAxis::Y),
         },
     )
     .unwrap();
@@ -157,9 +157,9 @@ fn y_up_files_walking_along_z_become_z_up_walking_along_x() {
     let pos = node_positions(
         &text,
         &BvhOptions {
-            scale: 0.01,
+            scale: Some(0.01),
             tpose_frame: false,
-            up: UpAxis::Y,
+            up: Some(UpAxis::Y),
         },
         FixedJointRule::FoldAll,
     );

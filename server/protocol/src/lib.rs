@@ -8,7 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Checked when a session is opened; a client speaking another version is refused.
-pub const PROTOCOL_VERSION: u32 = 3;
+pub const PROTOCOL_VERSION: u32 = 4;
 
 /// Largest request the server decodes, bytes (configurable on the server; this is the default).
 pub const DEFAULT_MAX_MESSAGE_BYTES: usize = 16 << 20;
@@ -175,6 +175,8 @@ pub struct Opened {
     pub control_dt: f64,
     /// Reward term names, the column order of `Stepped::terms`.
     pub terms: Vec<String>,
+    /// The clips the session imitates, by name; `Stepped::clip` and `Inspected::clip` index it.
+    pub clips: Vec<String>,
     /// The session is freed after this many seconds without a request.
     pub lease_s: f64,
     /// Observations of all envs at the start.
@@ -201,6 +203,8 @@ pub struct Stepped {
     pub termination: Vec<u8>,
     /// num_envs: the step's place in the clip's cycle, in [0, 1) (before any reset).
     pub phase: Vec<f32>,
+    /// num_envs: the step's clip, an index into `Opened::clips` (before any reset).
+    pub clip: Vec<u16>,
 }
 
 /// Observations of all envs.
@@ -238,6 +242,8 @@ pub struct Inspected {
     pub reference_edges: Vec<u32>,
     /// X*: (person node, robot node) pairs, flattened.
     pub pairs: Vec<u32>,
+    /// The current clip of each described env, an index into `Opened::clips`.
+    pub clip: Vec<u32>,
 }
 
 /// Error codes. Recoverable errors leave the session as it was; fatal ones mean the session (or

@@ -120,6 +120,7 @@ fn random_messages_round_trip_through_both_decoders() {
                 episode_steps: 4,
                 control_dt: 0.02,
                 terms: vec![text.clone(); n % 4],
+                clips: vec![text.clone(); n % 3],
                 lease_s: 1.5,
                 observation: g.f32s(n),
             }),
@@ -132,6 +133,7 @@ fn random_messages_round_trip_through_both_decoders() {
                 final_observation: g.f32s(n),
                 termination: vec![1; n % 5],
                 phase: g.f32s(n % 3),
+                clip: vec![2; n % 4],
             }),
             _ => Reply::Error(ErrorReply {
                 code: g.next() as u32,

@@ -57,6 +57,7 @@ fn messages() -> Vec<(&'static str, Vec<u8>)> {
                 episode_steps: 1000,
                 control_dt: 0.02,
                 terms: vec!["correspondence".into()],
+                clips: vec!["walk".into(), "run".into()],
                 lease_s: 30.0,
                 observation: vec![0.25, 2.0],
             })),
@@ -72,6 +73,7 @@ fn messages() -> Vec<(&'static str, Vec<u8>)> {
                 final_observation: vec![-1.0],
                 termination: vec![2],
                 phase: vec![0.25],
+                clip: vec![1],
             })),
         ),
         (
@@ -96,6 +98,7 @@ fn messages() -> Vec<(&'static str, Vec<u8>)> {
                 robot_edges: vec![0, 1],
                 reference_edges: vec![],
                 pairs: vec![0, 1],
+                clip: vec![1],
             })),
         ),
         (

@@ -47,7 +47,7 @@ pub fn run(
                 handler
                     .lock()
                     .unwrap_or_else(|e| e.into_inner())
-                    .add_reference(job.key, built);
+                    .add_references(built);
             }
             let reply = handler
                 .lock()

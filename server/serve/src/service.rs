@@ -12,7 +12,7 @@ use kinecorr_motion::{Motion, RetargetingConfig};
 use kinecorr_protocol::{
     self as protocol, ErrorReply, Inspected, Observations, Opened, Reply, Request, Stepped, codes,
 };
-use kinecorr_task::{BatchEnv, TaskConfig, reference::Reference};
+use kinecorr_task::{BatchEnv, Clip, Library, ReferenceKey, TaskConfig, reference::Reference};
 
 /// Server limits.
 #[derive(Clone, Debug)]
@@ -33,8 +33,8 @@ pub struct Assets {
     pub task: TaskConfig,
     /// The task config as TOML, for per-session overrides.
     pub task_toml: toml::Table,
-    /// The reference clip.
-    pub motion: Motion,
+    /// The clips sessions imitate (the first is the default), sharing one calibration.
+    pub library: Arc<Library>,
     /// The robot.
     pub model: KinematicModel,
     /// The robot's URDF.
@@ -48,12 +48,13 @@ const MAX_CACHED_REFERENCES: usize = 8;
 
 impl Assets {
     /// Parses and checks the task config and retargeting settings (TOML text, `origin` naming
-    /// each in errors) and the robot's URDF, for the clip `motion`.
+    /// each in errors) and the robot's URDF, and calibrates the named clips (the first is the
+    /// default; the others need its skeleton).
     pub fn new(
         (task_text, task_origin): (&str, &str),
         (retarget_text, retarget_origin): (&str, &str),
         (urdf_text, urdf_origin): (&str, &str),
-        motion: Motion,
+        clips: Vec<(String, Motion)>,
     ) -> anyhow::Result<Self> {
         let task = TaskConfig::from_toml_str(task_text, task_origin)?;
         let task_toml: toml::Table = kinecorr_config::parse(task_text, task_origin)?;
@@ -64,10 +65,13 @@ impl Assets {
             tracing::warn!("{w}");
         }
         let model = KinematicModel::from_urdf(&urdf, urdf_origin)?;
+        let library = Arc::new(Library::new(clips, &model, &retargeting)?);
+        // The served config must name served clips.
+        library.select(&task)?;
         Ok(Self {
             task,
             task_toml,
-            motion,
+            library,
             model,
             urdf,
             retargeting,
@@ -75,20 +79,26 @@ impl Assets {
     }
 }
 
-/// What building one reference needs, taken from the service so that the build runs unlocked.
+/// What building an `Open`'s missing references needs, taken from the service so that the
+/// build runs unlocked.
 pub struct ReferenceJob {
-    /// The reference cache's key.
-    pub key: (u64, usize),
-    task: TaskConfig,
-    motion: Motion,
-    model: KinematicModel,
+    /// The reference cache's keys still missing.
+    pub keys: Vec<ReferenceKey>,
+    library: Arc<Library>,
     retargeting: RetargetingConfig,
 }
 
+/// References a [`ReferenceJob`] built, by key (None where the build failed: the `Open` then
+/// says why).
+pub type BuiltReferences = Vec<(ReferenceKey, Option<Reference>)>;
+
 impl ReferenceJob {
-    /// Calibrates and retargets the clip (None if that fails; the `Open` then says why).
-    pub fn build(&self) -> Option<Reference> {
-        BatchEnv::build_reference(&self.task, &self.motion, &self.model, &self.retargeting).ok()
+    /// Retargets each missing clip.
+    pub fn build(&self) -> BuiltReferences {
+        self.keys
+            .iter()
+            .map(|&k| (k, self.library.build_reference(k, &self.retargeting).ok()))
+            .collect()
     }
 }
 
@@ -104,9 +114,9 @@ pub struct Service {
     limits: Limits,
     sessions: HashMap<u64, Session>,
     next_id: u64,
-    /// Calibrated, retargeted references by [`BatchEnv::reference_key`]: built once, shared by
-    /// every session whose config gives the same key.
-    references: HashMap<(u64, usize), Arc<Reference>>,
+    /// Retargeted references by [`Library::reference_key`]: built once, shared by every session
+    /// whose config gives the same key.
+    references: HashMap<ReferenceKey, Arc<Reference>>,
 }
 
 fn error(code: u32, fatal: bool, message: impl Into<String>) -> Reply {
@@ -140,7 +150,7 @@ fn merge(base: &mut toml::Table, over: toml::Table) {
 
 /// The Inspected reply for snapshots of `batch`'s envs.
 fn inspected(batch: &BatchEnv, indices: &[usize], snaps: &[kinecorr_task::Snapshot]) -> Inspected {
-    let cal = &batch.shared().reference.calibration;
+    let cal = batch.shared().calibration();
     let flat = |edges: &[[usize; 2]]| edges.iter().flatten().map(|&i| i as u32).collect();
     let xyz = |v: &nalgebra::Vector3<f64>| [v.x as f32, v.y as f32, v.z as f32];
     let mut out = Inspected {
@@ -165,6 +175,7 @@ fn inspected(batch: &BatchEnv, indices: &[usize], snaps: &[kinecorr_task::Snapsh
             .iter()
             .flat_map(|&(i, a)| [i as u32, a as u32])
             .collect(),
+        clip: snaps.iter().map(|s| s.clip as u32).collect(),
     };
     for s in snaps {
         out.steps.push(s.steps as u32);
@@ -305,6 +316,7 @@ impl Service {
                         final_observation: out.final_observation,
                         termination: out.termination,
                         phase: out.phase,
+                        clip: out.clip,
                     }),
                     Err(
                         e @ (kinecorr_task::Error::ActionShape { .. }
@@ -400,9 +412,9 @@ impl Service {
     }
 
     /// Caches `reference` under `key` (unless one is there already) and returns the cached one.
-    fn keep_reference(&mut self, key: (u64, usize), reference: Reference) -> Arc<Reference> {
+    fn keep_reference(&mut self, key: ReferenceKey, reference: Reference) -> Arc<Reference> {
         // Keep the cache small: forget references no open session uses.
-        if self.references.len() >= MAX_CACHED_REFERENCES {
+        if self.references.len() >= MAX_CACHED_REFERENCES.max(self.assets.library.names().len()) {
             self.references.retain(|_, r| Arc::strong_count(r) > 1);
         }
         self.references
@@ -424,24 +436,31 @@ impl Service {
             return None;
         };
         let task = self.task_of(&o.task_overrides).ok()?;
-        let key = BatchEnv::reference_key(&task, &self.assets.motion);
-        if self.references.contains_key(&key) {
+        let library = &self.assets.library;
+        let keys: Vec<ReferenceKey> = library
+            .select(&task)
+            .ok()?
+            .into_iter()
+            .map(|(k, _)| library.reference_key(&task, k))
+            .filter(|key| !self.references.contains_key(key))
+            .collect();
+        if keys.is_empty() {
             return None;
         }
         Some(ReferenceJob {
-            key,
-            task,
-            motion: self.assets.motion.clone(),
-            model: self.assets.model.clone(),
+            keys,
+            library: library.clone(),
             retargeting: self.assets.retargeting.clone(),
         })
     }
 
-    /// Caches the reference a [`ReferenceJob`] built; a failed build is left to the `Open`
+    /// Caches the references a [`ReferenceJob`] built; a failed build is left to the `Open`
     /// itself, which reports the error.
-    pub fn add_reference(&mut self, key: (u64, usize), reference: Option<Reference>) {
-        if let Some(r) = reference {
-            self.keep_reference(key, r);
+    pub fn add_references(&mut self, built: BuiltReferences) {
+        for (key, reference) in built {
+            if let Some(r) = reference {
+                self.keep_reference(key, r);
+            }
         }
     }
 
@@ -483,21 +502,31 @@ impl Service {
             Ok(t) => t,
             Err(message) => return error(codes::BAD_REQUEST, false, message),
         };
-        let key = BatchEnv::reference_key(&task, &self.assets.motion);
-        let reference = match self.references.get(&key) {
-            Some(r) => r.clone(),
-            None => {
-                let a = &self.assets;
-                match BatchEnv::build_reference(&task, &a.motion, &a.model, &a.retargeting) {
+        let library = self.assets.library.clone();
+        let selected = match library.select(&task) {
+            Ok(s) => s,
+            Err(e) => return error(codes::BAD_REQUEST, false, e.to_string()),
+        };
+        let mut clips = Vec::with_capacity(selected.len());
+        for (k, weight) in selected {
+            let key = library.reference_key(&task, k);
+            let reference = match self.references.get(&key) {
+                Some(r) => r.clone(),
+                None => match library.build_reference(key, &self.assets.retargeting) {
                     Ok(r) => self.keep_reference(key, r),
                     Err(e) => return error(codes::BAD_REQUEST, false, e.to_string()),
-                }
-            }
-        };
+                },
+            };
+            clips.push(Clip {
+                name: library.names()[k].clone(),
+                weight,
+                reference,
+            });
+        }
         let a = &self.assets;
-        let batch = match BatchEnv::with_reference(
+        let batch = match BatchEnv::with_clips(
             task,
-            reference,
+            clips,
             a.model.clone(),
             a.urdf.clone(),
             &a.retargeting,
@@ -517,6 +546,12 @@ impl Service {
             episode_steps: batch.shared().config.episode_steps() as u32,
             control_dt: batch.shared().config.physics.control_dt(),
             terms: kinecorr_task::reward::names().map(String::from).collect(),
+            clips: batch
+                .shared()
+                .clips
+                .iter()
+                .map(|c| c.name.clone())
+                .collect(),
             lease_s: self.limits.lease.as_secs_f64(),
             observation: batch.observations(),
         };
@@ -561,17 +596,20 @@ mod tests {
             std::env::var("KINECORR_MOTION_DIR")
                 .expect("KINECORR_MOTION_DIR is not set: run scripts/test.sh"),
         );
-        let motion = kinecorr_motion::load_deepmimic(
-            dir.join("humanoid3d_walk.txt"),
-            dir.join("humanoid.urdf"),
-            0.25,
-        )
-        .expect("the default walk (scripts/test.sh fetches it)");
+        let clip = |name: &str| {
+            let motion = kinecorr_motion::load_deepmimic(
+                dir.join(format!("{name}.txt")),
+                dir.join("humanoid.urdf"),
+                0.25,
+            )
+            .expect("the DeepMimic clips (scripts/test.sh fetches them)");
+            (name.to_owned(), motion)
+        };
         let assets = Assets::new(
             (&read("configs/h1_imitation.toml"), "h1_imitation.toml"),
             (&read("configs/retarget.toml"), "retarget.toml"),
             (&read("configs/robots/h1.urdf"), "h1.urdf"),
-            motion,
+            vec![clip("humanoid3d_walk"), clip("humanoid3d_run")],
         )
         .expect("the shipped configs");
         Service::new(
@@ -832,8 +870,66 @@ mod tests {
             2,
             "another episode length: another reference"
         );
-        let shared = &s.sessions[&a.session].batch.shared().reference;
+        let shared = &s.sessions[&a.session].batch.shared().clips[0].reference;
         assert_eq!(Arc::strong_count(shared), 3, "the cache and two sessions");
+    }
+
+    #[test]
+    fn a_session_imitates_the_clips_its_config_names() {
+        let mut s = service(6);
+        let open = |clips: &str| Open {
+            protocol_version: protocol::PROTOCOL_VERSION,
+            client: 1,
+            num_envs: 6,
+            seed: 2,
+            task_overrides: format!("clips = {{ {clips} }}\n"),
+        };
+        let reply = open_with(&mut s, open(""));
+        let Reply::Opened(one) = reply else {
+            panic!("no clips named: the default clip: {reply:?}")
+        };
+        assert_eq!(one.clips, ["humanoid3d_walk"]);
+        let Reply::Opened(two) =
+            open_with(&mut s, open("humanoid3d_walk = 1.0, humanoid3d_run = 3.0"))
+        else {
+            panic!("two served clips")
+        };
+        assert_eq!(two.clips, ["humanoid3d_run", "humanoid3d_walk"]);
+        assert_eq!(
+            two.observation_size,
+            one.observation_size + 2,
+            "the clip, one-hot, joins the observation"
+        );
+        assert_eq!(s.references.len(), 2, "the walk's reference is shared");
+        let mut seen = [0usize; 2];
+        for _ in 0..60 {
+            let Reply::Stepped(r) = ask(
+                &mut s,
+                &Request::Step(Step {
+                    session: two.session,
+                    client: 1,
+                    actions: vec![0.0; 6 * two.action_size as usize],
+                }),
+            ) else {
+                panic!("a step")
+            };
+            for c in r.clip {
+                seen[c as usize] += 1;
+            }
+        }
+        assert!(
+            seen[0] > 0 && seen[1] > 0,
+            "both clips are imitated: {seen:?}"
+        );
+        let Reply::Error(e) = open_with(&mut s, open("humanoid3d_moonwalk = 1.0")) else {
+            panic!("an unknown clip is refused")
+        };
+        assert_eq!(e.code, codes::BAD_REQUEST);
+        assert!(
+            e.message.contains("clips.humanoid3d_moonwalk") && e.message.contains("humanoid3d_run"),
+            "{}",
+            e.message
+        );
     }
 
     fn open_with(s: &mut Service, o: Open) -> Reply {
@@ -971,7 +1067,7 @@ mod tests {
         // Not an Open, or an Open whose reference is cached: nothing to build.
         assert!(s.reference_job(&[1, 2, 3]).is_none());
         let first = s.reference_job(&open("")).expect("nothing is cached yet");
-        s.add_reference(first.key, first.build());
+        s.add_references(first.build());
         assert!(s.reference_job(&open("")).is_none());
         assert!(matches!(
             protocol::decode::<Reply>(&s.handle(&open(""))),
@@ -982,9 +1078,9 @@ mod tests {
         let other = s
             .reference_job(&open("reference_lookahead = [1, 10]\n"))
             .expect("a new key");
-        assert_ne!(other.key, first.key);
+        assert_ne!(other.keys, first.keys);
         // A build that fails is left to the Open, which says why.
-        s.add_reference(other.key, None);
+        s.add_references(vec![(other.keys[0], None)]);
         assert!(
             s.reference_job(&open("reference_lookahead = [1, 10]\n"))
                 .is_some()

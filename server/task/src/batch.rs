@@ -12,9 +12,9 @@ use kinecorr_motion::{Motion, RetargetingConfig};
 use rayon::prelude::*;
 
 use crate::config::{ResetPhase, TaskConfig};
-use crate::env::{Env, EnvParams, Shared, Snapshot, Termination, observation_size};
+use crate::env::{Clip, Env, EnvParams, Shared, Snapshot, Termination, observation_size};
 use crate::error::{Error, Result, argument};
-use crate::reference::Reference;
+use crate::library::Library;
 use crate::reward::{self, TERM_COUNT};
 
 /// Everything one batched step returns; arrays are row-major, one row per env.
@@ -37,6 +37,8 @@ pub struct StepOutput {
     pub termination: Vec<u8>,
     /// The step's place in the clip's cycle, in [0, 1) (before any reset), N.
     pub phase: Vec<f32>,
+    /// The step's clip, its position in the session's clips (before any reset), N.
+    pub clip: Vec<u16>,
 }
 
 /// A batch of imitation envs.
@@ -47,7 +49,7 @@ pub struct BatchEnv {
 }
 
 impl BatchEnv {
-    /// Builds the reference (calibration and retargeting of `motion`) and `n` envs seeded
+    /// Calibrates and retargets `motion` (a library of one clip) and builds `n` envs seeded
     /// `seed, seed + 1, ...`.
     pub fn new(
         config: TaskConfig,
@@ -58,52 +60,39 @@ impl BatchEnv {
         n: usize,
         seed: u64,
     ) -> Result<Self> {
-        let reference = Arc::new(Self::build_reference(&config, motion, &model, retargeting)?);
-        Self::with_reference(config, reference, model, urdf, retargeting, n, seed)
-    }
-
-    /// What the reference of `config` depends on besides the clip, robot and retargeting
-    /// settings: the control rate's bits and the frames it covers. Sessions whose keys are equal
-    /// can share one reference.
-    pub fn reference_key(config: &TaskConfig, motion: &Motion) -> (u64, usize) {
-        let rate = 1.0 / config.physics.control_dt();
-        let lookahead = config
-            .reference_lookahead
-            .iter()
-            .copied()
-            .max()
-            .unwrap_or(0);
-        let cycle = ((motion.duration() * rate).round() as usize).max(1);
-        (
-            rate.to_bits(),
-            cycle + config.episode_steps() + lookahead + 2,
-        )
-    }
-
-    /// Validates `config`, then calibrates and retargets `motion` for it (the slow part of
-    /// opening a batch).
-    pub fn build_reference(
-        config: &TaskConfig,
-        motion: &Motion,
-        model: &KinematicModel,
-        retargeting: &RetargetingConfig,
-    ) -> Result<Reference> {
         config.validate()?;
-        let (rate, frames) = Self::reference_key(config, motion);
-        Reference::build(
-            motion,
-            model.clone(),
-            retargeting,
-            f64::from_bits(rate),
-            frames,
-        )
+        let library = Library::single(&motion.name, motion.clone(), &model, retargeting)?;
+        let clips = Self::build_clips(&config, &library, retargeting)?;
+        Self::with_clips(config, clips, model, urdf, retargeting, n, seed)
     }
 
-    /// `n` envs seeded `seed, seed + 1, ...` on a reference built by [`Self::build_reference`]
-    /// for a config with the same [`Self::reference_key`].
-    pub fn with_reference(
+    /// The clips `config` asks of `library`, each retargeted (the slow part of opening a batch;
+    /// a server caches these by [`Library::reference_key`] instead).
+    pub fn build_clips(
+        config: &TaskConfig,
+        library: &Library,
+        retargeting: &RetargetingConfig,
+    ) -> Result<Vec<Clip>> {
+        config.validate()?;
+        library
+            .select(config)?
+            .into_iter()
+            .map(|(k, weight)| {
+                let key = library.reference_key(config, k);
+                Ok(Clip {
+                    name: library.names()[k].clone(),
+                    weight,
+                    reference: Arc::new(library.build_reference(key, retargeting)?),
+                })
+            })
+            .collect()
+    }
+
+    /// `n` envs seeded `seed, seed + 1, ...` imitating `clips` (built for a config with the same
+    /// reference keys, sharing one calibration).
+    pub fn with_clips(
         config: TaskConfig,
-        reference: Arc<Reference>,
+        clips: Vec<Clip>,
         model: KinematicModel,
         urdf: urdf_rs::Robot,
         retargeting: &RetargetingConfig,
@@ -114,6 +103,23 @@ impl BatchEnv {
         if n == 0 {
             return Err(argument("num_envs", "0: expected at least 1"));
         }
+        let Some(first) = clips.first() else {
+            return Err(argument("clips", "none: expected at least one"));
+        };
+        let pairs = &first.reference.calibration.correspondence().pairs;
+        if let Some(other) = clips
+            .iter()
+            .find(|c| &c.reference.calibration.correspondence().pairs != pairs)
+        {
+            return Err(argument(
+                "clips",
+                format!(
+                    "{:?} and {:?} have different correspondences: a batch's clips share one \
+                     calibration (build them from one Library)",
+                    first.name, other.name
+                ),
+            ));
+        }
         let mut standing = retargeting.calibration.robot_rest.iter().fold(
             model.zero_configuration(),
             |mut c, (name, v)| {
@@ -122,34 +128,28 @@ impl BatchEnv {
             },
         );
         standing.base = nalgebra::Isometry3::identity();
-        let matched_expert = reference
-            .calibration
-            .correspondence()
-            .pairs
-            .iter()
-            .map(|p| p.0)
-            .collect::<Vec<_>>();
+        let matched_expert = pairs.iter().map(|p| p.0).collect::<Vec<_>>();
         let obs_size = observation_size(
             model.nq(),
             matched_expert.len(),
             config.reference_lookahead.len(),
+            clips.len(),
         );
         let weights = reward::Weights::new(&config.reward.weights);
         let shared = Arc::new(Shared {
             weights,
             config,
-            reference,
+            clips,
             model,
             urdf,
             standing: standing.q,
             matched_expert,
         });
-        let cycle = shared.reference.cycle_steps;
         let spread = shared.config.reset_phase == ResetPhase::Spread;
         let envs = (0..n)
             .into_par_iter()
             .map(|k| {
-                let start = spread.then_some(k * cycle / n);
+                let start = spread.then(|| spread_start(&shared, k, n));
                 Env::new(shared.clone(), seed.wrapping_add(k as u64), start)
             })
             .collect::<Result<Vec<_>>>()?;
@@ -223,13 +223,13 @@ impl BatchEnv {
     }
 
     /// Resets the envs at `indices` (new episodes; `params` overrides their randomised physical
-    /// parameters, one entry per index; `frame` starts them all at that reference frame instead
-    /// of a random phase). Other envs are untouched.
+    /// parameters, one entry per index; `at` starts them all at that (clip, reference frame)
+    /// instead of a clip by weight at a random phase). Other envs are untouched.
     pub fn reset(
         &mut self,
         indices: &[usize],
         params: Option<&[EnvParams]>,
-        frame: Option<usize>,
+        at: Option<(usize, usize)>,
     ) -> Result<()> {
         let n = self.envs.len();
         if let Some(&index) = indices.iter().find(|&&i| i >= n) {
@@ -244,7 +244,7 @@ impl BatchEnv {
             ));
         }
         for (k, &i) in indices.iter().enumerate() {
-            self.envs[i].reset(params.map(|p| p[k]), frame)?;
+            self.envs[i].reset(params.map(|p| p[k]), at)?;
         }
         Ok(())
     }
@@ -278,8 +278,9 @@ impl BatchEnv {
             final_observation: vec![0.0; n * obs],
             termination: vec![0; n],
             phase: vec![0.0; n],
+            clip: vec![0; n],
         };
-        let results: Vec<Result<(u8, f32)>> = self
+        let results: Vec<Result<(u8, f32, u16)>> = self
             .envs
             .par_iter_mut()
             .zip(actions.par_chunks(a))
@@ -299,7 +300,7 @@ impl BatchEnv {
             )
             .collect();
         for (k, r) in results.into_iter().enumerate() {
-            (out.termination[k], out.phase[k]) = r?;
+            (out.termination[k], out.phase[k], out.clip[k]) = r?;
         }
         Ok(out)
     }
@@ -311,7 +312,7 @@ fn step_one(
     action: &[f32],
     (o, f, terms): (&mut [f32], &mut [f32], &mut [f32]),
     (reward, term, trunc): (&mut f32, &mut bool, &mut bool),
-) -> Result<(u8, f32)> {
+) -> Result<(u8, f32, u16)> {
     let r = env.step(action);
     *reward = r.reward as f32;
     for (t, v) in terms.iter_mut().zip(r.terms) {
@@ -326,5 +327,15 @@ fn step_one(
         env.reset(None, None)?;
     }
     env.observe(o);
-    Ok((r.termination as u8, r.phase as f32))
+    Ok((r.termination as u8, r.phase as f32, r.clip as u16))
+}
+
+/// Where env `k` of `n` starts under `reset_phase = "spread"`: the envs take the clips in turn,
+/// and each clip's envs start at evenly spaced phases of its cycle.
+fn spread_start(shared: &Shared, k: usize, n: usize) -> (usize, usize) {
+    let clips = shared.clips.len();
+    let clip = k % clips;
+    let count = (n - clip).div_ceil(clips);
+    let cycle = shared.clips[clip].reference.cycle_steps;
+    (clip, (k / clips) * cycle / count)
 }

@@ -124,6 +124,10 @@ pub struct TaskConfig {
     pub reset_phase: ResetPhase,
     /// Domain randomisation.
     pub randomization: RandomizationConfig,
+    /// The clips to imitate, by name (the server's clip file stems), with their sampling weights:
+    /// each reset draws a clip by weight, then a phase. Empty (default): the server's default
+    /// clip alone.
+    pub clips: BTreeMap<String, f64>,
 }
 
 impl Default for TaskConfig {
@@ -140,6 +144,7 @@ impl Default for TaskConfig {
             reset_with_velocity: true,
             reset_phase: ResetPhase::Random,
             randomization: RandomizationConfig::default(),
+            clips: BTreeMap::new(),
         }
     }
 }
@@ -188,6 +193,9 @@ impl TomlConfig for TaskConfig {
                 ))
             }
         };
+        for (name, w) in &self.clips {
+            positive(&format!("clips.{name}"), *w)?;
+        }
         positive("episode_length_s", self.episode_length_s)?;
         positive("action_scale", self.action_scale)?;
         positive("termination.max_tilt", self.termination.max_tilt)?;

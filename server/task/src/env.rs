@@ -24,12 +24,22 @@ pub struct EnvParams {
     pub gain_scale: f64,
 }
 
+/// A clip a batch imitates.
+pub struct Clip {
+    /// Its name in the library.
+    pub name: String,
+    /// Its sampling weight (relative).
+    pub weight: f64,
+    /// Its reference (shared by every session with the same reference key).
+    pub reference: Arc<Reference>,
+}
+
 /// What the batch shares between its envs (read-only).
 pub struct Shared {
     /// The task settings.
     pub config: TaskConfig,
-    /// The imitated reference (shared by every session with the same reference key).
-    pub reference: Arc<Reference>,
+    /// The imitated clips (at least one); all share one calibration, so one X*.
+    pub clips: Vec<Clip>,
     /// The robot's kinematic model.
     pub model: KinematicModel,
     /// The robot's URDF (inertials, collisions).
@@ -40,6 +50,29 @@ pub struct Shared {
     pub matched_expert: Vec<usize>,
     /// `reward.weights` resolved once.
     pub weights: reward::Weights,
+}
+
+impl Shared {
+    /// The calibration every clip shares (X*, the graphs).
+    pub fn calibration(&self) -> &kinecorr_motion::Calibration {
+        &self.clips[0].reference.calibration
+    }
+
+    /// A clip drawn by weight (no draw, so no change to the random stream, for one clip).
+    fn draw_clip(&self, rng: &mut Pcg64) -> usize {
+        if self.clips.len() == 1 {
+            return 0;
+        }
+        let total: f64 = self.clips.iter().map(|c| c.weight).sum();
+        let mut x = rng.random_range(0.0..total);
+        for (k, c) in self.clips.iter().enumerate() {
+            if x < c.weight {
+                return k;
+            }
+            x -= c.weight;
+        }
+        self.clips.len() - 1
+    }
 }
 
 /// Why an episode ended early (the wire carries it as the discriminant).
@@ -72,6 +105,8 @@ pub struct StepResult {
     pub termination: Termination,
     /// Where in the clip's cycle this step's reference frame lies, in [0, 1).
     pub phase: f64,
+    /// The step's clip (its position in the batch's clips).
+    pub clip: usize,
 }
 
 /// An env's state for evaluation and pictures, world coordinates.
@@ -79,6 +114,8 @@ pub struct StepResult {
 pub struct Snapshot {
     /// Control steps into the episode.
     pub steps: usize,
+    /// The current clip (its position in the batch's clips).
+    pub clip: usize,
     /// Reference frame of the current step.
     pub frame: usize,
     /// Robot base pose.
@@ -100,6 +137,8 @@ pub struct Env {
     shared: Arc<Shared>,
     world: RobotWorld,
     rng: Pcg64,
+    /// The current clip (position in `shared.clips`).
+    clip: usize,
     /// Reference frame of the current step.
     frame: usize,
     steps: usize,
@@ -111,17 +150,22 @@ pub struct Env {
     torques: Vec<f64>,
     limits: Vec<(f64, f64)>,
     params: EnvParams,
-    /// The frame every episode starts at, where the config fixes one (`reset_phase = "spread"`).
-    start_frame: Option<usize>,
+    /// The clip and frame every episode starts at, where the config fixes them
+    /// (`reset_phase = "spread"`).
+    start_frame: Option<(usize, usize)>,
 }
 
 impl Env {
-    /// An env seeded with `seed`, reset once; `start_frame` fixes where its episodes start
-    /// (otherwise a random phase each time).
-    pub fn new(shared: Arc<Shared>, seed: u64, start_frame: Option<usize>) -> Result<Self> {
+    /// An env seeded with `seed`, reset once; `start_frame` (clip, frame) fixes where its
+    /// episodes start (otherwise a clip by weight and a random phase each time).
+    pub fn new(
+        shared: Arc<Shared>,
+        seed: u64,
+        start_frame: Option<(usize, usize)>,
+    ) -> Result<Self> {
         let mut rng = Pcg64::seed_from_u64(seed);
         let params = Self::draw_params(&shared, &mut rng);
-        let (world, frame) = Self::start(&shared, &mut rng, &params, start_frame)?;
+        let (world, clip, frame) = Self::start(&shared, &mut rng, &params, start_frame)?;
         let state = world.state();
         let nq = shared.model.nq();
         let limits = world.joint_limits();
@@ -130,6 +174,7 @@ impl Env {
         Ok(Self {
             world,
             rng,
+            clip,
             frame,
             steps: 0,
             last_action: vec![0.0; nq],
@@ -161,29 +206,43 @@ impl Env {
         }
     }
 
-    /// A fresh world at reference frame `frame`, or a random phase (reference state
-    /// initialisation), moving with the reference when `reset_with_velocity`.
+    /// A fresh world at (clip, frame) `at`, or a clip by weight at a random phase (reference
+    /// state initialisation), moving with the reference when `reset_with_velocity`.
     fn start(
         shared: &Shared,
         rng: &mut Pcg64,
         params: &EnvParams,
-        frame: Option<usize>,
-    ) -> Result<(RobotWorld, usize)> {
+        at: Option<(usize, usize)>,
+    ) -> Result<(RobotWorld, usize, usize)> {
         let cfg = &shared.config;
-        let frame = match frame {
-            Some(f) if f < shared.reference.cycle_steps => f,
-            Some(f) => {
+        let clip = match at {
+            Some((c, _)) if c < shared.clips.len() => c,
+            Some((c, _)) => {
                 return Err(crate::error::argument(
-                    "reset frame",
+                    "reset clip",
                     format!(
-                        "{f}: expected below {} (one cycle)",
-                        shared.reference.cycle_steps
+                        "{c}: expected below {} (the batch's clips)",
+                        shared.clips.len()
                     ),
                 ));
             }
-            None => rng.random_range(0..shared.reference.cycle_steps),
+            None => shared.draw_clip(rng),
         };
-        let mut init = shared.reference.robot[frame].clone();
+        let reference = &shared.clips[clip].reference;
+        let frame = match at {
+            Some((_, f)) if f < reference.cycle_steps => f,
+            Some((_, f)) => {
+                return Err(crate::error::argument(
+                    "reset frame",
+                    format!(
+                        "{f}: expected below {} (one cycle of clip {:?})",
+                        reference.cycle_steps, shared.clips[clip].name
+                    ),
+                ));
+            }
+            None => rng.random_range(0..reference.cycle_steps),
+        };
+        let mut init = reference.robot[frame].clone();
         for q in init.q.iter_mut() {
             if cfg.reset_joint_noise > 0.0 {
                 *q += rng.random_range(-cfg.reset_joint_noise..cfg.reset_joint_noise);
@@ -198,19 +257,20 @@ impl Env {
         }
         let mut world = RobotWorld::new(&shared.model, &shared.urdf, &physics, &init)?;
         if cfg.reset_with_velocity {
-            let v = &shared.reference.velocity[frame];
+            let v = &reference.velocity[frame];
             world.set_velocities(&v.linear, &v.angular, &v.joints);
         }
-        Ok((world, frame))
+        Ok((world, clip, frame))
     }
 
-    /// Starts a new episode; `params` overrides the randomised physical parameters and `frame`
-    /// the start phase (the env's fixed start frame, else a random one).
-    pub fn reset(&mut self, params: Option<EnvParams>, frame: Option<usize>) -> Result<()> {
+    /// Starts a new episode; `params` overrides the randomised physical parameters and `at`
+    /// the start (clip, frame) (the env's fixed start, else a clip by weight at a random phase).
+    pub fn reset(&mut self, params: Option<EnvParams>, at: Option<(usize, usize)>) -> Result<()> {
         self.params = params.unwrap_or_else(|| Self::draw_params(&self.shared, &mut self.rng));
-        let frame = frame.or(self.start_frame);
-        let (world, frame) = Self::start(&self.shared, &mut self.rng, &self.params, frame)?;
+        let at = at.or(self.start_frame);
+        let (world, clip, frame) = Self::start(&self.shared, &mut self.rng, &self.params, at)?;
         self.world = world;
+        self.clip = clip;
         self.frame = frame;
         self.steps = 0;
         self.last_action.iter_mut().for_each(|a| *a = 0.0);
@@ -237,13 +297,22 @@ impl Env {
     pub fn frame(&self) -> usize {
         self.frame
     }
+    /// The current clip (its position in the batch's clips).
+    pub fn clip(&self) -> usize {
+        self.clip
+    }
+
+    fn reference(&self) -> &Reference {
+        &self.shared.clips[self.clip].reference
+    }
 
     /// The robot and the reference now.
     pub fn snapshot(&mut self) -> Snapshot {
         let d_c = self.d_c();
-        let reference = &self.shared.reference;
+        let reference = self.reference();
         Snapshot {
             steps: self.steps,
+            clip: self.clip,
             frame: self.frame,
             base: self.state.config.base,
             q: self.state.config.q.clone(),
@@ -259,19 +328,20 @@ impl Env {
 
     /// d_C between the robot's current state and the reference frame `frame`.
     fn d_c(&mut self) -> f64 {
-        let cal = &self.shared.reference.calibration;
+        let reference = &self.shared.clips[self.clip].reference;
+        let cal = &reference.calibration;
         self.fk.update(&self.shared.model, &self.state.config);
         cal.robot.node_poses(&self.fk, &mut self.poses);
         cal.correspondence().divergence(
             &cal.config.distance,
-            &self.shared.reference.expert[self.frame],
+            &reference.expert[self.frame],
             &self.poses,
         )
     }
 
     /// Where the current reference frame lies in the clip's cycle, in [0, 1).
     fn phase(&self) -> f64 {
-        let cycle = self.shared.reference.cycle_steps;
+        let cycle = self.reference().cycle_steps;
         (self.frame % cycle) as f64 / cycle as f64
     }
 
@@ -279,10 +349,11 @@ impl Env {
     pub fn step(&mut self, action: &[f32]) -> StepResult {
         let shared = self.shared.clone();
         let cfg = &shared.config;
+        let (clip, reference) = (self.clip, &shared.clips[self.clip].reference);
         let offset = match cfg.action_offset {
             ActionOffset::Standing => &shared.standing,
             ActionOffset::Reference => {
-                &shared.reference.robot[(self.frame + 1).min(shared.reference.robot.len() - 1)].q
+                &reference.robot[(self.frame + 1).min(reference.robot.len() - 1)].q
             }
         };
         for (k, t) in self.targets.iter_mut().enumerate() {
@@ -320,6 +391,7 @@ impl Env {
                 truncated: false,
                 termination: Termination::Physics,
                 phase,
+                clip,
             };
         }
         let d_c = self.d_c();
@@ -350,13 +422,17 @@ impl Env {
         } else {
             Termination::None
         };
-        let truncated = termination == Termination::None && self.steps >= cfg.episode_steps();
+        // A clip that does not loop ends its episodes where it ends.
+        let clip_over = !reference.looping && self.frame >= reference.cycle_steps;
+        let truncated =
+            termination == Termination::None && (self.steps >= cfg.episode_steps() || clip_over);
         StepResult {
             reward,
             terms,
             truncated,
             termination,
             phase,
+            clip,
         }
     }
 
@@ -392,19 +468,28 @@ impl Env {
         let phase = 2.0 * std::f64::consts::PI * self.phase();
         put(phase.sin());
         put(phase.cos());
-        let last = self.shared.reference.len() - 1;
+        let reference = self.reference();
+        let last = reference.len() - 1;
         for &ahead in &self.shared.config.reference_lookahead {
-            let frame = &self.shared.reference.expert[(self.frame + ahead).min(last)];
+            let frame = &reference.expert[(self.frame + ahead).min(last)];
             for &i in &self.shared.matched_expert {
                 for v in (inv * (frame[i].translation.vector - base.translation.vector)).iter() {
                     put(*v);
                 }
             }
         }
+        // Which clip, one-hot, when there is a choice.
+        let clips = self.shared.clips.len();
+        if clips > 1 {
+            for c in 0..clips {
+                put(if c == self.clip { 1.0 } else { 0.0 });
+            }
+        }
     }
 }
 
-/// Observation size for a task.
-pub fn observation_size(nq: usize, matched: usize, lookahead: usize) -> usize {
-    1 + 3 + 3 + 3 + 3 * nq + 2 + 3 * matched * lookahead
+/// Observation size for a task imitating `clips` clips.
+pub fn observation_size(nq: usize, matched: usize, lookahead: usize, clips: usize) -> usize {
+    let one_hot = if clips > 1 { clips } else { 0 };
+    1 + 3 + 3 + 3 + 3 * nq + 2 + 3 * matched * lookahead + one_hot
 }

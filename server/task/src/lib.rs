@@ -4,6 +4,7 @@
 //!
 //! # Layout
 //! - [`config`]: the task file (physics, reward weights, termination, episodes, randomisation).
+//! - [`library`]: the clips a server imitates, sharing one calibration.
 //! - [`reference`]: the calibrated person and the retargeted robot trajectory per control step.
 //! - [`reward`]: the reward terms.
 //! - [`env`]: one environment (reset with reference state initialisation, step, observation).
@@ -15,11 +16,13 @@ pub mod batch;
 pub mod config;
 pub mod env;
 pub mod error;
+pub mod library;
 pub mod reference;
 pub mod reward;
 
 pub use batch::{BatchEnv, StepOutput};
 pub use config::{ActionOffset, ResetPhase, TaskConfig};
-pub use env::{EnvParams, Snapshot, Termination};
+pub use env::{Clip, EnvParams, Snapshot, Termination};
 pub use error::{Error, Result};
+pub use library::{Library, ReferenceKey};
 pub use reward::{TERM_COUNT, TERMS};

@@ -22,6 +22,8 @@ pub struct Reference {
     /// The retargeted robot's velocity per frame (central differences), for resets that start
     /// moving with the reference.
     pub velocity: Vec<Velocity>,
+    /// Whether the clip loops ("wrap"): a clip that does not ends its episodes at its last frame.
+    pub looping: bool,
 }
 
 /// A robot velocity: base (world frame) and joints.
@@ -66,6 +68,18 @@ impl Reference {
         frames: usize,
     ) -> Result<Self> {
         let calibration = Calibration::new(motion, robot, &rc.correspondence, &rc.calibration)?;
+        Self::with_calibration(motion, calibration, rc, rate, frames)
+    }
+
+    /// Samples `frames` control steps of `motion` and retargets them with a calibration already
+    /// made (the library's one, [`Calibration::for_clip`]).
+    pub fn with_calibration(
+        motion: &Motion,
+        calibration: Calibration,
+        rc: &RetargetingConfig,
+        rate: f64,
+        frames: usize,
+    ) -> Result<Self> {
         let duration = (frames.max(1) - 1) as f64 / rate;
         let trajectory =
             Retargeter::new(&calibration, rc.retarget.clone())?.run(motion, rate, duration)?;
@@ -91,6 +105,7 @@ impl Reference {
             robot,
             cycle_steps,
             velocity,
+            looping: motion.cycle_offset.is_some(),
         })
     }
 

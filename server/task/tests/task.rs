@@ -42,7 +42,7 @@ fn batch(cfg: TaskConfig, n: usize, seed: u64) -> BatchEnv {
 /// The action that asks for the reference's joint angles at `frame`.
 fn reference_action(b: &BatchEnv, frame: usize) -> Vec<f32> {
     let s = b.shared();
-    s.reference.robot[frame]
+    s.clips[0].reference.robot[frame]
         .q
         .iter()
         .zip(&s.standing)
@@ -65,15 +65,18 @@ fn the_reference_action_earns_about_the_references_own_reward_and_a_push_earns_l
     cfg.reset_joint_noise = 0.0;
     let mut b = batch(cfg, 1, 7);
     let sigma = b.shared().config.reward.sigma;
-    let cal = &b.shared().reference.calibration;
-    let robot_graph = cal.robot.graph(&b.shared().reference.robot[1]).unwrap();
+    let cal = &b.shared().clips[0].reference.calibration;
+    let robot_graph = cal
+        .robot
+        .graph(&b.shared().clips[0].reference.robot[1])
+        .unwrap();
     let best = (-cal.correspondence().divergence(
         &cal.config.distance,
-        &b.shared().reference.expert[1],
+        &b.shared().clips[0].reference.expert[1],
         &robot_graph.poses,
     ) / sigma)
         .exp();
-    b.reset(&[0], None, Some(0)).unwrap();
+    b.reset(&[0], None, Some((0, 0))).unwrap();
     let out = b.step(&reference_action(&b, 1)).unwrap();
     let r = out.terms[0] as f64;
     println!("reference reward {best:.4}, after one step {r:.4}");
@@ -86,7 +89,7 @@ fn the_reference_action_earns_about_the_references_own_reward_and_a_push_earns_l
         vec![out.terms[0]],
         "the default reward is the paper's term alone"
     );
-    b.reset(&[0], None, Some(0)).unwrap();
+    b.reset(&[0], None, Some((0, 0))).unwrap();
     let mut pushed = reference_action(&b, 1);
     for a in pushed.iter_mut().take(10) {
         *a += 3.0; // legs driven 0.75 rad off the reference
@@ -110,8 +113,8 @@ fn a_zero_residual_action_tracks_the_reference_and_resets_move_with_it() {
     let mut standing = batch(cfg.clone(), 1, 7);
     cfg.action_offset = ActionOffset::Reference;
     let mut residual = batch(cfg.clone(), 1, 7);
-    standing.reset(&[0], None, Some(0)).unwrap();
-    residual.reset(&[0], None, Some(0)).unwrap();
+    standing.reset(&[0], None, Some((0, 0))).unwrap();
+    residual.reset(&[0], None, Some((0, 0))).unwrap();
     for k in 1..6 {
         let a = standing.step(&reference_action(&standing, k)).unwrap();
         let b = residual.step(&[0.0; 19]).unwrap();
@@ -124,14 +127,14 @@ fn a_zero_residual_action_tracks_the_reference_and_resets_move_with_it() {
         );
     }
     // At a reset the base moves with the reference's velocity (forward), or stays at rest.
-    let v = residual.shared().reference.velocity[10].linear;
+    let v = residual.shared().clips[0].reference.velocity[10].linear;
     assert!(v.x > 0.3, "the walk goes forward: {v}");
-    residual.reset(&[0], None, Some(10)).unwrap();
+    residual.reset(&[0], None, Some((0, 10))).unwrap();
     let moving = residual.env(0).unwrap().state().base_linear_velocity;
     assert!((moving - v).norm() < 1e-4, "{moving} vs {v}");
     cfg.reset_with_velocity = false;
     let mut still = batch(cfg, 1, 7);
-    still.reset(&[0], None, Some(10)).unwrap();
+    still.reset(&[0], None, Some((0, 10))).unwrap();
     assert_eq!(
         still.env(0).unwrap().state().base_linear_velocity.norm(),
         0.0
@@ -270,7 +273,7 @@ fn bad_inputs_are_clear_errors_and_change_nothing() {
         "env index 2 out of range: the batch has 2 envs"
     );
     assert!(
-        b.reset(&[0], None, Some(10_000))
+        b.reset(&[0], None, Some((0, 10_000)))
             .unwrap_err()
             .to_string()
             .contains("expected below")
@@ -292,7 +295,7 @@ fn a_shoved_robot_earns_less_than_one_left_alone() {
     cfg.reset_joint_noise = 0.0;
     let run = |shove: Option<nalgebra::Vector3<f64>>| {
         let mut b = batch(cfg.clone(), 1, 7);
-        b.reset(&[0], None, Some(0)).unwrap();
+        b.reset(&[0], None, Some((0, 0))).unwrap();
         if let Some(dv) = shove {
             b.push(0, dv).unwrap();
         }
@@ -363,7 +366,7 @@ fn spread_resets_start_env_k_of_n_at_k_over_n_of_the_cycle_every_time() {
     cfg.reset_phase = kinecorr_task::ResetPhase::Spread;
     let n = 4;
     let mut b = batch(cfg, n, 3);
-    let cycle = b.shared().reference.cycle_steps;
+    let cycle = b.shared().clips[0].reference.cycle_steps;
     let expected: Vec<usize> = (0..n).map(|k| k * cycle / n).collect();
     let frames = |b: &BatchEnv| {
         (0..n)

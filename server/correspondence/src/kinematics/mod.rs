@@ -5,7 +5,7 @@ pub use self::fk::{ForwardKinematics, LinkGradient};
 pub use self::model::{
     Configuration, Joint, JointKind, JointLimits, KinematicModel, Link, ModelBuilder,
 };
-pub use self::urdf::read_urdf;
+pub use self::urdf::{pose as urdf_pose, read_urdf};
 
 mod fk;
 mod model;

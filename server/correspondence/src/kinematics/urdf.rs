@@ -156,7 +156,7 @@ impl KinematicModel {
 }
 
 /// URDF origin (xyz, fixed-axis roll-pitch-yaw) as an isometry.
-pub(crate) fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+pub fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let [x, y, z] = p.xyz.0;
     let [r, pi, ya] = p.rpy.0;
     Isometry3::from_parts(

@@ -1,0 +1,161 @@
+//! Whether a retargeted trajectory is physically plausible before any physics sees it: the root's
+//! height, how high the feet are, how deep any collision shape goes into the ground (z = 0). A
+//! clip whose feet sink 10 cm or float all the way is one the policy cannot follow, and it is
+//! cheaper to see that in the retargeting report than after an hour of training.
+
+use kinecorr_correspondence::kinematics::urdf_pose;
+use kinecorr_correspondence::{ForwardKinematics, KinematicModel};
+use nalgebra::{Isometry3, Vector3};
+use serde::Serialize;
+
+use crate::trajectory::Trajectory;
+
+/// Ground penetration below this counts (numerical slack of the fit), metres.
+const PENETRATION_SLACK: f64 = 0.01;
+/// A frame whose feet are all higher than this is airborne, metres.
+const AIRBORNE: f64 = 0.05;
+
+/// Figures of one trajectory.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Plausibility {
+    /// The base's height: min, mean, max, metres.
+    pub root_height_m: [f64; 3],
+    /// The lower foot's lowest point per frame: min and max over frames, metres (a walk on the
+    /// ground has min near 0).
+    pub foot_height_m: [f64; 2],
+    /// Deepest point of any collision shape below the ground, centimetres (0 when none is).
+    pub penetration_cm_max: f64,
+    /// Frames in which some shape is more than 1 cm below the ground.
+    pub frames_penetrating: usize,
+    /// Frames in which both feet are more than 5 cm above the ground.
+    pub frames_airborne: usize,
+}
+
+/// The lowest world height of each link's collision primitives (link origin where it has
+/// none): boxes, cylinders (local z axis) and spheres; meshes count by their link's origin.
+struct Shapes {
+    /// Per link: (shape pose in the link frame, lowest-point rule).
+    by_link: Vec<Vec<(Isometry3<f64>, Shape)>>,
+}
+
+#[derive(Clone, Copy)]
+enum Shape {
+    Point,
+    Sphere(f64),
+    Box(Vector3<f64>),
+    Cylinder { radius: f64, half_length: f64 },
+}
+
+impl Shape {
+    /// The lowest z of this shape at world pose `pose`.
+    fn lowest(&self, pose: &Isometry3<f64>) -> f64 {
+        let z = pose.translation.vector.z;
+        let r = pose.rotation.to_rotation_matrix();
+        let row = r.matrix().row(2);
+        match *self {
+            Shape::Point => z,
+            Shape::Sphere(radius) => z - radius,
+            Shape::Box(half) => z - (0..3).map(|i| row[i].abs() * half[i]).sum::<f64>(),
+            Shape::Cylinder {
+                radius,
+                half_length,
+            } => {
+                let axis = row[2].abs();
+                z - axis * half_length - radius * (1.0 - axis * axis).max(0.0).sqrt()
+            }
+        }
+    }
+}
+
+impl Shapes {
+    fn new(model: &KinematicModel, urdf: &urdf_rs::Robot) -> Self {
+        let mut by_link: Vec<Vec<(Isometry3<f64>, Shape)>> = vec![Vec::new(); model.links().len()];
+        for link in &urdf.links {
+            let Some(k) = model.link_index(&link.name) else {
+                continue;
+            };
+            for c in &link.collision {
+                let pose = urdf_pose(&c.origin);
+                let shape = match &c.geometry {
+                    urdf_rs::Geometry::Box { size } => Shape::Box(Vector3::from(size.0) / 2.0),
+                    urdf_rs::Geometry::Sphere { radius } => Shape::Sphere(*radius),
+                    urdf_rs::Geometry::Cylinder { radius, length }
+                    | urdf_rs::Geometry::Capsule { radius, length } => Shape::Cylinder {
+                        radius: *radius,
+                        half_length: length / 2.0,
+                    },
+                    _ => Shape::Point,
+                };
+                by_link[k].push((pose, shape));
+            }
+        }
+        for shapes in &mut by_link {
+            if shapes.is_empty() {
+                shapes.push((Isometry3::identity(), Shape::Point));
+            }
+        }
+        Self { by_link }
+    }
+
+    fn lowest(&self, link: usize, pose: &Isometry3<f64>) -> f64 {
+        self.by_link[link]
+            .iter()
+            .map(|(local, s)| s.lowest(&(pose * local)))
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// The figures of `trajectory` for `model` (its URDF `urdf` for the collision shapes); `feet`
+/// are link-name patterns (a link is a foot when its name contains one; none found: the lowest
+/// link of each frame).
+pub fn plausibility(
+    trajectory: &Trajectory,
+    model: &KinematicModel,
+    urdf: &urdf_rs::Robot,
+    feet: &[String],
+) -> Plausibility {
+    let shapes = Shapes::new(model, urdf);
+    let foot_links: Vec<usize> = model
+        .links()
+        .iter()
+        .enumerate()
+        .filter(|(_, l)| feet.iter().any(|p| l.name.contains(p.as_str())))
+        .map(|(k, _)| k)
+        .collect();
+    let mut fk = ForwardKinematics::new(model);
+    let (mut root, mut foot) = (
+        [f64::INFINITY, 0.0, f64::NEG_INFINITY],
+        [f64::INFINITY, f64::NEG_INFINITY],
+    );
+    let (mut deepest, mut penetrating, mut airborne) = (0.0_f64, 0, 0);
+    for k in 0..trajectory.len() {
+        let c = trajectory.configuration(k);
+        fk.update(model, &c);
+        let z = c.base.translation.vector.z;
+        root = [root[0].min(z), root[1] + z, root[2].max(z)];
+        let low: Vec<f64> = (0..model.links().len())
+            .map(|l| shapes.lowest(l, &fk.link_poses[l]))
+            .collect();
+        let lowest = low.iter().copied().fold(f64::INFINITY, f64::min);
+        let feet_low = if foot_links.is_empty() {
+            lowest
+        } else {
+            foot_links
+                .iter()
+                .map(|&l| low[l])
+                .fold(f64::INFINITY, f64::min)
+        };
+        foot = [foot[0].min(feet_low), foot[1].max(feet_low)];
+        deepest = deepest.max(-lowest);
+        penetrating += usize::from(lowest < -PENETRATION_SLACK);
+        airborne += usize::from(feet_low > AIRBORNE);
+    }
+    root[1] /= trajectory.len().max(1) as f64;
+    Plausibility {
+        root_height_m: root,
+        foot_height_m: foot,
+        penetration_cm_max: 100.0 * deepest.max(0.0),
+        frames_penetrating: penetrating,
+        frames_airborne: airborne,
+    }
+}

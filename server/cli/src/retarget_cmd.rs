@@ -14,11 +14,12 @@ use crate::embodiment_file::{self, Source};
 /// Arguments of `kinecorr retarget`.
 #[derive(clap::Args, Debug)]
 pub struct RetargetArgs {
-    /// The motion: a BVH file or a DeepMimic motion, or a folder of them (then `--out` is a
-    /// folder: one trajectory per clip and `summary.json`). Default: the downloaded default walk
-    /// ($KINECORR_MOTION_DIR or ~/.cache/kinecorr/data/deepmimic).
+    /// The motion: a BVH file or a DeepMimic motion. Given a folder of them or several
+    /// (repeatable), a library as `serve` reads it: the first clip calibrates the others of its
+    /// skeleton, and `--out` is a folder (one trajectory per clip and `summary.json`). Default:
+    /// the downloaded default walk ($KINECORR_MOTION_DIR or ~/.cache/kinecorr/data/deepmimic).
     #[arg(long)]
-    motion: Option<PathBuf>,
+    motion: Vec<PathBuf>,
     /// Skeleton URDF of a DeepMimic motion (default: humanoid.urdf beside it).
     #[arg(long)]
     skeleton: Option<PathBuf>,
@@ -209,7 +210,12 @@ fn retarget(
             &setup.urdf,
             &setup.feet,
         ),
-        notes: motion.notes.clone(),
+        notes: motion
+            .notes
+            .iter()
+            .chain(&calibration.notes)
+            .cloned()
+            .collect(),
         frames_per_second: n as f64 / seconds,
         out: out.to_owned(),
     })
@@ -220,9 +226,9 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
         crate::builtin::read(args.config.as_deref(), &crate::builtin::RETARGET)?;
     let mut cfg = RetargetingConfig::from_toml_str(&text, &cfg_origin)?;
     cfg.bvh = args.bvh.apply(cfg.bvh)?;
-    let motion_path = match &args.motion {
-        Some(p) => p.clone(),
-        None => {
+    let motion_path = match args.motion.as_slice() {
+        [p] => p.clone(),
+        [] => {
             let p = default_motion_dir().join("humanoid3d_walk.txt");
             if !p.exists() {
                 bail!(
@@ -232,6 +238,7 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
             }
             p
         }
+        _ => PathBuf::new(),
     };
     let (text, origin) = crate::builtin::read(args.robot.as_deref(), &crate::builtin::H1)?;
     let (urdf, warning) = kinecorr_correspondence::kinematics::read_urdf(&text, &origin)?;
@@ -254,8 +261,8 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
         origin,
         feet,
     };
-    if motion_path.is_dir() {
-        return run_folder(args, &setup, &motion_path);
+    if args.motion.len() > 1 || motion_path.is_dir() {
+        return run_library(args, &setup);
     }
     let Source::Motion(motion) =
         embodiment_file::read(&motion_path, args.skeleton.as_deref(), &setup.cfg.bvh)?
@@ -266,6 +273,9 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
         );
     };
     let calibration = calibrate(&setup, &motion)?;
+    for note in &calibration.notes {
+        eprintln!("kinecorr: {note}");
+    }
     let name = stem(&motion_path);
     let report = retarget(
         args,
@@ -337,26 +347,23 @@ fn stem(path: &Path) -> String {
         .unwrap_or_default()
 }
 
-/// Every clip of `folder`: the first calibrates the rest that share its skeleton (as `serve`
-/// does); one of another skeleton is calibrated at its own rest pose. Writes one trajectory
-/// per clip and `summary.json` into `--out`, and prints the table.
-fn run_folder(args: &RetargetArgs, setup: &Setup, folder: &Path) -> Result<()> {
+/// Every clip of `--motion` (files and folders): the first calibrates the rest that share its
+/// skeleton (as `serve` does); one of another skeleton is calibrated at its own rest pose.
+/// Writes one trajectory per clip and `summary.json` into `--out`, and prints the table.
+fn run_library(args: &RetargetArgs, setup: &Setup) -> Result<()> {
     if args.poses_out.is_some() {
         bail!("--poses-out takes one clip; retarget a single file for pictures");
     }
-    let clips = embodiment_file::read_clips(
-        &[folder.to_owned()],
-        args.skeleton.as_deref(),
-        &setup.cfg.bvh,
-    )?;
+    let clips =
+        embodiment_file::read_clips(&args.motion, args.skeleton.as_deref(), &setup.cfg.bvh)?;
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating the folder {}", args.out.display()))?;
     let first = calibrate(setup, &clips[0].1)?;
     let root = clips[0].1.rest.base.translation.vector;
     let mut reports = Vec::with_capacity(clips.len());
-    for (name, motion) in &clips {
+    for (k, (name, motion)) in clips.iter().enumerate() {
         let (calibration, shared) = match first.for_clip(&root, motion) {
-            Ok(c) => (c, true),
+            Ok(c) => (c, k > 0),
             Err(_) => (calibrate(setup, motion)?, false),
         };
         let out = args.out.join(format!("{name}.json"));
@@ -396,7 +403,8 @@ fn run_folder(args: &RetargetArgs, setup: &Setup, folder: &Path) -> Result<()> {
         );
     }
     println!(
-        "wrote {} trajectories and {} ({} at {} Hz)",
+        "calibrated on {} (X* and scale shared by its skeleton's clips); wrote {} trajectories and {} ({} at {} Hz)",
+        clips[0].0,
         reports.len(),
         summary.display(),
         setup.origin,

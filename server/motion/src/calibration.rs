@@ -82,6 +82,25 @@ impl Default for CalibrationConfig {
     }
 }
 
+/// The leg length of a humanoid graph by its body plan: per leg, its two longest bones (thigh
+/// and shank, whatever the hip's and foot's extra nodes), averaged over both legs; None when the
+/// graph is not a humanoid's.
+pub fn plan_leg(g: &EmbodimentGraph) -> Option<f64> {
+    let plan = kinecorr_correspondence::limbs::body_plan(g).ok()?;
+    let at = |i: usize| g.poses[i].translation.vector;
+    let lengths = plan.legs.iter().map(|leg| {
+        let mut bones: Vec<f64> = std::iter::once(plan.pelvis)
+            .chain(leg.iter().copied())
+            .collect::<Vec<_>>()
+            .windows(2)
+            .map(|w| (at(w[1]) - at(w[0])).norm())
+            .collect();
+        bones.sort_by(|a, b| b.total_cmp(a));
+        bones.iter().take(2).sum::<f64>()
+    });
+    Some(lengths.sum::<f64>() / 2.0)
+}
+
 /// Length of the kinematic chain from joint `from` down to joint `to` (sum of joint offsets).
 pub fn chain_length(model: &KinematicModel, from: &str, to: &str) -> Result<f64> {
     let start = model.joint_index(from)?;
@@ -124,6 +143,8 @@ pub struct Calibration {
     pub rest_match: MatchResult,
     /// The correspondence settings used (d^v weights, graph rule).
     pub config: CorrespondenceConfig,
+    /// What calibrating assumed (a leg found by the body plan, not named), for reports.
+    pub notes: Vec<String>,
 }
 
 impl Calibration {
@@ -134,8 +155,44 @@ impl Calibration {
         correspondence: &CorrespondenceConfig,
         cfg: &CalibrationConfig,
     ) -> Result<Self> {
+        let human = Embodiment::new(motion.skeleton.clone(), correspondence.expert_graph())?;
+        let robot_body = Embodiment::new(robot.clone(), correspondence.learner_graph())?;
+        let raw_rest = human.graph(&motion.rest)?;
+        let mut notes = Vec::new();
+        let named = cfg
+            .human_leg
+            .iter()
+            .all(|j| motion.skeleton.joint_index(j).is_ok());
         let scale = match cfg.scale {
             ScaleRule::Fixed => cfg.scale_factor,
+            // A skeleton that has none of the named joints (any BVH): the legs its body plan
+            // finds, on both bodies alike.
+            ScaleRule::LegLength if !named => {
+                let robot_graph = robot_body.graph(&robot.zero_configuration())?;
+                match (plan_leg(&raw_rest), plan_leg(&robot_graph)) {
+                    (Some(person), Some(robot_leg)) if person > 0.0 => {
+                        notes.push(format!(
+                            "calibration.human_leg {:?} are not joints of {:?}: scaled by the legs \
+                             the body plan finds (thigh and shank: person {person:.3}, robot \
+                             {robot_leg:.3}); name the person's hip and ankle joints to set it",
+                            cfg.human_leg,
+                            motion.skeleton.name()
+                        ));
+                        robot_leg / person
+                    }
+                    _ => {
+                        return Err(invalid(
+                            "calibration.human_leg",
+                            format!(
+                                "{:?} are not joints of {:?}, and no legs were found in its \
+                                 graph (name the person's hip and ankle joints)",
+                                cfg.human_leg,
+                                motion.skeleton.name()
+                            ),
+                        ));
+                    }
+                }
+            }
             ScaleRule::LegLength => {
                 let human = chain_length(&motion.skeleton, &cfg.human_leg[0], &cfg.human_leg[1])
                     .map_err(|e| {
@@ -183,9 +240,7 @@ impl Calibration {
             }
             robot.set_joint(&mut robot_rest, name, &[*value])?;
         }
-        let human = Embodiment::new(motion.skeleton.clone(), correspondence.expert_graph())?;
-        let robot = Embodiment::new(robot, correspondence.learner_graph())?;
-        let raw_rest = human.graph(&motion.rest)?;
+        let robot = robot_body;
         let robot_low = robot
             .graph(&robot_rest)?
             .poses
@@ -232,6 +287,7 @@ impl Calibration {
                 notes: vec![],
             },
             config: correspondence.clone(),
+            notes,
         };
         let expert = me.expert_graph(&motion.rest)?;
         let learner = me.robot.graph(&me.robot_rest)?;

@@ -3,13 +3,13 @@
 
 use std::path::Path;
 
-use kinecorr_correspondence::KinematicModel;
 use kinecorr_correspondence::kinematics::JointKind;
+use kinecorr_correspondence::{Configuration, KinematicModel};
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use serde::Deserialize;
 
 use crate::error::{Error, Result};
-use crate::motion::{Motion, UpAxis};
+use crate::motion::{Motion, UpAxis, interpolate};
 
 /// The frame layout of DeepMimic's humanoid: joint names in order; quaternions (w, x, y, z) for
 /// ball joints, one angle for hinges.
@@ -102,7 +102,7 @@ pub fn parse_deepmimic(text: &str, origin: &str, skeleton: KinematicModel) -> Re
         }
     };
     let mut frames = Vec::with_capacity(file.frames.len());
-    let mut frame_time = None;
+    let mut durations = Vec::with_capacity(file.frames.len());
     for (f, v) in file.frames.iter().enumerate() {
         if v.len() != width {
             return Err(bad(format!(
@@ -115,17 +115,10 @@ pub fn parse_deepmimic(text: &str, origin: &str, skeleton: KinematicModel) -> Re
         }
         // Every frame but the last gives the time to the next one.
         if f + 1 < file.frames.len() {
-            match frame_time {
-                None if v[0] > 0.0 => frame_time = Some(v[0]),
-                None => return Err(bad(format!("frame {f} lasts {} s: expected > 0", v[0]))),
-                Some(dt) if (v[0] - dt).abs() > 1e-6 => {
-                    return Err(bad(format!(
-                        "frame {f} lasts {} s, frame 0 {dt} s: expected uniformly spaced frames",
-                        v[0]
-                    )));
-                }
-                _ => {}
+            if v[0] <= 0.0 {
+                return Err(bad(format!("frame {f} lasts {} s: expected > 0", v[0])));
             }
+            durations.push(v[0]);
         }
         let quat = |k: usize, what: &str| {
             let q = Quaternion::new(v[k], v[k + 1], v[k + 2], v[k + 3]);
@@ -157,17 +150,59 @@ pub fn parse_deepmimic(text: &str, origin: &str, skeleton: KinematicModel) -> Re
         Vector3::new(b.x - a.x, b.y - a.y, b.z - a.z)
     });
     let rest = frames[0].clone();
+    let mut notes = Vec::new();
+    let (frames, frame_time) = uniform(&skeleton, frames, &durations, &mut notes);
     let mut motion = Motion {
         name: origin.to_owned(),
         skeleton,
         frames,
-        frame_time: frame_time.unwrap_or(1.0 / 30.0),
+        frame_time,
         cycle_offset,
         rest,
-        notes: Vec::new(),
+        notes,
     };
     motion.close_loop();
     motion.to_convention(UpAxis::Y);
     motion.validate()?;
     Ok(motion)
+}
+
+/// Frames `durations[k]` apart, as uniformly spaced ones: unchanged when they already are
+/// (within 1 us); otherwise resampled at the shortest duration (DeepMimic allows a duration per
+/// frame: the roll clip mixes 1/60 and 1/30 s), the first and last frames kept, and said so.
+fn uniform(
+    skeleton: &KinematicModel,
+    frames: Vec<Configuration>,
+    durations: &[f64],
+    notes: &mut Vec<String>,
+) -> (Vec<Configuration>, f64) {
+    let Some(&first) = durations.first() else {
+        return (frames, 1.0 / 30.0);
+    };
+    let (short, long) = durations
+        .iter()
+        .fold((f64::INFINITY, 0.0_f64), |(lo, hi), &d| {
+            (lo.min(d), hi.max(d))
+        });
+    if long - short <= 1e-6 {
+        return (frames, first);
+    }
+    let total: f64 = durations.iter().sum();
+    let count = (total / short).round() as usize + 1;
+    let dt = total / (count - 1) as f64;
+    let mut out = Vec::with_capacity(count);
+    let (mut k, mut start) = (0, 0.0);
+    for i in 0..count {
+        let t = i as f64 * dt;
+        while k + 1 < durations.len() && t > start + durations[k] {
+            start += durations[k];
+            k += 1;
+        }
+        let a = ((t - start) / durations[k]).clamp(0.0, 1.0);
+        out.push(interpolate(skeleton, &frames[k], &frames[k + 1], a));
+    }
+    notes.push(format!(
+        "frames are {short:.4} to {long:.4} s apart; resampled to {count} frames {dt:.4} s apart"
+    ));
+    (out, dt)
 }

@@ -245,3 +245,76 @@ fn malformed_files_are_rejected_naming_line_or_joint() {
         "{e}"
     );
 }
+
+/// A standing person 1.78 m tall (feet to head end) in metres times `per_metre` file units, up
+/// along `up` ('y' or 'z'), one motion frame.
+fn person(per_metre: f64, up: char) -> String {
+    let v = |lateral: f64, vertical: f64, forward: f64| {
+        let (x, y, z) = match up {
+            'y' => (lateral, vertical, forward),
+            _ => (lateral, forward, vertical),
+        };
+        format!(
+            "OFFSET {} {} {}",
+            x * per_metre,
+            y * per_metre,
+            z * per_metre
+        )
+    };
+    let leg = |side: &str, s: f64| {
+        format!(
+            "JOINT {side}Hip\n{{\n{}\nCHANNELS 3 Zrotation Xrotation Yrotation\nJOINT {side}Knee\n{{\n{}\nCHANNELS 3 Zrotation Xrotation Yrotation\nJOINT {side}Ankle\n{{\n{}\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{{\n{}\n}}\n}}\n}}\n}}\n",
+            v(0.1 * s, 0.0, 0.0),
+            v(0.0, -0.45, 0.0),
+            v(0.0, -0.45, 0.0),
+            v(0.0, -0.08, 0.1)
+        )
+    };
+    format!(
+        "HIERARCHY\nROOT Hips\n{{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n{}{}JOINT Chest\n{{\n{}\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{{\n{}\n}}\n}}\n}}\nMOTION\nFrames: 1\nFrame Time: 0.01\n{}\n",
+        leg("L", 1.0),
+        leg("R", -1.0),
+        v(0.0, 0.5, 0.0),
+        v(0.0, 0.3, 0.0),
+        std::iter::repeat_n("0", 6 + 3 * 7)
+            .collect::<Vec<_>>()
+            .join(" ")
+    )
+}
+
+#[test]
+fn units_and_up_axis_are_detected_and_said_when_not_given() {
+    for (per_metre, unit) in [
+        (1.0, "metres"),
+        (100.0, "centimetres"),
+        (1.0 / 0.0254, "inches"),
+        (1.0 / 0.056444, "CMU units"),
+        (1000.0, "millimetres"),
+    ] {
+        for up in ['y', 'z'] {
+            let m = parse_bvh(&person(per_metre, up), "p.bvh", &BvhOptions::default()).unwrap();
+            let (feet, head) = (
+                m.skeleton.link_index("LAnkle").unwrap(),
+                m.skeleton.links().len() - 1,
+            );
+            let mut fk = ForwardKinematics::new(&m.skeleton);
+            fk.update(&m.skeleton, &m.frames[0]);
+            let height =
+                fk.link_poses[head].translation.vector.z - fk.link_poses[feet].translation.vector.z;
+            assert!(
+                (height - 1.7).abs() < 1e-6,
+                "{unit}, {up} up: ankle to head end {height} m, expected 1.7 (z up, metres)"
+            );
+            assert_eq!(m.notes.len(), 2, "{:?}", m.notes);
+            assert!(
+                m.notes[0].contains(&format!("assumed {up} up")),
+                "{:?}",
+                m.notes
+            );
+            assert!(m.notes[1].contains(unit), "{unit}: {:?}", m.notes);
+        }
+    }
+    // Given, nothing is assumed (and a wrong given unit is the user's to keep).
+    let m = parse_bvh(&person(100.0, 'y'), "p.bvh", &z_up(1.0)).unwrap();
+    assert!(m.notes.is_empty());
+}

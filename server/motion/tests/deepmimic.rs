@@ -91,8 +91,7 @@ fn bad_clips_are_rejected_by_name() {
     );
     let e = err(&text(&[]), "");
     assert!(e.contains("no frames"), "{e}");
-    let e = err(&text(&[frame(0.1), frame(0.2), frame(0.0)]), "");
-    assert!(e.contains("frame 1 lasts 0.2 s"), "{e}");
+    // (Unevenly spaced frames are resampled: unevenly_spaced_frames_are_resampled_and_said.)
     let e = err(&text(&[frame(0.0), frame(0.0)]), "");
     assert!(e.contains("frame 0 lasts 0 s"), "{e}");
     let e = err("{\"Frames\": [[1, 2, \"x\"]]}", "");
@@ -102,4 +101,31 @@ fn bad_clips_are_rejected_by_name() {
         "",
     );
     assert!(e.contains("Loop \"bounce\""), "{e}");
+}
+
+#[test]
+fn unevenly_spaced_frames_are_resampled_and_said() {
+    // Frames 0.1 s then 0.2 s apart; the root moves 1 m then 2 m along x: a uniform speed.
+    let at = |dt: f64, x: f64| {
+        let mut f = frame(dt);
+        f[1] = x;
+        f
+    };
+    let text = serde_json::json!({
+        "Loop": "none",
+        "Frames": [at(0.1, 0.0), at(0.2, 1.0), at(0.0, 3.0)],
+    })
+    .to_string();
+    let m = parse_deepmimic(&text, "uneven.txt", skeleton("")).unwrap();
+    assert_eq!(m.frames.len(), 4, "0.3 s at the shortest spacing");
+    assert!((m.frame_time - 0.1).abs() < 1e-12);
+    for (k, f) in m.frames.iter().enumerate() {
+        let x = f.base.translation.vector.x;
+        assert!((x - k as f64).abs() < 1e-9, "frame {k} at x = {x}");
+    }
+    assert!(
+        m.notes[0].contains("resampled to 4 frames"),
+        "{:?}",
+        m.notes
+    );
 }

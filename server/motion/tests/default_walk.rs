@@ -279,3 +279,66 @@ fn the_default_is_the_shipped_retargeting_config() {
     let shipped = RetargetingConfig::from_file(root().join("configs/retarget.toml")).unwrap();
     assert_eq!(shipped, RetargetingConfig::default());
 }
+
+#[test]
+fn plausibility_sees_feet_on_the_ground_and_a_trajectory_sunk_or_lifted() {
+    let m = walk();
+    let cal = calibration(&m);
+    let cfg = RetargetingConfig::from_file(root().join("configs/retarget.toml")).unwrap();
+    let t = Retargeter::new(&cal, cfg.retarget)
+        .unwrap()
+        .run(&m, 50.0, m.duration())
+        .unwrap();
+    let path = root().join("configs/robots/h1.urdf");
+    let urdf = urdf_rs::read_file(&path).unwrap();
+    let feet = ["ankle".to_string()];
+    let p = kinecorr_motion::plausibility(&t, cal.robot.model(), &urdf, &feet);
+    println!("{p:?}");
+    assert!(
+        p.root_height_m[0] > 0.9 && p.root_height_m[2] < 1.05,
+        "{:?}",
+        p.root_height_m
+    );
+    // A walk: one foot is always down, within a few centimetres of the ground.
+    assert!(
+        p.foot_height_m[0] > -0.06 && p.foot_height_m[1] < 0.02,
+        "{p:?}"
+    );
+    assert_eq!(p.frames_airborne, 0);
+    let shifted = |dz: f64| {
+        let mut s = t.clone();
+        s.base_position.iter_mut().for_each(|b| b[2] += dz);
+        kinecorr_motion::plausibility(&s, cal.robot.model(), &urdf, &feet)
+    };
+    let sunk = shifted(-0.1);
+    assert!(
+        (sunk.penetration_cm_max - (p.penetration_cm_max.max(0.0) + 10.0)).abs() < 0.5,
+        "sunk 10 cm: {sunk:?}"
+    );
+    assert_eq!(sunk.frames_penetrating, t.len());
+    let lifted = shifted(0.2);
+    assert_eq!(lifted.frames_airborne, t.len());
+    assert_eq!(lifted.penetration_cm_max, 0.0);
+}
+
+#[test]
+fn a_skeleton_without_the_named_leg_is_scaled_by_its_body_plan() {
+    let m = walk();
+    let named = calibration(&m);
+    let mut cfg = RetargetingConfig::from_file(root().join("configs/retarget.toml")).unwrap();
+    cfg.calibration.human_leg = ["LeftUpLeg".into(), "LeftFoot".into()];
+    let robot = KinematicModel::from_urdf_file(root().join("configs/robots/h1.urdf")).unwrap();
+    let planned = Calibration::new(&m, robot, &cfg.correspondence, &cfg.calibration).unwrap();
+    assert!(
+        (planned.scale / named.scale - 1.0).abs() < 0.05,
+        "body plan {} vs named {}",
+        planned.scale,
+        named.scale
+    );
+    assert!(
+        planned.notes[0].contains("scaled by the legs the body plan finds"),
+        "{:?}",
+        planned.notes
+    );
+    assert!(named.notes.is_empty());
+}

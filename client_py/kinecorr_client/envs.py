@@ -362,7 +362,8 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         structure (`robot_edges`, `reference_edges`, `pairs`) is the first server's."""
         outs = self._each(lambda k, r: r.session.inspect())
         cat = {
-            key: np.concatenate([o[key] for o in outs]) for key in ("steps", "clip", "frame", "base", "q", "d_c", "reference_base", "robot_nodes", "reference_nodes")
+            key: np.concatenate([o[key] for o in outs])
+            for key in ("steps", "clip", "frame", "base", "q", "d_c", "reference_base", "robot_nodes", "reference_nodes")
         }
         cat["envs"] = np.concatenate([o["envs"] + self._bounds[k] for k, o in enumerate(outs)])
         for key in ("robot_edges", "reference_edges", "pairs"):

@@ -107,7 +107,8 @@ def evaluate(checkpoint, c: dict, num_envs: int = 16, seconds: float | None = No
                 "reward_per_step": reward / np.maximum(steps, 1),
             }
             metrics["per_clip"] = {
-                name: {"envs": int((clip == k).sum())} | {key: (int(v[clip == k].sum()) if key == "falls" else float(v[clip == k].mean())) for key, v in per_env.items()}
+                name: {"envs": int((clip == k).sum())}
+                | {key: (int(v[clip == k].sum()) if key == "falls" else float(v[clip == k].mean())) for key, v in per_env.items()}
                 for k, name in enumerate(vec.clips)
                 if (clip == k).any()
             }
@@ -138,8 +139,7 @@ def summary(m: dict) -> str:
         f"seconds walked: median {m['seconds_walked_median']:.2f}, mean {m['seconds_walked']:.2f} of {m['horizon_s']:.1f} (min {m['seconds_walked_min']:.2f}, falls {m['falls']}/{m['envs']}); "
         f"distance {m['distance_m']:.2f} m vs reference {m['reference_distance_m']:.2f} m; "
         f"joint error {m['joint_error_cm']:.1f} cm; d_C {m['d_c_m']:.2f} m; reward {m['reward_per_step']:.4f} per step; "
-        f"falls by cause {m.get('falls_by_cause', {})}, fall phase in tenths of the cycle {m.get('fall_phase_histogram', [])}"
-        + per_clip
+        f"falls by cause {m.get('falls_by_cause', {})}, fall phase in tenths of the cycle {m.get('fall_phase_histogram', [])}" + per_clip
     )
 
 

@@ -3,7 +3,9 @@
 `gym.make("kinecorr/H1Imitation-v0", endpoint=...)` gives one env; `gym.make_vec(...,
 num_envs=N, vectorization_mode="vector_entry_point")` a vectorised env whose N envs live in one
 server session and step in one request. With no endpoint a local server is started (the
-`kinecorr` binary from $KINECORR_BIN or PATH) and stopped on close.
+`kinecorr` binary from $KINECORR_BIN or PATH) and stopped on close. `kinecorr/Imitation-v0` is
+the same env for any robot: `robot`, `task_config`, `retarget_config` and `motion` name the
+local server's files (H1's when left out, so `kinecorr/H1Imitation-v0` is its default).
 """
 
 import time
@@ -28,6 +30,18 @@ class ServerLost(RuntimeError):
 def _lost(e: Exception) -> bool:
     """Does `e` say the session's server is gone (dead, or restarted without the session)?"""
     return isinstance(e, KinecorrTimeout) or (isinstance(e, protocol.KinecorrError) and e.code == 4)
+
+
+def local_server_args(server_args=(), robot=None, task_config=None, retarget_config=None, motion=None) -> tuple:
+    """A local server's arguments: `server_args` plus the robot's URDF, task config, retargeting
+    config and clips (a path or a list of paths) where given."""
+    args = list(server_args)
+    for flag, value in (("--robot", robot), ("--config", task_config), ("--retarget-config", retarget_config)):
+        if value is not None:
+            args += [flag, str(value)]
+    for m in [] if motion is None else [motion] if isinstance(motion, (str, bytes)) or not hasattr(motion, "__iter__") else motion:
+        args += ["--motion", str(m)]
+    return tuple(args)
 
 
 class _Remote:
@@ -99,11 +113,13 @@ def _spaces(session):
     return obs, act
 
 
-class H1ImitationEnv(gym.Env):
-    """Unitree H1 imitating a human walk; reward exp(-d_C / sigma) (docs/task.md).
+class ImitationEnv(gym.Env):
+    """A robot imitating a human clip; reward exp(-d_C / sigma) (docs/task.md). The robot is the
+    server's (a local server's: `robot`, `task_config`, `retarget_config`, `motion`; Unitree H1
+    by default).
 
-    Observation: 141 float32 (docs/task.md). Action: 19 joint target offsets in units of the
-    task's action_scale. Episodes end on falls (terminated) or at the episode length (truncated).
+    Observation: 141 float32 for H1 (docs/task.md; the server says its size). Action: one joint
+    target offset per actuated joint (19 for H1) in units of the task's action_scale. Episodes end on falls (terminated) or at the episode length (truncated).
     `info["terms"]` holds each reward term's value; `info["termination"]` why an episode ended
     early ("none", "height", "tilt", "tracking", "physics"), `info["phase"]` the step's place in
     the clip's cycle, `info["clip"]` the name of the step's clip (`clips` lists the session's).
@@ -111,13 +127,24 @@ class H1ImitationEnv(gym.Env):
 
     metadata = {"render_modes": ["rgb_array", "human"], "render_fps": 50}
 
-    def __init__(self, endpoint: str | None = None, seed: int = 0, task_overrides: str = "", server_args: tuple = (), render_mode: str | None = None):
+    def __init__(
+        self,
+        endpoint: str | None = None,
+        seed: int = 0,
+        task_overrides: str = "",
+        server_args: tuple = (),
+        render_mode: str | None = None,
+        robot=None,
+        task_config=None,
+        retarget_config=None,
+        motion=None,
+    ):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode {render_mode!r}; expected None or one of {self.metadata['render_modes']}")
         if render_mode == "human":
             _check_display()
         self.render_mode = render_mode
-        self._remote = _Remote(endpoint, 1, seed, task_overrides, server_args)
+        self._remote = _Remote(endpoint, 1, seed, task_overrides, local_server_args(server_args, robot, task_config, retarget_config, motion))
         self.observation_space, self.action_space = _spaces(self._remote.session)
         self.clips = self._remote.session.clips
         self._pending = None
@@ -213,6 +240,10 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         reconnect_s: float = 30.0,
         no_room: str = "fail",
         autoreset_mode=gym.vector.AutoresetMode.SAME_STEP,
+        robot=None,
+        task_config=None,
+        retarget_config=None,
+        motion=None,
         **kwargs,
     ):
         modes = {m.value: m for m in (gym.vector.AutoresetMode.SAME_STEP, gym.vector.AutoresetMode.NEXT_STEP)}
@@ -245,6 +276,7 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         shares = [num_envs // len(targets) + (k < num_envs % len(targets)) for k in range(len(targets))]
         # Env j of the whole batch keeps seed + j wherever it lives.
         offsets = np.concatenate([[0], np.cumsum(shares)[:-1]]).astype(int)
+        server_args = local_server_args(server_args, robot, task_config, retarget_config, motion)
         self._remotes = [_Remote(e, n, seed + int(o), task_overrides, server_args, server_id=i) for (e, i), n, o in zip(targets, shares, offsets, strict=True)]
         self._pool = ThreadPoolExecutor(max_workers=len(self._remotes)) if len(self._remotes) > 1 else None
         s = self._remotes[0].session
@@ -374,3 +406,6 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         self._each(lambda k, r: r.close())
         if self._pool is not None:
             self._pool.shutdown()
+
+
+H1ImitationEnv = ImitationEnv  # the name of `kinecorr/H1Imitation-v0`'s class before any robot could be served

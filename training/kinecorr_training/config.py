@@ -26,6 +26,14 @@ TASK_CONFIG = ROOT / "configs/h1_imitation.toml"
 DEFAULT_OUT = pathlib.Path.home() / ".cache/kinecorr/out"
 
 
+def path(value: str):
+    """A config's file path: relative ones from the checkout; None for empty."""
+    if not value:
+        return None
+    p = pathlib.Path(value)
+    return p if p.is_absolute() else ROOT / p
+
+
 def check(cfg: dict, template: dict = TEMPLATE, where: str = "") -> None:
     """Unknown keys and wrong types are errors that name the key."""
     for key, value in cfg.items():

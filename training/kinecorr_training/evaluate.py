@@ -13,7 +13,7 @@ import torch
 
 from kinecorr_client import protocol
 
-from . import curves, draw, runner
+from . import config, curves, draw, runner
 
 
 def matched_error(ins: dict) -> np.ndarray:
@@ -112,14 +112,21 @@ def evaluate(checkpoint, c: dict, num_envs: int = 16, seconds: float | None = No
                 for k, name in enumerate(vec.clips)
                 if (clip == k).any()
             }
-        rollout.update(rate_hz=1.0 / dt, pairs=ins["pairs"].tolist(), robot_edges=ins["robot_edges"].tolist(), reference_edges=ins["reference_edges"].tolist())
+        robot = config.path(c["env"].get("robot", ""))
+        rollout.update(
+            robot_name=robot.stem if robot else "H1",
+            rate_hz=1.0 / dt,
+            pairs=ins["pairs"].tolist(),
+            robot_edges=ins["robot_edges"].tolist(),
+            reference_edges=ins["reference_edges"].tolist(),
+        )
         return {"metrics": metrics, "rollout": rollout}
     finally:
         env.close()
 
 
 def write_gif(rollout: dict, out, gif_seconds: float = 10.0) -> None:
-    """env 0's rollout in draw.py's style: the person in blue over the simulated H1."""
+    """env 0's rollout in draw.py's style: the person in blue over the simulated robot."""
     frames = round(gif_seconds * rollout["rate_hz"])
     poses = {
         "rate_hz": rollout["rate_hz"],
@@ -127,7 +134,7 @@ def write_gif(rollout: dict, out, gif_seconds: float = 10.0) -> None:
         "expert": {"frames": rollout["reference"][:frames], "edges": rollout["reference_edges"]},
         "learner": {"frames": rollout["robot"][:frames], "edges": rollout["robot_edges"]},
     }
-    draw.gif(poses, str(out), fps=25, robot="H1 (simulated, policy)")
+    draw.gif(poses, str(out), fps=25, robot=f"{rollout.get('robot_name', 'H1')} (simulated, policy)")
 
 
 def summary(m: dict) -> str:

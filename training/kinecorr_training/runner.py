@@ -41,6 +41,7 @@ def runner_config(c: dict) -> dict:
 
 def make_env(c: dict, num_envs: int | None = None, seed: int | None = None, endpoint=None):
     """The rsl-rl env of config `c` (a local server when no endpoint is configured or given)."""
+    from kinecorr_client.envs import local_server_args
     from kinecorr_client.rsl_rl import RslRlVecEnv
 
     e = c["env"]
@@ -57,7 +58,11 @@ def make_env(c: dict, num_envs: int | None = None, seed: int | None = None, endp
             seed=e["seed"] if seed is None else seed,
             task_overrides=e["task_overrides"],
             device=c["runner"]["device"],
-            server_args=("--config", str(config.TASK_CONFIG)),
+            server_args=local_server_args(
+                robot=config.path(e["robot"]),
+                task_config=config.path(e["task_config"]) or config.TASK_CONFIG,
+                retarget_config=config.path(e["retarget_config"]),
+            ),
             servers=servers,
             reconnect_s=e["reconnect_s"],
             no_room=e["no_room"],

@@ -256,6 +256,27 @@ pub(crate) fn joint(
     let gains = config.gains_for(&joint.name).ok_or_else(|| {
         ConfigError::key("gains", format!("no entry matches joint {:?}", joint.name))
     })?;
+    if let Some(l) = &joint.limits {
+        // urdf-rs reads a missing <limit> as zeros: a joint that could neither move nor push.
+        if !(l.effort.is_finite() && l.effort > 0.0) {
+            return Err(unsupported(
+                model,
+                format!(
+                    "joint {:?} has effort {} in its <limit> (a missing <limit> reads as 0): expected its torque or force limit, > 0",
+                    joint.name, l.effort
+                ),
+            ));
+        }
+        if !(l.lower < l.upper) {
+            return Err(unsupported(
+                model,
+                format!(
+                    "joint {:?} has the range [{}, {}] in its <limit>: expected lower < upper (a missing <limit> reads as [0, 0])",
+                    joint.name, l.lower, l.upper
+                ),
+            ));
+        }
+    }
     let limits = joint.limits.unwrap_or(JointLimits {
         lower: f64::NEG_INFINITY,
         upper: f64::INFINITY,

@@ -124,7 +124,13 @@ impl RobotWorld {
         }
         build::check_ground_shapes(&world, model, config)?;
         let root = bodies[model.root()].ok_or_else(|| {
-            build::unsupported(model, "the root link has no mass and no shape".into())
+            build::unsupported(
+                model,
+                format!(
+                    "the root link {:?} has no mass and no shape: the floating base is the root link, so it must be the robot's body (a URDF fixed to a \"world\" link: remove that link and its joint)",
+                    model.links()[model.root()].name
+                ),
+            )
         })?;
         let mut actuators = Vec::new();
         for joint in model.joints() {

@@ -291,3 +291,59 @@ fn a_robot_with_no_primitive_foot_shapes_is_refused_naming_the_fix() {
         "{err}"
     );
 }
+
+/// What a user's description needs and the errors it gets otherwise: a joint whose <limit> is
+/// missing (read as zeros) or has no effort, and a root link that is a massless `world` frame
+/// (a robot fixed to the world: the floating base must be its body).
+#[test]
+fn joints_without_effort_or_range_and_a_world_root_are_refused_by_name() {
+    let path =
+        std::path::Path::new(&std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test"))
+            .join("../../configs/robots/h1.urdf");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let build = |text: &str| {
+        let urdf = urdf_rs::read_from_string(text).unwrap();
+        let model = KinematicModel::from_urdf(&urdf, "edited.urdf").unwrap();
+        let init = if model.joint_index("left_knee_joint").is_ok() {
+            standing(&model)
+        } else {
+            model.zero_configuration()
+        };
+        RobotWorld::new(&model, &urdf, &PhysicsConfig::default(), &init)
+            .err()
+            .expect("refused")
+            .to_string()
+    };
+    // The knee's <limit> with effort 0.
+    let knee = text.find("<joint name=\"left_knee_joint\"").unwrap();
+    let limit = knee + text[knee..].find("effort=\"").unwrap();
+    let end = limit + text[limit + 8..].find('"').unwrap() + 8;
+    let mut no_effort = text.clone();
+    no_effort.replace_range(limit..=end, "effort=\"0\"");
+    let e = build(&no_effort);
+    assert!(
+        e.contains("joint \"left_knee_joint\" has effort 0") && e.contains("expected its torque"),
+        "{e}"
+    );
+    // The knee without any <limit>.
+    let start = knee + text[knee..].find("<limit").unwrap();
+    let stop = start + text[start..].find("/>").unwrap() + 2;
+    let mut no_limit = text.clone();
+    no_limit.replace_range(start..stop, "");
+    let e = build(&no_limit);
+    assert!(
+        e.contains("left_knee_joint") && e.contains("missing <limit>"),
+        "{e}"
+    );
+    // Fixed to a massless world link.
+    let world = text.replacen(
+        "<link name=\"pelvis\">",
+        "<link name=\"world\"/>\n  <joint name=\"world_fixed\" type=\"fixed\"><parent link=\"world\"/><child link=\"pelvis\"/></joint>\n  <link name=\"pelvis\">",
+        1,
+    );
+    let e = build(&world);
+    assert!(
+        e.contains("root link \"world\" has no mass") && e.contains("remove that link"),
+        "{e}"
+    );
+}

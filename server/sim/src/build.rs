@@ -267,7 +267,7 @@ pub(crate) fn joint(
                 ),
             ));
         }
-        if !(l.lower < l.upper) {
+        if l.lower.partial_cmp(&l.upper) != Some(std::cmp::Ordering::Less) {
             return Err(unsupported(
                 model,
                 format!(

@@ -170,3 +170,35 @@ def test_the_package_installs_with_its_console_scripts_and_needs_a_checkout(tmp_
     env["KINECORR_ROOT"] = str(ROOT)
     out = subprocess.run([PY, str(target / "bin/kinecorr-play"), "--help"], cwd=tmp_path, env=env, capture_output=True, text=True, timeout=120)
     assert out.returncode == 0 and out.stdout.startswith("usage: kinecorr-play"), out.stderr[-2000:]
+
+
+def test_play_saves_a_rerun_recording_of_the_rollout(tmp_path, kinecorr_bin):
+    """`kinecorr-play --rrd`: env 0's rollout as a Rerun recording: both graphs, X* and the
+    reward terms over the steps, read back with rerun's own reader."""
+    from rerun.chunk import RrdReader
+
+    rrd = tmp_path / "rollout.rrd"
+    out = run("play", "--reference", "--envs", "2", "--seconds", "0.5", "--out", str(tmp_path / "play"), "--rrd", str(rrd))
+    assert out.returncode == 0, out.stderr[-3000:]
+    assert f"wrote {rrd}" in out.stdout
+    rows: dict[str, int] = {}
+    for chunk in RrdReader(rrd).stream():
+        rows[str(chunk.entity_path)] = rows.get(str(chunk.entity_path), 0) + chunk.num_rows
+    for entity in ("/world/robot", "/world/person", "/world/correspondence", "/d_c", "/reward/correspondence", "/reward/total"):
+        assert entity in rows, sorted(rows)
+    steps = json.loads((tmp_path / "play/metrics.json").read_text())["seconds_walked_per_start"][0] / 0.02
+    assert rows["/world/robot"] == round(steps) + 1, (rows, steps)
+    assert rows["/reward/total"] == round(steps)
+
+
+def test_training_streams_a_live_view_of_env_0(tmp_path, kinecorr_bin):
+    """`kinecorr-train --rrd` (or `--rerun URL` for a running viewer): env 0 every
+    `--rerun-every` env steps while PPO collects its rollouts."""
+    from rerun.chunk import RrdReader
+
+    rrd = tmp_path / "live.rrd"
+    out = run("train", "--iterations", "1", "--num-envs", "2", "--log-dir", str(tmp_path / "run"), "--no-eval", "--rrd", str(rrd), "--rerun-every", "4")
+    assert out.returncode == 0, out.stderr[-3000:]
+    rows = sum(c.num_rows for c in RrdReader(rrd).stream() if str(c.entity_path) == "/world/robot")
+    steps = tomllib.loads((ROOT / "configs/train.toml").read_text())["runner"]["num_steps_per_env"]
+    assert rows == steps // 4, (rows, steps)

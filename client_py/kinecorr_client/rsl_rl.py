@@ -49,6 +49,9 @@ class RslRlVecEnv(VecEnv):
         self.episode_length_buf = torch.zeros(num_envs, dtype=torch.long, device=self.device)
         self._obs = torch.as_tensor(np.concatenate([r.session.first_observation for r in self.vec._remotes]), device=self.device)
         self.term_names = self.vec.term_names
+        # A live view (an object with `log(step, dt, inspection, terms, reward)`, e.g.
+        # kinecorr_training.rerun_view.RerunView): env 0 every `view_every` steps.
+        self.view, self.view_every, self._steps = None, 1, 0
 
     def _wrap(self, obs: torch.Tensor) -> TensorDict:
         return TensorDict({"policy": obs, "critic": obs}, batch_size=[self.num_envs], device=self.device)
@@ -70,8 +73,12 @@ class RslRlVecEnv(VecEnv):
             "termination": np.asarray(info["termination"]),
             "phase": np.asarray(info["phase"]),
             "clip": np.asarray(info["clip"]),
+            "terms": terms,
             "log": {f"Episode_Reward/{name}": float(terms[:, k].mean()) for k, name in enumerate(self.term_names)},
         }
+        self._steps += 1
+        if self.view is not None and self._steps % self.view_every == 0:
+            self.view.log(self._steps, self.vec.control_dt, self.vec.inspect(), dict(zip(self.term_names, terms[0].tolist(), strict=True)), float(reward[0]))
         # Terminations by cause, per env-step (how often each ends an episode).
         cause = info["termination"]
         for code, name in protocol.TERMINATIONS.items():

@@ -33,9 +33,10 @@ def evaluation_config(c: dict, reference: bool = False) -> dict:
     return {**c, "env": {**c["env"], "task_overrides": tomli_w.dumps(task)}}
 
 
-def evaluate(checkpoint, c: dict, num_envs: int = 16, seconds: float | None = None, seed: int = 1000, endpoint=None) -> dict:
+def evaluate(checkpoint, c: dict, num_envs: int = 16, seconds: float | None = None, seed: int = 1000, endpoint=None, view=None) -> dict:
     """Plays `checkpoint` (None: the reference's own targets, zero residual) with the pinned
-    evaluation; returns the metrics and env 0's rollout (for the GIF)."""
+    evaluation; returns the metrics and env 0's rollout (for the GIF). `view` (a
+    `rerun_view.RerunView`) gets env 0's every step until it falls."""
     env = runner.make_env(evaluation_config(c, reference=checkpoint is None), num_envs=num_envs, seed=seed, endpoint=endpoint)
     try:
         if checkpoint is None:
@@ -56,6 +57,8 @@ def evaluate(checkpoint, c: dict, num_envs: int = 16, seconds: float | None = No
         steps, reward, error, d_c = (np.zeros(num_envs) for _ in range(4))
         cause, fall_phase = np.zeros(num_envs, np.uint8), np.full(num_envs, np.nan)
         rollout = {"robot": [ins["robot_nodes"][0].tolist()], "reference": [ins["reference_nodes"][0].tolist()]}
+        if view is not None:
+            view.log(0, dt, ins)
         obs = env.get_observations()
         with torch.inference_mode():
             for _ in range(horizon):
@@ -78,6 +81,9 @@ def evaluate(checkpoint, c: dict, num_envs: int = 16, seconds: float | None = No
                 if alive[0]:
                     rollout["robot"].append(ins["robot_nodes"][0].tolist())
                     rollout["reference"].append(ins["reference_nodes"][0].tolist())
+                    if view is not None:
+                        terms = dict(zip(env.term_names, extras["terms"][0].tolist(), strict=True))
+                        view.log(int(steps[0]), dt, ins, terms, float(rew[0]))
         measured = np.maximum(steps - ended, 1)  # states inspected after a step (a finished env's last is reset)
         metrics = {
             "checkpoint": "reference (zero residual)" if checkpoint is None else str(checkpoint),

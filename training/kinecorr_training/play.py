@@ -1,7 +1,7 @@
 """Plays a checkpoint deterministically and reports how well H1 walks.
 
 Usage: kinecorr-play (python -m kinecorr_training.play) CHECKPOINT [--config train_config.json|train.toml]
-           [--envs 16] [--seconds S] [--seed 1000] [--out DIR] [--endpoint ENDPOINT]
+           [--envs 16] [--seconds S] [--seed 1000] [--out DIR] [--endpoint ENDPOINT] [--rrd FILE] [--rerun URL]
        kinecorr-play --reference [--config train.toml] ...   (the retargeted reference's targets, zero residual)
 
 The pinned evaluation (docs/training.md): the task as trained, except that env k of the `--envs`
@@ -16,6 +16,8 @@ reproducible. Reported, over the envs:
 Writes metrics.json, rollout.gif (env 0: H1 in grey, the reference person in blue, X* yellow)
 and curves.png (from the TensorBoard logs next to the checkpoint) into --out (default: the
 checkpoint's folder). The config defaults to the train_config.json saved next to the checkpoint.
+--rrd FILE saves env 0's rollout as a Rerun recording and --rerun URL streams it to a viewer
+(robot, person and X* in 3D, the reward terms and d_C over time; rerun-sdk, docs/training.md).
 """
 
 import argparse
@@ -36,6 +38,8 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1000)
     ap.add_argument("--endpoint", help="a running server (default: the config's, else a local server)")
     ap.add_argument("--out", help="output folder (default: the checkpoint's)")
+    ap.add_argument("--rrd", help="also save env 0's rollout as a Rerun recording (robot, person, X*, reward terms); needs rerun-sdk")
+    ap.add_argument("--rerun", metavar="URL", help="also stream env 0's rollout to a running Rerun viewer (its gRPC URL)")
     args = ap.parse_args()
     if args.reference == (args.checkpoint is not None):
         raise SystemExit("give a checkpoint or --reference, not both or neither")
@@ -50,7 +54,18 @@ def main() -> None:
     else:
         c = config.config_for(args.checkpoint, args.config)
     torch.set_num_threads(1)
-    result = evaluate.evaluate(args.checkpoint, c, num_envs=args.envs, seconds=args.seconds, seed=args.seed, endpoint=args.endpoint)
+    view = None
+    if args.rrd or args.rerun:
+        from .rerun_view import RerunView
+
+        view = RerunView(rrd=args.rrd, connect=args.rerun)
+    try:
+        result = evaluate.evaluate(args.checkpoint, c, num_envs=args.envs, seconds=args.seconds, seed=args.seed, endpoint=args.endpoint, view=view)
+    finally:
+        if view is not None:
+            view.close()
+    if args.rrd:
+        print(f"wrote {args.rrd} (open it with `rerun {args.rrd}`)")
     evaluate.report(result, pathlib.Path(args.out or pathlib.Path(args.checkpoint).parent))
 
 

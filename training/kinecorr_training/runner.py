@@ -88,12 +88,14 @@ def load_checkpoint(runner, path) -> None:
         raise SystemExit(f"checkpoint {path} does not fit this observation/action layout or network ({err})") from err
 
 
-def train(c: dict, log_dir, resume=None, endpoint=None) -> pathlib.Path:
-    """Trains `c["runner"]["max_iterations"]` iterations; returns the final checkpoint's path."""
+def train(c: dict, log_dir, resume=None, endpoint=None, view=None, view_every: int = 1) -> pathlib.Path:
+    """Trains `c["runner"]["max_iterations"]` iterations; returns the final checkpoint's path.
+    `view` (a `rerun_view.RerunView`) gets env 0 every `view_every` env steps: a live view."""
     log_dir = pathlib.Path(log_dir)
     log_dir.mkdir(parents=True, exist_ok=True)
     (log_dir / "train_config.json").write_text(json.dumps(c, indent=1))
     env = make_env(c, endpoint=endpoint)
+    env.view, env.view_every = view, max(1, view_every)
     try:
         runner = make_runner(env, c, log_dir)
         if resume:

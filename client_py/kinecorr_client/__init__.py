@@ -7,7 +7,7 @@ default, Unitree H1) with Gymnasium (`gym.make("kinecorr_client:kinecorr/H1Imita
 
 import gymnasium as gym
 
-from .client import KinecorrTimeout, Session, discover
+from .client import KinecorrTimeout, Session, Tls, discover
 
 # After the registration's imports: envs imports the modules above.
 from .envs import ServerLost  # noqa: E402
@@ -18,4 +18,4 @@ for env_id in ("kinecorr/Imitation-v0", "kinecorr/H1Imitation-v0"):
     if env_id not in gym.registry:
         gym.register(id=env_id, entry_point="kinecorr_client.envs:ImitationEnv", vector_entry_point="kinecorr_client.envs:RemoteVecEnv")
 
-__all__ = ["KinecorrError", "ProtocolError", "KinecorrTimeout", "LocalRouter", "LocalServer", "ServerLost", "Session", "discover"]
+__all__ = ["KinecorrError", "ProtocolError", "KinecorrTimeout", "LocalRouter", "LocalServer", "ServerLost", "Session", "Tls", "discover"]

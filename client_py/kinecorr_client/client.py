@@ -1,6 +1,10 @@
-"""A session on a Kinecorr server over Zenoh (loopback by default, scouting off)."""
+"""A session on a Kinecorr server over Zenoh (loopback by default, scouting off; mutual TLS on
+`tls/` endpoints)."""
 
+import json
+import pathlib
 import random
+from dataclasses import dataclass
 
 import numpy as np
 import zenoh
@@ -12,8 +16,34 @@ class KinecorrTimeout(TimeoutError):
     """The server did not answer in time (or nothing serves that key)."""
 
 
-def zenoh_session(endpoint: str) -> "zenoh.Session":
+@dataclass(frozen=True)
+class Tls:
+    """Mutual TLS for `tls/` endpoints (PEM files): the CA certificate that signed the server's
+    certificate and this client's, this client's certificate, its private key. The server's
+    certificate must name the host dialled (its IP address or DNS name)."""
+
+    ca: str
+    cert: str
+    key: str
+
+    def __post_init__(self):
+        for name in ("ca", "cert", "key"):
+            if not pathlib.Path(getattr(self, name)).is_file():
+                raise ValueError(f"Tls.{name} {getattr(self, name)}: no such file")
+
+    def configure(self, conf: "zenoh.Config") -> None:
+        for key, value in (("root_ca_certificate", self.ca), ("connect_certificate", self.cert), ("connect_private_key", self.key)):
+            conf.insert_json5(f"transport/link/tls/{key}", json.dumps(str(value)))
+        conf.insert_json5("transport/link/tls/enable_mtls", "true")
+        conf.insert_json5("transport/link/tls/verify_name_on_connect", "true")
+
+
+def zenoh_session(endpoint: str, tls: Tls | None = None) -> "zenoh.Session":
+    if endpoint.startswith("tls/") and tls is None:
+        raise ValueError(f"{endpoint} is a TLS endpoint: pass tls=Tls(ca, cert, key)")
     conf = zenoh.Config()
+    if tls is not None:
+        tls.configure(conf)
     conf.insert_json5("mode", '"client"')
     conf.insert_json5("connect/endpoints", f'["{endpoint}"]')
     conf.insert_json5("listen/endpoints", "[]")
@@ -25,10 +55,10 @@ def zenoh_session(endpoint: str) -> "zenoh.Session":
         raise KinecorrTimeout(f"cannot connect to {endpoint}: nothing answers there ({e})") from None
 
 
-def discover(endpoint: str, timeout: float = 2.0) -> dict[str, int]:
+def discover(endpoint: str, timeout: float = 2.0, tls: Tls | None = None) -> dict[str, int]:
     """Servers reachable through `endpoint` (a server, or a `kinecorr router` that servers
     connect to), from their liveliness announcements: {server id: env capacity at start}."""
-    z = zenoh_session(endpoint)
+    z = zenoh_session(endpoint, tls)
     try:
         found = {}
         for reply in z.liveliness().get("kinecorr/announce/**", timeout=timeout):
@@ -43,9 +73,11 @@ def discover(endpoint: str, timeout: float = 2.0) -> dict[str, int]:
 class Session:
     """One session of batched envs on a server: open, step, reset, close."""
 
-    def __init__(self, endpoint: str, num_envs: int, seed: int = 0, task_overrides: str = "", server_id: str = "kinecorr", timeout: float = 30.0):
+    def __init__(
+        self, endpoint: str, num_envs: int, seed: int = 0, task_overrides: str = "", server_id: str = "kinecorr", timeout: float = 30.0, tls: Tls | None = None
+    ):
         self.endpoint, self.server_id, self.timeout = endpoint, server_id, timeout
-        self.zenoh = zenoh_session(endpoint)
+        self.zenoh = zenoh_session(endpoint, tls)
         self.client = random.getrandbits(63)
         _, info = self.request(f"kinecorr/{server_id}/open", protocol.open_request(self.client, num_envs, seed, task_overrides), timeout=max(timeout, 60.0))
         self.info = info

@@ -47,19 +47,19 @@ def local_server_args(server_args=(), robot=None, task_config=None, retarget_con
 class _Remote:
     """A session plus, when no endpoint is given, the local server it runs on."""
 
-    def __init__(self, endpoint, num_envs, seed, task_overrides, server_args, server_id="kinecorr"):
-        self.server, self.server_args = None, server_args
+    def __init__(self, endpoint, num_envs, seed, task_overrides, server_args, server_id="kinecorr", tls=None):
+        self.server, self.server_args, self.tls = None, server_args, tls
         if endpoint is None:
             self.server = LocalServer(*server_args)
             endpoint = self.server.endpoint
         self.endpoint, self.num_envs, self.task_overrides, self.server_id = endpoint, num_envs, task_overrides, server_id
         self.seed = seed or 0
-        self.session = Session(endpoint, num_envs, self.seed, task_overrides, server_id=server_id)
+        self.session = Session(endpoint, num_envs, self.seed, task_overrides, server_id=server_id, tls=tls)
 
     def reopen(self, seed):
         self.session.close()
         self.seed = seed
-        self.session = Session(self.endpoint, self.num_envs, seed, self.task_overrides, server_id=self.server_id)
+        self.session = Session(self.endpoint, self.num_envs, seed, self.task_overrides, server_id=self.server_id, tls=self.tls)
 
     def recover(self, grace_s: float, others=(), no_room: str = "fail"):
         """Reopens the session after its server was lost: on the same server when it answers
@@ -81,7 +81,7 @@ class _Remote:
             for server_id in [self.server_id, *[o for o in others if o != self.server_id]]:
                 try:
                     self.session = Session(
-                        self.endpoint, self.num_envs, self.seed, self.task_overrides, server_id=server_id, timeout=max(1.0, min(30.0, grace_s))
+                        self.endpoint, self.num_envs, self.seed, self.task_overrides, server_id=server_id, timeout=max(1.0, min(30.0, grace_s)), tls=self.tls
                     )
                     self.server_id = server_id
                     return
@@ -138,13 +138,14 @@ class ImitationEnv(gym.Env):
         task_config=None,
         retarget_config=None,
         motion=None,
+        tls=None,
     ):
         if render_mode not in (None, *self.metadata["render_modes"]):
             raise ValueError(f"render_mode {render_mode!r}; expected None or one of {self.metadata['render_modes']}")
         if render_mode == "human":
             _check_display()
         self.render_mode = render_mode
-        self._remote = _Remote(endpoint, 1, seed, task_overrides, local_server_args(server_args, robot, task_config, retarget_config, motion))
+        self._remote = _Remote(endpoint, 1, seed, task_overrides, local_server_args(server_args, robot, task_config, retarget_config, motion), tls=tls)
         self.observation_space, self.action_space = _spaces(self._remote.session)
         self.clips = self._remote.session.clips
         self._pending = None
@@ -244,6 +245,7 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         task_config=None,
         retarget_config=None,
         motion=None,
+        tls=None,
         **kwargs,
     ):
         modes = {m.value: m for m in (gym.vector.AutoresetMode.SAME_STEP, gym.vector.AutoresetMode.NEXT_STEP)}
@@ -267,7 +269,7 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         else:
             if len(endpoints) != 1 or endpoints[0] is None:
                 raise ValueError("servers= needs exactly one endpoint (a router or a server) to reach them through")
-            ids = list(discover(endpoints[0])) if servers == "discover" else list(servers)
+            ids = list(discover(endpoints[0], tls=tls)) if servers == "discover" else list(servers)
             if not ids:
                 raise ValueError(f"no Kinecorr server announced itself through {endpoints[0]}")
             targets = [(endpoints[0], i) for i in ids]
@@ -277,7 +279,10 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         # Env j of the whole batch keeps seed + j wherever it lives.
         offsets = np.concatenate([[0], np.cumsum(shares)[:-1]]).astype(int)
         server_args = local_server_args(server_args, robot, task_config, retarget_config, motion)
-        self._remotes = [_Remote(e, n, seed + int(o), task_overrides, server_args, server_id=i) for (e, i), n, o in zip(targets, shares, offsets, strict=True)]
+        self.tls = tls
+        self._remotes = [
+            _Remote(e, n, seed + int(o), task_overrides, server_args, server_id=i, tls=tls) for (e, i), n, o in zip(targets, shares, offsets, strict=True)
+        ]
         self._pool = ThreadPoolExecutor(max_workers=len(self._remotes)) if len(self._remotes) > 1 else None
         s = self._remotes[0].session
         self.num_envs = num_envs
@@ -366,7 +371,7 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         others = self._ids
         if self._discover:
             try:
-                others = list(discover(r.endpoint))
+                others = list(discover(r.endpoint, tls=self.tls))
             except KinecorrTimeout:  # the router itself is down: wait for it in recover
                 others = []
         r.recover(self.reconnect_s, others, self.no_room)

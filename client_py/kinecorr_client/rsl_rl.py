@@ -29,6 +29,7 @@ class RslRlVecEnv(VecEnv):
         servers=None,
         reconnect_s: float = 30.0,
         no_room: str = "fail",
+        tls=None,
     ):
         self.vec = RemoteVecEnv(
             num_envs=num_envs,
@@ -39,6 +40,7 @@ class RslRlVecEnv(VecEnv):
             servers=servers,
             reconnect_s=reconnect_s,
             no_room=no_room,
+            tls=tls,
         )
         self.num_envs = num_envs
         self.num_actions = self.vec.single_action_space.shape[0]

@@ -37,9 +37,13 @@ class LocalServer:
 
     COMMAND, READY = "serve", "kinecorr: serving"
 
-    def __init__(self, *args: str, cwd: str | None = None, startup_timeout: float = 120.0, port: int | None = None):
+    def __init__(self, *args: str, cwd: str | None = None, startup_timeout: float = 120.0, port: int | None = None, tls=None):
+        """`tls`: a `Tls` with this server's own certificate and key (and the CA that signs its
+        clients'): it then listens on a tls/ endpoint with mutual TLS."""
         self.port = port or free_port()
-        self.endpoint = f"tcp/127.0.0.1:{self.port}"
+        self.endpoint = f"{'tls' if tls is not None else 'tcp'}/127.0.0.1:{self.port}"
+        if tls is not None:
+            args = (*args, "--tls-ca", str(tls.ca), "--tls-cert", str(tls.cert), "--tls-key", str(tls.key))
         # The log goes to a file, not a pipe nobody reads, so a chatty server never blocks.
         self.log = tempfile.TemporaryFile(mode="w+")
         self.proc = subprocess.Popen(

@@ -39,6 +39,21 @@ def runner_config(c: dict) -> dict:
     }
 
 
+def tls_of(e: dict):
+    """The `Tls` of an [env] table's tls_ca, tls_cert, tls_key (all or none)."""
+    from kinecorr_client import Tls
+
+    files = [e["tls_ca"], e["tls_cert"], e["tls_key"]]
+    if not any(files):
+        return None
+    if not all(files):
+        raise SystemExit("env.tls_ca, env.tls_cert and env.tls_key go together: give all three for mutual TLS")
+    try:
+        return Tls(*(str(config.path(f)) for f in files))
+    except ValueError as err:
+        raise SystemExit(f"env: {err}") from err
+
+
 def make_env(c: dict, num_envs: int | None = None, seed: int | None = None, endpoint=None):
     """The rsl-rl env of config `c` (a local server when no endpoint is configured or given)."""
     from kinecorr_client.envs import local_server_args
@@ -66,6 +81,7 @@ def make_env(c: dict, num_envs: int | None = None, seed: int | None = None, endp
             servers=servers,
             reconnect_s=e["reconnect_s"],
             no_room=e["no_room"],
+            tls=tls_of(e),
         )
     except KinecorrTimeout as err:
         raise SystemExit(f"cannot reach the server at {endpoint}: {err}") from err

@@ -14,6 +14,7 @@ mod retarget_cmd;
 mod router_cmd;
 mod serve_cmd;
 mod teleop_cmd;
+mod tls_args;
 
 /// Kinematics correspondence as inexact graph matching.
 #[derive(Parser, Debug)]

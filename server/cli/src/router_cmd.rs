@@ -17,18 +17,24 @@ pub struct RouterArgs {
     /// Turn Zenoh multicast scouting and gossip on (off by default).
     #[arg(long)]
     scouting: bool,
-    /// Allow endpoints beyond loopback (plain TCP: unencrypted, unauthenticated).
+    /// Allow plain TCP endpoints beyond loopback (unencrypted, unauthenticated); with TLS, use
+    /// tls/ endpoints instead.
     #[arg(long)]
     insecure_network: bool,
+    #[command(flatten)]
+    tls: crate::tls_args::TlsArgs,
 }
 
 pub fn run(args: &RouterArgs) -> Result<()> {
+    let tls = args.tls.tls()?;
     kinecorr_serve::net::check_network(
         std::slice::from_ref(&args.listen),
         &[],
         args.insecure_network,
+        tls.as_ref(),
     )?;
-    let session = kinecorr_serve::net::open("router", &args.listen, &[], args.scouting)?;
+    let session =
+        kinecorr_serve::net::open("router", &args.listen, &[], args.scouting, tls.as_ref())?;
     let stop = crate::stop_on_signal()?;
     println!("kinecorr: routing on {}", args.listen);
     while !stop.load(Ordering::SeqCst) {

@@ -55,9 +55,12 @@ pub struct ServeArgs {
     /// Turn Zenoh multicast scouting and gossip on (off by default: loopback only).
     #[arg(long)]
     scouting: bool,
-    /// Allow endpoints beyond loopback (plain TCP: unencrypted, unauthenticated).
+    /// Allow plain TCP endpoints beyond loopback (unencrypted, unauthenticated); with TLS, use
+    /// tls/ endpoints instead.
     #[arg(long)]
     insecure_network: bool,
+    #[command(flatten)]
+    tls: crate::tls_args::TlsArgs,
 }
 
 pub fn run(args: &ServeArgs) -> Result<()> {
@@ -69,10 +72,12 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
+    let tls = args.tls.tls()?;
     kinecorr_serve::net::check_network(
         std::slice::from_ref(&args.listen),
         &args.connect,
         args.insecure_network,
+        tls.as_ref(),
     )?;
     if !(args.lease_s.is_finite() && args.lease_s > 0.0) {
         bail!("--lease-s {}: expected a finite value > 0", args.lease_s);
@@ -110,7 +115,13 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         lease: Duration::from_secs_f64(args.lease_s),
     };
     let service = Service::new(assets, limits);
-    let session = kinecorr_serve::net::open("peer", &args.listen, &args.connect, args.scouting)?;
+    let session = kinecorr_serve::net::open(
+        "peer",
+        &args.listen,
+        &args.connect,
+        args.scouting,
+        tls.as_ref(),
+    )?;
     let stop = crate::stop_on_signal()?;
     kinecorr_serve::server::run(&session, &args.id, service, &stop, || {
         tracing::info!(listen = %args.listen, id = %args.id, "serving");

@@ -63,9 +63,12 @@ pub struct TeleopArgs {
     /// Turn Zenoh multicast scouting and gossip on (off by default: loopback only).
     #[arg(long)]
     scouting: bool,
-    /// Allow endpoints beyond loopback (plain TCP: unencrypted, unauthenticated).
+    /// Allow plain TCP endpoints beyond loopback (unencrypted, unauthenticated); with TLS, use
+    /// tls/ endpoints instead.
     #[arg(long)]
     insecure_network: bool,
+    #[command(flatten)]
+    tls: crate::tls_args::TlsArgs,
 }
 
 #[derive(Serialize)]
@@ -130,10 +133,12 @@ fn percentile(sorted: &[f64], p: f64) -> f64 {
 }
 
 pub fn run(args: &TeleopArgs) -> Result<()> {
+    let tls = args.tls.tls()?;
     kinecorr_serve::net::check_network(
         std::slice::from_ref(&args.listen),
         &args.connect,
         args.insecure_network,
+        tls.as_ref(),
     )?;
     let (text, origin) = crate::builtin::read(args.config.as_deref(), &crate::builtin::TELEOP)?;
     let cfg = TeleopConfig::from_toml_str(&text, &origin)?;
@@ -227,7 +232,13 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
         (None, Some(m)) => Some(m.duration() + scripted::HOLD_S),
         (None, None) => None,
     };
-    let session = kinecorr_serve::net::open("peer", &args.listen, &args.connect, args.scouting)?;
+    let session = kinecorr_serve::net::open(
+        "peer",
+        &args.listen,
+        &args.connect,
+        args.scouting,
+        tls.as_ref(),
+    )?;
     let subscriber = session
         .declare_subscriber(leader_key(&args.name))
         .wait()

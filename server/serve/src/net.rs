@@ -1,7 +1,40 @@
 //! The Zenoh configuration every `kinecorr` process uses: explicit endpoints, multicast scouting
-//! and gossip off unless asked for, so nothing leaves loopback by default.
+//! and gossip off unless asked for, so nothing leaves loopback by default; beyond loopback, mutual
+//! TLS (`tls/` endpoints, certificates from files) or an explicit insecure flag.
 
-use anyhow::{Result, anyhow};
+use std::path::PathBuf;
+
+use anyhow::{Result, anyhow, bail};
+
+/// Mutual TLS: this process's certificate and private key (PEM), and the CA certificate that
+/// must have signed every peer's. A listener refuses a peer without a certificate from that CA;
+/// a connector refuses a listener whose certificate is not from it or not for the host it
+/// dialled (its name or IP address must be in the certificate).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Tls {
+    /// The CA certificate (PEM) that signs every peer's certificate.
+    pub ca: PathBuf,
+    /// This process's certificate (PEM), signed by the CA.
+    pub cert: PathBuf,
+    /// This process's private key (PEM).
+    pub key: PathBuf,
+}
+
+impl Tls {
+    /// The files, checked to exist (the error names the missing one and its flag).
+    pub fn new(ca: PathBuf, cert: PathBuf, key: PathBuf) -> Result<Self> {
+        for (flag, path) in [
+            ("--tls-ca", &ca),
+            ("--tls-cert", &cert),
+            ("--tls-key", &key),
+        ] {
+            if !path.is_file() {
+                bail!("{flag} {}: no such file", path.display());
+            }
+        }
+        Ok(Self { ca, cert, key })
+    }
+}
 
 /// Whether a Zenoh endpoint (`tcp/127.0.0.1:7447`, `tcp/[::1]:7447`, `tcp/localhost:7447`, a
 /// unix socket) stays on this machine.
@@ -21,30 +54,45 @@ pub fn is_loopback(endpoint: &str) -> bool {
             .is_ok_and(|ip| ip.is_loopback())
 }
 
-/// Refuses endpoints that leave this machine unless `insecure_network`: the transport built in
-/// is plain TCP (no TLS), so anything beyond loopback would travel unencrypted and
-/// unauthenticated.
-pub fn check_network(listen: &[String], connect: &[String], insecure_network: bool) -> Result<()> {
+/// Refuses endpoints that leave this machine unless they are `tls/` ones with `tls` configured
+/// (mutual TLS) or `insecure_network` is given (plain TCP: unencrypted, unauthenticated); a
+/// `tls/` endpoint needs `tls`.
+pub fn check_network(
+    listen: &[String],
+    connect: &[String],
+    insecure_network: bool,
+    tls: Option<&Tls>,
+) -> Result<()> {
+    let all = || listen.iter().chain(connect);
+    if tls.is_none()
+        && let Some(e) = all().find(|e| e.starts_with("tls/"))
+    {
+        bail!("{e} is a TLS endpoint: give --tls-ca, --tls-cert and --tls-key");
+    }
     if insecure_network {
         return Ok(());
     }
-    if let Some(e) = listen.iter().chain(connect).find(|e| !is_loopback(e)) {
+    let covered = |e: &&String| is_loopback(e) || (tls.is_some() && e.starts_with("tls/"));
+    if let Some(e) = all().find(|e| !covered(e)) {
         return Err(anyhow!(
-            "{e} is not a loopback endpoint: this build's Zenoh transport is plain TCP (no TLS), so \
-             traffic there would be unencrypted and unauthenticated; pass --insecure-network to use \
-             it anyway (on a network you trust), or stay on 127.0.0.1"
+            "{e} is not a loopback endpoint: beyond loopback use a tls/ endpoint with --tls-ca, \
+             --tls-cert and --tls-key (mutual TLS), or pass --insecure-network to send plain TCP \
+             (unencrypted, unauthenticated) on a network you trust"
         ));
     }
     Ok(())
 }
 
 /// A Zenoh config in `mode` ("peer" or "router") listening on `listen` and connecting to
-/// `connect`; `scouting` turns multicast scouting and gossip on. Call [`check_network`] first.
+/// `connect`; `scouting` turns multicast scouting and gossip on; `tls` sets up mutual TLS for
+/// `tls/` endpoints (both directions: a server listens and connects to a router). Call
+/// [`check_network`] first.
 pub fn config(
     mode: &str,
     listen: &[String],
     connect: &[String],
     scouting: bool,
+    tls: Option<&Tls>,
 ) -> Result<zenoh::Config> {
     let mut c = zenoh::Config::default();
     let list = |v: &[String]| {
@@ -57,13 +105,27 @@ pub fn config(
         )
     };
     let on = if scouting { "true" } else { "false" };
-    for (key, value) in [
+    let mut keys = vec![
         ("mode", format!("\"{mode}\"")),
         ("listen/endpoints", list(listen)),
         ("connect/endpoints", list(connect)),
         ("scouting/multicast/enabled", on.to_string()),
         ("scouting/gossip/enabled", on.to_string()),
-    ] {
+    ];
+    if let Some(t) = tls {
+        let path =
+            |p: &PathBuf| serde_json::to_string(&p.display().to_string()).unwrap_or_default();
+        keys.extend([
+            ("transport/link/tls/root_ca_certificate", path(&t.ca)),
+            ("transport/link/tls/listen_certificate", path(&t.cert)),
+            ("transport/link/tls/listen_private_key", path(&t.key)),
+            ("transport/link/tls/connect_certificate", path(&t.cert)),
+            ("transport/link/tls/connect_private_key", path(&t.key)),
+            ("transport/link/tls/enable_mtls", "true".into()),
+            ("transport/link/tls/verify_name_on_connect", "true".into()),
+        ]);
+    }
+    for (key, value) in keys {
         c.insert_json5(key, &value)
             .map_err(|e| anyhow!("zenoh config {key} = {value}: {e}"))?;
     }
@@ -76,9 +138,10 @@ pub fn open(
     listen: &str,
     connect: &[String],
     scouting: bool,
+    tls: Option<&Tls>,
 ) -> Result<zenoh::Session> {
     use zenoh::Wait;
-    let config = config(mode, &[listen.to_owned()], connect, scouting)?;
+    let config = config(mode, &[listen.to_owned()], connect, scouting, tls)?;
     zenoh::open(config)
         .wait()
         .map_err(|e| anyhow!("opening a Zenoh {mode} on {listen}: {e}"))
@@ -108,21 +171,54 @@ mod tests {
         ] {
             assert!(!is_loopback(e), "{e}");
         }
-        let err = check_network(&["tcp/0.0.0.0:7447".into()], &[], false)
+        let err = check_network(&["tcp/0.0.0.0:7447".into()], &[], false, None)
             .unwrap_err()
             .to_string();
         assert!(
             err.contains("tcp/0.0.0.0:7447") && err.contains("--insecure-network"),
             "{err}"
         );
-        assert!(check_network(&["tcp/0.0.0.0:7447".into()], &[], true).is_ok());
+        assert!(check_network(&["tcp/0.0.0.0:7447".into()], &[], true, None).is_ok());
         assert!(
             check_network(
                 &["tcp/127.0.0.1:1".into()],
                 &["tcp/10.0.0.1:2".into()],
-                false
+                false,
+                None
             )
             .is_err()
+        );
+        // Beyond loopback with mutual TLS: tls/ endpoints pass, plain TCP does not.
+        let files = std::env::temp_dir().join("kinecorr-net-test");
+        std::fs::create_dir_all(&files).unwrap();
+        for f in ["ca.pem", "c.pem", "k.pem"] {
+            std::fs::write(files.join(f), "").unwrap();
+        }
+        let tls = Tls::new(
+            files.join("ca.pem"),
+            files.join("c.pem"),
+            files.join("k.pem"),
+        )
+        .unwrap();
+        assert!(check_network(&["tls/0.0.0.0:7447".into()], &[], false, Some(&tls)).is_ok());
+        let err = check_network(&["tcp/0.0.0.0:7447".into()], &[], false, Some(&tls))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("tls/ endpoint"), "{err}");
+        let err = check_network(&["tls/127.0.0.1:7447".into()], &[], false, None)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("--tls-ca"), "{err}");
+        let err = Tls::new(
+            files.join("none.pem"),
+            files.join("c.pem"),
+            files.join("k.pem"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(
+            err.contains("--tls-ca") && err.contains("none.pem"),
+            "{err}"
         );
     }
 }

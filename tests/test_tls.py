@@ -72,6 +72,7 @@ def pki(tmp_path_factory):
     ca = _ca(d, "ca")
     _leaf(d, "server", ca, server=True)
     _leaf(d, "client", ca, server=False)
+    _leaf(d, "trainer", ca, server=False)
     _leaf(d, "stranger", _ca(d, "other_ca"), server=False)
     return d
 
@@ -124,3 +125,43 @@ def test_beyond_loopback_needs_tls_or_the_insecure_flag(run, pki):
         "serve", "--listen", "tls/127.0.0.1:1", "--tls-ca", str(pki / "none.pem"), "--tls-cert", str(pki / "server.pem"), "--tls-key", str(pki / "server.key")
     )
     assert r.returncode == 1 and "none.pem: no such file" in r.stderr, r.stderr
+
+
+ACL = """{
+  access_control: {
+    enabled: true,
+    default_permission: "deny",
+    rules: [{
+      id: "kinecorr",
+      messages: ["put", "delete", "declare_subscriber", "query", "reply", "declare_queryable",
+                 "liveliness_token", "liveliness_query", "declare_liveliness_subscriber"],
+      flows: ["ingress", "egress"],
+      permission: "allow",
+      key_exprs: ["kinecorr/**"],
+    }],
+    subjects: [{ id: "trainers", cert_common_names: ["trainer"] }],
+    policies: [{ rules: ["kinecorr"], subjects: ["trainers"] }],
+  },
+}
+"""
+
+
+def test_access_control_lets_only_named_certificates_use_the_server(kinecorr_bin, pki, tmp_path):
+    """Zenoh's access control from a config file (`--zenoh-config`): of two clients with
+    certificates from the same CA, the one whose common name the rules allow steps; the other
+    reaches the server but may not query it."""
+    acl = tmp_path / "acl.json5"
+    acl.write_text(ACL)
+    with LocalServer("--zenoh-config", str(acl), cwd=str(ROOT), tls=tls(pki, "server")) as server:
+        s = Session(server.endpoint, 1, seed=1, tls=tls(pki, "trainer"), timeout=10.0)
+        s.step(np.zeros((1, 19), np.float32))
+        s.close()
+        with pytest.raises(KinecorrTimeout):
+            Session(server.endpoint, 1, tls=tls(pki, "client"), timeout=3.0, open_timeout=3.0)
+
+
+def test_a_bad_zenoh_config_file_is_a_clear_error(run, tmp_path):
+    bad = tmp_path / "bad.json5"
+    bad.write_text("{ access_control: { enabled: maybe } }")
+    r = run("serve", "--zenoh-config", str(bad))
+    assert r.returncode == 1 and "--zenoh-config" in r.stderr and "bad.json5" in r.stderr, r.stderr

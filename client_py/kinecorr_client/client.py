@@ -74,12 +74,26 @@ class Session:
     """One session of batched envs on a server: open, step, reset, close."""
 
     def __init__(
-        self, endpoint: str, num_envs: int, seed: int = 0, task_overrides: str = "", server_id: str = "kinecorr", timeout: float = 30.0, tls: Tls | None = None
+        self,
+        endpoint: str,
+        num_envs: int,
+        seed: int = 0,
+        task_overrides: str = "",
+        server_id: str = "kinecorr",
+        timeout: float = 30.0,
+        tls: Tls | None = None,
+        open_timeout: float | None = None,
     ):
+        """`open_timeout`: how long the open may take (default: `timeout`, at least 60 s: the first
+        open of a configuration retargets its clips)."""
         self.endpoint, self.server_id, self.timeout = endpoint, server_id, timeout
         self.zenoh = zenoh_session(endpoint, tls)
         self.client = random.getrandbits(63)
-        _, info = self.request(f"kinecorr/{server_id}/open", protocol.open_request(self.client, num_envs, seed, task_overrides), timeout=max(timeout, 60.0))
+        _, info = self.request(
+            f"kinecorr/{server_id}/open",
+            protocol.open_request(self.client, num_envs, seed, task_overrides),
+            timeout=max(timeout, 60.0) if open_timeout is None else open_timeout,
+        )
         self.info = info
         self.id = info["session"]
         self.num_envs, self.observation_size, self.action_size = info["num_envs"], info["observation_size"], info["action_size"]

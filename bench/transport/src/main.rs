@@ -28,9 +28,15 @@ fn main() {
         .get(1)
         .expect("usage: bench-transport ENDPOINT [REQUESTS]");
     let n: usize = args.get(2).map_or(2000, |a| a.parse().expect("REQUESTS"));
-    let config =
-        kinecorr_serve::net::config("client", &[], std::slice::from_ref(endpoint), false, None)
-            .expect("config");
+    let config = kinecorr_serve::net::config(
+        "client",
+        &[],
+        std::slice::from_ref(endpoint),
+        false,
+        None,
+        None,
+    )
+    .expect("config");
     let session = zenoh::open(config).wait().expect("a server at ENDPOINT");
     let ask = |key: &str, payload: Vec<u8>| -> Vec<u8> {
         let replies = session

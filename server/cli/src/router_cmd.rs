@@ -23,6 +23,10 @@ pub struct RouterArgs {
     insecure_network: bool,
     #[command(flatten)]
     tls: crate::tls_args::TlsArgs,
+    /// A Zenoh config file (JSON5) under Kinecorr's own settings, for what has no flag here,
+    /// e.g. `access_control` (which certificate may use which keys; docs/protocol.md).
+    #[arg(long)]
+    zenoh_config: Option<std::path::PathBuf>,
 }
 
 pub fn run(args: &RouterArgs) -> Result<()> {
@@ -33,8 +37,14 @@ pub fn run(args: &RouterArgs) -> Result<()> {
         args.insecure_network,
         tls.as_ref(),
     )?;
-    let session =
-        kinecorr_serve::net::open("router", &args.listen, &[], args.scouting, tls.as_ref())?;
+    let session = kinecorr_serve::net::open(
+        "router",
+        &args.listen,
+        &[],
+        args.scouting,
+        tls.as_ref(),
+        args.zenoh_config.as_deref(),
+    )?;
     let stop = crate::stop_on_signal()?;
     println!("kinecorr: routing on {}", args.listen);
     while !stop.load(Ordering::SeqCst) {

@@ -61,6 +61,10 @@ pub struct ServeArgs {
     insecure_network: bool,
     #[command(flatten)]
     tls: crate::tls_args::TlsArgs,
+    /// A Zenoh config file (JSON5) under Kinecorr's own settings, for what has no flag here,
+    /// e.g. `access_control` (which certificate may use which keys; docs/protocol.md).
+    #[arg(long)]
+    zenoh_config: Option<std::path::PathBuf>,
 }
 
 pub fn run(args: &ServeArgs) -> Result<()> {
@@ -121,6 +125,7 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         &args.connect,
         args.scouting,
         tls.as_ref(),
+        args.zenoh_config.as_deref(),
     )?;
     let stop = crate::stop_on_signal()?;
     kinecorr_serve::server::run(&session, &args.id, service, &stop, || {

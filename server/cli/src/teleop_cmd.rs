@@ -69,6 +69,10 @@ pub struct TeleopArgs {
     insecure_network: bool,
     #[command(flatten)]
     tls: crate::tls_args::TlsArgs,
+    /// A Zenoh config file (JSON5) under Kinecorr's own settings, for what has no flag here,
+    /// e.g. `access_control` (which certificate may use which keys; docs/protocol.md).
+    #[arg(long)]
+    zenoh_config: Option<std::path::PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -238,6 +242,7 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
         &args.connect,
         args.scouting,
         tls.as_ref(),
+        args.zenoh_config.as_deref(),
     )?;
     let subscriber = session
         .declare_subscriber(leader_key(&args.name))

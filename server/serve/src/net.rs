@@ -2,7 +2,7 @@
 //! and gossip off unless asked for, so nothing leaves loopback by default; beyond loopback, mutual
 //! TLS (`tls/` endpoints, certificates from files) or an explicit insecure flag.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Result, anyhow, bail};
 
@@ -85,16 +85,23 @@ pub fn check_network(
 
 /// A Zenoh config in `mode` ("peer" or "router") listening on `listen` and connecting to
 /// `connect`; `scouting` turns multicast scouting and gossip on; `tls` sets up mutual TLS for
-/// `tls/` endpoints (both directions: a server listens and connects to a router). Call
-/// [`check_network`] first.
+/// `tls/` endpoints (both directions: a server listens and connects to a router). `base` is a
+/// user's Zenoh config file (JSON5) these settings go over, for what Kinecorr has no flag for:
+/// access control (`access_control`: which certificate may use which keys), buffers, timeouts.
+/// Call [`check_network`] first.
 pub fn config(
     mode: &str,
     listen: &[String],
     connect: &[String],
     scouting: bool,
     tls: Option<&Tls>,
+    base: Option<&Path>,
 ) -> Result<zenoh::Config> {
-    let mut c = zenoh::Config::default();
+    let mut c = match base {
+        Some(path) => zenoh::Config::from_file(path)
+            .map_err(|e| anyhow!("--zenoh-config {}: {e}", path.display()))?,
+        None => zenoh::Config::default(),
+    };
     let list = |v: &[String]| {
         format!(
             "[{}]",
@@ -139,9 +146,10 @@ pub fn open(
     connect: &[String],
     scouting: bool,
     tls: Option<&Tls>,
+    base: Option<&Path>,
 ) -> Result<zenoh::Session> {
     use zenoh::Wait;
-    let config = config(mode, &[listen.to_owned()], connect, scouting, tls)?;
+    let config = config(mode, &[listen.to_owned()], connect, scouting, tls, base)?;
     zenoh::open(config)
         .wait()
         .map_err(|e| anyhow!("opening a Zenoh {mode} on {listen}: {e}"))

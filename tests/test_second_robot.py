@@ -63,25 +63,17 @@ def test_a_short_training_and_play_on_the_second_robot(kinecorr_bin, tmp_path):
     cfg.write_text(
         f'[env]\nnum_envs = 4\nrobot = "{ROBOT}"\ntask_config = "{TASK}"\nretarget_config = "{RETARGET}"\ntask_overrides = \'action_offset = "reference"\'\n'
     )
-    py = [sys.executable, "-m"]
-    out = subprocess.run(
-        [*py, "kinecorr_training.train", "--config", str(cfg), "--iterations", "2", "--log-dir", str(tmp_path / "run"), "--no-eval"],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+
+    def module(name, *args):
+        """`python -m kinecorr_training.<name>` from a folder outside the checkout."""
+        return subprocess.run([sys.executable, "-m", f"kinecorr_training.{name}", *args], cwd=tmp_path, capture_output=True, text=True, timeout=300)
+
+    out = module("train", "--config", str(cfg), "--iterations", "2", "--log-dir", str(tmp_path / "run"), "--no-eval")
     assert out.returncode == 0, out.stderr[-3000:]
     saved = json.loads((tmp_path / "run/train_config.json").read_text())
     assert saved["env"]["robot"] == str(ROBOT)
     play = tmp_path / "play"
-    out = subprocess.run(
-        [*py, "kinecorr_training.play", str(tmp_path / "run/model_1.pt"), "--envs", "2", "--seconds", "1", "--out", str(play)],
-        cwd=tmp_path,
-        capture_output=True,
-        text=True,
-        timeout=300,
-    )
+    out = module("play", str(tmp_path / "run/model_1.pt"), "--envs", "2", "--seconds", "1", "--out", str(play))
     assert out.returncode == 0, out.stderr[-3000:]
     m = json.loads((play / "metrics.json").read_text())
     assert m["envs"] == 2 and 0 < m["seconds_walked"] <= 1.0 and m["joint_error_cm"] > 0

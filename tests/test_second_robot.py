@@ -20,7 +20,7 @@ RETARGET = ROOT / "configs/jvrc1_retarget.toml"
 
 
 def test_retargeting_pairs_jvrc1_limb_to_limb(run, tmp_path):
-    r = run("retarget", "--robot", str(ROBOT), "--config", str(RETARGET), "--feet", "ANKLE_P", "--out", str(tmp_path / "t.json"), "--json")
+    r = run("retarget", "--robot", str(ROBOT), "--config", str(RETARGET), "--out", str(tmp_path / "t.json"), "--json")
     assert r.returncode == 0, r.stderr
     report = json.loads(r.stdout)
     pairs = {p["expert"]: p["learner"] for p in report["pairs"]}

@@ -106,8 +106,8 @@ impl Shapes {
 }
 
 /// The figures of `trajectory` for `model` (its URDF `urdf` for the collision shapes); `feet`
-/// are link-name patterns (a link is a foot when its name contains one; none found: the lowest
-/// link of each frame).
+/// are link-name patterns (a link is a foot when its name contains one, ignoring case, so H1's
+/// `ankle` finds JVRC-1's `R_ANKLE_P_S`; none found: the lowest link of each frame).
 pub fn plausibility(
     trajectory: &Trajectory,
     model: &KinematicModel,
@@ -119,7 +119,10 @@ pub fn plausibility(
         .links()
         .iter()
         .enumerate()
-        .filter(|(_, l)| feet.iter().any(|p| l.name.contains(p.as_str())))
+        .filter(|(_, l)| {
+            let name = l.name.to_lowercase();
+            feet.iter().any(|p| name.contains(&p.to_lowercase()))
+        })
         .map(|(k, _)| k)
         .collect();
     let mut fk = ForwardKinematics::new(model);

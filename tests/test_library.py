@@ -102,3 +102,61 @@ def test_a_server_serves_clips_it_is_given_and_refuses_a_mixed_skeleton(kinecorr
     bvh.write_text((ROOT / "tests/test_cli_motion.py").read_text().split('BVH = """')[1].split('"""')[0])
     r = run("serve", "--motion", str(MOTION_DIR / "humanoid3d_walk.txt"), "--motion", str(bvh), "--listen", "tcp/127.0.0.1:1")
     assert r.returncode == 1 and "legs.bvh" in r.stderr and "same skeleton" in r.stderr, r.stderr
+
+
+def _person_bvh(step_cm: float, frames: int = 30) -> str:
+    """A standing person of our own, 1.68 m in centimetres, Y up, walking along +Z by `step_cm` a
+    frame with its knees bending; left is +X (the CMU convention)."""
+
+    def chain(side: str, sign: int) -> str:
+        return (
+            f"JOINT {side}UpLeg\n{{\nOFFSET {10 * sign} 0 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n"
+            f"JOINT {side}Leg\n{{\nOFFSET 0 -45 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n"
+            f"JOINT {side}Foot\n{{\nOFFSET 0 -45 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n"
+            "End Site\n{\nOFFSET 0 -8 10\n}\n}\n}\n}\n"
+        )
+
+    def arm(side: str, sign: int) -> str:
+        return (
+            f"JOINT {side}Shoulder\n{{\nOFFSET {15 * sign} 15 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n"
+            f"JOINT {side}Elbow\n{{\nOFFSET 0 -28 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n"
+            f"JOINT {side}Wrist\n{{\nOFFSET 0 -25 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n"
+            "End Site\n{\nOFFSET 0 -8 0\n}\n}\n}\n}\n"
+        )
+
+    hierarchy = (
+        "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n"
+        + chain("Left", 1)
+        + chain("Right", -1)
+        + "JOINT Spine\n{\nOFFSET 0 10 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n"
+        + "JOINT Chest\n{\nOFFSET 0 25 0\nCHANNELS 3 Zrotation Xrotation Yrotation\n"
+        + arm("Left", 1)
+        + arm("Right", -1)
+        + "JOINT Neck\n{\nOFFSET 0 20 0\nCHANNELS 3 Zrotation Xrotation Yrotation\nEnd Site\n{\nOFFSET 0 15 0\n}\n}\n}\n}\n}\n"
+    )
+    rows = []
+    for f in range(frames):
+        knee = 20 * abs(np.sin(np.pi * f / 15))
+        # Hips, then LeftUpLeg, LeftLeg, LeftFoot, RightUpLeg, RightLeg, RightFoot, Spine, Chest,
+        # the two arms' three joints each, Neck: Z X Y rotations in degrees.
+        joints = [[0, -knee / 2, 0], [0, knee, 0], [0, -knee / 2, 0], [0, 0, 0], [0, 0, 0], [0, 0, 0]] + [[0, 0, 0]] * 9
+        rows.append(" ".join(f"{v:g}" for v in [0, 95 - knee / 10, f * step_cm, 0, 0, 0, *sum(joints, [])]))
+    return hierarchy + f"MOTION\nFrames: {frames}\nFrame Time: 0.0333333\n" + "\n".join(rows) + "\n"
+
+
+def test_retarget_over_a_folder_of_bvh_files_detects_their_units(run, tmp_path):
+    folder = tmp_path / "bvh"
+    folder.mkdir()
+    (folder / "stroll.bvh").write_text(_person_bvh(2.0))
+    (folder / "walk.bvh").write_text(_person_bvh(4.0))
+    out = tmp_path / "out"
+    r = run("retarget", "--motion", str(folder), "--out", str(out), "--json")
+    assert r.returncode == 0, r.stderr
+    assert "assumed centimetres: the skeleton is 168.000 units tall" in r.stderr and "assumed y up" in r.stderr, r.stderr
+    rows = json.loads(r.stdout)
+    assert [row["clip"] for row in rows] == ["stroll", "walk"] and [row["calibration"] for row in rows] == ["own", "shared"]
+    for row in rows:
+        assert (out / f"{row['clip']}.json").exists() and row["residual_cm_mean"] < 25.0, row
+        assert any("assumed centimetres" in n for n in row["notes"]) and any("body plan" in n for n in row["notes"]), row["notes"]
+        # Scaled to H1 and standing on the ground (within the fit), not 100 times too large.
+        assert 0.7 < row["root_height_m"][0] and row["root_height_m"][2] < 1.2, row

@@ -384,7 +384,7 @@ fn run_library(args: &RetargetArgs, setup: &Setup) -> Result<()> {
     }
     println!(
         "{:<28} {:>6} {:>7} {:>9} {:>8} {:>8} {:>15} {:>9} {:>9}",
-        "clip", "frames", "loops", "X*", "res cm", "max cm", "root m", "feet min", "sink cm"
+        "clip", "frames", "loops", "calib", "res cm", "max cm", "root m", "feet min", "sink cm"
     );
     for r in &reports {
         let p = &r.plausibility;

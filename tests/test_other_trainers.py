@@ -58,7 +58,8 @@ def test_stable_baselines3_ppo_trains_on_the_env_and_its_return_rises(kinecorr_b
     assert after > 0.6 * before, (before, after)
 
 
-def test_skrl_ppo_trains_on_the_vector_env_and_its_return_rises(kinecorr_bin):
+def test_skrl_ppo_trains_on_the_vector_env_and_its_return_rises(kinecorr_bin, tmp_path):
+    from skrl.agents.torch.base import ExperimentCfg
     from skrl.agents.torch.ppo import PPO
     from skrl.envs.wrappers.torch import wrap_env
     from skrl.memories.torch import RandomMemory
@@ -97,7 +98,15 @@ def test_skrl_ppo_trains_on_the_vector_env_and_its_return_rises(kinecorr_bin):
             observation_space=env.observation_space,
             action_space=env.action_space,
             device=env.device,
-            cfg={"rollouts": 32, "learning_epochs": 10, "mini_batches": 1, "discount_factor": 0.5, "learning_rate": 3e-3},
+            cfg={
+                "rollouts": 32,
+                "learning_epochs": 10,
+                "mini_batches": 1,
+                "discount_factor": 0.5,
+                "learning_rate": 3e-3,
+                # Its logs and checkpoints (skrl writes ./runs by default) into the test's folder.
+                "experiment": ExperimentCfg(directory=str(tmp_path), write_interval=0, checkpoint_interval=0),
+            },
         )
 
         def mean_return():

@@ -8,6 +8,7 @@ the same env for any robot: `robot`, `task_config`, `retarget_config` and `motio
 local server's files (H1's when left out, so `kinecorr/H1Imitation-v0` is its default).
 """
 
+import os
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -39,7 +40,8 @@ def local_server_args(server_args=(), robot=None, task_config=None, retarget_con
     for flag, value in (("--robot", robot), ("--config", task_config), ("--retarget-config", retarget_config)):
         if value is not None:
             args += [flag, str(value)]
-    for m in [] if motion is None else [motion] if isinstance(motion, (str, bytes)) or not hasattr(motion, "__iter__") else motion:
+    motions = [] if motion is None else [motion] if isinstance(motion, (str, os.PathLike)) else list(motion)
+    for m in motions:
         args += ["--motion", str(m)]
     return tuple(args)
 

@@ -359,10 +359,9 @@ fn run_library(args: &RetargetArgs, setup: &Setup) -> Result<()> {
     std::fs::create_dir_all(&args.out)
         .with_context(|| format!("creating the folder {}", args.out.display()))?;
     let first = calibrate(setup, &clips[0].1)?;
-    let root = clips[0].1.rest.base.translation.vector;
     let mut reports = Vec::with_capacity(clips.len());
     for (k, (name, motion)) in clips.iter().enumerate() {
-        let (calibration, shared) = match first.for_clip(&root, motion) {
+        let (calibration, shared) = match first.for_clip(motion) {
             Ok(c) => (c, k > 0),
             Err(_) => (calibrate(setup, motion)?, false),
         };

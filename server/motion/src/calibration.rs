@@ -305,7 +305,7 @@ impl Calibration {
     /// horizontal placement follows `motion`'s first root position, so the person starts over
     /// the robot. A crawl or a roll starts far from any rest pose: solving X* there would pair the
     /// wrong joints, which is why a library shares one calibration.
-    pub fn for_clip(&self, rest_root: &Vector3<f64>, motion: &Motion) -> Result<Self> {
+    pub fn for_clip(&self, motion: &Motion) -> Result<Self> {
         let (ours, theirs) = (self.human.model().joints(), motion.skeleton.joints());
         let same = ours.len() == theirs.len()
             && ours
@@ -324,10 +324,12 @@ impl Calibration {
                 ),
             ));
         }
+        // The horizontal part of `Self::new`'s placement, for this clip's first root position.
+        let placed = self.robot_rest.base.translation.vector
+            - self.scale * motion.rest.base.translation.vector;
         let mut me = self.clone();
-        let shift = self.scale * (motion.rest.base.translation.vector - rest_root);
-        me.offset.x -= shift.x;
-        me.offset.y -= shift.y;
+        me.offset.x = placed.x;
+        me.offset.y = placed.y;
         Ok(me)
     }
 

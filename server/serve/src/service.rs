@@ -12,7 +12,7 @@ use kinecorr_motion::{Motion, RetargetingConfig};
 use kinecorr_protocol::{
     self as protocol, ErrorReply, Inspected, Observations, Opened, Reply, Request, Stepped, codes,
 };
-use kinecorr_task::{BatchEnv, Clip, Library, ReferenceKey, TaskConfig, reference::Reference};
+use kinecorr_task::{BatchEnv, Library, ReferenceKey, TaskConfig, reference::Reference};
 
 /// Server limits.
 #[derive(Clone, Debug)]
@@ -503,26 +503,17 @@ impl Service {
             Err(message) => return error(codes::BAD_REQUEST, false, message),
         };
         let library = self.assets.library.clone();
-        let selected = match library.select(&task) {
-            Ok(s) => s,
+        let clips = BatchEnv::clips_of(&task, &library, |key| {
+            if let Some(r) = self.references.get(&key) {
+                return Ok(r.clone());
+            }
+            let built = library.build_reference(key, &self.assets.retargeting)?;
+            Ok(self.keep_reference(key, built))
+        });
+        let clips = match clips {
+            Ok(c) => c,
             Err(e) => return error(codes::BAD_REQUEST, false, e.to_string()),
         };
-        let mut clips = Vec::with_capacity(selected.len());
-        for (k, weight) in selected {
-            let key = library.reference_key(&task, k);
-            let reference = match self.references.get(&key) {
-                Some(r) => r.clone(),
-                None => match library.build_reference(key, &self.assets.retargeting) {
-                    Ok(r) => self.keep_reference(key, r),
-                    Err(e) => return error(codes::BAD_REQUEST, false, e.to_string()),
-                },
-            };
-            clips.push(Clip {
-                name: library.names()[k].clone(),
-                weight,
-                reference,
-            });
-        }
         let a = &self.assets;
         let batch = match BatchEnv::with_clips(
             task,

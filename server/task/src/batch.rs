@@ -14,7 +14,8 @@ use rayon::prelude::*;
 use crate::config::{ResetPhase, TaskConfig};
 use crate::env::{Clip, Env, EnvParams, Shared, Snapshot, Termination, observation_size};
 use crate::error::{Error, Result, argument};
-use crate::library::Library;
+use crate::library::{Library, ReferenceKey};
+use crate::reference::Reference;
 use crate::reward::{self, TERM_COUNT};
 
 /// Everything one batched step returns; arrays are row-major, one row per env.
@@ -60,29 +61,38 @@ impl BatchEnv {
         n: usize,
         seed: u64,
     ) -> Result<Self> {
-        config.validate()?;
         let library = Library::single(&motion.name, motion.clone(), &model, retargeting)?;
         let clips = Self::build_clips(&config, &library, retargeting)?;
         Self::with_clips(config, clips, model, urdf, retargeting, n, seed)
     }
 
-    /// The clips `config` asks of `library`, each retargeted (the slow part of opening a batch;
-    /// a server caches these by [`Library::reference_key`] instead).
+    /// The clips `config` asks of `library`, each retargeted (the slow part of opening a batch).
     pub fn build_clips(
         config: &TaskConfig,
         library: &Library,
         retargeting: &RetargetingConfig,
+    ) -> Result<Vec<Clip>> {
+        Self::clips_of(config, library, |key| {
+            Ok(Arc::new(library.build_reference(key, retargeting)?))
+        })
+    }
+
+    /// The clips `config` asks of `library`, their references from `reference` (a server's
+    /// cache, by [`Library::reference_key`]).
+    pub fn clips_of(
+        config: &TaskConfig,
+        library: &Library,
+        mut reference: impl FnMut(ReferenceKey) -> Result<Arc<Reference>>,
     ) -> Result<Vec<Clip>> {
         config.validate()?;
         library
             .select(config)?
             .into_iter()
             .map(|(k, weight)| {
-                let key = library.reference_key(config, k);
                 Ok(Clip {
                     name: library.names()[k].clone(),
                     weight,
-                    reference: Arc::new(library.build_reference(key, retargeting)?),
+                    reference: reference(library.reference_key(config, k))?,
                 })
             })
             .collect()

@@ -50,7 +50,6 @@ impl Library {
             &retargeting.correspondence,
             &retargeting.calibration,
         )?;
-        let root = first.rest.base.translation.vector;
         let mut names: Vec<String> = Vec::with_capacity(clips.len());
         let mut motions = Vec::with_capacity(clips.len());
         let mut calibrations = Vec::with_capacity(clips.len());
@@ -64,7 +63,7 @@ impl Library {
                     ),
                 ));
             }
-            calibrations.push(base.for_clip(&root, &motion)?);
+            calibrations.push(base.for_clip(&motion)?);
             names.push(name);
             motions.push(motion);
         }

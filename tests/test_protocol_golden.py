@@ -49,3 +49,23 @@ def test_replies_decode_from_the_golden_bytes():
 def test_arrays_are_read_without_copies():
     _, s = protocol.decode_reply(GOLDEN["stepped"])
     assert s["observation"].base is not None, "numpy views into the reply buffer"
+
+
+def test_a_sessions_stepped_layout_reads_what_the_general_decoder_reads_and_hands_it_the_rest():
+    layout = protocol.SteppedLayout(num_envs=1, observation_size=1, num_terms=1)
+    fast, general = layout.decode(GOLDEN["stepped"]), protocol.decode_reply(GOLDEN["stepped"])[1]
+    assert fast.keys() == general.keys()
+    for name in general:
+        assert fast[name].dtype == general[name].dtype and fast[name].tolist() == general[name].tolist(), name
+    # Another session's sizes: the general decoder reads the same bytes.
+    assert protocol.SteppedLayout(2, 1, 1).decode(GOLDEN["stepped"])["observation"].tolist() == [1.0]
+    # A length that does not match its field: the general decoder names it.
+    broken = bytearray(GOLDEN["stepped"])
+    broken[4:12] = (1000).to_bytes(8, "little")
+    with pytest.raises(protocol.ProtocolError, match="Stepped.observation: length 1000"):
+        layout.decode(bytes(broken))
+    # An error reply still raises the server's error; another reply is named.
+    with pytest.raises(protocol.KinecorrError):
+        layout.decode(GOLDEN["error"])
+    with pytest.raises(protocol.ProtocolError, match="Observations; expected Stepped"):
+        layout.decode(GOLDEN["observations"])

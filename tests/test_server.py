@@ -51,6 +51,17 @@ def test_the_vector_env_steps_all_envs_in_one_request(server):
     v.close()
 
 
+def test_replies_bigger_than_zenohs_send_queue_get_through(server):
+    # 256 envs: Opened and Stepped carry two 144 KB observation arrays, many Zenoh batches. The
+    # server's reply is pushed from Zenoh's receiving thread; on a runtime whose transmitter
+    # shares that thread it waited for itself and Zenoh closed the transport.
+    s = Session(server.endpoint, 256, seed=1)
+    assert s.first_observation.shape == (256, 141)
+    out = s.step(np.zeros((256, 19), np.float32))
+    assert out["observation"].shape == (256, 141) and np.isfinite(out["observation"]).all()
+    s.close()
+
+
 def test_the_same_seed_gives_the_same_observation_bytes(server):
     def run():
         s = Session(server.endpoint, 2, seed=11)

@@ -19,6 +19,6 @@ def test_a_one_minute_soak_has_no_errors_frees_every_session_and_keeps_memory_fl
     )
     report = json.loads((tmp_path / "soak.json").read_text())
     assert report["errors"] == [] and report["sessions_freed"], out.stdout[-2000:] + out.stderr[-2000:]
-    assert report["churned"] > 100 and report["vanished"] >= 10, report
+    assert report["churned"] > 100 and report["vanished"] >= 6, report
     assert report["rss_mb_last_tenth"] <= 1.10 * report["rss_mb_first_tenth"], report["rss_mb_per_second"]
     assert all(s["env_steps_per_s_under_churn"] > 0 for s in report["steppers"])

@@ -1,9 +1,10 @@
 """The soak benchmark (issue 14): one server under two clients stepping batches, one client
 opening and closing sessions in a loop, and one that keeps vanishing without closing (SIGKILL),
-for a configurable time. Reports the steppers' throughput alone (the first fifth of the run,
-before the others start) and under churn, step latency percentiles per fifth of the run, errors,
-the server's resident memory (last tenth against the first tenth of the loaded phase, once
-every client has started), and whether
+for a configurable time. The steppers run alone for the first fifth, the churner joins for the
+second and the vanishing client for the rest; reported: the steppers' throughput in each phase
+(under churn against alone is the issue's target), the CPU the churning and vanishing clients
+themselves used, step latency percentiles per fifth, errors, the server's resident memory (last
+tenth against the first tenth of the last phase, once every client has started), and whether
 every session was freed at the end (all `--max-sessions` open again).
 
 Usage: soak.py KINECORR_BIN [--minutes 1] [--out DIR]
@@ -14,6 +15,7 @@ import json
 import multiprocessing as mp
 import os
 import pathlib
+import resource
 import signal
 import sys
 import time
@@ -58,7 +60,7 @@ def churner(endpoint, start, seconds, out, nice=0):
         except Exception as e:  # noqa: BLE001
             errors.append(repr(e))
             time.sleep(0.2)
-    out.put({"churned": opened, "errors": errors})
+    out.put({"churned": opened, "errors": errors, "churner_cpu_s": cpu_s(resource.RUSAGE_SELF)})
 
 
 def vanisher_child(endpoint):
@@ -80,7 +82,13 @@ def vanisher(endpoint, start, seconds, out, nice=0):
         os.kill(p.pid, signal.SIGKILL)
         p.join()
         killed += 1
-    out.put({"vanished": killed})
+    # The killed clients' CPU: each was reaped by join, so it counts among this one's children.
+    out.put({"vanished": killed, "vanisher_cpu_s": cpu_s(resource.RUSAGE_SELF) + cpu_s(resource.RUSAGE_CHILDREN)})
+
+
+def cpu_s(who) -> float:
+    r = resource.getrusage(who)
+    return r.ru_utime + r.ru_stime
 
 
 def rss_mb(pid):
@@ -105,11 +113,11 @@ def main():
     ctx = mp.get_context("spawn")
     q = ctx.Queue()
     t0 = time.time()
-    churn_start = t0 + seconds / 5
+    churn_start, vanish_start = t0 + seconds / 5, t0 + 2 * seconds / 5
     procs = [ctx.Process(target=stepper, args=(server.endpoint, n, seconds, q)) for n in (32, 8)]
     procs += [
         ctx.Process(target=churner, args=(server.endpoint, churn_start, seconds * 4 / 5 - 1, q, a.load_nice)),
-        ctx.Process(target=vanisher, args=(server.endpoint, churn_start, seconds * 4 / 5 - 4, q, a.load_nice)),
+        ctx.Process(target=vanisher, args=(server.endpoint, vanish_start, seconds * 3 / 5 - 4, q, a.load_nice)),
     ]
     for p in procs:
         p.start()
@@ -143,21 +151,22 @@ def main():
         if "envs" in r:
             t = np.array([s[0] for s in r["samples"]]) - t0
             lat = np.array([s[1] for s in r["samples"]]) * 1e3
-            alone, churn = t < seconds / 5, t >= seconds / 5
+            alone, churn, both = t < seconds / 5, (t >= seconds / 5) & (t < 2 * seconds / 5), t >= 2 * seconds / 5
             rate = lambda m, span, envs=r["envs"]: envs * m.sum() / span  # noqa: E731
             fifths = [np.percentile(lat[(t >= k * seconds / 5) & (t < (k + 1) * seconds / 5)], [50, 99]).round(2).tolist() for k in range(5)]
             report["steppers"].append(
                 {
                     "envs": r["envs"],
                     "env_steps_per_s_alone": rate(alone, seconds / 5),
-                    "env_steps_per_s_under_churn": rate(churn, seconds * 4 / 5),
+                    "env_steps_per_s_under_churn": rate(churn, seconds / 5),
+                    "env_steps_per_s_under_churn_and_vanishing": rate(both, seconds * 3 / 5),
                     "latency_ms_p50_p99_per_fifth": fifths,
                 }
             )
-        report.update({k: v for k, v in r.items() if k in ("churned", "vanished")})
-    # Memory over the loaded phase: from a tenth of the way into the churn (every client started,
-    # the allocator's working set reached) to the end.
-    warm = [m for s, m in rss if s > seconds / 5 + seconds * 4 / 50]
+        report.update({k: v for k, v in r.items() if k in ("churned", "vanished", "churner_cpu_s", "vanisher_cpu_s")})
+    # Memory over the last phase: from a tenth of the way into it (every client started, the
+    # allocator's working set reached) to the end.
+    warm = [m for s, m in rss if s > 2 * seconds / 5 + seconds * 3 / 50]
     tenth = max(1, len(warm) // 10)
     report["rss_mb_first_tenth"], report["rss_mb_last_tenth"] = float(np.mean(warm[:tenth])), float(np.mean(warm[-tenth:]))
     report["rss_mb_per_second"] = [round(m, 2) for _, m in rss]
@@ -167,10 +176,15 @@ def main():
     out.mkdir(parents=True, exist_ok=True)
     (out / "soak.json").write_text(json.dumps(report, indent=1))
     for s in report["steppers"]:
+        alone, churn, both = (s[f"env_steps_per_s_{k}"] for k in ("alone", "under_churn", "under_churn_and_vanishing"))
         print(
-            f"stepper {s['envs']:2d} envs: {s['env_steps_per_s_alone']:.0f} env-steps/s alone, {s['env_steps_per_s_under_churn']:.0f} under churn "
-            f"({100 * s['env_steps_per_s_under_churn'] / s['env_steps_per_s_alone']:.0f}%); latency p50/p99 ms per fifth {s['latency_ms_p50_p99_per_fifth']}"
+            f"stepper {s['envs']:2d} envs: {alone:.0f} env-steps/s alone, {churn:.0f} under churn ({100 * churn / alone:.0f}%; target 90%), "
+            f"{both:.0f} with the vanishing client too ({100 * both / alone:.0f}%); latency p50/p99 ms per fifth {s['latency_ms_p50_p99_per_fifth']}"
         )
+    print(
+        f"CPU of the load itself: the churner {report.get('churner_cpu_s', 0) / (seconds * 4 / 5):.2f} cores over its phases, "
+        f"the vanishing clients {report.get('vanisher_cpu_s', 0) / (seconds * 3 / 5):.2f} cores over theirs (this machine: {os.cpu_count()})"
+    )
     print(
         f"churned sessions {report.get('churned')}, vanished clients {report.get('vanished')}, errors {len(report['errors'])}, "
         f"every session freed at the end: {freed}; server RSS {report['rss_mb_first_tenth']:.1f} MB -> {report['rss_mb_last_tenth']:.1f} MB "

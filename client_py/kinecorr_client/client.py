@@ -2,6 +2,7 @@
 `tls/` endpoints)."""
 
 import json
+import os
 import pathlib
 import random
 from dataclasses import dataclass
@@ -38,9 +39,16 @@ class Tls:
         conf.insert_json5("transport/link/tls/verify_name_on_connect", "true")
 
 
+# Zenoh's runtimes on two threads (one receives, one sends), as `kinecorr serve` runs them (`kinecorr_serve::net`): a round
+# trip crosses fewer threads, each crossing a wake-up (docs/benchmarks.md). Zenoh reads the
+# variable once, at the process's first session; a ZENOH_RUNTIME of the user's own wins.
+LOW_LATENCY_RUNTIME = "(rx: (worker_threads: 1), app: (handover: rx), net: (handover: rx), acc: (handover: rx))"
+
+
 def zenoh_session(endpoint: str, tls: Tls | None = None) -> "zenoh.Session":
     if endpoint.startswith("tls/") and tls is None:
         raise ValueError(f"{endpoint} is a TLS endpoint: pass tls=Tls(ca, cert, key)")
+    os.environ.setdefault("ZENOH_RUNTIME", LOW_LATENCY_RUNTIME)
     conf = zenoh.Config()
     if tls is not None:
         tls.configure(conf)
@@ -100,6 +108,7 @@ class Session:
         self.terms = info["terms"]
         self.clips = info["clips"]  # the clips imitated; `step()["clip"]` indexes this list
         self.first_observation = info["observation"].reshape(self.num_envs, self.observation_size)
+        self._stepped = protocol.SteppedLayout(self.num_envs, self.observation_size, len(self.terms))
         # Held while the session lives: when this process closes or dies, Zenoh drops the token
         # and the server frees the session at once instead of when its lease runs out.
         self._token = self.zenoh.liveliness().declare_token(f"kinecorr/clients/{server_id}/{self.client}")
@@ -107,15 +116,20 @@ class Session:
         self._querier = self.zenoh.declare_querier(self.key, timeout=timeout)
 
     def request(self, key: str, payload: bytes, timeout: float | None = None):
+        return protocol.decode_reply(self._ask(key, payload, timeout))
+
+    def _ask(self, key: str, payload: bytes, timeout: float | None = None) -> bytes:
+        """The reply's bytes."""
         querier = getattr(self, "_querier", None)
         if querier is not None and key == self.key and timeout is None:
             replies = querier.get(payload=payload)
         else:
             replies = self.zenoh.get(key, payload=payload, timeout=timeout or self.timeout)
         for reply in replies:
-            if reply.ok is None:
+            ok = reply.ok
+            if ok is None:
                 raise KinecorrTimeout(f"{key}: {reply.err.payload.to_string()}")
-            return protocol.decode_reply(reply.ok.payload.to_bytes())
+            return ok.payload.to_bytes()
         raise KinecorrTimeout(f"no server answered {key} on {self.endpoint} (none reachable, or it did not reply in {timeout or self.timeout} s)")
 
     @property
@@ -126,7 +140,7 @@ class Session:
         actions = np.asarray(actions, dtype=np.float32)
         if actions.shape != (self.num_envs, self.action_size):
             raise ValueError(f"actions of shape {actions.shape}; expected ({self.num_envs}, {self.action_size})")
-        _, out = self.request(self.key, protocol.step_request(self.id, self.client, actions))
+        out = self._stepped.decode(self._ask(self.key, protocol.step_request(self.id, self.client, actions)))
         n, o = self.num_envs, self.observation_size
         out["observation"] = out["observation"].reshape(n, o)
         out["final_observation"] = out["final_observation"].reshape(n, o)

@@ -139,6 +139,33 @@ class _Reader:
 _REPLY_NAMES = {OPENED: "Opened", STEPPED: "Stepped", OBSERVATIONS: "Observations", CLOSED: "Closed", ERROR: "Error", INSPECTED: "Inspected"}
 
 
+class SteppedLayout:
+    """A session's Stepped replies all have one layout (its sizes are fixed at Open): the tag and
+    every length read in one `struct` call and each array at its known offset, about half the
+    time of `decode_reply`. Bytes of another length, tag or field length go to `decode_reply`,
+    which checks everything."""
+
+    def __init__(self, num_envs: int, observation_size: int, num_terms: int):
+        n, o = num_envs, observation_size
+        sizes = dict(observation=n * o, terms=n * num_terms, final_observation=n * o)
+        self.fields, fmt, at = [], "<I", 4
+        for name, dtype in STEPPED_FIELDS:
+            count, item = sizes.get(name, n), np.dtype(dtype).itemsize
+            self.fields.append((name, np.dtype(dtype), count, at + 8))
+            fmt += f"Q{count * item}x"
+            at += 8 + count * item
+        self.size, self.header = at, struct.Struct(fmt)
+        self.expected = (STEPPED, *(count for _, _, count, _ in self.fields))
+
+    def decode(self, data: bytes) -> dict:
+        if len(data) == self.size and self.header.unpack_from(data) == self.expected:
+            return {name: np.frombuffer(data, dtype, count, at) for name, dtype, count, at in self.fields}
+        tag, fields = decode_reply(data)
+        if tag != STEPPED:
+            raise ProtocolError(f"reply to a step: {_REPLY_NAMES[tag]}; expected Stepped")
+        return fields
+
+
 def decode_reply(data: bytes) -> tuple[int, dict]:
     """Returns (tag, fields); an error reply raises KinecorrError, undecodable bytes ProtocolError."""
     r = _Reader(data)

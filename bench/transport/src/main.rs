@@ -3,7 +3,8 @@
 //! (undecodable bytes) and a one-env step. bench.py prints it beside the Python client's, which
 //! splits the per-request overhead into the binding's share and the rest.
 //!
-//! Usage: bench-transport ENDPOINT [REQUESTS]; prints JSON medians in microseconds.
+//! Usage: bench-transport ENDPOINT [REQUESTS]; prints JSON medians in microseconds. Zenoh runs
+//! on Kinecorr's runtime (`net::LOW_LATENCY_RUNTIME`) unless `ZENOH_RUNTIME` says otherwise.
 
 use std::time::{Duration, Instant};
 
@@ -23,6 +24,7 @@ fn median_us(mut f: impl FnMut(), n: usize) -> f64 {
 }
 
 fn main() {
+    kinecorr_serve::net::use_low_latency_runtime();
     let args: Vec<String> = std::env::args().collect();
     let endpoint = args
         .get(1)

@@ -53,6 +53,9 @@ fn stop_on_signal() -> anyhow::Result<std::sync::Arc<std::sync::atomic::AtomicBo
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    if matches!(cli.command, Command::Serve(_)) {
+        kinecorr_serve::net::use_low_latency_runtime();
+    }
     let result = match cli.command {
         Command::Match(args) => match_cmd::run(&args),
         Command::Graph(args) => graph_cmd::run(&args),

@@ -36,6 +36,30 @@ impl Tls {
     }
 }
 
+/// Zenoh's runtimes on two threads, in the syntax of Zenoh's `ZENOH_RUNTIME` variable: one
+/// receives and routes (network receive, application, acceptor), one transmits. A request crosses
+/// Zenoh's threads several times per round trip and each hand-off is a wake-up, tens of
+/// microseconds on a virtual machine; with Zenoh's defaults (two receive workers and three more
+/// runtimes) the bare loopback round trip is about 1.5x this one's (`docs/benchmarks.md`). The
+/// transmitter keeps a thread of its own: a reply bigger than Zenoh's send queue is pushed from
+/// the receiving thread (the queryable's callback) and would wait for itself on one thread. A
+/// server gives Zenoh nothing more to do in parallel: its requests are served one at a time (the
+/// service's lock) and the physics runs on rayon's threads.
+pub const LOW_LATENCY_RUNTIME: &str = "(rx: (worker_threads: 1), app: (handover: rx), \
+     net: (handover: rx), acc: (handover: rx))";
+
+/// Puts this process's Zenoh on [`LOW_LATENCY_RUNTIME`] unless `ZENOH_RUNTIME` is already set
+/// (a user's own setting wins). Zenoh reads the variable once, when it first starts a runtime;
+/// call this first thing in `main`, before any thread exists.
+#[allow(unsafe_code)]
+pub fn use_low_latency_runtime() {
+    if std::env::var_os("ZENOH_RUNTIME").is_none() {
+        // SAFETY: called at the start of `main`, before any other thread exists, so nothing
+        // reads the environment while it changes (the documented condition of `set_var`).
+        unsafe { std::env::set_var("ZENOH_RUNTIME", LOW_LATENCY_RUNTIME) };
+    }
+}
+
 /// Whether a Zenoh endpoint (`tcp/127.0.0.1:7447`, `tcp/[::1]:7447`, `tcp/localhost:7447`, a
 /// unix socket) stays on this machine.
 pub fn is_loopback(endpoint: &str) -> bool {

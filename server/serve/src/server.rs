@@ -2,6 +2,7 @@
 //! `docs/protocol.md`), a liveliness subscriber frees the sessions of clients that are gone, a
 //! liveliness token announces the server, and leases are checked on a clock.
 
+use std::panic::AssertUnwindSafe;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
@@ -36,25 +37,22 @@ pub fn run(
                 .payload()
                 .map(|p| p.to_bytes().into_owned())
                 .unwrap_or_default();
-            // A first Open of a new configuration builds its reference unlocked, so the other
-            // clients' requests go on meanwhile.
-            let job = handler
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .reference_job(&bytes);
-            if let Some(job) = job {
-                let built = job.build();
-                handler
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .add_references(built);
-            }
-            let reply = handler
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .handle(&bytes);
-            if let Err(e) = query.reply(query.key_expr().clone(), reply).wait() {
-                tracing::warn!("reply failed: {e}");
+            // A first Open of a new configuration builds its reference (hundreds of ms) on a
+            // thread of its own: the callback runs on Zenoh's network thread (one, by
+            // `net::LOW_LATENCY_RUNTIME`), which every other client's requests need meanwhile.
+            let job = lock(&handler).reference_job(&bytes);
+            match job {
+                None => answer(&handler, &query, &bytes),
+                Some(job) => {
+                    let handler = handler.clone();
+                    std::thread::spawn(move || {
+                        // A build that panics adds nothing: `handle` then meets the same
+                        // panic under its guard and answers with an internal error.
+                        let built = std::panic::catch_unwind(AssertUnwindSafe(|| job.build()));
+                        lock(&handler).add_references(built.unwrap_or_default());
+                        answer(&handler, &query, &bytes);
+                    });
+                }
             }
         })
         .wait()
@@ -71,10 +69,7 @@ pub fn run(
             }
             let client = sample.key_expr().as_str().rsplit('/').next();
             if let Some(client) = client.and_then(|c| c.parse::<u64>().ok()) {
-                dropper
-                    .lock()
-                    .unwrap_or_else(|e| e.into_inner())
-                    .drop_client(client);
+                lock(&dropper).drop_client(client);
             }
         })
         .wait()
@@ -87,9 +82,23 @@ pub fn run(
     ready();
     while !stop.load(Ordering::SeqCst) {
         std::thread::sleep(LEASE_CHECK);
-        service.lock().unwrap_or_else(|e| e.into_inner()).expire();
+        lock(&service).expire();
     }
     tracing::info!("shutting down");
     drop((queryable, clients, token));
     Ok(())
+}
+
+/// The service, also after a panic elsewhere: `Service::handle` contains a request's panic and
+/// leaves the service consistent, so a poisoned lock is taken over, not propagated.
+fn lock(service: &Mutex<Service>) -> std::sync::MutexGuard<'_, Service> {
+    service.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Handles one request and sends its reply.
+fn answer(service: &Mutex<Service>, query: &zenoh::query::Query, bytes: &[u8]) {
+    let reply = lock(service).handle(bytes);
+    if let Err(e) = query.reply(query.key_expr().clone(), reply).wait() {
+        tracing::warn!("reply failed: {e}");
+    }
 }

@@ -4,6 +4,7 @@ port, real Zenoh sessions, Gymnasium's checker, and every bad input of the proto
 import os
 import subprocess
 import sys
+import threading
 import time
 
 import gymnasium as gym
@@ -60,6 +61,33 @@ def test_replies_bigger_than_zenohs_send_queue_get_through(server):
     out = s.step(np.zeros((256, 19), np.float32))
     assert out["observation"].shape == (256, 141) and np.isfinite(out["observation"]).all()
     s.close()
+
+
+def test_a_first_open_of_a_new_configuration_does_not_stall_the_other_clients(server):
+    # A new control rate needs its own reference, built on the first Open (hundreds of ms): on a
+    # thread of its own, so the server's one Zenoh receiving thread serves the stepping client.
+    a = Session(server.endpoint, 1, seed=1)
+    zero, stamps, stop = np.zeros((1, 19), np.float32), [], threading.Event()
+
+    def stepping():
+        while not stop.is_set():
+            a.step(zero)
+            stamps.append(time.perf_counter())
+
+    t = threading.Thread(target=stepping)
+    t.start()
+    time.sleep(0.3)
+    t0 = time.perf_counter()
+    b = Session(server.endpoint, 1, seed=2, task_overrides="[physics]\ndt = 0.0213\n")
+    t1 = time.perf_counter()
+    stop.set()
+    t.join()
+    b.close()
+    a.close()
+    during = [t0] + [x for x in stamps if t0 < x < t1] + [t1]
+    longest = float(np.diff(during).max())
+    assert t1 - t0 > 0.1, f"the Open took {t1 - t0:.3f} s: no reference was built"
+    assert longest < (t1 - t0) / 3, f"the stepping client waited {longest:.3f} s of the {t1 - t0:.3f} s Open"
 
 
 def test_the_same_seed_gives_the_same_observation_bytes(server):

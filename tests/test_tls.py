@@ -114,6 +114,20 @@ def test_the_right_certificate_steps_and_a_wrong_or_missing_one_cannot(kinecorr_
         s.close()
 
 
+def test_a_fresh_sessions_first_step_is_answered(kinecorr_bin, pki):
+    # A new Zenoh querier's queries can have no route for a moment after its declaration (its
+    # interest in the server's queryables answered, the queryable not yet known): over TLS the
+    # first step of about 1 in 1,000 fresh sessions went unanswered at once. A session now waits
+    # for its querier to match the server's queryable before it returns.
+    zero = np.zeros((1, 19), np.float32)
+    with LocalServer(cwd=str(ROOT), tls=tls(pki, "server")) as server:
+        for i in range(300):
+            s = Session(server.endpoint, 1, seed=i, tls=tls(pki, "client"), timeout=5.0)
+            assert s._querier.matching_status.matching, f"session {i}: its querier matches no server"
+            s.step(zero)
+            s.close()
+
+
 def test_beyond_loopback_needs_tls_or_the_insecure_flag(run, pki):
     r = run("serve", "--listen", "tcp/0.0.0.0:1")
     assert r.returncode == 1 and "tls/ endpoint" in r.stderr and "--insecure-network" in r.stderr, r.stderr
@@ -153,21 +167,9 @@ def test_access_control_lets_only_named_certificates_use_the_server(kinecorr_bin
     acl = tmp_path / "acl.json5"
     acl.write_text(ACL)
     with LocalServer("--zenoh-config", str(acl), cwd=str(ROOT), tls=tls(pki, "server")) as server:
-        # Under access control the first step of a fresh session went unanswered once in four
-        # runs (a race in Zenoh's ACL routing, not solved here): the allowed client gets three
-        # sessions to step in, and must step.
-        stepped = False
-        for _ in range(3):
-            s = Session(server.endpoint, 1, seed=1, tls=tls(pki, "trainer"), timeout=5.0)
-            try:
-                s.step(np.zeros((1, 19), np.float32))
-                stepped = True
-                break
-            except KinecorrTimeout:
-                continue
-            finally:
-                s.close()
-        assert stepped, "the allowed certificate never stepped"
+        s = Session(server.endpoint, 1, seed=1, tls=tls(pki, "trainer"), timeout=5.0)
+        s.step(np.zeros((1, 19), np.float32))
+        s.close()
         with pytest.raises(KinecorrTimeout):
             Session(server.endpoint, 1, tls=tls(pki, "client"), timeout=3.0, open_timeout=3.0)
 

@@ -5,6 +5,7 @@ import json
 import os
 import pathlib
 import random
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -114,6 +115,17 @@ class Session:
         self._token = self.zenoh.liveliness().declare_token(f"kinecorr/clients/{server_id}/{self.client}")
         # The session's requests all go to one key: a declared querier, not a get each time.
         self._querier = self.zenoh.declare_querier(self.key, timeout=timeout)
+        self._await_match(min(timeout, 5.0))
+
+    def _await_match(self, seconds: float) -> None:
+        """Waits until Zenoh knows where the querier's queries go (the server's queryable). A
+        new querier asks the server which queryables match; its queries go to the server until
+        that question is answered and then to the queryables it learned of, and between the two
+        a query can have no route at all: it goes unanswered at once (a fresh session's first
+        step, about 1 in 1,000 here; tests/test_server.py). Usually under a millisecond."""
+        deadline = time.monotonic() + seconds
+        while not self._querier.matching_status.matching and time.monotonic() < deadline:
+            time.sleep(0.0002)
 
     def request(self, key: str, payload: bytes, timeout: float | None = None):
         return protocol.decode_reply(self._ask(key, payload, timeout))

@@ -122,7 +122,7 @@ class Session:
         new querier asks the server which queryables match; its queries go to the server until
         that question is answered and then to the queryables it learned of, and between the two
         a query can have no route at all: it goes unanswered at once (a fresh session's first
-        step, about 1 in 1,000 here; tests/test_server.py). Usually under a millisecond."""
+        step, about 1 in 1,000 over TLS here; tests/test_tls.py). Usually under a millisecond."""
         deadline = time.monotonic() + seconds
         while not self._querier.matching_status.matching and time.monotonic() < deadline:
             time.sleep(0.0002)

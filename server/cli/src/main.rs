@@ -53,7 +53,7 @@ fn stop_on_signal() -> anyhow::Result<std::sync::Arc<std::sync::atomic::AtomicBo
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    if matches!(cli.command, Command::Serve(_)) {
+    if matches!(cli.command, Command::Serve(_) | Command::Router(_)) {
         kinecorr_serve::net::use_low_latency_runtime();
     }
     let result = match cli.command {

@@ -44,7 +44,8 @@ impl Tls {
 /// transmitter keeps a thread of its own: a reply bigger than Zenoh's send queue is pushed from
 /// the receiving thread (the queryable's callback) and would wait for itself on one thread. A
 /// server gives Zenoh nothing more to do in parallel: its requests are served one at a time (the
-/// service's lock) and the physics runs on rayon's threads.
+/// service's lock) and the physics runs on rayon's threads. A router only forwards: through one,
+/// the bare round trip is about 0.7x of the default runtime's.
 pub const LOW_LATENCY_RUNTIME: &str = "(rx: (worker_threads: 1), app: (handover: rx), \
      net: (handover: rx), acc: (handover: rx))";
 

@@ -56,18 +56,29 @@ def async_vector_env(workers=2):
     return v, lambda: v.step(a)
 
 
-def alternating_medians_us(fns: dict, blocks: int = 20, block: int = 100) -> dict:
-    """Median wall time of each of `fns` (microseconds), timed in alternating blocks of `block`
-    calls: this machine's speed drifts by tens of percent within a minute, and a ratio of two
-    figures timed minutes apart measured the drift."""
-    times = {k: [] for k in fns}
+def timed(fn):
+    """A block runner for `alternating_medians_us`: calls `fn` n times, timing each call (us)."""
+
+    def run(n: int) -> list:
+        times = []
+        for _ in range(n):
+            t = time.perf_counter()
+            fn()
+            times.append(1e6 * (time.perf_counter() - t))
+        return times
+
+    return run
+
+
+def alternating_medians_us(runners: dict, blocks: int = 20, block: int = 100) -> dict:
+    """Median of each runner's times (us; a runner runs a block of n calls and returns their
+    times), in alternating blocks of `block`: this machine's speed drifts by tens of percent
+    within a minute, and a ratio of two figures timed a minute apart measured that drift."""
+    times = {k: [] for k in runners}
     for _ in range(blocks):
-        for k, fn in fns.items():
-            for _ in range(block):
-                t = time.perf_counter()
-                fn()
-                times[k].append(time.perf_counter() - t)
-    return {k: 1e6 * statistics.median(v) for k, v in times.items()}
+        for k, run in runners.items():
+            times[k].extend(run(block))
+    return {k: statistics.median(v) for k, v in times.items()}
 
 
 # Zenoh's own defaults, spelled out (unset fields keep theirs): what `ZENOH_RUNTIME` gives when
@@ -141,27 +152,39 @@ def main():
     vec, vec_step = async_vector_env()
     with LocalServer() as server:
         # The floor: a request the server answers without any work (an undecodable one gets an
-        # error reply), through the same client path; it, the one-env step and the anchor are
-        # timed in alternating blocks.
+        # error reply), through the same client path; it, the one-env step, the in-process
+        # one-env step and the anchor are timed in alternating blocks.
         s = Session(server.endpoint, 1, seed=0)
         zero = np.zeros((1, 19), np.float32)
         for _ in range(50):
             s.step(zero)
-        one = alternating_medians_us({"bare": lambda: undecodable(s), "step": lambda: s.step(zero), "anchor": vec_step})
-        bare, anchor = one["bare"], one["anchor"]
+        # The in-process one-env step too, in a child that steps a block when asked.
+        sim = subprocess.Popen([args.bench_sim, args.motion_dir, "inprocess", "1", "0"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+
+        def local_block(n: int) -> list:
+            sim.stdin.write(f"{n}\n")
+            sim.stdin.flush()
+            return json.loads(sim.stdout.readline())
+
+        one = alternating_medians_us(
+            {"bare": timed(lambda: undecodable(s)), "step": timed(lambda: s.step(zero)), "anchor": timed(vec_step), "local": local_block}
+        )
+        bare, anchor, local_one = one["bare"], one["anchor"], one["local"]
+        sim.stdin.close()
+        sim.wait()
         s.close()
         vec.close()
         for n in args.sizes:
             steps = max(100, 4000 // n)  # enough for a stable median on a noisy machine
             if n == 1:
-                remote = one["step"]
-            else:
-                s = Session(server.endpoint, n, seed=0)
-                zero = np.zeros((n, 19), np.float32)
-                for _ in range(3):
-                    s.step(zero)
-                remote = median_us(lambda s=s, zero=zero: s.step(zero), steps)
-                s.close()
+                rows.append((1, one["step"], local_one))
+                continue
+            s = Session(server.endpoint, n, seed=0)
+            zero = np.zeros((n, 19), np.float32)
+            for _ in range(3):
+                s.step(zero)
+            remote = median_us(lambda s=s, zero=zero: s.step(zero), steps)
+            s.close()
             local = json.loads(
                 subprocess.run([args.bench_sim, args.motion_dir, "inprocess", str(n), str(steps)], capture_output=True, text=True, check=True).stdout
             )["median_step_us"]
@@ -184,7 +207,7 @@ def main():
                 )
     # The bytes of a one-env H1 step: its request and its reply (141 observations, 5 terms).
     floor = socket_round_trip_us(len(protocol.step_request(1, 1, np.zeros(19))), protocol.SteppedLayout(1, 141, 5).size)
-    print(f"gymnasium AsyncVectorEnv overhead (2 no-op workers, H1-sized spaces, timed alternating with the one-env step): {anchor:.0f} us per vector step")
+    print(f"gymnasium AsyncVectorEnv overhead (2 no-op workers, H1-sized spaces, timed alternating with the one-env steps): {anchor:.0f} us per vector step")
     print(f"bare round trip (a request answered with no work, same client path): {bare:.0f} us ({bare / anchor:.2f}x AsyncVectorEnv)")
     print(
         "| envs per request | remote step (us) | in-process step (us) | remote throughput / in-process | overhead per request (us) | overhead / AsyncVectorEnv |"

@@ -54,7 +54,9 @@ fn load(dir: &std::path::Path) -> Assets {
 }
 
 /// `bench-sim MOTION_DIR inprocess ENVS STEPS`: median microseconds per batched step of ENVS envs
-/// (the in-process side of the transport benchmark).
+/// (the in-process side of the transport benchmark). With STEPS 0, blocks on request: each line
+/// read from stdin is a step count, answered with a line of that many step times (JSON, us), so
+/// that the benchmark can time the in-process step alternating with the remote one.
 fn inprocess(dir: &std::path::Path, envs: usize, steps: usize) {
     let a = load(dir);
     let mut b = BatchEnv::new(a.cfg, &a.motion, a.model, a.urdf, &a.rc, envs, 0).expect("batch");
@@ -62,13 +64,27 @@ fn inprocess(dir: &std::path::Path, envs: usize, steps: usize) {
     for _ in 0..3 {
         b.step(&zero).expect("step");
     }
-    let mut times: Vec<f64> = (0..steps)
-        .map(|_| {
-            let t = Instant::now();
-            std::hint::black_box(b.step(&zero).expect("step"));
-            t.elapsed().as_secs_f64() * 1e6
-        })
-        .collect();
+    let mut block = |n: usize| -> Vec<f64> {
+        (0..n)
+            .map(|_| {
+                let t = Instant::now();
+                std::hint::black_box(b.step(&zero).expect("step"));
+                t.elapsed().as_secs_f64() * 1e6
+            })
+            .collect()
+    };
+    if steps == 0 {
+        for line in std::io::stdin().lines() {
+            let n = line
+                .expect("stdin")
+                .trim()
+                .parse()
+                .expect("a step count per line");
+            println!("{}", serde_json::json!(block(n)));
+        }
+        return;
+    }
+    let mut times = block(steps);
     times.sort_by(f64::total_cmp);
     println!(
         "{}",

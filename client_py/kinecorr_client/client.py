@@ -40,9 +40,10 @@ class Tls:
         conf.insert_json5("transport/link/tls/verify_name_on_connect", "true")
 
 
-# Zenoh's runtimes on two threads (one receives, one sends), as `kinecorr serve` runs them (`kinecorr_serve::net`): a round
-# trip crosses fewer threads, each crossing a wake-up (docs/benchmarks.md). Zenoh reads the
-# variable once, at the process's first session; a ZENOH_RUNTIME of the user's own wins.
+# Zenoh's runtimes on two threads (one receives, one sends), as `kinecorr serve` runs them
+# (`kinecorr_serve::net`): a round trip crosses fewer threads, each crossing a wake-up
+# (docs/protocol.md). Zenoh reads the variable once, at the process's first session; a
+# ZENOH_RUNTIME of the user's own wins.
 LOW_LATENCY_RUNTIME = "(rx: (worker_threads: 1), app: (handover: rx), net: (handover: rx), acc: (handover: rx))"
 
 

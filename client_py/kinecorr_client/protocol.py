@@ -141,7 +141,7 @@ _REPLY_NAMES = {OPENED: "Opened", STEPPED: "Stepped", OBSERVATIONS: "Observation
 
 class SteppedLayout:
     """A session's Stepped replies all have one layout (its sizes are fixed at Open): the tag and
-    every length read in one `struct` call and each array at its known offset, about half the
+    every length read in one `struct` call and each array at its known offset, a quarter of the
     time of `decode_reply`. Bytes of another length, tag or field length go to `decode_reply`,
     which checks everything."""
 

@@ -3,7 +3,7 @@
 //! liveliness token announces the server, and leases are checked on a clock.
 
 use std::panic::AssertUnwindSafe;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
@@ -15,6 +15,9 @@ use crate::service::Service;
 
 /// How often leases are checked, busy or idle.
 const LEASE_CHECK: Duration = Duration::from_millis(200);
+
+/// References built at once on threads of their own.
+const MAX_BUILDS: usize = 4;
 
 /// Serves `service` as server `id` on `session` until `stop` is set; `ready` runs once every
 /// declaration is in place (the readiness line of `kinecorr serve`).
@@ -30,6 +33,7 @@ pub fn run(
     // Requests are handled in the queryable's callback, in arrival order, one at a time (the
     // lock), so this thread is free to check leases on a clock, busy or idle.
     let handler = service.clone();
+    let builds = Arc::new(AtomicUsize::new(0));
     let queryable = session
         .declare_queryable(keys::server(id))
         .callback(move |query| {
@@ -40,19 +44,26 @@ pub fn run(
             // A first Open of a new configuration builds its reference (hundreds of ms) on a
             // thread of its own: the callback runs on Zenoh's network thread (one, by
             // `net::LOW_LATENCY_RUNTIME`), which every other client's requests need meanwhile.
+            // Past `MAX_BUILDS` builds at once (a client opening many new configurations),
+            // `handle` builds on the spot instead, holding everyone up as it did before.
             let job = lock(&handler).reference_job(&bytes);
             match job {
-                None => answer(&handler, &query, &bytes),
-                Some(job) => {
-                    let handler = handler.clone();
+                Some(job) if builds.fetch_add(1, Ordering::SeqCst) < MAX_BUILDS => {
+                    let (handler, builds) = (handler.clone(), builds.clone());
                     std::thread::spawn(move || {
                         // A build that panics adds nothing: `handle` then meets the same
                         // panic under its guard and answers with an internal error.
                         let built = std::panic::catch_unwind(AssertUnwindSafe(|| job.build()));
                         lock(&handler).add_references(built.unwrap_or_default());
+                        builds.fetch_sub(1, Ordering::SeqCst);
                         answer(&handler, &query, &bytes);
                     });
                 }
+                Some(_) => {
+                    builds.fetch_sub(1, Ordering::SeqCst);
+                    answer(&handler, &query, &bytes);
+                }
+                None => answer(&handler, &query, &bytes),
             }
         })
         .wait()

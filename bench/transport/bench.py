@@ -41,12 +41,7 @@ class NoOp(gym.Env):
 
 def median_us(fn, reps: int) -> float:
     """Median wall time of `fn()` over `reps` calls, microseconds."""
-    times = []
-    for _ in range(reps):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return 1e6 * statistics.median(times)
+    return statistics.median(timed(fn)(reps))
 
 
 def async_vector_env(workers=2):

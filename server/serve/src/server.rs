@@ -47,8 +47,14 @@ pub fn run(
             // Past `MAX_BUILDS` builds at once (a client opening many new configurations),
             // `handle` builds on the spot instead, holding everyone up as it did before.
             let job = lock(&handler).reference_job(&bytes);
+            let slot = || {
+                let free = |n: usize| (n < MAX_BUILDS).then_some(n + 1);
+                builds
+                    .fetch_update(Ordering::SeqCst, Ordering::SeqCst, free)
+                    .is_ok()
+            };
             match job {
-                Some(job) if builds.fetch_add(1, Ordering::SeqCst) < MAX_BUILDS => {
+                Some(job) if slot() => {
                     let (handler, builds) = (handler.clone(), builds.clone());
                     std::thread::spawn(move || {
                         // A build that panics adds nothing: `handle` then meets the same
@@ -59,11 +65,7 @@ pub fn run(
                         answer(&handler, &query, &bytes);
                     });
                 }
-                Some(_) => {
-                    builds.fetch_sub(1, Ordering::SeqCst);
-                    answer(&handler, &query, &bytes);
-                }
-                None => answer(&handler, &query, &bytes),
+                _ => answer(&handler, &query, &bytes),
             }
         })
         .wait()

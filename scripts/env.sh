@@ -1,10 +1,12 @@
 # Shared set-up for the project's scripts: caches live outside the clone so repeated runs are
-# incremental. Source it; it defines KINECORR_CACHE, CARGO_TARGET_DIR and kinecorr_venv.
+# incremental. Source it; it defines KINECORR_CACHE, CARGO_TARGET_DIR, kinecorr_venv and the
+# phase timers.
 set -euo pipefail
 KINECORR_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 export KINECORR_CACHE="${KINECORR_CACHE:-$HOME/.cache/kinecorr}"
 export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$KINECORR_CACHE/target}"
 mkdir -p "$KINECORR_CACHE"
+KINECORR_T0=$SECONDS
 
 # kinecorr_venv NAME REQUIREMENTS_FILE: creates (once) a virtual environment under the cache and
 # installs the pinned requirements when they changed; prints its path.
@@ -24,9 +26,51 @@ kinecorr_venv() {
 }
 
 # kinecorr_fetch_motion: makes sure the default walk is in the cache; prints its folder and exports
-# KINECORR_MOTION_DIR.
+# KINECORR_MOTION_DIR. The download itself is kinecorr_client.data (stdlib only), the same code
+# the client and `kinecorr fetch` run.
 kinecorr_fetch_motion() {
-    KINECORR_MOTION_DIR="$(python3 "$KINECORR_ROOT/scripts/fetch_motion.py" "$KINECORR_CACHE/data")"
+    KINECORR_MOTION_DIR="$(python3 "$KINECORR_ROOT/client_py/kinecorr_client/data.py" motion "$KINECORR_CACHE/data")"
     export KINECORR_MOTION_DIR
     echo "$KINECORR_MOTION_DIR"
+}
+
+# kinecorr_fetch_data: the walk and the one third-party humanoid the tests use (JVRC-1, 0.7 MB).
+kinecorr_fetch_data() {
+    kinecorr_fetch_motion
+    python3 "$KINECORR_ROOT/scripts/fetch_robots.py" "$KINECORR_CACHE/data" --only jvrc1
+}
+
+# kinecorr_phase LABEL CMD...: runs CMD and prints its wall time to stderr.
+kinecorr_phase() {
+    local label="$1" t=$SECONDS
+    shift
+    "$@"
+    echo "kinecorr: phase: $label: $((SECONDS - t)) s" >&2
+}
+
+# kinecorr_phase_total: the script's wall time so far.
+kinecorr_phase_total() {
+    echo "kinecorr: phase: total: $((SECONDS - KINECORR_T0)) s" >&2
+}
+
+# kinecorr_background NAME LOGDIR CMD...: runs CMD in the background (its stdout in LOGDIR/NAME.out,
+# stderr in LOGDIR/NAME.err); kinecorr_wait NAME LOGDIR waits for it and fails as it failed.
+kinecorr_background() {
+    local name="$1" logs="$2"
+    shift 2
+    ( t=$SECONDS; rc=0; "$@" >"$logs/$name.out" 2>"$logs/$name.err" || rc=$?
+      echo "kinecorr: phase: $name (background): $((SECONDS - t)) s" >>"$logs/$name.err"; exit $rc ) &
+    eval "KINECORR_JOB_$name=$!"
+}
+kinecorr_wait() {
+    local name="$1" logs="$2" pid
+    eval "pid=\$KINECORR_JOB_$name"
+    local t=$SECONDS
+    if ! wait "$pid"; then
+        cat "$logs/$name.err" >&2
+        echo "kinecorr: error: the background step '$name' failed (its log is above)" >&2
+        return 1
+    fi
+    cat "$logs/$name.err" >&2
+    echo "kinecorr: phase: waited for $name: $((SECONDS - t)) s" >&2
 }

@@ -119,3 +119,41 @@ def test_shipped_config_is_accepted(run):
     assert (ROOT / "configs/correspondence.toml").exists()
     report = match_json(run, "--config", "configs/correspondence.toml")
     assert report == match_json(run)
+
+
+def turned_urdf(src, out, yaw):
+    """The description under a new root link, turned by `yaw` about the vertical (one fixed
+    joint above its root), as a user's robot whose base frame faces another way."""
+    text = (ROOT / src).read_text()
+    root = text.split("<link name=")[1].split('"')[1]
+    above = (
+        f'<link name="turn_base"/><joint name="turn" type="fixed"><parent link="turn_base"/><child link="{root}"/><origin xyz="0 0 0" rpy="0 0 {yaw}"/></joint>'
+    )
+    start = text.index("<robot")
+    end = text.index(">", start) + 1
+    out.write_text(text[:end] + above + text[end:])
+    return out
+
+
+def test_a_person_or_robot_turned_about_the_vertical_matches_as_unturned(run, tmp_path):
+    base = {(p["expert"], p["learner"]) for p in match_json(run)["pairs"]}
+    for k, yaw in enumerate([1.5708, 3.14159, -2.2]):
+        person = turned_urdf(HUMAN, tmp_path / f"person{k}.urdf", yaw)
+        # H1's graph shows no front (straight knees, no toes): it keeps the URDF's x as forward,
+        # so it is turned by less than a quarter.
+        robot = turned_urdf(H1, tmp_path / f"robot{k}.urdf", -yaw / 3)
+        for expert, learner in [(person, H1), (HUMAN, robot), (person, robot)]:
+            r = run("match", "--expert", str(expert), "--learner", str(learner), "--json")
+            assert r.returncode == 0, r.stderr
+            # The massless turn_base folds into the root node, which takes its name.
+            root = {"turn_base": "pelvis"}
+            got = {(root.get(p["expert"], p["expert"]), root.get(p["learner"], p["learner"])) for p in json.loads(r.stdout)["pairs"]}
+            assert got == base, (yaw, expert, learner, got ^ base)
+
+
+def test_a_graph_it_cannot_place_is_an_error_naming_it(run, tmp_path):
+    one = tmp_path / "one.urdf"
+    one.write_text('<robot name="lone"><link name="base"/></robot>')
+    r = run("match", "--expert", HUMAN, "--learner", str(one))
+    assert r.returncode == 1
+    assert "kinecorr: error: learner graph cannot be matched: 1 node (its root alone); expected one connected tree" in r.stderr, r.stderr

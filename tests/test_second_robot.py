@@ -25,17 +25,19 @@ def test_retargeting_pairs_jvrc1_limb_to_limb(run, tmp_path):
     report = json.loads(r.stdout)
     pairs = {p["expert"]: p["learner"] for p in report["pairs"]}
     # X* by body plan, no joint names: the waist is the chest's, the neck has a partner on this
-    # robot (H1 has none), the wrists meet the forearm's end.
+    # robot (H1 has none), the wrists meet the forearm's end. Within a cluster of co-located
+    # joints (JVRC-1's hips, ankles, shoulders, neck and wrist are three or two axes at one
+    # point) the most distal one carries the person's joint.
     assert pairs == {
         "base": "PELVIS_S",
         "chest": "WAIST_R",
-        "neck": "NECK_Y",
-        **{f"{s}_hip": f"{S}_HIP_P" for s, S in (("left", "L"), ("right", "R"))},
+        "neck": "NECK_P",
+        **{f"{s}_hip": f"{S}_HIP_Y" for s, S in (("left", "L"), ("right", "R"))},
         **{f"{s}_knee": f"{S}_KNEE" for s, S in (("left", "L"), ("right", "R"))},
-        **{f"{s}_ankle": f"{S}_ANKLE_R" for s, S in (("left", "L"), ("right", "R"))},
-        **{f"{s}_shoulder": f"{S}_SHOULDER_P" for s, S in (("left", "L"), ("right", "R"))},
+        **{f"{s}_ankle": f"{S}_ANKLE_P" for s, S in (("left", "L"), ("right", "R"))},
+        **{f"{s}_shoulder": f"{S}_SHOULDER_Y" for s, S in (("left", "L"), ("right", "R"))},
         **{f"{s}_elbow": f"{S}_ELBOW_P" for s, S in (("left", "L"), ("right", "R"))},
-        **{f"{s}_wrist": f"{S}_ELBOW_Y" for s, S in (("left", "L"), ("right", "R"))},
+        **{f"{s}_wrist": f"{S}_WRIST_Y" for s, S in (("left", "L"), ("right", "R"))},
     }
     assert report["residual_cm_mean"] < 7.0
     t = json.loads((tmp_path / "t.json").read_text())

@@ -5,8 +5,8 @@ source "$(dirname "${BASH_SOURCE[0]}")/../../scripts/env.sh"
 cd "$KINECORR_ROOT"
 kinecorr_fetch_motion >/dev/null
 python3 scripts/fetch_robots.py "$KINECORR_CACHE/data" >/dev/null
-cargo build --locked -q -p kinecorr
+cargo build --locked --release -q -p kinecorr
 for method in limbs qap; do
-    python3 bench/semantic/score.py "$CARGO_TARGET_DIR/debug/kinecorr" "$KINECORR_CACHE/data" --method "$method"
+    python3 bench/semantic/score.py "$CARGO_TARGET_DIR/release/kinecorr" "$KINECORR_CACHE/data" --method "$method"
     echo
 done

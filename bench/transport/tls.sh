@@ -4,6 +4,6 @@
 source "$(dirname "${BASH_SOURCE[0]}")/../../scripts/env.sh"
 cd "$KINECORR_ROOT"
 kinecorr_fetch_motion >/dev/null
-cargo build --locked -q -p kinecorr
+cargo build --locked --release -q -p kinecorr
 venv="$(kinecorr_venv venv-test tests/requirements.txt)"
-KINECORR_BIN="$CARGO_TARGET_DIR/debug/kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py" "$venv/bin/python" bench/transport/tls.py "$@"
+KINECORR_BIN="$CARGO_TARGET_DIR/release/kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py" "$venv/bin/python" bench/transport/tls.py "$@"

@@ -1,5 +1,6 @@
 """Starting a local Kinecorr server (the embedded default): the `kinecorr` binary from
-$KINECORR_BIN or PATH, on a free loopback port, stopped on close."""
+$KINECORR_BIN or PATH, on a free loopback port, stopped on close. The default walk is downloaded
+into the cache first when it is not there (kinecorr_client.data), with this interpreter's pip."""
 
 import ctypes
 import os
@@ -11,6 +12,8 @@ import sys
 import tempfile
 import threading
 import time
+
+from . import data
 
 
 def free_port() -> int:
@@ -46,12 +49,15 @@ class LocalServer:
             args = (*args, "--tls-ca", str(tls.ca), "--tls-cert", str(tls.cert), "--tls-key", str(tls.key))
         # The log goes to a file, not a pipe nobody reads, so a chatty server never blocks.
         self.log = tempfile.TemporaryFile(mode="w+")
+        if self.COMMAND == "serve" and "--motion" not in args and not os.environ.get("KINECORR_MOTION_DIR"):
+            data.fetch_motion()
         self.proc = subprocess.Popen(
             [find_binary(), self.COMMAND, "--listen", self.endpoint, *args],
             cwd=cwd,
             stdout=subprocess.PIPE,
             stderr=self.log,
             text=True,
+            env={**os.environ, "KINECORR_PYTHON": sys.executable},
             preexec_fn=_die_with_parent if sys.platform == "linux" else None,
         )
         deadline = time.monotonic() + startup_timeout

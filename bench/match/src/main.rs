@@ -184,7 +184,7 @@ fn time_solve(
     let mut last = None;
     for _ in 0..reps {
         let t0 = Instant::now();
-        let r = matcher.solve(g1, g2);
+        let r = matcher.solve(g1, g2).expect("benchmark graphs are trees");
         times.push(t0.elapsed().as_secs_f64());
         last = Some(r);
     }

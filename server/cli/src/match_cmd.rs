@@ -67,7 +67,7 @@ pub fn run(args: &MatchArgs) -> Result<()> {
         config.learner_graph(),
     )?;
     let mut matcher = Matcher::new(config);
-    let result = matcher.solve(&expert.graph, &learner.graph);
+    let result = matcher.solve(&expert.graph, &learner.graph)?;
     let (en, ln) = (&expert.graph.topology.names, &learner.graph.topology.names);
     let pairs: Vec<Pair> = result
         .correspondence

@@ -17,7 +17,8 @@ pub struct RetargetArgs {
     /// The motion: a BVH file or a DeepMimic motion. Given a folder of them or several
     /// (repeatable), a library as `serve` reads it: the first clip calibrates the others of its
     /// skeleton, and `--out` is a folder (one trajectory per clip and `summary.json`). Default:
-    /// the downloaded default walk ($KINECORR_MOTION_DIR or ~/.cache/kinecorr/data/deepmimic).
+    /// the default walk ($KINECORR_MOTION_DIR, or downloaded once into
+    /// ~/.cache/kinecorr/data/deepmimic: `kinecorr fetch`).
     #[arg(long)]
     motion: Vec<PathBuf>,
     /// Skeleton URDF of a DeepMimic motion (default: humanoid.urdf beside it).
@@ -145,19 +146,6 @@ struct Report {
     out: PathBuf,
 }
 
-/// The default walk's folder: `$KINECORR_MOTION_DIR`, else the cache.
-pub fn default_motion_dir() -> PathBuf {
-    if let Some(d) = std::env::var_os("KINECORR_MOTION_DIR") {
-        return d.into();
-    }
-    let cache = std::env::var_os("KINECORR_CACHE")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| {
-            PathBuf::from(std::env::var_os("HOME").unwrap_or_default()).join(".cache/kinecorr")
-        });
-    cache.join("data/deepmimic")
-}
-
 /// The robot, its URDF and what retargeting needs of the command line.
 struct Setup {
     cfg: RetargetingConfig,
@@ -228,16 +216,7 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
     cfg.bvh = args.bvh.apply(cfg.bvh)?;
     let motion_path = match args.motion.as_slice() {
         [p] => p.clone(),
-        [] => {
-            let p = default_motion_dir().join("humanoid3d_walk.txt");
-            if !p.exists() {
-                bail!(
-                    "the default walk is not downloaded ({} is missing): run `python3 scripts/fetch_motion.py ~/.cache/kinecorr/data` (scripts/demo.sh and scripts/test.sh do it)",
-                    p.display()
-                );
-            }
-            p
-        }
+        [] => crate::fetch_cmd::default_motion_dir_fetched()?.join("humanoid3d_walk.txt"),
         _ => PathBuf::new(),
     };
     let (text, origin) = crate::builtin::read(args.robot.as_deref(), &crate::builtin::H1)?;

@@ -101,7 +101,7 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         bail!("--max-sessions and --max-envs must be at least 1");
     }
     let motions = if args.motion.is_empty() {
-        let dir = crate::retarget_cmd::default_motion_dir();
+        let dir = crate::fetch_cmd::default_motion_dir_fetched()?;
         vec![dir.join("humanoid3d_walk.txt"), dir]
     } else {
         args.motion.clone()

@@ -64,6 +64,16 @@ pub enum Error {
         /// The name that was asked for.
         name: String,
     },
+    /// A graph the matcher cannot place: a single node, or parts with no link between them.
+    #[error("{side} graph cannot be matched: {found}; expected {expected}")]
+    Unmatchable {
+        /// `expert` or `learner`.
+        side: &'static str,
+        /// What the graph holds.
+        found: String,
+        /// What the matcher needs.
+        expected: &'static str,
+    },
 }
 
 /// Shorthand for results of this crate.

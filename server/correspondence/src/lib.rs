@@ -23,6 +23,7 @@
 
 pub mod affinity;
 pub mod assignment;
+pub mod body_frame;
 pub mod config;
 pub mod divergence;
 pub mod error;

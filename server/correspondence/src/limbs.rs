@@ -10,11 +10,13 @@
 //! Nothing reads a joint or link name; ties are broken by geometry, so the result does not
 //! depend on node order. `docs/correspondence.md` gives the rules and the measured scores.
 //!
-//! Conventions: +x forward, +y left, z up (what the loaders produce).
+//! Conventions: z up (what the loaders produce). Forward and left are the body's own, read off
+//! its graph (`body_frame`): a description turned about the vertical matches the same way.
 
 use nalgebra::{Rotation3, Unit, Vector3};
 use serde::{Deserialize, Serialize};
 
+use crate::body_frame::{self, BodyFrame};
 use crate::graph::EmbodimentGraph;
 
 /// Slack and canonical-pose settings of the body-plan matcher.
@@ -139,6 +141,14 @@ impl Tree {
         }
     }
 
+    /// The tree with its positions in the body's own frame (x forward, y left, z up).
+    fn in_body_frame(g: &EmbodimentGraph) -> (Self, BodyFrame) {
+        let mut t = Self::new(g);
+        let frame = body_frame::estimate(&t.children, &t.pos);
+        t.pos = frame.to_body(&t.pos, t.pos[0]);
+        (t, frame)
+    }
+
     fn to_root(&self, mut i: usize) -> Vec<usize> {
         let mut out = vec![i];
         while let Some(p) = self.parent[i] {
@@ -211,7 +221,7 @@ const SIDES: [f64; 2] = [1.0, -1.0];
 
 /// Cuts a humanoid graph into its chains, or says why it is not one.
 pub fn body_plan(g: &EmbodimentGraph) -> Result<BodyPlan, NotAHumanoid> {
-    plan_of(&Tree::new(g))
+    plan_of(&Tree::in_body_frame(g).0)
 }
 
 fn plan_of(t: &Tree) -> Result<BodyPlan, NotAHumanoid> {
@@ -319,8 +329,10 @@ fn plan_of(t: &Tree) -> Result<BodyPlan, NotAHumanoid> {
     })
 }
 
-/// One chain's nodes and a feature vector for each (1 or 2 values).
-type Chain = Vec<(usize, [f64; 2])>;
+/// One chain's nodes and a feature vector for each (1 or 2 values), then a tie key: what the
+/// features leave out (the lateral offset over the body scale), which decides between joints
+/// the features cannot tell apart (H1's hip roll and pitch differ only sideways).
+type Chain = Vec<(usize, [f64; 3])>;
 
 /// Chain features in the canonical pose: spine, left leg, right leg, left arm, right arm, head.
 fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
@@ -348,6 +360,7 @@ fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
         .sum::<f64>()
         / 2.0)
         .max(EPS);
+    let tie_key = |i: usize| (t.pos[i].y - t.pos[plan.pelvis].y).abs() / body_scale;
     // Arms outward, except short bones and bones pointing up.
     for (arm, s) in plan.arms.iter().zip(SIDES) {
         let out = Vector3::new(0.0, s, 0.0);
@@ -374,7 +387,7 @@ fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
             } else {
                 k as f64 / last
             };
-            (i, [f, 0.0])
+            (i, [f, 0.0, tie_key(i)])
         })
         .collect();
     // Legs: forward offset from the ankle and vertical offset from the leg's first node, over
@@ -396,7 +409,7 @@ fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
             None => (top.x, drop(&pos, &leg, top.z).max(EPS)),
         };
         leg.iter()
-            .map(|&i| (i, [(pos[i].x - ax) / d, (pos[i].z - top.z) / d]))
+            .map(|&i| (i, [(pos[i].x - ax) / d, (pos[i].z - top.z) / d, tie_key(i)]))
             .collect()
     });
     // Arms: lateral distance beyond the shoulder over the arm's reach from the shoulder (collar
@@ -431,7 +444,7 @@ fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
         arms[k] = arm
             .iter()
             .zip(lateral)
-            .map(|(&i, l)| (i, [(l.max(base) - base) / scale, 0.0]))
+            .map(|(&i, l)| (i, [(l.max(base) - base) / scale, 0.0, tie_key(i)]))
             .collect();
     }
     // Head: height above the shoulders (the arms' first nodes, at rest) over the body scale;
@@ -440,7 +453,7 @@ fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
     let head = plan
         .head
         .iter()
-        .map(|&i| (i, [(t.pos[i].z - shoulder_z) / body_scale, 0.0]))
+        .map(|&i| (i, [(t.pos[i].z - shoulder_z) / body_scale, 0.0, tie_key(i)]))
         .collect();
     let [left_leg, right_leg] = legs;
     let [left_arm, right_arm] = arms;
@@ -515,6 +528,8 @@ fn align(a: &Chain, b: &Chain, slack: f64, anchors: Anchors) -> Vec<(usize, usiz
     let forced_b = |j: usize| forced.iter().find(|f| f.1 == j).map(|f| f.0);
     const NONE: f64 = f64::NEG_INFINITY;
     const BONUS: f64 = 1e6;
+    const TIE_KEY: f64 = 1e-7;
+    const TIE_ORDER: f64 = 1e-12;
     let w = m + 1;
     let mut v = vec![NONE; (n + 1) * w];
     // back: 0 skip a, 1 skip b, 2 match.
@@ -535,7 +550,13 @@ fn align(a: &Chain, b: &Chain, slack: f64, anchors: Anchors) -> Vec<(usize, usiz
             if i > 0 && j > 0 {
                 let pinned = forced_a(i - 1) == Some(j - 1);
                 let free = forced_a(i - 1).is_none() && forced_b(j - 1).is_none();
-                let gain = slack - dist(i - 1, j - 1);
+                // Joints the features cannot tell apart tie exactly (positions are rounded,
+                // so a turned copy ties the same way): the nearer tie key wins, then the
+                // more distal pair (of a cluster of co-located axes, the last), by margins
+                // far below any real feature difference.
+                let gain =
+                    slack - dist(i - 1, j - 1) - TIE_KEY * (a[i - 1].1[2] - b[j - 1].1[2]).abs()
+                        + TIE_ORDER * (i + j) as f64;
                 let prev = v[(i - 1) * w + j - 1];
                 if (pinned || (free && gain > 0.0)) && prev > NONE {
                     let value = prev + gain + if pinned { BONUS } else { 0.0 };
@@ -621,7 +642,7 @@ pub fn match_arms(
         chain
             .iter()
             .zip(&arc)
-            .map(|(&i, a)| (i, [a / total, 0.0]))
+            .map(|(&i, a)| (i, [a / total, 0.0, 0.0]))
             .collect()
     };
     let ce = arm_chain(expert).map_err(|e| which("expert", e))?;
@@ -649,6 +670,8 @@ pub struct LimbMatch {
     pub expert: BodyPlan,
     /// The learner's chains.
     pub learner: BodyPlan,
+    /// Each side's body frame (how forward was found).
+    pub frames: [BodyFrame; 2],
 }
 
 /// Matches two humanoid graphs chain by chain.
@@ -658,7 +681,7 @@ pub fn match_limbs(
     cfg: &LimbConfig,
 ) -> Result<LimbMatch, NotAHumanoid> {
     let which = |side: &str, e: NotAHumanoid| NotAHumanoid(format!("{side}: {}", e.0));
-    let (te, tl) = (Tree::new(expert), Tree::new(learner));
+    let ((te, fre), (tl, frl)) = (Tree::in_body_frame(expert), Tree::in_body_frame(learner));
     let pe = plan_of(&te).map_err(|e| which("expert", e))?;
     let pl = plan_of(&tl).map_err(|e| which("learner", e))?;
     let (fe, fl) = (features(&te, &pe), features(&tl, &pl));
@@ -693,5 +716,6 @@ pub fn match_limbs(
         pairs,
         expert: pe,
         learner: pl,
+        frames: [fre, frl],
     })
 }

@@ -3,6 +3,7 @@
 use crate::affinity::Affinity;
 use crate::config::{CorrespondenceConfig, Method};
 use crate::divergence::Correspondence;
+use crate::error::{Error, Result};
 use crate::graph::EmbodimentGraph;
 use crate::limbs::{LimbMatch, match_arms, match_limbs};
 use crate::se3::PoseMetric;
@@ -62,8 +63,15 @@ impl Matcher {
         &self.config
     }
 
-    /// Solves X* between `expert` (graph 1) and `learner` (graph 2) and evaluates d_C.
-    pub fn solve(&mut self, expert: &EmbodimentGraph, learner: &EmbodimentGraph) -> MatchResult {
+    /// Solves X* between `expert` (graph 1) and `learner` (graph 2) and evaluates d_C; a graph
+    /// with fewer than two nodes or with parts no link joins is an error naming what it holds.
+    pub fn solve(
+        &mut self,
+        expert: &EmbodimentGraph,
+        learner: &EmbodimentGraph,
+    ) -> Result<MatchResult> {
+        placeable("expert", expert)?;
+        placeable("learner", learner)?;
         let mut notes = Vec::new();
         let (correspondence, objective, iterations, method) = match self.config.method {
             Method::Limbs => match match_limbs(expert, learner, &self.config.limbs) {
@@ -124,7 +132,7 @@ impl Matcher {
             notes,
         };
         result.evaluate(&self.config.distance, expert, learner);
-        result
+        Ok(result)
     }
 
     fn solve_qap(
@@ -143,6 +151,53 @@ impl Matcher {
     }
 }
 
+/// Whether a graph can be matched at all: two nodes or more, all joined into one tree.
+fn placeable(side: &'static str, g: &EmbodimentGraph) -> Result<()> {
+    let n = g.len();
+    let expected = "one connected tree of at least two nodes (joints joined by links)";
+    if n < 2 {
+        return Err(Error::Unmatchable {
+            side,
+            found: format!("{n} node{}", if n == 1 { " (its root alone)" } else { "s" }),
+            expected,
+        });
+    }
+    // Parts: union-find over the links.
+    let mut part: Vec<usize> = (0..n).collect();
+    fn find(part: &mut [usize], mut i: usize) -> usize {
+        while part[i] != i {
+            part[i] = part[part[i]];
+            i = part[i];
+        }
+        i
+    }
+    for &[i, j] in &g.topology.edges {
+        let (a, b) = (find(&mut part, i), find(&mut part, j));
+        part[a.max(b)] = a.min(b);
+    }
+    let mut sizes = std::collections::BTreeMap::new();
+    for i in 0..n {
+        *sizes.entry(find(&mut part, i)).or_insert(0usize) += 1;
+    }
+    if sizes.len() > 1 {
+        let apart: Vec<String> = sizes
+            .iter()
+            .skip(1)
+            .map(|(&r, k)| format!("{k} node(s) from {:?}", g.topology.names[r]))
+            .collect();
+        return Err(Error::Unmatchable {
+            side,
+            found: format!(
+                "{n} nodes in {} disconnected parts (no link joins {} to the root's part)",
+                sizes.len(),
+                apart.join(", ")
+            ),
+            expected,
+        });
+    }
+    Ok(())
+}
+
 /// Which nodes of each side the limbs method left unmatched, and why, by name.
 fn unmatched_notes(
     m: &LimbMatch,
@@ -150,6 +205,11 @@ fn unmatched_notes(
     learner: &EmbodimentGraph,
 ) -> Vec<String> {
     let mut notes = Vec::new();
+    for (side, frame) in ["expert", "learner"].iter().zip(&m.frames) {
+        if let Some(n) = frame.note() {
+            notes.push(format!("{side}: {n}"));
+        }
+    }
     for (side, plan, g, first) in [
         ("expert", &m.expert, expert, true),
         ("learner", &m.learner, learner, false),

@@ -26,10 +26,12 @@ fn pose(e: &Embodiment, q: &[f64]) -> Configuration {
 
 fn named(panda: &Embodiment, ur: &Embodiment, qp: &[f64], qu: &[f64]) -> Vec<(String, String)> {
     let mut m = Matcher::new(CorrespondenceConfig::default());
-    let r = m.solve(
-        &panda.graph(&pose(panda, qp)).unwrap(),
-        &ur.graph(&pose(ur, qu)).unwrap(),
-    );
+    let r = m
+        .solve(
+            &panda.graph(&pose(panda, qp)).unwrap(),
+            &ur.graph(&pose(ur, qu)).unwrap(),
+        )
+        .unwrap();
     let (a, b) = (&panda.topology().names, &ur.topology().names);
     r.correspondence
         .pairs

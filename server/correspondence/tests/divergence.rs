@@ -191,7 +191,7 @@ fn divergence_is_zero_for_the_same_embodiment_and_grows_when_the_learner_moves()
     let rest = h1.model().zero_configuration();
     let g = h1.graph(&rest).unwrap();
     let mut matcher = Matcher::new(CorrespondenceConfig::default());
-    let r = matcher.solve(&g, &g);
+    let r = matcher.solve(&g, &g).unwrap();
     assert_eq!(r.d_c, 0.0);
     assert_eq!(r.correspondence.pairs.len(), 20);
     let metric = matcher.config().distance;

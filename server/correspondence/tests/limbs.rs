@@ -33,7 +33,9 @@ fn named(
 }
 
 fn solve(e: &EmbodimentGraph, l: &EmbodimentGraph) -> Vec<(usize, usize)> {
-    let r = Matcher::new(CorrespondenceConfig::default()).solve(e, l);
+    let r = Matcher::new(CorrespondenceConfig::default())
+        .solve(e, l)
+        .unwrap();
     assert_eq!(r.method, Method::Limbs, "{:?}", r.notes);
     r.correspondence.pairs
 }
@@ -171,7 +173,9 @@ fn a_light_fixed_leaf_frame_is_no_node_and_a_heavy_one_is() {
 fn graphs_that_are_not_humanoids_fall_back_to_the_qap_and_say_why() {
     let mut rng = common::rng(1);
     let a = common::random_tree(&mut rng, 4);
-    let r = Matcher::new(CorrespondenceConfig::default()).solve(&a, &a);
+    let r = Matcher::new(CorrespondenceConfig::default())
+        .solve(&a, &a)
+        .unwrap();
     assert_eq!(r.method, Method::Qap);
     assert!(
         r.notes.iter().any(|n| n.contains("not matched by limbs")),
@@ -186,7 +190,7 @@ fn the_reported_objective_is_the_papers_under_the_same_k() {
     use kinecorr_correspondence::Affinity;
     let (human, h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
     let cfg = CorrespondenceConfig::default();
-    let r = Matcher::new(cfg.clone()).solve(&human, &h1);
+    let r = Matcher::new(cfg.clone()).solve(&human, &h1).unwrap();
     let mut cols = vec![usize::MAX; human.len()];
     for &(i, a) in &r.correspondence.pairs {
         cols[i] = a;
@@ -198,4 +202,95 @@ fn the_reported_objective_is_the_papers_under_the_same_k() {
         r.objective
     );
     assert!(r.objective > 0.0);
+}
+
+/// The graph turned by `yaw` about the vertical through the world origin, and shifted.
+fn turned(g: &EmbodimentGraph, yaw: f64, shift: [f64; 2]) -> EmbodimentGraph {
+    let turn = nalgebra::Isometry3::new(
+        nalgebra::Vector3::new(shift[0], shift[1], 0.0),
+        nalgebra::Vector3::z() * yaw,
+    );
+    let mut t = g.clone();
+    for p in &mut t.poses {
+        *p = turn * *p;
+    }
+    t
+}
+
+#[test]
+fn turning_either_description_about_the_vertical_does_not_change_the_correspondence() {
+    use rand::RngExt;
+    let (human, h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
+    let base = solve(&human, &h1);
+    let mut rng = common::rng(11);
+    // The person's toes say where forward is: any turn of the person gives the same X*.
+    for _ in 0..20 {
+        let yaw = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        let shift = [rng.random_range(-2.0..2.0), rng.random_range(-2.0..2.0)];
+        assert_eq!(
+            solve(&turned(&human, yaw, shift), &h1),
+            base,
+            "person turned {yaw:.3} rad"
+        );
+    }
+    // A person facing -x (a mocap subject at its first frame) and one at a right angle.
+    for yaw in [
+        std::f64::consts::PI,
+        std::f64::consts::FRAC_PI_2,
+        -std::f64::consts::FRAC_PI_2,
+    ] {
+        assert_eq!(
+            solve(&turned(&human, yaw, [0.0, 0.0]), &h1),
+            base,
+            "person turned {yaw:.3} rad"
+        );
+    }
+}
+
+#[test]
+fn a_robot_whose_graph_shows_no_front_follows_its_x_axis_and_says_so() {
+    use rand::RngExt;
+    // H1 stands with straight knees and ends at the ankles: its mirror legs give the lateral
+    // axis, nothing gives its front. The side of its +x is taken as front, and the notes say so.
+    let (human, h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
+    let r = Matcher::new(CorrespondenceConfig::default())
+        .solve(&human, &h1)
+        .unwrap();
+    assert!(
+        r.notes
+            .iter()
+            .any(|n| n.starts_with("learner: forward: mirror limbs give the lateral axis")),
+        "{:?}",
+        r.notes
+    );
+    assert!(
+        !r.notes.iter().any(|n| n.starts_with("expert: forward:")),
+        "{:?}",
+        r.notes
+    );
+    // Any turn of less than a quarter keeps its sides, with the person turned any way at once.
+    let base = solve(&human, &h1);
+    let mut rng = common::rng(12);
+    for _ in 0..20 {
+        let a = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        let b = rng.random_range(-1.5..1.5);
+        assert_eq!(
+            solve(&turned(&human, a, [1.0, 0.0]), &turned(&h1, b, [0.5, -1.0])),
+            base,
+            "person turned {a:.3}, H1 turned {b:.3} rad"
+        );
+    }
+    // A half turn swaps its sides: that is the convention deciding, and said.
+    let half = solve(&human, &turned(&h1, std::f64::consts::PI, [0.0, 0.0]));
+    assert_ne!(half, base);
+}
+
+#[test]
+fn the_same_skeleton_in_centimetres_and_in_metres_gives_the_same_correspondence() {
+    let (human, h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
+    let mut cm = human.clone();
+    for p in &mut cm.poses {
+        p.translation.vector *= 100.0;
+    }
+    assert_eq!(solve(&cm, &h1), solve(&human, &h1));
 }

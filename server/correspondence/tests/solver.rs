@@ -147,7 +147,7 @@ fn identical_graphs_match_by_identity_with_zero_divergence() {
     for seed in 0..20u64 {
         let mut rng = common::rng(1000 + seed);
         let g = common::random_tree(&mut rng, 20);
-        let r = matcher.solve(&g, &g);
+        let r = matcher.solve(&g, &g).unwrap();
         let identity: Vec<(usize, usize)> = (0..20).map(|i| (i, i)).collect();
         assert_eq!(r.correspondence.pairs, identity, "seed {seed}");
         assert_eq!(r.d_c, 0.0);
@@ -163,7 +163,7 @@ fn any_permutation_of_node_order_is_recovered() {
         let g = common::random_tree(&mut rng, n);
         let perm = common::permutation(&mut rng, n);
         let h = common::permuted(&mut rng, &g, &perm, 0.0);
-        let r = matcher.solve(&g, &h);
+        let r = matcher.solve(&g, &h).unwrap();
         let expected: Vec<(usize, usize)> = (0..n).map(|i| (i, perm[i])).collect();
         assert_eq!(r.correspondence.pairs, expected, "seed {seed}, n {n}");
         assert!(r.d_c.abs() < 1e-12);
@@ -177,7 +177,7 @@ fn moving_the_learner_makes_the_divergence_positive() {
     let g = common::random_tree(&mut rng, 15);
     let mut moved = g.clone();
     moved.poses[4].translation.vector.x += 0.05;
-    let r = matcher.solve(&g, &moved);
+    let r = matcher.solve(&g, &moved).unwrap();
     assert!(r.d_c > 0.04, "d_C = {}", r.d_c);
     assert!(r.distances.iter().all(|&d| d >= 0.0));
 }
@@ -190,8 +190,8 @@ fn both_orientations_give_the_same_correspondence() {
         let g = common::random_tree(&mut rng, 18);
         let perm = common::permutation(&mut rng, 18);
         let h = common::without_leaves(&common::permuted(&mut rng, &g, &perm, 0.01), 3);
-        let big_first = matcher.solve(&g, &h);
-        let small_first = matcher.solve(&h, &g);
+        let big_first = matcher.solve(&g, &h).unwrap();
+        let small_first = matcher.solve(&h, &g).unwrap();
         assert_eq!(big_first.correspondence.pairs.len(), 15);
         let mut flipped: Vec<(usize, usize)> = small_first
             .correspondence

@@ -291,7 +291,7 @@ impl Calibration {
         };
         let expert = me.expert_graph(&motion.rest)?;
         let learner = me.robot.graph(&me.robot_rest)?;
-        me.rest_match = Matcher::new(correspondence.clone()).solve(&expert, &learner);
+        me.rest_match = Matcher::new(correspondence.clone()).solve(&expert, &learner)?;
         // X* is fixed now; from here on the person stands where d_C is evaluated.
         me.offset = offset_for(cfg.align);
         let expert = me.expert_graph(&motion.rest)?;

@@ -165,7 +165,7 @@ impl ArmCalibration {
             },
         };
         let placed = me.expert_graph(&me.leader_home.q.clone())?;
-        me.rest_match = Matcher::new(correspondence.clone()).solve(&placed, &fg);
+        me.rest_match = Matcher::new(correspondence.clone()).solve(&placed, &fg)?;
         for &(i, a) in &me.rest_match.correspondence.pairs {
             me.alignment[i] = placed.poses[i].rotation.inverse() * fg.poses[a].rotation;
             if cfg.anchor_home {

@@ -1,7 +1,8 @@
 """Semantic benchmark of X*: every human skeleton against every humanoid, scored against the labels
 in labels/ (README.md: right pairs / max(pairs made, pairs that could be right)), at rest through
-`kinecorr match --json`, once as the files are and once name-blind (every joint and link renamed
-j0.., k0.. and the URDF's elements shuffled; BVH joints renamed). Prints a table; --json for one object.
+`kinecorr match --json`, once as the files are, once name-blind (every joint and link renamed
+j0.., k0.. and the URDF's elements shuffled; BVH joints renamed) and, for URDF people, turned about
+the vertical (a fixed joint above the root; the worst of three turns). Prints a table; --json for one object.
 
 Usage: score.py KINECORR_BIN DATA_DIR [--method limbs|qap] [--robots A,B] [--humans A,B] [--json]
 DATA_DIR holds deepmimic/ (scripts/fetch_motion.py) and robots/ (scripts/fetch_robots.py).
@@ -80,6 +81,27 @@ def blind_urdf(path, out, seed):
     robot.extend(kids)
     tree.write(out)
     return {new: old for (_, old), new in rename.items()}
+
+
+# Turns about the vertical applied to a URDF person (one fixed joint above its root): a person's
+# graph says where forward is (toes, knees), so X* must not change.
+TURNS = (1.5708, 3.14159, -2.0944)
+
+
+def turned_urdf(path, out, yaw):
+    """The description under a new massless root link, turned by `yaw` about the vertical."""
+    tree = ET.parse(path)
+    robot = tree.getroot()
+    child = {e.find("child").get("link") for e in robot if e.tag == "joint"}
+    root = next(e.get("name") for e in robot if e.tag == "link" and e.get("name") not in child)
+    base = ET.SubElement(robot, "link", name="turn_base")
+    joint = ET.SubElement(robot, "joint", name="turn", type="fixed")
+    ET.SubElement(joint, "parent", link="turn_base")
+    ET.SubElement(joint, "child", link=root)
+    ET.SubElement(joint, "origin", xyz="0 0 0", rpy=f"0 0 {yaw}")
+    del base
+    tree.write(out)
+    return {"turn_base": root}
 
 
 def blind_bvh(path, out):
@@ -171,7 +193,29 @@ def main():
                 pb = [(back_h.get(p["expert"], p["expert"]), back_r.get(p["learner"], p["learner"])) for p in mb["pairs"]]
                 sb = score(pb, la, lb)[0]
                 cal = score(calibrated(binary, data, hname, method, tmp), la, lb)[0] if rname == "h1" and hname in CALIBRATED else None
-                rows.append(dict(human=hname, robot=rname, score=s, right=right, made=made, could=could, blind=sb, calibrated=cal, held_out=rname == HELD_OUT))
+                turned = None
+                if hpath.suffix == ".urdf":
+                    # The worst over the turns: equal to `score` when turning changes nothing.
+                    turned = 1.0
+                    for yaw in TURNS:
+                        back_t = turned_urdf(hpath, tmp / "t.urdf", yaw)
+                        mt = match(binary, tmp / "t.urdf", rpath, extra, method)
+                        pt = [(back_t.get(p["expert"], p["expert"]), p["learner"]) for p in mt["pairs"]]
+                        turned = min(turned, score(pt, la, lb)[0])
+                rows.append(
+                    dict(
+                        human=hname,
+                        robot=rname,
+                        score=s,
+                        right=right,
+                        made=made,
+                        could=could,
+                        blind=sb,
+                        turned=turned,
+                        calibrated=cal,
+                        held_out=rname == HELD_OUT,
+                    )
+                )
     tuned = [r["score"] for r in rows if not r["held_out"]] or [float("nan")]
     held = [r["score"] for r in rows if r["held_out"]] or [float("nan")]
     reward = [r["score"] for r in rows if r["robot"] == "h1" and r["human"] in ("human24", "deepmimic")] or [float("nan")]
@@ -184,23 +228,25 @@ def main():
         reward_pairs_worst=min(reward),
         calibrated_worst=min([r["calibrated"] for r in rows if r["calibrated"] is not None] or [float("nan")]),
         name_blind_equal=all(abs(r["score"] - r["blind"]) < 1e-12 for r in rows),
+        turned_equal=all(abs(r["score"] - r["turned"]) < 1e-12 for r in rows if r["turned"] is not None),
     )
     if as_json:
         print(json.dumps(dict(rows=rows, summary=summary)))
         return
     print(f"method {method}: score = right / max(made, could)")
-    print(f"{'human':<10} {'robot':<10} {'score':>6} {'right':>5} {'made':>4} {'could':>5} {'blind':>6} {'calibrated':>10}")
+    print(f"{'human':<10} {'robot':<10} {'score':>6} {'right':>5} {'made':>4} {'could':>5} {'blind':>6} {'turned':>6} {'calibrated':>10}")
     for r in rows:
         tag = "  (held out)" if r["held_out"] else ""
         cal = f"{100 * r['calibrated']:>9.1f}%" if r["calibrated"] is not None else f"{'-':>10}"
+        turned = f"{100 * r['turned']:>5.1f}%" if r["turned"] is not None else f"{'-':>6}"
         print(
-            f"{r['human']:<10} {r['robot']:<10} {100 * r['score']:>5.1f}% {r['right']:>5} {r['made']:>4} {r['could']:>5} {100 * r['blind']:>5.1f}% {cal}{tag}"
+            f"{r['human']:<10} {r['robot']:<10} {100 * r['score']:>5.1f}% {r['right']:>5} {r['made']:>4} {r['could']:>5} {100 * r['blind']:>5.1f}% {turned} {cal}{tag}"
         )
     print(
         f"mean {100 * summary['mean']:.1f}%, worst {100 * summary['worst']:.1f}% (held out {HELD_OUT}: mean {100 * summary['held_out_mean']:.1f}%, "
         f"worst {100 * summary['held_out_worst']:.1f}%); reward pairs worst {100 * summary['reward_pairs_worst']:.1f}%; "
         f"after calibration to H1 worst {100 * summary['calibrated_worst']:.1f}%; "
-        f"name-blind identical: {summary['name_blind_equal']}"
+        f"name-blind identical: {summary['name_blind_equal']}; the person turned about the vertical (URDF people, {len(TURNS)} turns) identical: {summary['turned_equal']}"
     )
 
 

@@ -16,8 +16,10 @@ def match_json(run, *extra):
 
 def test_json_report_has_the_documented_shape(run):
     report = match_json(run)
-    assert set(report) == {"pairs", "unmatched_expert", "unmatched_learner", "method", "notes", "objective", "d_c"}
+    assert set(report) == {"pairs", "unmatched_expert", "unmatched_learner", "method", "notes", "confidence", "objective", "d_c"}
     assert report["method"] == "limbs"
+    # Every chain node of the smaller body found a close partner: no low-confidence warning.
+    assert 0.5 < report["confidence"] <= 1.0 and not any(n.startswith("low confidence") for n in report["notes"])
     # The Figure-1 pair body part to body part: no forced pairs, so the person's neck, head,
     # feet, wrists and hands (H1 has none) and H1's second and third hip and shoulder joints
     # stay unmatched; each node is in at most one pair, and every node is matched or listed.
@@ -42,6 +44,7 @@ def test_the_papers_qap_stays_available_and_matches_every_node_of_the_smaller_gr
     assert r.returncode == 0, r.stderr
     report = json.loads(r.stdout)
     assert report["method"] == "qap" and len(report["pairs"]) == 20 and report["unmatched_learner"] == []
+    assert report["confidence"] is None
 
 
 def test_knees_and_ankles_match_their_own_side(run):

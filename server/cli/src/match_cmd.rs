@@ -47,6 +47,7 @@ struct Report<'a> {
     unmatched_learner: Vec<String>,
     method: Method,
     notes: &'a [String],
+    confidence: Option<f64>,
     objective: f64,
     d_c: f64,
 }
@@ -95,6 +96,7 @@ pub fn run(args: &MatchArgs) -> Result<()> {
             unmatched_learner: unmatched(ln, &matched_l),
             method: result.method,
             notes: &result.notes,
+            confidence: result.confidence,
             objective: result.objective,
             d_c: result.d_c,
         };
@@ -146,6 +148,11 @@ pub fn run(args: &MatchArgs) -> Result<()> {
     );
     for note in &result.notes {
         println!("  {note}");
+    }
+    if let Some(c) = result.confidence {
+        println!(
+            "confidence: {c:.2} (the smaller body's chain nodes: summed margins within the slack over their number)"
+        );
     }
     println!("\nobjective vec(X)^T K vec(X): {:.6}", result.objective);
     println!("d_C = tr(X* D^T): {:.6} m", result.d_c);

@@ -507,7 +507,8 @@ enum Anchors {
 /// Order-preserving alignment of two chains with slack: maximises the sum of (slack - feature
 /// distance) over matched pairs, and only pairs closer than the slack may match, so a node
 /// with no counterpart stays unmatched. The anchors force first-to-first and last-to-last.
-fn align(a: &Chain, b: &Chain, slack: f64, anchors: Anchors) -> Vec<(usize, usize)> {
+/// Each pair comes with its margin, 1 - distance / slack clamped to [0, 1].
+fn align(a: &Chain, b: &Chain, slack: f64, anchors: Anchors) -> Vec<(usize, usize, f64)> {
     let (n, m) = (a.len(), b.len());
     if n == 0 || m == 0 {
         return Vec::new();
@@ -576,7 +577,8 @@ fn align(a: &Chain, b: &Chain, slack: f64, anchors: Anchors) -> Vec<(usize, usiz
             0 => i -= 1,
             1 => j -= 1,
             _ => {
-                pairs.push((a[i - 1].0, b[j - 1].0));
+                let margin = (1.0 - dist(i - 1, j - 1) / slack).clamp(0.0, 1.0);
+                pairs.push((a[i - 1].0, b[j - 1].0, margin));
                 i -= 1;
                 j -= 1;
             }
@@ -630,7 +632,7 @@ pub fn match_arms(
     expert: &EmbodimentGraph,
     learner: &EmbodimentGraph,
     cfg: &LimbConfig,
-) -> Result<Vec<(usize, usize)>, NotAHumanoid> {
+) -> Result<(Vec<(usize, usize)>, f64), NotAHumanoid> {
     let which = |side: &str, e: NotAHumanoid| NotAHumanoid(format!("{side}: {}", e.0));
     let features = |g: &EmbodimentGraph, chain: &[usize]| -> Chain {
         let mut arc = vec![0.0];
@@ -650,14 +652,25 @@ pub fn match_arms(
     if ce.len() < 2 || cl.len() < 2 {
         return Err(NotAHumanoid("an arm needs a base and a tool".into()));
     }
-    let mut pairs = align(
+    let aligned = align(
         &features(expert, &ce),
         &features(learner, &cl),
         cfg.arm_chain_slack,
         Anchors::Ends,
     );
+    Ok(pairs_and_confidence(aligned, ce.len().min(cl.len())))
+}
+
+/// Sorted pairs, and the confidence: the summed margins over the chain nodes of the side with
+/// fewer (1 when every node of the smaller body found a partner at feature distance 0).
+fn pairs_and_confidence(
+    aligned: Vec<(usize, usize, f64)>,
+    smaller: usize,
+) -> (Vec<(usize, usize)>, f64) {
+    let confidence = aligned.iter().map(|p| p.2).sum::<f64>() / smaller.max(1) as f64;
+    let mut pairs: Vec<(usize, usize)> = aligned.into_iter().map(|p| (p.0, p.1)).collect();
     pairs.sort_unstable();
-    Ok(pairs)
+    (pairs, confidence.min(1.0))
 }
 
 /// What the body-plan matcher found: pairs (expert node, learner node) sorted by expert node,
@@ -672,6 +685,9 @@ pub struct LimbMatch {
     pub learner: BodyPlan,
     /// Each side's body frame (how forward was found).
     pub frames: [BodyFrame; 2],
+    /// How well the smaller body's chain nodes found partners, in [0, 1]: their summed
+    /// alignment margins (1 - feature distance / slack) over their number.
+    pub confidence: f64,
 }
 
 /// Matches two humanoid graphs chain by chain.
@@ -707,15 +723,18 @@ pub fn match_limbs(
         }
         anchors = Anchors::Last;
     }
-    let mut pairs = align(&spine_e, &spine_l, cfg.spine_slack, anchors);
+    let mut aligned = align(&spine_e, &spine_l, cfg.spine_slack, anchors);
     for (k, slack) in slacks.iter().enumerate().skip(1) {
-        pairs.extend(align(&fe[k], &fl[k], *slack, Anchors::None));
+        aligned.extend(align(&fe[k], &fl[k], *slack, Anchors::None));
     }
-    pairs.sort_unstable();
+    let on_chains = |p: &BodyPlan, n: usize| n - p.off_chain(n).len();
+    let smaller = on_chains(&pe, expert.len()).min(on_chains(&pl, learner.len()));
+    let (pairs, confidence) = pairs_and_confidence(aligned, smaller);
     Ok(LimbMatch {
         pairs,
         expert: pe,
         learner: pl,
         frames: [fre, frl],
+        confidence,
     })
 }

@@ -26,7 +26,15 @@ pub struct MatchResult {
     pub method: Method,
     /// Why nodes stayed unmatched, or why the method fell back; for people, not for code.
     pub notes: Vec<String>,
+    /// How sure the `limbs` method is, in [0, 1]: the smaller body's chain nodes' summed
+    /// alignment margins over their number (1: every one has a partner at feature distance 0;
+    /// below `LOW_CONFIDENCE` the notes warn). `None` for the QAP, which has no slack to
+    /// measure against.
+    pub confidence: Option<f64>,
 }
+
+/// Below this confidence the notes say the two bodies have too little in common to trust X*.
+pub const LOW_CONFIDENCE: f64 = 0.5;
 
 impl MatchResult {
     /// Sets `distances` and `d_c` for X* between `expert` and `learner` (the graphs it was
@@ -73,6 +81,7 @@ impl Matcher {
         placeable("expert", expert)?;
         placeable("learner", learner)?;
         let mut notes = Vec::new();
+        let mut confidence = None;
         let (correspondence, objective, iterations, method) = match self.config.method {
             Method::Limbs => match match_limbs(expert, learner, &self.config.limbs) {
                 Ok(m) => {
@@ -84,6 +93,7 @@ impl Matcher {
                         &m.pairs,
                     );
                     notes.extend(unmatched_notes(&m, expert, learner));
+                    confidence = Some(m.confidence);
                     let correspondence = Correspondence {
                         pairs: m.pairs,
                         n_expert: expert.len(),
@@ -92,7 +102,8 @@ impl Matcher {
                     (correspondence, objective, 0, Method::Limbs)
                 }
                 Err(e) => match match_arms(expert, learner, &self.config.limbs) {
-                    Ok(pairs) => {
+                    Ok((pairs, c)) => {
+                        confidence = Some(c);
                         let objective = Affinity::objective_of_pairs(
                             expert,
                             learner,
@@ -122,6 +133,11 @@ impl Matcher {
             },
             Method::Qap => self.solve_qap(expert, learner),
         };
+        if let Some(c) = confidence.filter(|&c| c < LOW_CONFIDENCE) {
+            notes.push(format!(
+                "low confidence {c:.2} (below {LOW_CONFIDENCE}): the two bodies have little in common chain by chain; check the pairs and the unmatched nodes before using X*"
+            ));
+        }
         let mut result = MatchResult {
             correspondence,
             distances: Vec::new(),
@@ -130,6 +146,7 @@ impl Matcher {
             iterations,
             method,
             notes,
+            confidence,
         };
         result.evaluate(&self.config.distance, expert, learner);
         Ok(result)

@@ -285,6 +285,7 @@ impl Calibration {
                 iterations: 0,
                 method: Default::default(),
                 notes: vec![],
+                confidence: None,
             },
             config: correspondence.clone(),
             notes,

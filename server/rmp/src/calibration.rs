@@ -162,6 +162,7 @@ impl ArmCalibration {
                 iterations: 0,
                 method: Default::default(),
                 notes: vec![],
+                confidence: None,
             },
         };
         let placed = me.expert_graph(&me.leader_home.q.clone())?;

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every test: formatting and lints (cargo fmt --check, clippy -D warnings; ruff format
 # --check, ruff check), the Rust workspace, then the Python suite against the built binary.
-# Everything Rust is built once, in the release profile the demo's binary uses too; the Python
+# Everything Rust is built once, in the release profile the demo's binary uses too (clippy checks
+# in it as well, so build scripts and proc macros are shared with the build); the Python
 # environment and the data download in the background meanwhile (network, not CPU). Each phase
 # prints its wall time to stderr (docs/setup.md has the breakdown from nothing).
 source "$(dirname "${BASH_SOURCE[0]}")/env.sh"
@@ -10,7 +11,7 @@ logs="$(mktemp -d)"
 kinecorr_background venv "$logs" kinecorr_venv venv-test tests/requirements.txt
 kinecorr_background data "$logs" kinecorr_fetch_data
 kinecorr_phase "cargo fmt --check" cargo fmt --all --check
-kinecorr_phase "cargo clippy" cargo clippy --workspace --all-targets --locked -q -- -D warnings
+kinecorr_phase "cargo clippy (release)" cargo clippy --release --workspace --all-targets --locked -q -- -D warnings
 kinecorr_wait data "$logs"
 export KINECORR_MOTION_DIR="$KINECORR_CACHE/data/deepmimic"
 kinecorr_phase "cargo test (release)" cargo test --workspace --release --locked -q

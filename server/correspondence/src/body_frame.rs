@@ -2,8 +2,9 @@
 //! convention beyond up (gravity, +z as the loaders produce it).
 //!
 //! Left-right: a bilateral body has mirror limbs, two sibling subtrees of the same shape and
-//! length at the same height; the line through each pair's centroids is the body's lateral
-//! axis, and forward is normal to it in the horizontal plane. Which way is forward: the graph's
+//! length at the same height; the line through each pair (its first nodes that stand apart:
+//! hips, shoulders) is the body's lateral axis, and forward is normal to it in the horizontal
+//! plane. Which way is forward: the graph's
 //! own cues, summed along that normal: toes ahead of the ankle (the end of a hanging limb past
 //! its last long bone), knees ahead of the hip-ankle line (knees bend back), a head ahead of the
 //! neck. With no mirror pair, or cues too weak to tell, the description's own x axis is taken
@@ -87,9 +88,8 @@ pub fn estimate(children: &[Vec<usize>], pos: &[Vector3<f64>]) -> BodyFrame {
         let s = subtree(children, i);
         s.iter().map(|&x| pos[x]).sum::<Vector3<f64>>() / s.len() as f64
     };
-    // Mirror pairs: the lateral axis is the length-weighted mean of their (sign-aligned)
-    // horizontal centroid differences, taken as a line (outer products), so no pair's order
-    // matters.
+    // Mirror pairs: the lateral axis is the length-weighted mean of their horizontal
+    // differences, taken as a line (outer products), so no pair's order or sign matters.
     let mut scatter = nalgebra::Matrix2::<f64>::zeros();
     let mut pairs = Vec::new();
     for (b, cs) in children.iter().enumerate() {

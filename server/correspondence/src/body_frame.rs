@@ -12,6 +12,8 @@
 
 use nalgebra::{Rotation3, Vector3};
 
+use crate::tree::Tree;
+
 /// How the forward direction was decided.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Forward {
@@ -68,24 +70,14 @@ const LIMB_CUE_MIN: f64 = 0.06;
 const MIRROR_TOLERANCE: f64 = 0.15;
 const EPS: f64 = 1e-9;
 
-/// Estimates the body frame of a tree rooted at node 0 (children lists, rest positions).
-pub fn estimate(children: &[Vec<usize>], pos: &[Vector3<f64>]) -> BodyFrame {
+/// Estimates the body frame of a graph's tree at rest.
+pub(crate) fn estimate(t: &Tree) -> BodyFrame {
+    let (children, pos) = (&t.children, &t.pos);
     let n = pos.len();
     let shape = shapes(children);
-    let mut parent = vec![None; n];
-    for (i, cs) in children.iter().enumerate() {
-        for &c in cs {
-            parent[c] = Some(i);
-        }
-    }
-    let length = |i: usize| {
-        subtree(children, i)
-            .iter()
-            .map(|&x| edge(pos, &parent, x))
-            .sum::<f64>()
-    };
+    let length = |i: usize| t.subtree(i).iter().map(|&x| edge(t, x)).sum::<f64>();
     let centroid = |i: usize| {
-        let s = subtree(children, i);
+        let s = t.subtree(i);
         s.iter().map(|&x| pos[x]).sum::<Vector3<f64>>() / s.len() as f64
     };
     // Mirror pairs: the lateral axis is the length-weighted mean of their horizontal
@@ -98,10 +90,7 @@ pub fn estimate(children: &[Vec<usize>], pos: &[Vector3<f64>]) -> BodyFrame {
                 if shape[c1] != shape[c2] {
                     continue;
                 }
-                let (l1, l2) = (
-                    length(c1) + edge(pos, &parent, c1),
-                    length(c2) + edge(pos, &parent, c2),
-                );
+                let (l1, l2) = (length(c1) + edge(t, c1), length(c2) + edge(t, c2));
                 let l = l1.max(l2);
                 if l < EPS || (l1 - l2).abs() > MIRROR_TOLERANCE * l {
                     continue;
@@ -153,24 +142,18 @@ pub fn estimate(children: &[Vec<usize>], pos: &[Vector3<f64>]) -> BodyFrame {
         }
         d.iter().copied().max().unwrap_or(0).max(1)
     };
-    let mean_edge = (1..n).map(|i| edge(pos, &parent, i)).sum::<f64>() / (n.max(2) - 1) as f64;
+    let mean_edge = (1..n).map(|i| edge(t, i)).sum::<f64>() / (n.max(2) - 1) as f64;
     let size = (mean_edge * depth as f64).max(EPS);
     // Legs: the mirror pairs that reach the lowest point (arms hanging at rest bend their
     // elbows either way, so only what stands on the ground is read).
-    let lowest = |i: usize| {
-        subtree(children, i)
-            .iter()
-            .map(|&x| pos[x].z)
-            .fold(f64::INFINITY, f64::min)
-    };
     let floor = pos.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
     let cue: f64 = pairs
         .iter()
-        .filter(|&&(_, c1, c2)| lowest(c1).min(lowest(c2)) <= floor + 0.05 * size)
+        .filter(|&&(_, c1, c2)| lowest(t, c1).min(lowest(t, c2)) <= floor + 0.05 * size)
         .flat_map(|&(_, c1, c2)| [c1, c2])
-        .map(|c| limb_cue(children, pos, c, &forward))
+        .map(|c| limb_cue(t, c, &forward))
         .sum::<f64>()
-        + head_cue(children, pos, &parent, &pairs, &forward);
+        + head_cue(t, &pairs, &forward);
     let kind = if cue.abs() >= CUE_MIN * size {
         if cue < 0.0 {
             forward = -forward;
@@ -198,23 +181,13 @@ pub fn estimate(children: &[Vec<usize>], pos: &[Vector3<f64>]) -> BodyFrame {
 /// The forward cue of one mirror limb that hangs down (a leg): its end past the last long
 /// drop (toes ahead of the ankle), and its middle ahead of the line from its top to that
 /// ankle (a bent knee). Zero for limbs that do not hang.
-fn limb_cue(
-    children: &[Vec<usize>],
-    pos: &[Vector3<f64>],
-    top: usize,
-    forward: &Vector3<f64>,
-) -> f64 {
+fn limb_cue(t: &Tree, top: usize, forward: &Vector3<f64>) -> f64 {
+    let pos = &t.pos;
     // The limb's main chain: from its top, always into the child whose subtree reaches lowest.
-    let lowest = |i: usize| {
-        subtree(children, i)
-            .iter()
-            .map(|&x| pos[x].z)
-            .fold(f64::INFINITY, f64::min)
-    };
     let mut chain = vec![top];
-    while let Some(&next) = children[*chain.last().unwrap()]
+    while let Some(&next) = t.children[*chain.last().unwrap()]
         .iter()
-        .min_by(|&&a, &&b| lowest(a).total_cmp(&lowest(b)))
+        .min_by(|&&a, &&b| lowest(t, a).total_cmp(&lowest(t, b)))
     {
         chain.push(next);
     }
@@ -233,7 +206,8 @@ fn limb_cue(
     };
     let at = |i: usize| pos[i].dot(forward);
     // Everything past the ankle (toes, heel, contact points), by mean.
-    let past: Vec<usize> = subtree(children, ankle)
+    let past: Vec<usize> = t
+        .subtree(ankle)
         .into_iter()
         .filter(|&x| x != ankle)
         .collect();
@@ -270,24 +244,19 @@ fn limb_cue(
 /// The forward cue of a head: the highest leaf of a subtree that is in no mirror pair and
 /// rises above the node it hangs from (a face or head ahead of the neck), measured from the
 /// node where it starts rising.
-fn head_cue(
-    children: &[Vec<usize>],
-    pos: &[Vector3<f64>],
-    parent: &[Option<usize>],
-    pairs: &[(usize, usize, usize)],
-    forward: &Vector3<f64>,
-) -> f64 {
+fn head_cue(t: &Tree, pairs: &[(usize, usize, usize)], forward: &Vector3<f64>) -> f64 {
+    let (children, pos) = (&t.children, &t.pos);
     let mut cue = 0.0;
-    for &(b, c1, c2) in pairs {
+    for &(b, _, _) in pairs {
         for &c in &children[b] {
-            if c == c1 || c == c2 || pairs.iter().any(|p| p.0 == b && (p.1 == c || p.2 == c)) {
+            if pairs.iter().any(|p| p.0 == b && (p.1 == c || p.2 == c)) {
                 continue;
             }
-            let s = subtree(children, c);
+            let s = t.subtree(c);
             let Some(&tip) = s.iter().max_by(|&&x, &&y| pos[x].z.total_cmp(&pos[y].z)) else {
                 continue;
             };
-            if pos[tip].z > pos[b].z + EPS && children[tip].is_empty() && parent[tip].is_some() {
+            if pos[tip].z > pos[b].z + EPS && children[tip].is_empty() && t.parent[tip].is_some() {
                 cue += (pos[tip] - pos[c]).dot(forward);
             }
         }
@@ -295,18 +264,17 @@ fn head_cue(
     cue
 }
 
-fn edge(pos: &[Vector3<f64>], parent: &[Option<usize>], i: usize) -> f64 {
-    parent[i].map_or(0.0, |p| (pos[i] - pos[p]).norm())
+/// The length of the link from a node to its parent (0 at the root).
+fn edge(t: &Tree, i: usize) -> f64 {
+    t.parent[i].map_or(0.0, |p| (t.pos[i] - t.pos[p]).norm())
 }
 
-fn subtree(children: &[Vec<usize>], i: usize) -> Vec<usize> {
-    let mut out = Vec::new();
-    let mut stack = vec![i];
-    while let Some(x) = stack.pop() {
-        out.push(x);
-        stack.extend(&children[x]);
-    }
-    out
+/// The lowest height in a node's subtree.
+fn lowest(t: &Tree, i: usize) -> f64 {
+    t.subtree(i)
+        .iter()
+        .map(|&x| t.pos[x].z)
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// A canonical id of each rooted subtree's shape (AHU): equal ids, isomorphic subtrees.

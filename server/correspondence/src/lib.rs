@@ -34,6 +34,7 @@ pub mod matching;
 pub mod se3;
 pub mod solver;
 pub mod synthetic;
+mod tree;
 
 pub use affinity::{Affinity, AffinityConfig};
 pub use config::{CorrespondenceConfig, Method};

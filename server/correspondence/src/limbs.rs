@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::body_frame::{self, BodyFrame};
 use crate::graph::EmbodimentGraph;
+use crate::tree::Tree;
 
 /// Slack and canonical-pose settings of the body-plan matcher.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -103,117 +104,12 @@ impl BodyPlan {
     }
 }
 
-/// The tree of a graph rooted at node 0, with rest positions.
-struct Tree {
-    parent: Vec<Option<usize>>,
-    children: Vec<Vec<usize>>,
-    pos: Vec<Vector3<f64>>,
-}
-
-impl Tree {
-    fn new(g: &EmbodimentGraph) -> Self {
-        let n = g.len();
-        let mut adj = vec![Vec::new(); n];
-        for &[i, j] in &g.topology.edges {
-            adj[i].push(j);
-            adj[j].push(i);
-        }
-        let mut parent = vec![None; n];
-        let mut children = vec![Vec::new(); n];
-        let mut seen = vec![false; n];
-        let mut stack = vec![0];
-        seen[0] = true;
-        while let Some(i) = stack.pop() {
-            for &j in &adj[i] {
-                if !seen[j] {
-                    seen[j] = true;
-                    parent[j] = Some(i);
-                    children[i].push(j);
-                    stack.push(j);
-                }
-            }
-        }
-        let pos = g.poses.iter().map(|p| p.translation.vector).collect();
-        Self {
-            parent,
-            children,
-            pos,
-        }
-    }
-
-    /// The tree with its positions in the body's own frame (x forward, y left, z up).
-    fn in_body_frame(g: &EmbodimentGraph) -> (Self, BodyFrame) {
-        let mut t = Self::new(g);
-        let frame = body_frame::estimate(&t.children, &t.pos);
-        t.pos = frame.to_body(&t.pos, t.pos[0]);
-        (t, frame)
-    }
-
-    fn to_root(&self, mut i: usize) -> Vec<usize> {
-        let mut out = vec![i];
-        while let Some(p) = self.parent[i] {
-            out.push(p);
-            i = p;
-        }
-        out
-    }
-
-    fn lca(&self, a: usize, b: usize) -> usize {
-        let up = self.to_root(a);
-        *self
-            .to_root(b)
-            .iter()
-            .find(|x| up.contains(x))
-            .expect("one tree")
-    }
-
-    /// Nodes from `a` to `b` along the tree, both included.
-    fn path(&self, a: usize, b: usize) -> Vec<usize> {
-        let c = self.lca(a, b);
-        let mut up = self.to_root(a);
-        up.truncate(up.iter().position(|&x| x == c).unwrap() + 1);
-        let mut down = self.to_root(b);
-        down.truncate(down.iter().position(|&x| x == c).unwrap());
-        down.reverse();
-        up.extend(down);
-        up
-    }
-
-    fn subtree(&self, i: usize) -> Vec<usize> {
-        let mut out = Vec::new();
-        let mut stack = vec![i];
-        while let Some(x) = stack.pop() {
-            out.push(x);
-            stack.extend(&self.children[x]);
-        }
-        out
-    }
-
-    /// Path length along the edges from `a` to every node.
-    fn geodesic(&self, a: usize) -> Vec<f64> {
-        let n = self.pos.len();
-        let mut d = vec![f64::NAN; n];
-        d[a] = 0.0;
-        let mut stack = vec![a];
-        while let Some(x) = stack.pop() {
-            let next = self.children[x].iter().copied().chain(self.parent[x]);
-            for y in next {
-                if d[y].is_nan() {
-                    d[y] = d[x] + (self.pos[y] - self.pos[x]).norm();
-                    stack.push(y);
-                }
-            }
-        }
-        d
-    }
-
-    /// A total order by geometry alone (z, then y, then x, to the micrometre), for tie-breaks
-    /// that do not depend on node order.
-    fn geometric_key(&self, i: usize) -> [i64; 3] {
-        let p = self.pos[i];
-        let r = |v: f64| (v * 1e6).round() as i64;
-        [r(p.z), r(p.y), r(p.x)]
-    }
+/// A graph's tree with its positions in the body's own frame (x forward, y left, z up).
+fn in_body_frame(g: &EmbodimentGraph) -> (Tree, BodyFrame) {
+    let mut t = Tree::new(g);
+    let frame = body_frame::estimate(&t);
+    t.pos = frame.to_body(&t.pos, t.pos[0]);
+    (t, frame)
 }
 
 /// Side signs: index 0 is left (+y), 1 is right.
@@ -221,7 +117,7 @@ const SIDES: [f64; 2] = [1.0, -1.0];
 
 /// Cuts a humanoid graph into its chains, or says why it is not one.
 pub fn body_plan(g: &EmbodimentGraph) -> Result<BodyPlan, NotAHumanoid> {
-    plan_of(&Tree::in_body_frame(g).0)
+    plan_of(&in_body_frame(g).0)
 }
 
 fn plan_of(t: &Tree) -> Result<BodyPlan, NotAHumanoid> {
@@ -697,7 +593,7 @@ pub fn match_limbs(
     cfg: &LimbConfig,
 ) -> Result<LimbMatch, NotAHumanoid> {
     let which = |side: &str, e: NotAHumanoid| NotAHumanoid(format!("{side}: {}", e.0));
-    let ((te, fre), (tl, frl)) = (Tree::in_body_frame(expert), Tree::in_body_frame(learner));
+    let ((te, fre), (tl, frl)) = (in_body_frame(expert), in_body_frame(learner));
     let pe = plan_of(&te).map_err(|e| which("expert", e))?;
     let pl = plan_of(&tl).map_err(|e| which("learner", e))?;
     let (fe, fl) = (features(&te, &pe), features(&tl, &pl));

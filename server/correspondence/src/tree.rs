@@ -1,0 +1,111 @@
+//! A graph as a tree rooted at its node 0, with rest positions: the walks the matchers and the
+//! body frame share (paths, subtrees, geodesics, a geometric order for tie-breaks).
+
+use nalgebra::Vector3;
+
+use crate::graph::EmbodimentGraph;
+
+/// The tree of a graph rooted at node 0, with rest positions.
+pub(crate) struct Tree {
+    pub(crate) parent: Vec<Option<usize>>,
+    pub(crate) children: Vec<Vec<usize>>,
+    pub(crate) pos: Vec<Vector3<f64>>,
+}
+
+impl Tree {
+    pub(crate) fn new(g: &EmbodimentGraph) -> Self {
+        let n = g.len();
+        let mut adj = vec![Vec::new(); n];
+        for &[i, j] in &g.topology.edges {
+            adj[i].push(j);
+            adj[j].push(i);
+        }
+        let mut parent = vec![None; n];
+        let mut children = vec![Vec::new(); n];
+        let mut seen = vec![false; n];
+        let mut stack = vec![0];
+        seen[0] = true;
+        while let Some(i) = stack.pop() {
+            for &j in &adj[i] {
+                if !seen[j] {
+                    seen[j] = true;
+                    parent[j] = Some(i);
+                    children[i].push(j);
+                    stack.push(j);
+                }
+            }
+        }
+        let pos = g.poses.iter().map(|p| p.translation.vector).collect();
+        Self {
+            parent,
+            children,
+            pos,
+        }
+    }
+
+    pub(crate) fn to_root(&self, mut i: usize) -> Vec<usize> {
+        let mut out = vec![i];
+        while let Some(p) = self.parent[i] {
+            out.push(p);
+            i = p;
+        }
+        out
+    }
+
+    pub(crate) fn lca(&self, a: usize, b: usize) -> usize {
+        let up = self.to_root(a);
+        *self
+            .to_root(b)
+            .iter()
+            .find(|x| up.contains(x))
+            .expect("one tree")
+    }
+
+    /// Nodes from `a` to `b` along the tree, both included.
+    pub(crate) fn path(&self, a: usize, b: usize) -> Vec<usize> {
+        let c = self.lca(a, b);
+        let mut up = self.to_root(a);
+        up.truncate(up.iter().position(|&x| x == c).unwrap() + 1);
+        let mut down = self.to_root(b);
+        down.truncate(down.iter().position(|&x| x == c).unwrap());
+        down.reverse();
+        up.extend(down);
+        up
+    }
+
+    pub(crate) fn subtree(&self, i: usize) -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut stack = vec![i];
+        while let Some(x) = stack.pop() {
+            out.push(x);
+            stack.extend(&self.children[x]);
+        }
+        out
+    }
+
+    /// Path length along the edges from `a` to every node.
+    pub(crate) fn geodesic(&self, a: usize) -> Vec<f64> {
+        let n = self.pos.len();
+        let mut d = vec![f64::NAN; n];
+        d[a] = 0.0;
+        let mut stack = vec![a];
+        while let Some(x) = stack.pop() {
+            let next = self.children[x].iter().copied().chain(self.parent[x]);
+            for y in next {
+                if d[y].is_nan() {
+                    d[y] = d[x] + (self.pos[y] - self.pos[x]).norm();
+                    stack.push(y);
+                }
+            }
+        }
+        d
+    }
+
+    /// A total order by geometry alone (z, then y, then x, to the micrometre), for tie-breaks
+    /// that do not depend on node order.
+    pub(crate) fn geometric_key(&self, i: usize) -> [i64; 3] {
+        let p = self.pos[i];
+        let r = |v: f64| (v * 1e6).round() as i64;
+        [r(p.z), r(p.y), r(p.x)]
+    }
+}

@@ -21,5 +21,5 @@ venv="$(cat "$logs/venv.out")"
 kinecorr_phase "ruff" "$venv/bin/ruff" format --check --quiet .
 "$venv/bin/ruff" check --quiet .
 KINECORR_BIN="$CARGO_TARGET_DIR/release/kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py:$KINECORR_ROOT/training" \
-    kinecorr_phase "pytest" "$venv/bin/python" -m pytest -q --durations=25 tests
+    kinecorr_phase "pytest" "$venv/bin/python" -m pytest -q -n 2 --durations=25 tests
 kinecorr_phase_total

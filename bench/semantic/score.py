@@ -22,7 +22,6 @@ from collections import Counter
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
-HELD_OUT = "gr1t2"  # reported apart (see README.md: what was and was not tuned on)
 
 
 def humans(data):
@@ -39,6 +38,42 @@ def robots(data):
     for name in ("jvrc1", "g1_29dof", "t1_29dof", "gr1t2"):
         out[name] = data / "robots" / f"{name}.urdf"
     return out
+
+
+def described(data, names):
+    return {n: data / "robots" / f"{n}.urdf" for n in names}
+
+
+def all_pairs(d):
+    names = list(d)
+    return [(a, b) for k, a in enumerate(names) for b in names[k + 1 :]]
+
+
+# The morphology classes (README.md): pairs (expert, learner), which are held out (named before
+# any tuning, never tuned on) and whether the class is scored or only reported.
+QUADRUPEDS = ("a1", "go1", "go2", "laikago", "anymal", "solo12", "hyq", "b1")
+ARMS = ("panda", "ur3", "ur5", "ur10", "kinova", "xarm7", "z1", "so100")
+HELD = {"people": {"gr1t2"}, "humanoids": {"gr1t2"}, "quadrupeds": {"hyq", "b1"}, "arms": {"xarm7", "so100"}, "upper_body": {"tiago_dual"}}
+
+
+def classes(data, only):
+    hum, rob = humans(data), robots(data)
+    people = [(h, r) for h in hum for r in rob]
+    out = [
+        ("people", people, {**hum, **rob}, True),
+        ("humanoids", all_pairs(rob), rob, True),
+        ("quadrupeds", all_pairs(described(data, QUADRUPEDS)), described(data, QUADRUPEDS), True),
+        ("arms", all_pairs(described(data, ARMS)), described(data, ARMS), True),
+        ("hands", [("allegro_left", "allegro_right")], described(data, ("allegro_left", "allegro_right")), True),
+        (
+            "upper_body",
+            [(h, r) for h in ("human24", "deepmimic") for r in ("baxter", "tiago_dual")],
+            {**hum, **described(data, ("baxter", "tiago_dual"))},
+            True,
+        ),
+        ("person_quadruped", [("human24", q) for q in ("a1", "anymal")], {**hum, **described(data, ("a1", "anymal"))}, False),
+    ]
+    return [c for c in out if only is None or c[0] in only]
 
 
 def labels(name):
@@ -162,91 +197,123 @@ def match(binary, expert, learner, extra, method):
     return json.loads(r.stdout)
 
 
+def entry(d):
+    return d if isinstance(d, tuple) else (d, [])
+
+
+def blinded(path, tmp, tag, seed):
+    """A renamed (and shuffled) copy and the map back; the DeepMimic loader reads joints by
+    their names, so it stays as it is."""
+    if path.suffix == ".urdf":
+        return tmp / f"{tag}.urdf", blind_urdf(path, tmp / f"{tag}.urdf", seed=seed)
+    if path.suffix == ".bvh":
+        return tmp / f"{tag}.bvh", blind_bvh(path, tmp / f"{tag}.bvh")
+    return path, {}
+
+
+def row(binary, data, cls, hname, hd, rname, rd, method, tmp, seed):
+    (hpath, hextra), (rpath, rextra) = entry(hd), entry(rd)
+    extra = hextra or rextra
+    la, lb = labels(hname), labels(rname)
+    m = match(binary, hpath, rpath, extra, method)
+    s, right, made, could = score([(p["expert"], p["learner"]) for p in m["pairs"]], la, lb)
+    # Name-blind: renamed (and shuffled) copies, scored through the maps back.
+    hb, back_h = blinded(hpath, tmp, "h", 100 + seed)
+    rb, back_r = blinded(rpath, tmp, "r", seed)
+    mb = match(binary, hb, rb, extra, method)
+    pb = [(back_h.get(p["expert"], p["expert"]), back_r.get(p["learner"], p["learner"])) for p in mb["pairs"]]
+    sb = score(pb, la, lb)[0]
+    cal = score(calibrated(binary, data, hname, method, tmp), la, lb)[0] if cls == "people" and rname == "h1" and hname in CALIBRATED else None
+    turned = None
+    if hpath.suffix == ".urdf":
+        # The worst over the turns of the expert: equal to `score` when turning changes nothing.
+        turned = 1.0
+        for yaw in TURNS:
+            back_t = turned_urdf(hpath, tmp / "t.urdf", yaw)
+            mt = match(binary, tmp / "t.urdf", rpath, extra, method)
+            pt = [(back_t.get(p["expert"], p["expert"]), p["learner"]) for p in mt["pairs"]]
+            turned = min(turned, score(pt, la, lb)[0])
+    held = bool(HELD.get(cls, set()) & {hname, rname})
+    return dict(
+        cls=cls,
+        human=hname,
+        robot=rname,
+        score=s,
+        right=right,
+        made=made,
+        could=could,
+        blind=sb,
+        turned=turned,
+        calibrated=cal,
+        held_out=held,
+        confidence=m.get("confidence"),
+    )
+
+
+def mean(xs):
+    return sum(xs) / len(xs) if xs else float("nan")
+
+
+def summarise(method, rows, scored):
+    out = dict(method=method, classes={})
+    for cls in dict.fromkeys(r["cls"] for r in rows):
+        rs = [r for r in rows if r["cls"] == cls]
+        tuned = [r["score"] for r in rs if not r["held_out"]]
+        held = [r["score"] for r in rs if r["held_out"]]
+        out["classes"][cls] = dict(
+            scored=scored[cls],
+            pairs=len(rs),
+            mean=mean(tuned),
+            worst=min(tuned, default=float("nan")),
+            held_out_mean=mean(held),
+            held_out_worst=min(held, default=float("nan")),
+            name_blind_equal=all(abs(r["score"] - r["blind"]) < 1e-12 for r in rs),
+            turned_equal=all(abs(r["score"] - r["turned"]) < 1e-12 for r in rs if r["turned"] is not None),
+        )
+    people = [r for r in rows if r["cls"] == "people"]
+    reward = [r["score"] for r in people if r["robot"] == "h1" and r["human"] in ("human24", "deepmimic")]
+    out["reward_pairs_worst"] = min(reward, default=float("nan"))
+    out["calibrated_worst"] = min([r["calibrated"] for r in people if r["calibrated"] is not None], default=float("nan"))
+    return out
+
+
 def main():
     args = sys.argv[1:]
     as_json = "--json" in args
     method = args[args.index("--method") + 1] if "--method" in args else "limbs"
+    only = args[args.index("--classes") + 1].split(",") if "--classes" in args else None
     binary, data = args[0], pathlib.Path(args[1])
-
-    def pick(flag, all_):
-        return {k: v for k, v in all_.items() if flag not in args or k in args[args.index(flag) + 1].split(",")}
-
-    rows = []
+    rows, scored = [], {}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
-        for hname, (hpath, extra) in pick("--humans", humans(data)).items():
-            for rname, rpath in pick("--robots", robots(data)).items():
-                la, lb = labels(hname), labels(rname)
-                m = match(binary, hpath, rpath, extra, method)
-                s, right, made, could = score([(p["expert"], p["learner"]) for p in m["pairs"]], la, lb)
-                # Name-blind: renamed (and shuffled) copies, scored through the maps back.
-                back_r = blind_urdf(rpath, tmp / "r.urdf", seed=len(rows))
-                if hpath.suffix == ".urdf":
-                    back_h = blind_urdf(hpath, tmp / "h.urdf", seed=100 + len(rows))
-                    hb = tmp / "h.urdf"
-                elif hpath.suffix == ".bvh":
-                    back_h = blind_bvh(hpath, tmp / "h.bvh")
-                    hb = tmp / "h.bvh"
-                else:  # the DeepMimic loader reads joints by their names: renamed only on the robot side
-                    back_h, hb = {}, hpath
-                mb = match(binary, hb, tmp / "r.urdf", extra, method)
-                pb = [(back_h.get(p["expert"], p["expert"]), back_r.get(p["learner"], p["learner"])) for p in mb["pairs"]]
-                sb = score(pb, la, lb)[0]
-                cal = score(calibrated(binary, data, hname, method, tmp), la, lb)[0] if rname == "h1" and hname in CALIBRATED else None
-                turned = None
-                if hpath.suffix == ".urdf":
-                    # The worst over the turns: equal to `score` when turning changes nothing.
-                    turned = 1.0
-                    for yaw in TURNS:
-                        back_t = turned_urdf(hpath, tmp / "t.urdf", yaw)
-                        mt = match(binary, tmp / "t.urdf", rpath, extra, method)
-                        pt = [(back_t.get(p["expert"], p["expert"]), p["learner"]) for p in mt["pairs"]]
-                        turned = min(turned, score(pt, la, lb)[0])
-                rows.append(
-                    dict(
-                        human=hname,
-                        robot=rname,
-                        score=s,
-                        right=right,
-                        made=made,
-                        could=could,
-                        blind=sb,
-                        turned=turned,
-                        calibrated=cal,
-                        held_out=rname == HELD_OUT,
-                    )
-                )
-    tuned = [r["score"] for r in rows if not r["held_out"]] or [float("nan")]
-    held = [r["score"] for r in rows if r["held_out"]] or [float("nan")]
-    reward = [r["score"] for r in rows if r["robot"] == "h1" and r["human"] in ("human24", "deepmimic")] or [float("nan")]
-    summary = dict(
-        method=method,
-        mean=sum(tuned) / len(tuned),
-        worst=min(tuned),
-        held_out_mean=sum(held) / len(held),
-        held_out_worst=min(held),
-        reward_pairs_worst=min(reward),
-        calibrated_worst=min([r["calibrated"] for r in rows if r["calibrated"] is not None] or [float("nan")]),
-        name_blind_equal=all(abs(r["score"] - r["blind"]) < 1e-12 for r in rows),
-        turned_equal=all(abs(r["score"] - r["turned"]) < 1e-12 for r in rows if r["turned"] is not None),
-    )
+        for cls, pairs, desc, is_scored in classes(data, only):
+            scored[cls] = is_scored
+            for hname, rname in pairs:
+                rows.append(row(binary, data, cls, hname, desc[hname], rname, desc[rname], method, tmp, seed=len(rows)))
+    summary = summarise(method, rows, scored)
     if as_json:
         print(json.dumps(dict(rows=rows, summary=summary)))
         return
-    print(f"method {method}: score = right / max(made, could)")
-    print(f"{'human':<10} {'robot':<10} {'score':>6} {'right':>5} {'made':>4} {'could':>5} {'blind':>6} {'turned':>6} {'calibrated':>10}")
-    for r in rows:
-        tag = "  (held out)" if r["held_out"] else ""
-        cal = f"{100 * r['calibrated']:>9.1f}%" if r["calibrated"] is not None else f"{'-':>10}"
-        turned = f"{100 * r['turned']:>5.1f}%" if r["turned"] is not None else f"{'-':>6}"
+    print(
+        f"method {method}: score = right / max(made, could); blind: renamed and shuffled; turned: the expert turned about the vertical (worst of {len(TURNS)})"
+    )
+    for cls, c in summary["classes"].items():
+        print(f"\n[{cls}]{'' if c['scored'] else ' (reported, not scored)'}")
+        print(f"{'expert':<13} {'learner':<13} {'score':>6} {'right':>5} {'made':>4} {'could':>5} {'blind':>6} {'turned':>6} {'calibrated':>10} {'conf':>5}")
+        for r in (r for r in rows if r["cls"] == cls):
+            tag = "  (held out)" if r["held_out"] else ""
+            cal = f"{100 * r['calibrated']:>9.1f}%" if r["calibrated"] is not None else f"{'-':>10}"
+            turned = f"{100 * r['turned']:>5.1f}%" if r["turned"] is not None else f"{'-':>6}"
+            conf = f"{r['confidence']:>5.2f}" if r["confidence"] is not None else f"{'-':>5}"
+            print(
+                f"{r['human']:<13} {r['robot']:<13} {100 * r['score']:>5.1f}% {r['right']:>5} {r['made']:>4} {r['could']:>5} {100 * r['blind']:>5.1f}% {turned} {cal} {conf}{tag}"
+            )
         print(
-            f"{r['human']:<10} {r['robot']:<10} {100 * r['score']:>5.1f}% {r['right']:>5} {r['made']:>4} {r['could']:>5} {100 * r['blind']:>5.1f}% {turned} {cal}{tag}"
+            f"{cls}: mean {100 * c['mean']:.1f}%, worst {100 * c['worst']:.1f}% (held out: mean {100 * c['held_out_mean']:.1f}%, worst {100 * c['held_out_worst']:.1f}%); "
+            f"name-blind identical: {c['name_blind_equal']}; turned identical: {c['turned_equal']}"
         )
     print(
-        f"mean {100 * summary['mean']:.1f}%, worst {100 * summary['worst']:.1f}% (held out {HELD_OUT}: mean {100 * summary['held_out_mean']:.1f}%, "
-        f"worst {100 * summary['held_out_worst']:.1f}%); reward pairs worst {100 * summary['reward_pairs_worst']:.1f}%; "
-        f"after calibration to H1 worst {100 * summary['calibrated_worst']:.1f}%; "
-        f"name-blind identical: {summary['name_blind_equal']}; the person turned about the vertical (URDF people, {len(TURNS)} turns) identical: {summary['turned_equal']}"
+        f"\nreward pairs (human24, deepmimic vs h1) worst {100 * summary['reward_pairs_worst']:.1f}%; after calibration to H1 worst {100 * summary['calibrated_worst']:.1f}%"
     )
 
 

@@ -138,6 +138,9 @@ pub fn run(args: &MatchArgs) -> Result<()> {
     }
     let why = match result.method {
         Method::Limbs => "humanoids chain by chain; a node without a counterpart stays unmatched",
+        Method::Tree => {
+            "a tree mapping in each body's own frame; a node without a counterpart stays unmatched"
+        }
         Method::Qap => {
             "the paper's QAP: min(n1, n2) nodes are matched, the rest of the larger graph is not"
         }

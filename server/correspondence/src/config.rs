@@ -10,15 +10,19 @@ use crate::graph::GraphConfig;
 use crate::limbs::LimbConfig;
 use crate::se3::PoseMetric;
 use crate::solver::SolverConfig;
+use crate::tree_match::TreeConfig;
 
 /// How X* is found.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// Humanoids chain by chain in a canonical pose, with slack ([`crate::limbs`]); graphs that
-    /// are not humanoids fall back to `qap`. Default.
+    /// Humanoids chain by chain in a canonical pose, with slack ([`crate::limbs`]); any pair
+    /// that is not two humanoids goes to the general tree matcher (`tree`). Default.
     #[default]
     Limbs,
+    /// The general tree matcher for every pair ([`crate::tree_match`]): a top-down tree mapping
+    /// with unmatched nodes on both sides, scored by geometry in each body's own frame.
+    Tree,
     /// The paper's QAP on the rest poses (Eq. 1-3), solved by IPFP and local search.
     Qap,
 }
@@ -31,6 +35,8 @@ pub struct CorrespondenceConfig {
     pub method: Method,
     /// Slack of the `limbs` method.
     pub limbs: LimbConfig,
+    /// The general tree matcher.
+    pub tree: TreeConfig,
     /// How models become graphs (both sides, unless a side has its own section below).
     pub graph: GraphConfig,
     /// Replaces `[graph]` for the expert when present.
@@ -83,6 +89,9 @@ impl TomlConfig for CorrespondenceConfig {
         positive("limbs.spine_slack", self.limbs.spine_slack)?;
         positive("limbs.head_slack", self.limbs.head_slack)?;
         positive("limbs.arm_chain_slack", self.limbs.arm_chain_slack)?;
+        positive("tree.slack", self.tree.slack)?;
+        non_negative("tree.direction_weight", self.tree.direction_weight)?;
+        non_negative("tree.arc_weight", self.tree.arc_weight)?;
         positive("affinity.sigma_e", self.affinity.sigma_e)?;
         non_negative("affinity.w_v", self.affinity.w_v)?;
         non_negative("affinity.w_s", self.affinity.w_s)?;

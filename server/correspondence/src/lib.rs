@@ -14,6 +14,7 @@
 //! - [`assignment`]: rectangular linear assignment.
 //! - [`solver`]: IPFP with several starts and a local search.
 //! - [`limbs`]: humanoids matched chain by chain in a canonical pose, with slack (the default).
+//! - [`tree_match`]: any two bodies matched as trees, with unmatched nodes on both sides.
 //! - [`divergence`]: X*, d_C and its gradient.
 //! - [`config`]: the TOML configuration.
 //! - [`matching`]: the end-to-end entry point, two graphs in, X* and d_C out.
@@ -35,6 +36,7 @@ pub mod se3;
 pub mod solver;
 pub mod synthetic;
 mod tree;
+pub mod tree_match;
 
 pub use affinity::{Affinity, AffinityConfig};
 pub use config::{CorrespondenceConfig, Method};

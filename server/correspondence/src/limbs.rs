@@ -64,6 +64,9 @@ const ELBOW_FRACTION: f64 = 0.5;
 /// The shoulder is the first arm node at least this far (body scales) out from the hub at rest;
 /// nodes before it (collar bones) measure as the shoulder.
 const SHOULDER_OFFSET: f64 = 0.10;
+/// Hands hang at least this fraction of the pelvis height above the feet (people with arms
+/// down: about 0.8); lower, the limbs are front legs (a quadruped).
+const HAND_ABOVE_FEET: f64 = 0.25;
 const EPS: f64 = 1e-9;
 
 /// Why a graph is not cut into limbs.
@@ -181,6 +184,14 @@ fn plan_of(t: &Tree) -> Result<BodyPlan, NotAHumanoid> {
         return Err(NotAHumanoid(format!(
             "not upright: shoulder hub at z {:.3}, pelvis hub at {:.3}, feet at {:.3} m (expected the shoulders not below the pelvis, the pelvis above the feet)",
             t.pos[shoulders].z, t.pos[pelvis].z, foot_z
+        )));
+    }
+    // A quadruped's front legs are not arms: a hand hangs at most to part of the leg's drop.
+    let lowest_hand = t.pos[hands[0]].z.min(t.pos[hands[1]].z);
+    if lowest_hand < foot_z + HAND_ABOVE_FEET * (t.pos[pelvis].z - foot_z) {
+        return Err(NotAHumanoid(format!(
+            "no arms: the leaves taken for hands are at z {:.3} m, as low as the feet ({:.3} m): legs, not arms",
+            lowest_hand, foot_z
         )));
     }
     let spine = t.path(pelvis, shoulders);

@@ -8,6 +8,7 @@ use crate::graph::EmbodimentGraph;
 use crate::limbs::{LimbMatch, match_arms, match_limbs};
 use crate::se3::PoseMetric;
 use crate::solver::Solver;
+use crate::tree_match::match_trees;
 
 /// The outcome of matching an expert graph to a learner graph.
 #[derive(Clone, Debug, PartialEq)]
@@ -122,15 +123,13 @@ impl Matcher {
                         };
                         (correspondence, objective, 0, Method::Limbs)
                     }
-                    Err(arm) => {
-                        notes.push(format!(
-                            "not matched by limbs ({}; {}): the QAP solved it",
-                            e.0, arm.0
-                        ));
-                        self.solve_qap(expert, learner)
+                    Err(_) => {
+                        notes.push(format!("not two humanoids ({}): matched as trees", e.0));
+                        self.solve_tree(expert, learner, &mut notes, &mut confidence)
                     }
                 },
             },
+            Method::Tree => self.solve_tree(expert, learner, &mut notes, &mut confidence),
             Method::Qap => self.solve_qap(expert, learner),
         };
         if let Some(c) = confidence.filter(|&c| c < LOW_CONFIDENCE) {
@@ -150,6 +149,57 @@ impl Matcher {
         };
         result.evaluate(&self.config.distance, expert, learner);
         Ok(result)
+    }
+
+    fn solve_tree(
+        &self,
+        expert: &EmbodimentGraph,
+        learner: &EmbodimentGraph,
+        notes: &mut Vec<String>,
+        confidence: &mut Option<f64>,
+    ) -> (Correspondence, f64, usize, Method) {
+        let m = match_trees(expert, learner, &self.config.tree);
+        for (side, frame) in ["expert", "learner"].iter().zip(&m.frames) {
+            if let Some(n) = frame.note() {
+                notes.push(format!("{side}: {n}"));
+            }
+        }
+        if m.mirrored {
+            notes.push(
+                "the learner fits as the expert's mirror image (a left limb against a right one): matched mirrored".into(),
+            );
+        }
+        for (side, g, first) in [("expert", expert, true), ("learner", learner, false)] {
+            let matched: Vec<usize> = m
+                .pairs
+                .iter()
+                .map(|p| if first { p.0 } else { p.1 })
+                .collect();
+            let far: Vec<&str> = (0..g.len())
+                .filter(|i| !matched.contains(i))
+                .map(|i| g.topology.names[i].as_str())
+                .collect();
+            if !far.is_empty() {
+                notes.push(format!(
+                    "{side}: no counterpart within the slack: {}",
+                    far.join(", ")
+                ));
+            }
+        }
+        *confidence = Some(m.confidence);
+        let objective = Affinity::objective_of_pairs(
+            expert,
+            learner,
+            &self.config.affinity,
+            &self.config.distance,
+            &m.pairs,
+        );
+        let correspondence = Correspondence {
+            pairs: m.pairs,
+            n_expert: expert.len(),
+            n_learner: learner.len(),
+        };
+        (correspondence, objective, 0, Method::Tree)
     }
 
     fn solve_qap(

@@ -1,6 +1,6 @@
 //! The default `limbs` method on the project's skeleton and robot: semantically right pairs by
 //! name, mirror symmetry, independence of node order and names, the sensor-frame rule, and the
-//! QAP fallback for graphs that are not humanoids.
+//! tree matcher for graphs that are not humanoids.
 
 mod common;
 
@@ -170,19 +170,23 @@ fn a_light_fixed_leaf_frame_is_no_node_and_a_heavy_one_is() {
 }
 
 #[test]
-fn graphs_that_are_not_humanoids_fall_back_to_the_qap_and_say_why() {
+fn graphs_that_are_not_humanoids_are_matched_as_trees_and_say_why() {
     let mut rng = common::rng(1);
     let a = common::random_tree(&mut rng, 4);
     let r = Matcher::new(CorrespondenceConfig::default())
         .solve(&a, &a)
         .unwrap();
-    assert_eq!(r.method, Method::Qap);
+    assert_eq!(r.method, Method::Tree);
     assert!(
-        r.notes.iter().any(|n| n.contains("not matched by limbs")),
+        r.notes.iter().any(|n| n.contains("matched as trees")),
         "{:?}",
         r.notes
     );
-    assert_eq!(r.correspondence.pairs.len(), 4);
+    // A body against itself: every node with itself.
+    assert_eq!(
+        r.correspondence.pairs,
+        (0..4).map(|i| (i, i)).collect::<Vec<_>>()
+    );
 }
 
 #[test]

@@ -1,0 +1,361 @@
+//! Any two embodiments matched as trees: a top-down tree mapping with deletions on both sides,
+//! scored by scale- and frame-free geometry, for every morphology the humanoid body plan does
+//! not describe (quadrupeds, arms with or without grippers or mobile bases, hands, upper bodies).
+//!
+//! A mapping pairs nodes so that the tree order is kept: if `u` pairs with `v`, everything below
+//! `u` pairs with something below `v`, and two disjoint branches of one body go to two disjoint
+//! branches of the other (Zhang's constrained tree mapping). Any node may stay unmatched, so a
+//! person's legs against a legless robot, a quadruped's motor rotors or a gripper's fingers
+//! against a bare flange find nothing rather than something wrong. Each pair `(x, y)` below a
+//! matched pair `(u, v)` earns `1 - d / slack`, where `d` compares the two offsets `x - u` and
+//! `y - v`: their vectors in each body's own frame (`body_frame`) and their lengths along the
+//! tree, both over the body's size (half its tree diameter). Pairs farther apart than the slack
+//! cannot be made. The best mapping is found exactly by dynamic programming over node pairs,
+//! children matched to children by linear assignment.
+//!
+//! Chirality: a left hand and a right hand are mirror images, and their anatomical map is the
+//! mirror one. The learner is matched as it is and mirrored (its lateral axis flipped); the
+//! mirror is taken only when its branches leave their hubs in clearly more similar directions
+//! (`MIRROR_MARGIN`), so a bilateral body, which fits its mirror equally well with left and
+//! right swapped, keeps its sides.
+//!
+//! Nothing reads a name; ties are broken by geometry and depth, so X* does not depend on node
+//! order. Cost: about (sum of depths)^2 pair evaluations, a few milliseconds at 150 nodes.
+
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
+
+use crate::assignment::LinearAssignment;
+use crate::body_frame::{self, BodyFrame};
+use crate::graph::EmbodimentGraph;
+use crate::tree::Tree;
+
+/// Settings of the general tree matcher (`[tree]` in the correspondence configuration).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct TreeConfig {
+    /// Largest difference a pair may have (see `direction_weight`, `arc_weight`). Default 0.5.
+    pub slack: f64,
+    /// Weight of the difference between the two branches' directions from their hubs (unit
+    /// vectors in each body's own frame). Default 0.25.
+    pub direction_weight: f64,
+    /// Weight of the difference between the two nodes' places along their branches (arc length
+    /// from the hub over the branch's reach). Default 1.0.
+    pub arc_weight: f64,
+}
+
+impl Default for TreeConfig {
+    fn default() -> Self {
+        Self {
+            slack: 0.5,
+            direction_weight: 0.25,
+            arc_weight: 1.0,
+        }
+    }
+}
+
+/// The mirror is taken when its branches' directions disagree less than this fraction of the
+/// unmirrored ones' (a bilateral body disagrees equally both ways).
+const MIRROR_MARGIN: f64 = 0.5;
+/// A branch's direction is read at its first node this far from the hub (body sizes).
+const APART: f64 = 0.02;
+/// Tie-break between candidates the geometry cannot tell apart (co-located joints): the more
+/// distal pair wins, by a margin far below any real difference.
+const TIE_DEPTH: f64 = 1e-9;
+
+/// What the tree matcher found.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TreeMatch {
+    /// Matched pairs (expert node, learner node), sorted by expert node.
+    pub pairs: Vec<(usize, usize)>,
+    /// Each side's body frame (how forward was found).
+    pub frames: [BodyFrame; 2],
+    /// Whether the learner was matched as its mirror image (a left hand against a right one).
+    pub mirrored: bool,
+    /// The pairs' summed gains over the smaller body's node count, in [0, 1].
+    pub confidence: f64,
+}
+
+/// One body prepared for matching: positions in its own frame over its size, arc length from
+/// the root over its size, and each node's descendants.
+struct Body {
+    tree: Tree,
+    pos: Vec<Vector3<f64>>,
+    arc: Vec<f64>,
+    /// For each node: the direction its branch leaves its parent (the first descendant that
+    /// stands apart from the parent), a unit vector in the body frame (zero if none does).
+    dir: Vec<Vector3<f64>>,
+    /// For each node: its branch's reach, the largest arc from its parent into its subtree.
+    reach: Vec<f64>,
+    depth: Vec<usize>,
+    /// Strict descendants of each node.
+    below: Vec<Vec<usize>>,
+    /// Children sorted by geometry, so assignments do not depend on node order.
+    children: Vec<Vec<usize>>,
+    /// Nodes in postorder (children before parents).
+    post: Vec<usize>,
+}
+
+impl Body {
+    fn new(g: &EmbodimentGraph) -> (Self, BodyFrame) {
+        let mut tree = Tree::new(g);
+        let frame = body_frame::estimate(&tree);
+        tree.pos = frame.to_body(&tree.pos, tree.pos[0]);
+        let n = tree.pos.len();
+        // Size: half the tree's diameter (two sweeps of geodesics), whatever the root.
+        let d0 = tree.geodesic(0);
+        let far = argmax(&d0);
+        let diameter = tree.geodesic(far).iter().copied().fold(0.0, f64::max);
+        let size = (diameter / 2.0).max(1e-9);
+        let pos: Vec<Vector3<f64>> = tree.pos.iter().map(|p| p / size).collect();
+        let arc: Vec<f64> = d0.iter().map(|d| d / size).collect();
+        // Children by geometry (then subtree size), and every walk in that order, so that ties
+        // break the same way whatever the node order.
+        let sizes: Vec<usize> = (0..n).map(|i| tree.subtree(i).len()).collect();
+        let mut children = tree.children.clone();
+        for c in &mut children {
+            c.sort_by_key(|&i| (tree.geometric_key(i), sizes[i]));
+        }
+        let mut depth = vec![0; n];
+        let mut order = vec![0];
+        let mut k = 0;
+        while k < order.len() {
+            let i = order[k];
+            for &c in &children[i] {
+                depth[c] = depth[i] + 1;
+                order.push(c);
+            }
+            k += 1;
+        }
+        let post: Vec<usize> = order.iter().rev().copied().collect();
+        let mut below = vec![Vec::new(); n];
+        for &i in &post {
+            let mut b = Vec::new();
+            for &c in &children[i] {
+                b.push(c);
+                b.extend_from_slice(&below[c]);
+            }
+            below[i] = b;
+        }
+        let mut dir = vec![Vector3::zeros(); n];
+        let mut reach = vec![0.0; n];
+        for c in 1..n {
+            let u = tree.parent[c].expect("a tree");
+            let mut sub: Vec<usize> = std::iter::once(c).chain(below[c].iter().copied()).collect();
+            sub.sort_by_key(|&x| (depth[x], tree.geometric_key(x)));
+            if let Some(&x) = sub.iter().find(|&&x| (pos[x] - pos[u]).norm() > APART) {
+                dir[c] = (pos[x] - pos[u]).normalize();
+            }
+            reach[c] = sub.iter().map(|&x| arc[x] - arc[u]).fold(0.0, f64::max);
+        }
+        (
+            Self {
+                tree,
+                pos,
+                arc,
+                dir,
+                reach,
+                depth,
+                below,
+                children,
+                post,
+            },
+            frame,
+        )
+    }
+
+    /// The body's mirror image: its lateral axis flipped. Walk orders stay those of the
+    /// original, which are already independent of node order.
+    fn mirror(&mut self) {
+        for p in &mut self.pos {
+            p.y = -p.y;
+        }
+        for d in &mut self.dir {
+            d.y = -d.y;
+        }
+    }
+}
+
+fn argmax(v: &[f64]) -> usize {
+    let mut best = 0;
+    for (i, &x) in v.iter().enumerate() {
+        if x > v[best] {
+            best = i;
+        }
+    }
+    best
+}
+
+/// The dynamic programme's tables for one pair of bodies.
+struct Solve<'a> {
+    a: &'a Body,
+    b: &'a Body,
+    cfg: &'a TreeConfig,
+    /// `f[u * nb + v]`: the best score of the subtrees of `u` and `v` given `u` pairs with `v`
+    /// (the pair's own gain excluded).
+    f: Vec<f64>,
+    /// For each (u, v): the chosen (x, y) under each matched child pair.
+    choice: Vec<Vec<(usize, usize)>>,
+    lap: LinearAssignment,
+}
+
+impl<'a> Solve<'a> {
+    fn new(a: &'a Body, b: &'a Body, cfg: &'a TreeConfig) -> Self {
+        let (na, nb) = (a.pos.len(), b.pos.len());
+        Self {
+            a,
+            b,
+            cfg,
+            f: vec![0.0; na * nb],
+            choice: vec![Vec::new(); na * nb],
+            lap: LinearAssignment::default(),
+        }
+    }
+
+    /// The gain of pairing `x` (in branch `c` of `u`) with `y` (in branch `d` of `v`), or `None`
+    /// past the slack.
+    fn gain(
+        &self,
+        (u, c, x): (usize, usize, usize),
+        (v, d, y): (usize, usize, usize),
+    ) -> Option<f64> {
+        let (a, b) = (self.a, self.b);
+        let along = |body: &Body, hub: usize, branch: usize, node: usize| {
+            (body.arc[node] - body.arc[hub]) / body.reach[branch].max(1e-9)
+        };
+        let da = (along(a, u, c, x) - along(b, v, d, y)).abs();
+        // Which branch is which matters only at a hub: along a chain the direction is the pose's.
+        let hub = a.children[u].len() > 1 || b.children[v].len() > 1;
+        let dd = if hub {
+            (a.dir[c] - b.dir[d]).norm()
+        } else {
+            0.0
+        };
+        let dist = self.cfg.direction_weight * dd + self.cfg.arc_weight * da;
+        (dist < self.cfg.slack).then(|| 1.0 - dist / self.cfg.slack)
+    }
+
+    fn run(&mut self) -> (f64, Vec<(usize, usize)>) {
+        let (a, b) = (self.a, self.b);
+        let nb = b.pos.len();
+        let mut w = Vec::new();
+        let mut arg = Vec::new();
+        let mut col4row = Vec::new();
+        for &u in &a.post {
+            for &v in &b.post {
+                let (cu, cv) = (&a.children[u], &b.children[v]);
+                if cu.is_empty() || cv.is_empty() {
+                    continue;
+                }
+                // Each child branch of u against each of v: the best pair (x, y) inside them.
+                w.clear();
+                arg.clear();
+                for &c in cu {
+                    for &d in cv {
+                        let mut best = (0.0, None);
+                        for &x in std::iter::once(&c).chain(&a.below[c]) {
+                            for &y in std::iter::once(&d).chain(&b.below[d]) {
+                                if let Some(g) = self.gain((u, c, x), (v, d, y)) {
+                                    let value = g
+                                        + self.f[x * nb + y]
+                                        + TIE_DEPTH * (a.depth[x] + b.depth[y]) as f64;
+                                    if value > best.0 {
+                                        best = (value, Some((x, y)));
+                                    }
+                                }
+                            }
+                        }
+                        w.push(best.0);
+                        arg.push(best.1);
+                    }
+                }
+                // Assign branches to branches (rows: the side with fewer).
+                let (nu, nv) = (cu.len(), cv.len());
+                let transpose = nu > nv;
+                let (nr, nc) = if transpose { (nv, nu) } else { (nu, nv) };
+                let score: Vec<f64> = (0..nr * nc)
+                    .map(|k| {
+                        let (r, c) = (k / nc, k % nc);
+                        if transpose {
+                            w[c * nv + r]
+                        } else {
+                            w[r * nv + c]
+                        }
+                    })
+                    .collect();
+                col4row.clear();
+                col4row.resize(nr, 0);
+                self.lap.maximize(&score, nr, nc, &mut col4row);
+                let mut total = 0.0;
+                let mut chosen = Vec::new();
+                for (r, &c) in col4row.iter().enumerate() {
+                    let (i, j) = if transpose { (c, r) } else { (r, c) };
+                    if let Some(p) = arg[i * nv + j] {
+                        total += w[i * nv + j];
+                        chosen.push(p);
+                    }
+                }
+                self.f[u * nb + v] = total;
+                self.choice[u * nb + v] = chosen;
+            }
+        }
+        // The top pair: any (x, y), what lies above both unmatched.
+        let mut top = (f64::NEG_INFINITY, (0, 0));
+        for &x in &a.post {
+            for &y in &b.post {
+                let value = 1.0 + self.f[x * nb + y] - TIE_DEPTH * (a.depth[x] + b.depth[y]) as f64;
+                if value > top.0 {
+                    top = (value, (x, y));
+                }
+            }
+        }
+        let mut pairs = Vec::new();
+        let mut stack = vec![top.1];
+        while let Some((x, y)) = stack.pop() {
+            pairs.push((x, y));
+            stack.extend(self.choice[x * nb + y].iter().copied());
+        }
+        pairs.sort_unstable();
+        (top.0, pairs)
+    }
+}
+
+/// How far the directions of matched branches disagree: summed over pairs below a hub.
+fn disagreement(a: &Body, b: &Body, pairs: &[(usize, usize)]) -> f64 {
+    pairs
+        .iter()
+        .filter(|&&(x, y)| x != 0 && y != 0)
+        .filter(|&&(x, y)| {
+            let (u, v) = (a.tree.parent[x].unwrap(), b.tree.parent[y].unwrap());
+            a.children[u].len() > 1 || b.children[v].len() > 1
+        })
+        .map(|&(x, y)| (a.dir[x] - b.dir[y]).norm())
+        .sum()
+}
+
+/// Matches any two graphs as trees (see the module's documentation).
+pub fn match_trees(
+    expert: &EmbodimentGraph,
+    learner: &EmbodimentGraph,
+    cfg: &TreeConfig,
+) -> TreeMatch {
+    let (a, fa) = Body::new(expert);
+    let (mut b, fb) = Body::new(learner);
+    let (score, pairs) = Solve::new(&a, &b, cfg).run();
+    let turned = disagreement(&a, &b, &pairs);
+    b.mirror();
+    let (score_m, pairs_m) = Solve::new(&a, &b, cfg).run();
+    let mirrored = disagreement(&a, &b, &pairs_m) < MIRROR_MARGIN * turned;
+    let (score, pairs) = if mirrored {
+        (score_m, pairs_m)
+    } else {
+        (score, pairs)
+    };
+    let smaller = expert.len().min(learner.len()).max(1) as f64;
+    TreeMatch {
+        pairs,
+        frames: [fa, fb],
+        mirrored,
+        confidence: (score / smaller).clamp(0.0, 1.0),
+    }
+}

@@ -1,0 +1,204 @@
+//! The general tree matcher: quadrupeds leg by leg with extra frames left unmatched, a left hand
+//! against a right hand matched as mirror images, and X* independent of node order and names.
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::sync::Arc;
+
+use kinecorr_correspondence::{
+    CorrespondenceConfig, EmbodimentGraph, GraphTopology, Matcher, Method,
+};
+use nalgebra::{Isometry3, Vector3};
+
+/// A graph from (name, parent, position) rows; the first row is the root.
+fn graph(rows: &[(&str, Option<usize>, [f64; 3])]) -> EmbodimentGraph {
+    let names = rows.iter().map(|r| r.0.to_string()).collect();
+    let edges = rows
+        .iter()
+        .enumerate()
+        .filter_map(|(i, r)| r.1.map(|p| [p, i]))
+        .collect();
+    let poses = rows
+        .iter()
+        .map(|r| Isometry3::translation(r.2[0], r.2[1], r.2[2]))
+        .collect();
+    EmbodimentGraph::new(Arc::new(GraphTopology::new(names, edges).unwrap()), poses)
+}
+
+/// A quadruped: legs front/hind, left/right, hip -> thigh -> knee -> foot; `rotors` adds a motor
+/// frame beside each hip (go1's rotors); `scale` stretches the body, `leg` the legs.
+fn quadruped(scale: f64, leg: f64, rotors: bool) -> EmbodimentGraph {
+    let mut rows: Vec<(String, Option<usize>, [f64; 3])> = vec![("base".into(), None, [0.0; 3])];
+    for (tag, x, y) in [
+        ("FL", 1.0, 1.0),
+        ("FR", 1.0, -1.0),
+        ("HL", -1.0, 1.0),
+        ("HR", -1.0, -1.0),
+    ] {
+        let (hx, hy) = (0.2 * scale * x, 0.05 * scale * y);
+        let hip = rows.len();
+        rows.push((format!("{tag}_hip"), Some(0), [hx, hy, 0.0]));
+        rows.push((format!("{tag}_thigh"), Some(hip), [hx, hy + 0.08 * y, 0.0]));
+        rows.push((
+            format!("{tag}_knee"),
+            Some(hip + 1),
+            [hx, hy + 0.08 * y, -0.2 * leg],
+        ));
+        rows.push((
+            format!("{tag}_foot"),
+            Some(hip + 2),
+            [hx, hy + 0.08 * y, -0.4 * leg],
+        ));
+        if rotors {
+            rows.push((format!("{tag}_rotor"), Some(0), [hx * 0.6, hy, 0.0]));
+        }
+    }
+    let rows: Vec<(&str, Option<usize>, [f64; 3])> =
+        rows.iter().map(|r| (r.0.as_str(), r.1, r.2)).collect();
+    graph(&rows)
+}
+
+/// A hand: a palm, three parallel fingers and a thumb on the `side` (+1 or -1) of the index.
+fn hand(side: f64) -> EmbodimentGraph {
+    let mut rows: Vec<(String, Option<usize>, [f64; 3])> = vec![("palm".into(), None, [0.0; 3])];
+    for (k, name) in ["index", "middle", "ring"].iter().enumerate() {
+        let y = side * 0.04 * (1.0 - k as f64);
+        let base = rows.len();
+        rows.push((format!("{name}_0"), Some(0), [0.0, y, 0.0]));
+        for s in 1..4 {
+            let z = [0.0, 0.015, 0.07, 0.11][s];
+            rows.push((format!("{name}_{s}"), Some(base + s - 1), [0.0, y, z]));
+        }
+    }
+    let base = rows.len();
+    rows.push(("thumb_0".into(), Some(0), [-0.02, side * 0.02, -0.05]));
+    for s in 1..4 {
+        let t = s as f64;
+        rows.push((
+            format!("thumb_{s}"),
+            Some(base + s - 1),
+            [-0.015, side * (0.02 + 0.035 * t), -0.07],
+        ));
+    }
+    let rows: Vec<(&str, Option<usize>, [f64; 3])> =
+        rows.iter().map(|r| (r.0.as_str(), r.1, r.2)).collect();
+    graph(&rows)
+}
+
+fn named(
+    e: &EmbodimentGraph,
+    l: &EmbodimentGraph,
+    pairs: &[(usize, usize)],
+) -> BTreeSet<(String, String)> {
+    pairs
+        .iter()
+        .map(|&(i, a)| (e.topology.names[i].clone(), l.topology.names[a].clone()))
+        .collect()
+}
+
+fn solve(e: &EmbodimentGraph, l: &EmbodimentGraph) -> kinecorr_correspondence::MatchResult {
+    Matcher::new(CorrespondenceConfig::default())
+        .solve(e, l)
+        .unwrap()
+}
+
+#[test]
+fn quadrupeds_pair_leg_by_leg_and_leave_motor_frames_unmatched() {
+    let a = quadruped(1.0, 1.0, false);
+    let b = quadruped(1.6, 1.4, true);
+    let r = solve(&a, &b);
+    assert_eq!(r.method, Method::Tree, "{:?}", r.notes);
+    let pairs = named(&a, &b, &r.correspondence.pairs);
+    for leg in ["FL", "FR", "HL", "HR"] {
+        for part in ["hip", "thigh", "knee", "foot"] {
+            let name = format!("{leg}_{part}");
+            assert!(
+                pairs.contains(&(name.clone(), name.clone())),
+                "{name} not paired with its namesake: {pairs:?}"
+            );
+        }
+    }
+    assert!(
+        pairs.iter().all(|(_, l)| !l.ends_with("rotor")),
+        "a motor frame was paired: {pairs:?}"
+    );
+    assert!(r.notes.iter().any(|n| n.contains("rotor")), "{:?}", r.notes);
+    let c = r.confidence.unwrap();
+    assert!(c > 0.5 && c <= 1.0, "confidence {c}");
+}
+
+#[test]
+fn a_left_hand_matches_a_right_hand_finger_by_finger_as_its_mirror() {
+    let (left, right) = (hand(1.0), hand(-1.0));
+    let r = solve(&left, &right);
+    assert_eq!(r.method, Method::Tree);
+    let pairs = named(&left, &right, &r.correspondence.pairs);
+    let same: BTreeSet<(String, String)> = left
+        .topology
+        .names
+        .iter()
+        .map(|n| (n.clone(), n.clone()))
+        .collect();
+    assert_eq!(pairs, same, "{:?}", r.notes);
+    assert!(
+        r.notes.iter().any(|n| n.contains("mirror image")),
+        "{:?}",
+        r.notes
+    );
+    // Two left hands: no mirror.
+    let r = solve(&left, &hand(1.0));
+    assert!(
+        !r.notes.iter().any(|n| n.contains("mirror image")),
+        "{:?}",
+        r.notes
+    );
+    assert_eq!(named(&left, &left, &r.correspondence.pairs), same);
+}
+
+#[test]
+fn renamed_and_shuffled_copies_give_the_same_pairs() {
+    let mut rng = common::rng(7);
+    let a = quadruped(1.0, 1.0, false);
+    let b = quadruped(1.3, 1.2, true);
+    let want = named(&a, &b, &solve(&a, &b).correspondence.pairs);
+    for _ in 0..20 {
+        // The root stays node 0 (a description's root link), as the loaders produce it.
+        let rooted = |mut p: Vec<usize>| {
+            let k = p.iter().position(|&x| x == 0).unwrap();
+            p.swap(0, k);
+            p
+        };
+        let pa = rooted(common::permutation(&mut rng, a.len()));
+        let pb = rooted(common::permutation(&mut rng, b.len()));
+        let (sa, sb) = (
+            common::permuted(&mut rng, &a, &pa, 0.0),
+            common::permuted(&mut rng, &b, &pb, 0.0),
+        );
+        assert_eq!(named(&sa, &sb, &solve(&sa, &sb).correspondence.pairs), want);
+    }
+}
+
+#[test]
+fn a_turned_quadruped_whose_knees_say_nothing_follows_its_description_axes() {
+    // Turned half a turn about the vertical, a body with straight legs has no cue of its own for
+    // forward: X* follows each description's +x, and the notes say so.
+    let a = quadruped(1.0, 1.0, false);
+    let mut b = quadruped(1.0, 1.0, false);
+    for p in &mut b.poses {
+        p.translation.vector = Vector3::new(-p.translation.x, -p.translation.y, p.translation.z);
+    }
+    let r = solve(&a, &b);
+    assert!(
+        r.notes
+            .iter()
+            .any(|n| n.contains("the side of the description's +x is taken as front")),
+        "{:?}",
+        r.notes
+    );
+    let pairs = named(&a, &b, &r.correspondence.pairs);
+    assert!(
+        pairs.contains(&("FL_foot".into(), "HR_foot".into())),
+        "{pairs:?}"
+    );
+}

@@ -33,7 +33,7 @@ def test_the_reward_pairs_are_right_and_names_do_not_matter(kinecorr_bin):
     # After calibration to H1 (the X* that retargeting and the reward use).
     for human in ("deepmimic", "cmu_style", "sfu_style"):
         assert by[(human, "h1")]["calibrated"] == 1.0, by[(human, "h1")]
-    assert out["summary"]["name_blind_equal"], [(r["human"], r["robot"], r["score"], r["blind"]) for r in out["rows"]]
+    assert out["summary"]["classes"]["people"]["name_blind_equal"], [(r["human"], r["robot"], r["score"], r["blind"]) for r in out["rows"]]
 
 
 def test_a_real_robots_fingers_are_on_no_chain_and_said_so(kinecorr_bin):

@@ -1,11 +1,12 @@
-"""Semantic benchmark of X*: every human skeleton against every humanoid, scored against the labels
+"""Semantic benchmark of X*: the pairs of every morphology class (README.md), scored against the labels
 in labels/ (README.md: right pairs / max(pairs made, pairs that could be right)), at rest through
 `kinecorr match --json`, once as the files are, once name-blind (every joint and link renamed
 j0.., k0.. and the URDF's elements shuffled; BVH joints renamed) and, for URDF people, turned about
 the vertical (a fixed joint above the root; the worst of three turns). Prints a table; --json for one object.
 
-Usage: score.py KINECORR_BIN DATA_DIR [--method limbs|qap] [--robots A,B] [--humans A,B] [--json]
-DATA_DIR holds deepmimic/ (scripts/fetch_motion.py) and robots/ (scripts/fetch_robots.py).
+Usage: score.py KINECORR_BIN DATA_DIR [--method limbs|tree|qap] [--classes C,D] [--robots A,B] [--humans A,B] [--json]
+(--robots and --humans pick within the people class, which is then the only class unless --classes names others.)
+DATA_DIR holds deepmimic/ (client_py/kinecorr_client/data.py) and robots/ (scripts/fetch_robots.py).
 "calibrated" scores the X* after calibration to H1 (`kinecorr retarget`), which the reward uses.
 """
 
@@ -56,8 +57,10 @@ ARMS = ("panda", "ur3", "ur5", "ur10", "kinova", "xarm7", "z1", "so100")
 HELD = {"people": {"gr1t2"}, "humanoids": {"gr1t2"}, "quadrupeds": {"hyq", "b1"}, "arms": {"xarm7", "so100"}, "upper_body": {"tiago_dual"}}
 
 
-def classes(data, only):
+def classes(data, only, pick_humans=None, pick_robots=None):
     hum, rob = humans(data), robots(data)
+    hum = {k: v for k, v in hum.items() if pick_humans is None or k in pick_humans}
+    rob = {k: v for k, v in rob.items() if pick_robots is None or k in pick_robots}
     people = [(h, r) for h in hum for r in rob]
     out = [
         ("people", people, {**hum, **rob}, True),
@@ -282,11 +285,14 @@ def main():
     as_json = "--json" in args
     method = args[args.index("--method") + 1] if "--method" in args else "limbs"
     only = args[args.index("--classes") + 1].split(",") if "--classes" in args else None
+    pick = {f: args[args.index(f) + 1].split(",") if f in args else None for f in ("--humans", "--robots")}
+    if only is None and any(pick.values()):
+        only = ["people"]  # --humans / --robots pick within the people class
     binary, data = args[0], pathlib.Path(args[1])
     rows, scored = [], {}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
-        for cls, pairs, desc, is_scored in classes(data, only):
+        for cls, pairs, desc, is_scored in classes(data, only, pick["--humans"], pick["--robots"]):
             scored[cls] = is_scored
             for hname, rname in pairs:
                 rows.append(row(binary, data, cls, hname, desc[hname], rname, desc[rname], method, tmp, seed=len(rows)))

@@ -7,11 +7,13 @@
 //! branches of the other (Zhang's constrained tree mapping). Any node may stay unmatched, so a
 //! person's legs against a legless robot, a quadruped's motor rotors or a gripper's fingers
 //! against a bare flange find nothing rather than something wrong. Each pair `(x, y)` below a
-//! matched pair `(u, v)` earns `1 - d / slack`, where `d` compares the two offsets `x - u` and
-//! `y - v`: their vectors in each body's own frame (`body_frame`) and their lengths along the
-//! tree, both over the body's size (half its tree diameter). Pairs farther apart than the slack
+//! matched pair `(u, v)` earns `1 - d / slack`, where `d` adds how differently the two branches
+//! leave their hubs (unit vectors in each body's own frame, `body_frame`; only where `u` or `v`
+//! has several branches, since along a chain the direction is the rest pose's, not the body's)
+//! and how differently far the two nodes lie along their branches (arc length from the hub over
+//! the branch's reach): free of scale, names and, along chains, of pose. Pairs at `d >= slack`
 //! cannot be made. The best mapping is found exactly by dynamic programming over node pairs,
-//! children matched to children by linear assignment.
+//! each hub's branches matched to the other's by linear assignment.
 //!
 //! Chirality: a left hand and a right hand are mirror images, and their anatomical map is the
 //! mirror one. The learner is matched as it is and mirrored (its lateral axis flipped); the
@@ -20,7 +22,9 @@
 //! right swapped, keeps its sides.
 //!
 //! Nothing reads a name; ties are broken by geometry and depth, so X* does not depend on node
-//! order. Cost: about (sum of depths)^2 pair evaluations, a few milliseconds at 150 nodes.
+//! order (save between frames the geometry cannot tell apart at all, such as sensor frames at
+//! one point: `docs/correspondence.md`). Cost: about (sum of depths)^2 pair evaluations, twice
+//! (as is and mirrored).
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};

@@ -160,3 +160,50 @@ def test_a_graph_it_cannot_place_is_an_error_naming_it(run, tmp_path):
     r = run("match", "--expert", HUMAN, "--learner", str(one))
     assert r.returncode == 1
     assert "kinecorr: error: learner graph cannot be matched: 1 node (its root alone); expected one connected tree" in r.stderr, r.stderr
+
+
+def test_the_picture_draws_every_node_each_pair_in_one_colour_and_labels_apart(run, tmp_path):
+    import xml.etree.ElementTree as ET
+
+    ns = "{http://www.w3.org/2000/svg}"
+    person = turned_urdf(HUMAN, tmp_path / "person.urdf", 3.14159)
+    svg = tmp_path / "xstar.svg"
+    r = run("match", "--expert", str(person), "--learner", H1, "--json", "--picture", str(svg))
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    root = ET.parse(svg).getroot()
+    circles = root.findall(f"{ns}circle")
+    # Every node of both bodies in both views (front, side): 24 + 20 nodes, twice.
+    assert len(circles) == 2 * (24 + 20)
+    matched = [c for c in circles if c.get("class") == "matched"]
+    assert len(matched) == 4 * len(report["pairs"])
+    assert sum(c.get("class") == "unmatched" for c in circles) == 2 * (len(report["unmatched_expert"]) + len(report["unmatched_learner"]))
+    # One colour per pair number, and a different one for each pair.
+    colour = {}
+    for c in matched:
+        colour.setdefault(c.get("data-pair"), set()).add(c.get("fill"))
+    assert all(len(v) == 1 for v in colour.values()) and len({next(iter(v)) for v in colour.values()}) == len(report["pairs"])
+    # The person turned half a turn is drawn front-on all the same: its left hip (a pair's first
+    # node) on the viewer's right of its pelvis in the front view.
+    texts = [t.text for t in root.findall(f"{ns}text")]
+    assert any(t.endswith(" left_hip") for t in texts) and any(t.endswith(" right_hip") for t in texts)
+    by_pair = {p["expert"]: k for k, p in enumerate(report["pairs"])}
+    # The expert's front view is drawn first, its matched nodes after its unmatched ones.
+    x = {int(c.get("data-pair")): float(c.get("cx")) for c in matched[: len(report["pairs"])]}
+    # (The massless turn_base folds into the pelvis node, which takes its name.)
+    assert x[by_pair["left_hip"]] > x[by_pair["turn_base"]] > x[by_pair["right_hip"]]
+    # No two labels overlap (boxes as the writer sizes them: 6 px a character, 12 px high).
+    boxes = []
+    for t in root.findall(f"{ns}text"):
+        if t.get("font-size") == "10":
+            x0, y1 = float(t.get("x")), float(t.get("y")) + 3
+            boxes.append((x0, y1 - 12, x0 + 6 * len(t.text), y1))
+    assert len(boxes) >= len(report["pairs"])
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1 :]:
+            assert a[2] <= b[0] or b[2] <= a[0] or a[3] <= b[1] or b[3] <= a[1], (a, b)
+
+
+def test_a_picture_that_is_not_svg_is_refused_by_name(run, tmp_path):
+    r = run("match", "--expert", HUMAN, "--learner", H1, "--picture", str(tmp_path / "x.png"))
+    check_fails(r, "x.png: the picture is written as SVG, so its name must end in .svg")

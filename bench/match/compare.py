@@ -84,7 +84,7 @@ def main():
         for i, a in enumerate(inst["assignment"]):
             if a >= 0:
                 ours[i, a] = 1.0
-        r = {"ours_s": inst["seconds"], "ours_obj": objective(K, ours)}
+        r = {"ours_s": inst["seconds"], "ours_obj": objective(K, ours), "general_s": inst["general_seconds"]}
         assert abs(r["ours_obj"] - inst["objective"]) <= 1e-6 * max(1.0, abs(r["ours_obj"])), (
             f"K differs between the implementations: {r['ours_obj']} vs {inst['objective']}"
         )
@@ -98,6 +98,7 @@ def main():
         if truth:
             known = [(i, t) for i, t in enumerate(truth) if t >= 0]
             r["ours_acc"] = sum(inst["assignment"][i] == t for i, t in known) / len(known)
+            r["general_acc"] = sum(inst["general_assignment"][i] == t for i, t in known) / len(known)
         for name, solve in SOLVERS.items():
             times = []
             for _ in range(args.reps):
@@ -138,6 +139,24 @@ def main():
         )
     lines.append("")
     lines.append(f"Worst objective ratio Kinecorr / best pygmtools solver on any instance: {worst:.4f}")
+    lines += [
+        "",
+        "The general matcher (`method = \"tree\"`, unmatched nodes allowed, no K) on the same instances, against pygmtools IPFP:",
+        "",
+        "| family | general matcher (us) | pygmtools IPFP (us) | speed-up vs IPFP | accuracy general / IPFP |",
+        "|---|---|---|---|---|",
+    ]
+    for fam, rs in rows.items():
+        speed = med(r["ipfp_s"] / r["general_s"] for r in rs)
+        acc = "n/a"
+        if "general_acc" in rs[0]:
+            acc = " / ".join(f"{100 * statistics.mean(r[k] for r in rs):.1f}%" for k in ("general_acc", "ipfp_acc"))
+        lines.append(
+            f"| {fam} | {1e6 * med(r['general_s'] for r in rs):.0f} | {1e6 * med(r['ipfp_s'] for r in rs):.0f} | {speed:.1f}x | {acc} |"
+        )
+    lines += ["", "| large pair (random tree vs its 1 cm jittered copy) | general matcher (ms) | nodes matched to their copy |", "|---|---|---|"]
+    for big in data["large"]:
+        lines.append(f"| {big['nodes']} nodes | {1e3 * big['seconds']:.2f} | {100 * big['accuracy']:.1f}% |")
     text = "\n".join(lines)
     print(text)
     if args.markdown:

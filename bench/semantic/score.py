@@ -4,7 +4,8 @@ in labels/ (README.md: right pairs / max(pairs made, pairs that could be right))
 j0.., k0.. and the URDF's elements shuffled; BVH joints renamed) and, for URDF people, turned about
 the vertical (a fixed joint above the root; the worst of three turns). Prints a table; --json for one object.
 
-Usage: score.py KINECORR_BIN DATA_DIR [--method limbs|tree|qap] [--classes C,D] [--robots A,B] [--humans A,B] [--json]
+Usage: score.py KINECORR_BIN DATA_DIR [--method limbs|tree|qap] [--classes C,D] [--robots A,B] [--humans A,B] [--pictures DIR] [--json]
+(--pictures DIR: a `kinecorr match --picture` SVG of every pair, named CLASS_EXPERT_LEARNER_METHOD.svg.)
 (--robots and --humans pick within the people class, which is then the only class unless --classes names others.)
 DATA_DIR holds deepmimic/ (client_py/kinecorr_client/data.py) and robots/ (scripts/fetch_robots.py).
 "calibrated" scores the X* after calibration to H1 (`kinecorr retarget`), which the reward uses.
@@ -214,11 +215,12 @@ def blinded(path, tmp, tag, seed):
     return path, {}
 
 
-def row(binary, data, cls, hname, hd, rname, rd, method, tmp, seed):
+def row(binary, data, cls, hname, hd, rname, rd, method, tmp, seed, pictures=None):
     (hpath, hextra), (rpath, rextra) = entry(hd), entry(rd)
     extra = hextra or rextra
     la, lb = labels(hname), labels(rname)
-    m = match(binary, hpath, rpath, extra, method)
+    picture = ["--picture", str(pictures / f"{cls}_{hname}_{rname}_{method}.svg")] if pictures else []
+    m = match(binary, hpath, rpath, [*extra, *picture], method)
     s, right, made, could = score([(p["expert"], p["learner"]) for p in m["pairs"]], la, lb)
     # Name-blind: renamed (and shuffled) copies, scored through the maps back.
     hb, back_h = blinded(hpath, tmp, "h", 100 + seed)
@@ -289,13 +291,16 @@ def main():
     if only is None and any(pick.values()):
         only = ["people"]  # --humans / --robots pick within the people class
     binary, data = args[0], pathlib.Path(args[1])
+    pictures = pathlib.Path(args[args.index("--pictures") + 1]) if "--pictures" in args else None
+    if pictures:
+        pictures.mkdir(parents=True, exist_ok=True)
     rows, scored = [], {}
     with tempfile.TemporaryDirectory() as tmp:
         tmp = pathlib.Path(tmp)
         for cls, pairs, desc, is_scored in classes(data, only, pick["--humans"], pick["--robots"]):
             scored[cls] = is_scored
             for hname, rname in pairs:
-                rows.append(row(binary, data, cls, hname, desc[hname], rname, desc[rname], method, tmp, seed=len(rows)))
+                rows.append(row(binary, data, cls, hname, desc[hname], rname, desc[rname], method, tmp, seed=len(rows), pictures=pictures))
     summary = summarise(method, rows, scored)
     if as_json:
         print(json.dumps(dict(rows=rows, summary=summary)))

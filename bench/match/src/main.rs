@@ -45,12 +45,26 @@ struct InstanceJson {
     iterations: usize,
     /// The known answer for tree families (graph-1 node -> graph-2 node, -1 if removed).
     truth: Option<Vec<i64>>,
+    /// The general matcher (`method = "tree"`) on the same pair: its X* and median seconds.
+    general_assignment: Vec<i64>,
+    general_seconds: f64,
 }
 
 #[derive(Serialize)]
 struct Output {
     config: CorrespondenceConfig,
     instances: Vec<InstanceJson>,
+    /// The general matcher on larger pairs (a random tree against its jittered copy).
+    large: Vec<LargeJson>,
+}
+
+#[derive(Serialize)]
+struct LargeJson {
+    nodes: usize,
+    /// Median seconds graphs to X* (d_C and the QAP objective reported included).
+    seconds: f64,
+    /// Fraction of the kept nodes matched to their own copy.
+    accuracy: f64,
 }
 
 fn to_json(g: &EmbodimentGraph) -> GraphJson {
@@ -108,7 +122,10 @@ fn partner(
         }
     }
     let kept: Vec<usize> = (0..n).filter(|&i| keep[i]).collect();
-    let perm = synthetic::permutation(rng, kept.len());
+    let mut perm = synthetic::permutation(rng, kept.len());
+    // The root stays node 0, as a description's root link does (the tree matcher roots there).
+    let at = perm.iter().position(|&p| p == 0).expect("a permutation");
+    perm.swap(0, at);
     let mut truth = vec![-1i64; n];
     let mut poses = vec![Isometry3::identity(); kept.len()];
     for (k, &i) in kept.iter().enumerate() {
@@ -221,6 +238,10 @@ fn main() {
         method: Method::Limbs,
         ..cfg.clone()
     };
+    let general_cfg = CorrespondenceConfig {
+        method: Method::Tree,
+        ..cfg.clone()
+    };
     cfg.method = Method::Qap;
     let mut limbs_times = Vec::new();
     let load = |f: &str| {
@@ -256,6 +277,7 @@ fn main() {
                 (g, h, Some(truth))
             };
             let t = time_solve(&cfg, &g1, &g2, 101);
+            let general = time_solve(&general_cfg, &g1, &g2, 101);
             if family == "skeleton_h1" {
                 let alone = median(
                     (0..101)
@@ -285,12 +307,31 @@ fn main() {
                 affinity_seconds: t.affinity_seconds,
                 iterations: t.iterations,
                 truth,
+                general_assignment: general.assignment,
+                general_seconds: general.seconds,
             });
         }
+    }
+    let mut large = Vec::new();
+    for nodes in [50, 100, 150, 200] {
+        let g = synthetic::random_tree(&mut rng, nodes, 0.05..0.2);
+        let (h, truth) = partner(&mut rng, &g, 0.01, 0);
+        let t = time_solve(&general_cfg, &g, &h, 21);
+        let right = (0..nodes).filter(|&i| t.assignment[i] == truth[i]).count();
+        eprintln!(
+            "general matcher, {nodes}-node pair: median {:.2} ms, {right}/{nodes} nodes matched to their copy",
+            1e3 * t.seconds
+        );
+        large.push(LargeJson {
+            nodes,
+            seconds: t.seconds,
+            accuracy: right as f64 / nodes as f64,
+        });
     }
     let text = serde_json::to_string(&Output {
         config: cfg,
         instances,
+        large,
     })
     .expect("serialisable");
     std::fs::write(&out, text).unwrap_or_else(|e| panic!("writing {}: {e}", out.display()));

@@ -11,6 +11,7 @@ mod embodiment_file;
 mod fetch_cmd;
 mod graph_cmd;
 mod match_cmd;
+mod picture;
 mod retarget_cmd;
 mod router_cmd;
 mod serve_cmd;

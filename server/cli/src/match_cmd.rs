@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use anyhow::Result;
+use anyhow::{Result, bail};
 use kinecorr_correspondence::{Matcher, Method};
 use serde::Serialize;
 
@@ -31,6 +31,10 @@ pub struct MatchArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
+    /// Also draw X* into this SVG file: both bodies at rest, front and side views, each
+    /// matched pair in its own colour and number, unmatched nodes hollow.
+    #[arg(long, value_name = "FILE.svg")]
+    picture: Option<PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -53,6 +57,14 @@ struct Report<'a> {
 }
 
 pub fn run(args: &MatchArgs) -> Result<()> {
+    if let Some(p) = &args.picture
+        && p.extension().and_then(|e| e.to_str()) != Some("svg")
+    {
+        bail!(
+            "--picture {}: the picture is written as SVG, so its name must end in .svg (any browser shows it; `rsvg-convert` or `convert` make a PNG of it)",
+            p.display()
+        );
+    }
     let config = embodiment_file::config(args.config.as_deref())?;
     let bvh = args.bvh.options()?;
     let expert = embodiment_file::load(
@@ -89,6 +101,44 @@ pub fn run(args: &MatchArgs) -> Result<()> {
             .map(|k| names[k].clone())
             .collect()
     };
+    if let Some(path) = &args.picture {
+        let title = |l: &embodiment_file::LoadedEmbodiment, role: &str, file: &std::path::Path| {
+            format!(
+                "{role}: {} ({} nodes) from {}",
+                l.embodiment.model().name(),
+                l.graph.len(),
+                file.file_name()
+                    .map(|f| f.to_string_lossy())
+                    .unwrap_or_default()
+            )
+        };
+        let caption = format!(
+            "X* by the {} method: {} pairs, {} and {} nodes unmatched (hollow){}",
+            serde_json::to_string(&result.method)?.trim_matches('"'),
+            result.correspondence.pairs.len(),
+            en.len() - matched_e.len(),
+            ln.len() - matched_l.len(),
+            result
+                .confidence
+                .map(|c| format!(", confidence {c:.2}"))
+                .unwrap_or_default()
+        );
+        crate::picture::write(
+            path,
+            [
+                crate::picture::Side {
+                    title: title(&expert, "expert", &args.expert),
+                    graph: &expert.graph,
+                },
+                crate::picture::Side {
+                    title: title(&learner, "learner", &args.learner),
+                    graph: &learner.graph,
+                },
+            ],
+            &result.correspondence.pairs,
+            &caption,
+        )?;
+    }
     if args.json {
         let report = Report {
             pairs,

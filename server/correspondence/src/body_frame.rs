@@ -12,6 +12,7 @@
 
 use nalgebra::{Rotation3, Vector3};
 
+use crate::graph::EmbodimentGraph;
 use crate::tree::Tree;
 
 /// How the forward direction was decided.
@@ -69,6 +70,11 @@ const LIMB_CUE_MIN: f64 = 0.06;
 /// Mirror subtrees differ by less than this fraction in total length and in height.
 const MIRROR_TOLERANCE: f64 = 0.15;
 const EPS: f64 = 1e-9;
+
+/// The body frame of a graph at rest, as the matchers estimate it (for pictures and reports).
+pub fn of_graph(g: &EmbodimentGraph) -> BodyFrame {
+    estimate(&Tree::new(g))
+}
 
 /// Estimates the body frame of a graph's tree at rest.
 pub(crate) fn estimate(t: &Tree) -> BodyFrame {

@@ -61,7 +61,7 @@ impl Default for TreeConfig {
 /// The mirror is taken when its branches' directions disagree less than this fraction of the
 /// unmirrored ones' (a bilateral body disagrees equally both ways).
 const MIRROR_MARGIN: f64 = 0.5;
-/// A branch's direction is read at its first node this far from the hub (body sizes).
+/// A branch whose centre of length lies closer to its hub than this (body sizes) has no direction.
 const APART: f64 = 0.02;
 /// Tie-break between candidates the geometry cannot tell apart (co-located joints): the more
 /// distal pair wins, by a margin far below any real difference.
@@ -86,8 +86,8 @@ struct Body {
     tree: Tree,
     pos: Vec<Vector3<f64>>,
     arc: Vec<f64>,
-    /// For each node: the direction its branch leaves its parent (the first descendant that
-    /// stands apart from the parent), a unit vector in the body frame (zero if none does).
+    /// For each node: the direction from its parent to its branch's centre of length, a unit
+    /// vector in the body frame (zero when that centre is at the parent).
     dir: Vec<Vector3<f64>>,
     /// For each node: its branch's reach, the largest arc from its parent into its subtree.
     reach: Vec<f64>,
@@ -145,10 +145,22 @@ impl Body {
         let mut reach = vec![0.0; n];
         for c in 1..n {
             let u = tree.parent[c].expect("a tree");
-            let mut sub: Vec<usize> = std::iter::once(c).chain(below[c].iter().copied()).collect();
-            sub.sort_by_key(|&x| (depth[x], tree.geometric_key(x)));
-            if let Some(&x) = sub.iter().find(|&&x| (pos[x] - pos[u]).norm() > APART) {
-                dir[c] = (pos[x] - pos[u]).normalize();
+            let sub: Vec<usize> = std::iter::once(c).chain(below[c].iter().copied()).collect();
+            // The branch's direction: towards the centre of its length (each link's midpoint
+            // weighted by its length), which says where the limb as a whole goes (legs down from
+            // the pelvis, arms out from the chest) rather than where a joint offset points.
+            let (mut sum, mut len) = (Vector3::zeros(), 0.0);
+            for &x in &sub {
+                let p = tree.parent[x].expect("below the hub");
+                let l = (pos[x] - pos[p]).norm();
+                sum += l * (pos[x] + pos[p]) / 2.0;
+                len += l;
+            }
+            if len > 0.0 {
+                let to = sum / len - pos[u];
+                if to.norm() > APART {
+                    dir[c] = to.normalize();
+                }
             }
             reach[c] = sub.iter().map(|&x| arc[x] - arc[u]).fold(0.0, f64::max);
         }

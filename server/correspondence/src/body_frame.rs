@@ -90,15 +90,45 @@ pub(crate) fn estimate(t: &Tree) -> BodyFrame {
     // differences, taken as a line (outer products), so no pair's order or sign matters.
     let mut scatter = nalgebra::Matrix2::<f64>::zeros();
     let mut pairs = Vec::new();
+    // A limb's links (its subtree's and the one to its hub), sorted: mirror limbs have the
+    // same ones.
+    let links = |c: usize| {
+        let mut v: Vec<f64> = t.subtree(c).iter().map(|&x| edge(t, x)).collect();
+        v.sort_by(f64::total_cmp);
+        v
+    };
     for (b, cs) in children.iter().enumerate() {
+        // Among several limbs of one shape at a hub (a quadruped's four legs, a hand's
+        // fingers), only mutually nearest ones are mirror pairs: front left with front right,
+        // not front left with hind left.
+        let nearest = |c: usize| {
+            cs.iter()
+                .copied()
+                .filter(|&o| o != c && shape[o] == shape[c])
+                .min_by(|&a, &o| {
+                    (pos[a] - pos[c])
+                        .norm()
+                        .total_cmp(&(pos[o] - pos[c]).norm())
+                })
+        };
         for (k, &c1) in cs.iter().enumerate() {
             for &c2 in &cs[k + 1..] {
-                if shape[c1] != shape[c2] {
+                if shape[c1] != shape[c2] || nearest(c1) != Some(c2) || nearest(c2) != Some(c1) {
                     continue;
                 }
                 let (l1, l2) = (length(c1) + edge(t, c1), length(c2) + edge(t, c2));
                 let l = l1.max(l2);
                 if l < EPS || (l1 - l2).abs() > MIRROR_TOLERANCE * l {
+                    continue;
+                }
+                // A limb has at least two links, each matching its mirror's (offsets under a
+                // twentieth of the limb are noise): two frames or two random branches of
+                // similar total length are no evidence of a body's symmetry.
+                let (k1, k2) = (links(c1), links(c2));
+                let same = k1.iter().zip(&k2).all(|(a, b)| {
+                    (a - b).abs() <= MIRROR_TOLERANCE * a.max(*b) || a.max(*b) < 0.05 * l
+                });
+                if k1.len() < 2 || !same {
                     continue;
                 }
                 // The first nodes of the two limbs that stand apart (hips, shoulders): they

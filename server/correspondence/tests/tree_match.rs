@@ -202,3 +202,42 @@ fn a_turned_quadruped_whose_knees_say_nothing_follows_its_description_axes() {
         "{pairs:?}"
     );
 }
+
+#[test]
+fn a_quadrupeds_lateral_axis_joins_its_left_and_right_legs_not_front_and_hind() {
+    // Four legs of one shape at the base: front left pairs with front right (nearest), never
+    // with hind left, however the body is turned.
+    for yaw in [0.0, 0.7, 2.0] {
+        let mut g = quadruped(1.0, 1.0, true);
+        let turn = nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw);
+        for p in &mut g.poses {
+            *p = turn * *p;
+        }
+        let f = kinecorr_correspondence::body_frame::of_graph(&g);
+        let left = f.rotation * Vector3::y();
+        let truth = turn * Vector3::y();
+        assert!(
+            left.dot(&truth).abs() > 0.999,
+            "yaw {yaw}: left axis {left:?}"
+        );
+    }
+}
+
+#[test]
+fn a_body_without_mirror_limbs_matches_its_jittered_copy_node_for_node() {
+    // Random trees have sibling branches of similar length by chance; before mirror limbs had to
+    // match link by link and be mutually nearest, 1 cm of jitter turned a 150-node tree's frame
+    // by half a turn and a sixth of its nodes went to the wrong copy.
+    use rand::{RngExt, SeedableRng};
+    let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
+    for n in [50, 100, 150] {
+        let g = kinecorr_correspondence::synthetic::random_tree(&mut rng, n, 0.05..0.2);
+        let mut h = g.clone();
+        for p in h.poses.iter_mut().skip(1) {
+            p.translation.vector += Vector3::from_fn(|_, _| rng.random_range(-0.01..0.01));
+        }
+        let m = kinecorr_correspondence::tree_match::match_trees(&g, &h, &Default::default());
+        let right = m.pairs.iter().filter(|p| p.0 == p.1).count();
+        assert_eq!(right, n, "{n} nodes: a jittered copy matches node for node");
+    }
+}

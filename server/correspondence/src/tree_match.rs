@@ -80,20 +80,19 @@ pub struct TreeMatch {
     pub confidence: f64,
 }
 
-/// One body prepared for matching: positions in its own frame over its size, arc length from
-/// the root over its size, and each node's descendants.
+/// One body prepared for matching: positions in its own frame over its size, and each branch's
+/// nodes with their places along it.
 struct Body {
     tree: Tree,
     pos: Vec<Vector3<f64>>,
-    arc: Vec<f64>,
     /// For each node: the direction from its parent to its branch's centre of length, a unit
     /// vector in the body frame (zero when that centre is at the parent).
     dir: Vec<Vector3<f64>>,
-    /// For each node: its branch's reach, the largest arc from its parent into its subtree.
-    reach: Vec<f64>,
     depth: Vec<usize>,
-    /// Strict descendants of each node.
-    below: Vec<Vec<usize>>,
+    /// For each node `c`: every node `x` of its branch (`c` and below) with its place along
+    /// it, the arc from `c`'s parent over the branch's reach (the largest such arc), and its
+    /// depth; sorted by place.
+    branch: Vec<Vec<(usize, f64, f64)>>,
     /// Children sorted by geometry, so assignments do not depend on node order.
     children: Vec<Vec<usize>>,
     /// Nodes in postorder (children before parents).
@@ -164,15 +163,23 @@ impl Body {
             }
             reach[c] = sub.iter().map(|&x| arc[x] - arc[u]).fold(0.0, f64::max);
         }
+        let mut branch = vec![Vec::new(); n];
+        for c in 1..n {
+            let u = tree.parent[c].expect("a tree");
+            branch[c] = std::iter::once(c)
+                .chain(below[c].iter().copied())
+                .map(|x| (x, (arc[x] - arc[u]) / reach[c].max(1e-9), depth[x] as f64))
+                .collect();
+            // By place (stable: ties stay in the geometric walk order).
+            branch[c].sort_by(|p, q| p.1.total_cmp(&q.1));
+        }
         (
             Self {
                 tree,
                 pos,
-                arc,
                 dir,
-                reach,
                 depth,
-                below,
+                branch,
                 children,
                 post,
             },
@@ -211,7 +218,9 @@ struct Solve<'a> {
     /// (the pair's own gain excluded).
     f: Vec<f64>,
     /// For each (u, v): the chosen (x, y) under each matched child pair.
-    choice: Vec<Vec<(usize, usize)>>,
+    choice: Vec<std::ops::Range<usize>>,
+    /// The chosen pairs of every (u, v), end to end (`choice` indexes into it).
+    chosen: Vec<(usize, usize)>,
     lap: LinearAssignment,
 }
 
@@ -223,40 +232,20 @@ impl<'a> Solve<'a> {
             b,
             cfg,
             f: vec![0.0; na * nb],
-            choice: vec![Vec::new(); na * nb],
+            choice: vec![0..0; na * nb],
+            chosen: Vec::new(),
             lap: LinearAssignment::default(),
         }
-    }
-
-    /// The gain of pairing `x` (in branch `c` of `u`) with `y` (in branch `d` of `v`), or `None`
-    /// past the slack.
-    fn gain(
-        &self,
-        (u, c, x): (usize, usize, usize),
-        (v, d, y): (usize, usize, usize),
-    ) -> Option<f64> {
-        let (a, b) = (self.a, self.b);
-        let along = |body: &Body, hub: usize, branch: usize, node: usize| {
-            (body.arc[node] - body.arc[hub]) / body.reach[branch].max(1e-9)
-        };
-        let da = (along(a, u, c, x) - along(b, v, d, y)).abs();
-        // Which branch is which matters only at a hub: along a chain the direction is the pose's.
-        let hub = a.children[u].len() > 1 || b.children[v].len() > 1;
-        let dd = if hub {
-            (a.dir[c] - b.dir[d]).norm()
-        } else {
-            0.0
-        };
-        let dist = self.cfg.direction_weight * dd + self.cfg.arc_weight * da;
-        (dist < self.cfg.slack).then(|| 1.0 - dist / self.cfg.slack)
     }
 
     fn run(&mut self) -> (f64, Vec<(usize, usize)>) {
         let (a, b) = (self.a, self.b);
         let nb = b.pos.len();
+        let slack = self.cfg.slack;
         let mut w = Vec::new();
         let mut arg = Vec::new();
         let mut col4row = Vec::new();
+        let mut score = Vec::new();
         for &u in &a.post {
             for &v in &b.post {
                 let (cu, cv) = (&a.children[u], &b.children[v]);
@@ -266,17 +255,46 @@ impl<'a> Solve<'a> {
                 // Each child branch of u against each of v: the best pair (x, y) inside them.
                 w.clear();
                 arg.clear();
+                // Which branch is which matters only at a hub: along a chain the direction is
+                // the pose's.
+                let hub = cu.len() > 1 || cv.len() > 1;
                 for &c in cu {
                     for &d in cv {
+                        let turn = if hub {
+                            self.cfg.direction_weight * (a.dir[c] - b.dir[d]).norm()
+                        } else {
+                            0.0
+                        };
                         let mut best = (0.0, None);
-                        for &x in std::iter::once(&c).chain(&a.below[c]) {
-                            for &y in std::iter::once(&d).chain(&b.below[d]) {
-                                if let Some(g) = self.gain((u, c, x), (v, d, y)) {
-                                    let value = g
-                                        + self.f[x * nb + y]
-                                        + TIE_DEPTH * (a.depth[x] + b.depth[y]) as f64;
-                                    if value > best.0 {
-                                        best = (value, Some((x, y)));
+                        if turn < slack {
+                            // Only places along the branch within the slack can pair: a window
+                            // over d's nodes (sorted by place) that slides with x's place.
+                            let reach = if self.cfg.arc_weight > 0.0 {
+                                (slack - turn) / self.cfg.arc_weight * (1.0 + 1e-9) + 1e-12
+                            } else {
+                                f64::INFINITY
+                            };
+                            let ys = &b.branch[d];
+                            let (mut lo, mut hi) = (0, 0);
+                            for &(x, ax, dx) in &a.branch[c] {
+                                while lo < ys.len() && ys[lo].1 <= ax - reach {
+                                    lo += 1;
+                                }
+                                hi = hi.max(lo);
+                                while hi < ys.len() && ys[hi].1 < ax + reach {
+                                    hi += 1;
+                                }
+                                let row = &self.f[x * nb..(x + 1) * nb];
+                                for &(y, by, dy) in &ys[lo..hi] {
+                                    // A pair's gain: 1 - d / slack, d from the two branches'
+                                    // directions and the two nodes' places along them.
+                                    let dist = turn + self.cfg.arc_weight * (ax - by).abs();
+                                    if dist < slack {
+                                        let value =
+                                            (1.0 - dist / slack) + row[y] + TIE_DEPTH * (dx + dy);
+                                        if value > best.0 {
+                                            best = (value, Some((x, y)));
+                                        }
                                     }
                                 }
                             }
@@ -289,30 +307,34 @@ impl<'a> Solve<'a> {
                 let (nu, nv) = (cu.len(), cv.len());
                 let transpose = nu > nv;
                 let (nr, nc) = if transpose { (nv, nu) } else { (nu, nv) };
-                let score: Vec<f64> = (0..nr * nc)
-                    .map(|k| {
-                        let (r, c) = (k / nc, k % nc);
-                        if transpose {
-                            w[c * nv + r]
-                        } else {
-                            w[r * nv + c]
-                        }
-                    })
-                    .collect();
+                score.clear();
+                score.extend((0..nr * nc).map(|k| {
+                    let (r, c) = (k / nc, k % nc);
+                    if transpose {
+                        w[c * nv + r]
+                    } else {
+                        w[r * nv + c]
+                    }
+                }));
                 col4row.clear();
                 col4row.resize(nr, 0);
-                self.lap.maximize(&score, nr, nc, &mut col4row);
+                if nr == 1 {
+                    // One branch against several (a chain meeting a hub): the best of them.
+                    col4row[0] = argmax(&score);
+                } else {
+                    self.lap.maximize(&score, nr, nc, &mut col4row);
+                }
                 let mut total = 0.0;
-                let mut chosen = Vec::new();
+                let start = self.chosen.len();
                 for (r, &c) in col4row.iter().enumerate() {
                     let (i, j) = if transpose { (c, r) } else { (r, c) };
                     if let Some(p) = arg[i * nv + j] {
                         total += w[i * nv + j];
-                        chosen.push(p);
+                        self.chosen.push(p);
                     }
                 }
                 self.f[u * nb + v] = total;
-                self.choice[u * nb + v] = chosen;
+                self.choice[u * nb + v] = start..self.chosen.len();
             }
         }
         // The top pair: any (x, y), what lies above both unmatched.
@@ -329,7 +351,7 @@ impl<'a> Solve<'a> {
         let mut stack = vec![top.1];
         while let Some((x, y)) = stack.pop() {
             pairs.push((x, y));
-            stack.extend(self.choice[x * nb + y].iter().copied());
+            stack.extend(self.chosen[self.choice[x * nb + y].clone()].iter().copied());
         }
         pairs.sort_unstable();
         (top.0, pairs)

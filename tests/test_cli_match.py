@@ -207,3 +207,18 @@ def test_the_picture_draws_every_node_each_pair_in_one_colour_and_labels_apart(r
 def test_a_picture_that_is_not_svg_is_refused_by_name(run, tmp_path):
     r = run("match", "--expert", HUMAN, "--learner", H1, "--picture", str(tmp_path / "x.png"))
     check_fails(r, "x.png: the picture is written as SVG, so its name must end in .svg")
+
+
+def test_a_reader_that_stops_early_ends_the_output_quietly(kinecorr_bin):
+    """`kinecorr graph FILE | head`: the pipe's reader is gone before the table is written."""
+    import os
+    import subprocess
+
+    for args in (["graph", H1], ["match", "--expert", HUMAN, "--learner", H1]):
+        r, w = os.pipe()
+        os.close(r)
+        try:
+            done = subprocess.run([kinecorr_bin, *args], cwd=ROOT, stdout=w, stderr=subprocess.PIPE, text=True, timeout=60)
+        finally:
+            os.close(w)
+        assert done.returncode == 0 and "panicked" not in done.stderr, (args, done.returncode, done.stderr)

@@ -1,5 +1,6 @@
 //! `kinecorr graph`: the embodiment graph of one description, for checking the folding rule.
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::Result;
@@ -76,31 +77,35 @@ pub fn run(args: &GraphArgs) -> Result<()> {
             length,
         })
         .collect();
+    let mut out = String::new();
     if args.json {
-        println!(
+        writeln!(
+            out,
             "{}",
             serde_json::to_string(&Report {
                 name: loaded.embodiment.model().name(),
                 nodes,
                 edges
             })?
-        );
-        return Ok(());
+        )?;
+        return crate::stdout::print(&out);
     }
-    println!(
+    writeln!(
+        out,
         "{}: {} nodes, {} edges (rest configuration)",
         loaded.embodiment.model().name(),
         nodes.len(),
         edges.len()
-    );
+    )?;
     for n in &nodes {
-        println!(
+        writeln!(
+            out,
             "  {:<28} degree {}  at ({:+.4}, {:+.4}, {:+.4})",
             n.name, n.degree, n.position[0], n.position[1], n.position[2]
-        );
+        )?;
     }
     for e in &edges {
-        println!("  {:<28} -> {:<28} {:.4} m", e.from, e.to, e.length);
+        writeln!(out, "  {:<28} -> {:<28} {:.4} m", e.from, e.to, e.length)?;
     }
-    Ok(())
+    crate::stdout::print(&out)
 }

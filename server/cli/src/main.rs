@@ -15,6 +15,7 @@ mod picture;
 mod retarget_cmd;
 mod router_cmd;
 mod serve_cmd;
+mod stdout;
 mod teleop_cmd;
 mod tls_args;
 

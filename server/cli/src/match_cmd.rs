@@ -1,5 +1,6 @@
 //! `kinecorr match`: X* and d_C between two descriptions at rest.
 
+use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use anyhow::{Result, bail};
@@ -139,6 +140,7 @@ pub fn run(args: &MatchArgs) -> Result<()> {
             &caption,
         )?;
     }
+    let mut out = String::new();
     if args.json {
         let report = Report {
             pairs,
@@ -150,40 +152,44 @@ pub fn run(args: &MatchArgs) -> Result<()> {
             objective: result.objective,
             d_c: result.d_c,
         };
-        println!("{}", serde_json::to_string(&report)?);
-        return Ok(());
+        writeln!(out, "{}", serde_json::to_string(&report)?)?;
+        return crate::stdout::print(&out);
     }
     let (em, lm) = (expert.embodiment.model(), learner.embodiment.model());
-    println!(
+    writeln!(
+        out,
         "expert:  {} ({} nodes, {} edges) from {}",
         em.name(),
         en.len(),
         expert.graph.topology.edges.len(),
         args.expert.display()
-    );
-    println!(
+    )?;
+    writeln!(
+        out,
         "learner: {} ({} nodes, {} edges) from {}",
         lm.name(),
         ln.len(),
         learner.graph.topology.edges.len(),
         args.learner.display()
-    );
+    )?;
     let width = en.iter().map(|n| n.len()).max().unwrap_or(6).max(6);
     let lwidth = ln.iter().map(|n| n.len()).max().unwrap_or(7).max(7);
-    println!(
+    writeln!(
+        out,
         "\n{:<width$}  {:<lwidth$}  {:>10}",
         "expert", "learner", "d^v (m)"
-    );
+    )?;
     for p in &pairs {
-        println!(
+        writeln!(
+            out,
             "{:<width$}  {:<lwidth$}  {:>10.4}",
             p.expert, p.learner, p.distance
-        );
+        )?;
     }
     for (side, names, matched) in [("expert", en, &matched_e), ("learner", ln, &matched_l)] {
         let u = unmatched(names, matched);
         if !u.is_empty() {
-            println!("\nunmatched {side} nodes: {}", u.join(", "));
+            writeln!(out, "\nunmatched {side} nodes: {}", u.join(", "))?;
         }
     }
     let why = match result.method {
@@ -195,19 +201,25 @@ pub fn run(args: &MatchArgs) -> Result<()> {
             "the paper's QAP: min(n1, n2) nodes are matched, the rest of the larger graph is not"
         }
     };
-    println!(
+    writeln!(
+        out,
         "method: {} ({why})",
         serde_json::to_string(&result.method)?.trim_matches('"')
-    );
+    )?;
     for note in &result.notes {
-        println!("  {note}");
+        writeln!(out, "  {note}")?;
     }
     if let Some(c) = result.confidence {
-        println!(
+        writeln!(
+            out,
             "confidence: {c:.2} (the smaller body's chain nodes: summed margins within the slack over their number)"
-        );
+        )?;
     }
-    println!("\nobjective vec(X)^T K vec(X): {:.6}", result.objective);
-    println!("d_C = tr(X* D^T): {:.6} m", result.d_c);
-    Ok(())
+    writeln!(
+        out,
+        "\nobjective vec(X)^T K vec(X): {:.6}",
+        result.objective
+    )?;
+    writeln!(out, "d_C = tr(X* D^T): {:.6} m", result.d_c)?;
+    crate::stdout::print(&out)
 }

@@ -141,7 +141,7 @@ def main():
     lines.append(f"Worst objective ratio Kinecorr / best pygmtools solver on any instance: {worst:.4f}")
     lines += [
         "",
-        "The general matcher (`method = \"tree\"`, unmatched nodes allowed, no K) on the same instances, against pygmtools IPFP:",
+        'The general matcher (`method = "tree"`, unmatched nodes allowed, no K) on the same instances, against pygmtools IPFP:',
         "",
         "| family | general matcher (us) | pygmtools IPFP (us) | speed-up vs IPFP | accuracy general / IPFP |",
         "|---|---|---|---|---|",
@@ -151,9 +151,7 @@ def main():
         acc = "n/a"
         if "general_acc" in rs[0]:
             acc = " / ".join(f"{100 * statistics.mean(r[k] for r in rs):.1f}%" for k in ("general_acc", "ipfp_acc"))
-        lines.append(
-            f"| {fam} | {1e6 * med(r['general_s'] for r in rs):.0f} | {1e6 * med(r['ipfp_s'] for r in rs):.0f} | {speed:.1f}x | {acc} |"
-        )
+        lines.append(f"| {fam} | {1e6 * med(r['general_s'] for r in rs):.0f} | {1e6 * med(r['ipfp_s'] for r in rs):.0f} | {speed:.1f}x | {acc} |")
     lines += ["", "| large pair (random tree vs its 1 cm jittered copy) | general matcher (ms) | nodes matched to their copy |", "|---|---|---|"]
     for big in data["large"]:
         lines.append(f"| {big['nodes']} nodes | {1e3 * big['seconds']:.2f} | {100 * big['accuracy']:.1f}% |")

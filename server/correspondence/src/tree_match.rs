@@ -24,7 +24,7 @@
 //! Nothing reads a name; ties are broken by geometry and depth, so X* does not depend on node
 //! order (save between frames the geometry cannot tell apart at all, such as sensor frames at
 //! one point: `docs/correspondence.md`). Cost: about (sum of depths)^2 pair evaluations, twice
-//! (as is and mirrored).
+//! (as is and mirrored) unless the first fit's branches already agree within `MIRROR_NEEDLESS`.
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};
@@ -61,6 +61,9 @@ impl Default for TreeConfig {
 /// The mirror is taken when its branches' directions disagree less than this fraction of the
 /// unmirrored ones' (a bilateral body disagrees equally both ways).
 const MIRROR_MARGIN: f64 = 0.5;
+/// Matched branches whose directions differ by less than this on average (about 6 degrees) are
+/// not worth trying the mirror for.
+const MIRROR_NEEDLESS: f64 = 0.1;
 /// A branch whose centre of length lies closer to its hub than this (body sizes) has no direction.
 const APART: f64 = 0.02;
 /// Tie-break between candidates the geometry cannot tell apart (co-located joints): the more
@@ -358,8 +361,9 @@ impl<'a> Solve<'a> {
     }
 }
 
-/// How far the directions of matched branches disagree: summed over pairs below a hub.
-fn disagreement(a: &Body, b: &Body, pairs: &[(usize, usize)]) -> f64 {
+/// How far the directions of matched branches disagree: summed over pairs below a hub, and
+/// how many pairs that is.
+fn disagreement(a: &Body, b: &Body, pairs: &[(usize, usize)]) -> (f64, usize) {
     pairs
         .iter()
         .filter(|&&(x, y)| x != 0 && y != 0)
@@ -367,8 +371,9 @@ fn disagreement(a: &Body, b: &Body, pairs: &[(usize, usize)]) -> f64 {
             let (u, v) = (a.tree.parent[x].unwrap(), b.tree.parent[y].unwrap());
             a.children[u].len() > 1 || b.children[v].len() > 1
         })
-        .map(|&(x, y)| (a.dir[x] - b.dir[y]).norm())
-        .sum()
+        .fold((0.0, 0), |(sum, k), &(x, y)| {
+            (sum + (a.dir[x] - b.dir[y]).norm(), k + 1)
+        })
 }
 
 /// Matches any two graphs as trees (see the module's documentation).
@@ -380,15 +385,19 @@ pub fn match_trees(
     let (a, fa) = Body::new(expert);
     let (mut b, fb) = Body::new(learner);
     let (score, pairs) = Solve::new(&a, &b, cfg).run();
-    let turned = disagreement(&a, &b, &pairs);
-    b.mirror();
-    let (score_m, pairs_m) = Solve::new(&a, &b, cfg).run();
-    let mirrored = disagreement(&a, &b, &pairs_m) < MIRROR_MARGIN * turned;
-    let (score, pairs) = if mirrored {
-        (score_m, pairs_m)
-    } else {
-        (score, pairs)
-    };
+    let (turned, hubs) = disagreement(&a, &b, &pairs);
+    // Branches that already agree this well leave the mirror nothing to win (it must halve
+    // their disagreement): the second solve is spared.
+    let mut mirror = None;
+    if turned > MIRROR_NEEDLESS * hubs as f64 {
+        b.mirror();
+        let (score_m, pairs_m) = Solve::new(&a, &b, cfg).run();
+        if disagreement(&a, &b, &pairs_m).0 < MIRROR_MARGIN * turned {
+            mirror = Some((score_m, pairs_m));
+        }
+    }
+    let mirrored = mirror.is_some();
+    let (score, pairs) = mirror.unwrap_or((score, pairs));
     let smaller = expert.len().min(learner.len()).max(1) as f64;
     TreeMatch {
         pairs,

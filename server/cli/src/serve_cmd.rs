@@ -34,6 +34,10 @@ pub struct ServeArgs {
     /// The robot [default: the built-in configs/robots/h1.urdf].
     #[arg(long)]
     robot: Option<PathBuf>,
+    /// A folder holding the packages that the robot's `package://` mesh names point into
+    /// (repeatable; before ROS_PACKAGE_PATH and the URDF's own folders).
+    #[arg(long = "package-path", value_name = "DIR")]
+    package_path: Vec<PathBuf>,
     /// Clips to serve: a BVH or DeepMimic file, or a folder of them (repeatable). The first clip
     /// is the default one and calibrates the rest, which need its skeleton; a clip is named by
     /// its file stem [default: the downloaded default walk, then the other DeepMimic clips
@@ -110,6 +114,7 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         args.config.as_deref(),
         args.retarget_config.as_deref(),
         args.robot.as_deref(),
+        &args.package_path,
         &motions,
     )?;
     let limits = Limits {
@@ -138,22 +143,34 @@ pub fn run(args: &ServeArgs) -> Result<()> {
 }
 
 /// The task config, retargeting settings and robot (each the built-in file when no path is
-/// given) and the clips.
+/// given; a robot file's collision meshes resolved against its folder and `package_path`) and
+/// the clips.
 pub fn load_assets(
     config: Option<&Path>,
     retarget_config: Option<&Path>,
     robot: Option<&Path>,
+    package_path: &[PathBuf],
     motions: &[PathBuf],
 ) -> Result<Assets> {
     let task = builtin::read(config, &builtin::TASK)?;
     let retarget = builtin::read(retarget_config, &builtin::RETARGET)?;
     let bvh = RetargetingConfig::from_toml_str(&retarget.0, &retarget.1)?.bvh;
     let clips = embodiment_file::read_clips(motions, None, &bvh)?;
+    let robot_file = robot;
     let robot = builtin::read(robot, &builtin::H1)?;
-    Assets::new(
+    let mut assets = Assets::new(
         (&task.0, &task.1),
         (&retarget.0, &retarget.1),
         (&robot.0, &robot.1),
         clips,
-    )
+    )?;
+    if let Some(file) = robot_file {
+        let search = kinecorr_sim::meshes::MeshSearch::for_file(file, package_path);
+        let n = kinecorr_sim::meshes::resolve(&mut assets.urdf, &search)
+            .map_err(|e| anyhow!("robot {}: {e}", file.display()))?;
+        if n > 0 {
+            tracing::info!(meshes = n, "collision meshes resolved");
+        }
+    }
+    Ok(assets)
 }

@@ -28,6 +28,10 @@ pub struct TeleopArgs {
     /// Teleoperation config [default: the built-in configs/teleop.toml].
     #[arg(long)]
     config: Option<PathBuf>,
+    /// A folder holding the packages that the follower's `package://` mesh names point into
+    /// (repeatable; before ROS_PACKAGE_PATH and the URDF's own folders).
+    #[arg(long = "package-path", value_name = "DIR")]
+    package_path: Vec<PathBuf>,
     /// Name of this teleoperation: its keys are kinecorr/teleop/<name>/{leader,follower}.
     #[arg(long, default_value = "default")]
     name: String,
@@ -149,8 +153,16 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
     let (leader_text, leader_origin) = crate::builtin::robot(&cfg.leader)?;
     let (follower_text, follower_origin) = crate::builtin::robot(&cfg.follower)?;
     let leader_model = KinematicModel::from_urdf_str(&leader_text, &leader_origin)?;
-    let follower_urdf =
+    let mut follower_urdf =
         kinecorr_correspondence::kinematics::read_urdf(&follower_text, &follower_origin)?.0;
+    if !cfg.follower.starts_with("builtin:") {
+        let search = kinecorr_sim::meshes::MeshSearch::for_file(
+            std::path::Path::new(&cfg.follower),
+            &args.package_path,
+        );
+        kinecorr_sim::meshes::resolve(&mut follower_urdf, &search)
+            .map_err(|e| anyhow::anyhow!("follower {}: {e}", cfg.follower))?;
+    }
     let follower_model = KinematicModel::from_urdf(&follower_urdf, &follower_origin)?;
     let mut follower = Follower::new(
         leader_model.clone(),
@@ -180,7 +192,8 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
         &follower_urdf,
         cfg.rmp.self_collision.skip_neighbours,
         &shapes,
-    );
+    )
+    .map_err(|e| anyhow::anyhow!("follower {}: {e}", cfg.follower))?;
     let (mut urdf_obstacle, mut urdf_self) = (Vec::new(), Vec::new());
     let mut sim = if args.simulate {
         let (text, origin) =

@@ -1,7 +1,8 @@
 //! The stages of building a [`RobotWorld`](crate::RobotWorld), in rapier's order: the physics
 //! world, the ground, one rigid body per simulated link (mass properties from the URDF's
-//! inertial), its colliders (the URDF's primitive collision shapes), then one multibody joint per
-//! URDF joint with its PD actuator.
+//! inertial), its colliders (the URDF's primitive collision shapes, or where a link has none its
+//! collision meshes' convex hulls: `meshes.rs`), then one multibody joint per URDF joint with
+//! its PD actuator.
 
 use kinecorr_config::ConfigError;
 use kinecorr_correspondence::KinematicModel;
@@ -40,8 +41,8 @@ pub(crate) fn check_ground_contact(model: &KinematicModel, config: &PhysicsConfi
     }
 }
 
-/// Something touches the ground: a robot whose ground-contact links have only meshes (not
-/// simulated) would fall through it without a word.
+/// Something touches the ground: a robot whose ground-contact links have no collision shape
+/// would fall through it without a word.
 pub(crate) fn check_ground_shapes(
     world: &PhysicsWorld,
     model: &KinematicModel,
@@ -62,7 +63,7 @@ pub(crate) fn check_ground_shapes(
     Err(unsupported(
         model,
         format!(
-            "{which} has a primitive collision shape (box, cylinder, capsule or sphere; meshes are not simulated), so nothing would touch the ground: add primitive <collision> shapes for the feet"
+            "{which} has a collision shape (a primitive, or a mesh on a link without primitives), so nothing would touch the ground: add <collision> shapes for the feet"
         ),
     ))
 }
@@ -138,15 +139,17 @@ pub(crate) fn body(
     Some(world.bodies.insert(body))
 }
 
-/// The link's primitive collision shapes (meshes are not simulated), in the groups its contacts
-/// need: the ground if `ground_contact` names it, the other links with `self_collision`.
+/// The link's collision shapes (primitives, or its meshes' convex hulls where it has none), in
+/// the groups its contacts need: the ground if `ground_contact` names it, the other links with
+/// `self_collision`.
 pub(crate) fn colliders(
     world: &mut PhysicsWorld,
+    model: &KinematicModel,
     body: RigidBodyHandle,
     link_name: &str,
     urdf: &urdf_rs::Link,
     config: &PhysicsConfig,
-) {
+) -> Result<()> {
     let touches_ground = config.ground_contact.is_empty()
         || config
             .ground_contact
@@ -158,10 +161,12 @@ pub(crate) fn colliders(
         (false, true) => ROBOT,
         (false, false) => Group::NONE,
     };
-    for c in urdf.collision.iter().filter(|_| filter != Group::NONE) {
-        let Some((shape, local)) = crate::clearance::urdf_shape(c) else {
-            continue;
-        };
+    let shapes = if filter == Group::NONE {
+        Vec::new()
+    } else {
+        crate::clearance::link_shapes(urdf).map_err(|m| unsupported(model, m))?
+    };
+    for (shape, local) in shapes {
         let collider = ColliderBuilder::new(shape)
             .position(pose(&local))
             .density(0.0)
@@ -178,6 +183,7 @@ pub(crate) fn colliders(
     }
     // Mass properties are otherwise only computed at the first step.
     world.bodies[body].recompute_mass_properties_from_colliders(&world.colliders);
+    Ok(())
 }
 
 /// The rotation taking +X to `axis` (rapier's revolute joints turn about their frames' X).

@@ -40,9 +40,8 @@ fn pose(p: &Isometry3<f64>) -> Pose {
 }
 
 /// A URDF collision primitive as a parry shape and its pose in the link frame (parry's
-/// cylinders run along Y, URDF's along Z); `None` for a mesh. The simulation's colliders and
-/// the clearance measurement share it.
-pub(crate) fn urdf_shape(c: &urdf_rs::Collision) -> Option<(SharedShape, Isometry3<f64>)> {
+/// cylinders run along Y, URDF's along Z); `None` for a mesh.
+fn urdf_shape(c: &urdf_rs::Collision) -> Option<(SharedShape, Isometry3<f64>)> {
     let at = crate::robot_world::urdf_pose(&c.origin);
     Some(match &c.geometry {
         urdf_rs::Geometry::Box { size } => {
@@ -65,6 +64,27 @@ pub(crate) fn urdf_shape(c: &urdf_rs::Collision) -> Option<(SharedShape, Isometr
     })
 }
 
+/// A link's collision shapes and their poses in the link frame: its primitives, or, for a link
+/// with none, the convex hulls of its collision meshes (`meshes.rs`; their files resolved).
+pub(crate) fn link_shapes(
+    link: &urdf_rs::Link,
+) -> std::result::Result<Vec<(SharedShape, Isometry3<f64>)>, String> {
+    let primitives: Vec<_> = link.collision.iter().filter_map(urdf_shape).collect();
+    if !primitives.is_empty() {
+        return Ok(primitives);
+    }
+    let mut hulls = Vec::new();
+    for c in &link.collision {
+        if let urdf_rs::Geometry::Mesh { filename, scale } = &c.geometry {
+            let scale = scale.map_or([1.0; 3], |s| s.0);
+            let hull = crate::meshes::hull(filename, scale)
+                .map_err(|e| format!("link {:?}: {e}", link.name))?;
+            hulls.push((hull, crate::robot_world::urdf_pose(&c.origin)));
+        }
+    }
+    Ok(hulls)
+}
+
 fn signed_distance(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> f64 {
     let d = query::distance(p1, s1.as_ref(), p2, s2.as_ref())
         .map(|d| d.distance as f64)
@@ -80,23 +100,22 @@ fn signed_distance(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> 
 }
 
 impl Clearance {
-    /// Shapes of `urdf`'s links (primitives; meshes are skipped), link pairs more than
-    /// `skip_neighbours` moving joints apart, and `obstacles`.
+    /// Shapes of `urdf`'s links (primitives, or for a link with none its meshes' convex hulls:
+    /// resolve the file names first, `meshes::resolve`), link pairs more than `skip_neighbours`
+    /// moving joints apart, and `obstacles`. An unreadable mesh is an error naming it.
     pub fn new(
         model: &KinematicModel,
         urdf: &urdf_rs::Robot,
         skip_neighbours: usize,
         obstacles: &[ObstacleShape],
-    ) -> Self {
+    ) -> std::result::Result<Self, String> {
         let mut shapes = Vec::new();
         for link in &urdf.links {
             let Some(index) = model.link_index(&link.name) else {
                 continue;
             };
-            for c in &link.collision {
-                if let Some((shape, local)) = urdf_shape(c) {
-                    shapes.push((index, shape, local));
-                }
+            for (shape, local) in link_shapes(link)? {
+                shapes.push((index, shape, local));
             }
         }
         let mut pairs = Vec::new();
@@ -120,11 +139,11 @@ impl Clearance {
                 ),
             })
             .collect();
-        Self {
+        Ok(Self {
             shapes,
             pairs,
             obstacles,
-        }
+        })
     }
 
     /// Collision shapes found.

@@ -13,6 +13,7 @@ mod build;
 pub mod clearance;
 pub mod config;
 pub mod error;
+pub mod meshes;
 pub mod robot_world;
 
 pub use clearance::{Clearance, ObstacleShape};

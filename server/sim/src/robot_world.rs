@@ -119,7 +119,7 @@ impl RobotWorld {
             else {
                 continue; // a massless frame (sensor, helper): nothing to simulate
             };
-            build::colliders(&mut world, handle, &link.name, urdf, config);
+            build::colliders(&mut world, model, handle, &link.name, urdf, config)?;
             bodies[l] = Some(handle);
         }
         build::check_ground_shapes(&world, model, config)?;

@@ -255,18 +255,13 @@ fn a_fixed_base_stays_where_it_was_put_and_a_free_one_falls() {
     assert!(height(false) < 1.0, "half a second of free fall from 2 m");
 }
 
-/// A URDF whose feet have only meshes (or no collision at all) cannot stand on the ground: the
-/// error says so and what to add, instead of a robot falling through the floor.
+/// A URDF whose feet have no collision shape cannot stand on the ground: the error says so and
+/// what to add, instead of a robot falling through the floor (meshes: `tests/meshes.rs`).
 #[test]
-fn a_robot_with_no_primitive_foot_shapes_is_refused_naming_the_fix() {
+fn a_robot_with_no_foot_shapes_is_refused_naming_the_fix() {
     let (model, mut urdf) = h1();
     for link in &mut urdf.links {
-        for c in &mut link.collision {
-            c.geometry = urdf_rs::Geometry::Mesh {
-                filename: "foot.stl".into(),
-                scale: None,
-            };
-        }
+        link.collision.clear();
     }
     let init = standing(&model);
     let err = RobotWorld::new(&model, &urdf, &PhysicsConfig::default(), &init)
@@ -274,8 +269,8 @@ fn a_robot_with_no_primitive_foot_shapes_is_refused_naming_the_fix() {
         .expect("meshes only")
         .to_string();
     assert!(
-        err.contains("no link matching ground_contact [\"ankle\"] has a primitive collision shape")
-            && err.contains("add primitive <collision> shapes for the feet"),
+        err.contains("no link matching ground_contact [\"ankle\"] has a collision shape")
+            && err.contains("add <collision> shapes for the feet"),
         "{err}"
     );
     let every = PhysicsConfig {
@@ -286,10 +281,7 @@ fn a_robot_with_no_primitive_foot_shapes_is_refused_naming_the_fix() {
         .err()
         .expect("meshes only")
         .to_string();
-    assert!(
-        err.contains("no link has a primitive collision shape"),
-        "{err}"
-    );
+    assert!(err.contains("no link has a collision shape"), "{err}");
 }
 
 /// What a user's description needs and the errors it gets otherwise: a joint whose <limit> is

@@ -1,0 +1,201 @@
+//! Collision meshes as robot packages ship them: `package://` names resolved against the URDF's
+//! folders and a package path, meshes simulated as convex hulls on links without primitives, and
+//! the errors a user gets for a mesh that is not there or not a mesh.
+
+use std::path::{Path, PathBuf};
+
+use kinecorr_correspondence::KinematicModel;
+use kinecorr_sim::meshes::{MeshSearch, resolve};
+use kinecorr_sim::{PhysicsConfig, RobotWorld};
+use nalgebra::Isometry3;
+
+fn h1() -> (KinematicModel, urdf_rs::Robot) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/robots/h1.urdf");
+    (
+        KinematicModel::from_urdf_file(&path).unwrap(),
+        urdf_rs::read_file(&path).unwrap(),
+    )
+}
+
+/// H1 standing (hip pitch -0.4, knee 0.8, ankle -0.4) with its soles 2 mm above the ground.
+fn standing(model: &KinematicModel) -> kinecorr_correspondence::Configuration {
+    let mut c = model.zero_configuration();
+    for side in ["left", "right"] {
+        for (joint, q) in [("hip_pitch", -0.4), ("knee", 0.8), ("ankle", -0.4)] {
+            model
+                .set_joint(&mut c, &format!("{side}_{joint}_joint"), &[q])
+                .unwrap();
+        }
+    }
+    c.base = Isometry3::translation(0.0, 0.0, 0.975);
+    c
+}
+
+/// An ASCII STL of a box of `size` centred at the origin (12 triangles).
+fn box_stl(size: [f64; 3]) -> String {
+    let h = size.map(|s| s / 2.0);
+    let v = |i: usize| {
+        [
+            if i & 1 == 0 { -h[0] } else { h[0] },
+            if i & 2 == 0 { -h[1] } else { h[1] },
+            if i & 4 == 0 { -h[2] } else { h[2] },
+        ]
+    };
+    let quads = [
+        [0, 1, 3, 2],
+        [4, 6, 7, 5],
+        [0, 4, 5, 1],
+        [2, 3, 7, 6],
+        [0, 2, 6, 4],
+        [1, 5, 7, 3],
+    ];
+    let mut s = String::from("solid box\n");
+    for q in quads {
+        for tri in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+            s.push_str("facet normal 0 0 0\nouter loop\n");
+            for i in tri {
+                let p = v(i);
+                s.push_str(&format!("vertex {} {} {}\n", p[0], p[1], p[2]));
+            }
+            s.push_str("endloop\nendfacet\n");
+        }
+    }
+    s + "endsolid box\n"
+}
+
+/// H1 as a package would ship it: every box collision an STL mesh under `ROOT/h1_pkg/meshes`
+/// named `package://h1_pkg/...`, other shapes dropped; the URDF's place is ROOT/h1_pkg/urdf.
+fn h1_with_mesh_boxes(root: &Path) -> (KinematicModel, urdf_rs::Robot, PathBuf) {
+    let (model, mut urdf) = h1();
+    let meshes = root.join("h1_pkg/meshes");
+    std::fs::create_dir_all(&meshes).unwrap();
+    std::fs::create_dir_all(root.join("h1_pkg/urdf")).unwrap();
+    for link in &mut urdf.links {
+        let mut kept = Vec::new();
+        for (k, c) in link.collision.iter().enumerate() {
+            if let urdf_rs::Geometry::Box { size } = &c.geometry {
+                let name = format!("{}_{k}.stl", link.name);
+                std::fs::write(meshes.join(&name), box_stl(size.0)).unwrap();
+                let mut c = c.clone();
+                c.geometry = urdf_rs::Geometry::Mesh {
+                    filename: format!("package://h1_pkg/meshes/{name}"),
+                    scale: None,
+                };
+                kept.push(c);
+            }
+        }
+        link.collision = kept;
+    }
+    (model, urdf, root.join("h1_pkg/urdf/h1.urdf"))
+}
+
+fn tmp(tag: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("kinecorr-meshes-{tag}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn stood(world: &mut RobotWorld) -> f64 {
+    for _ in 0..400 {
+        world.step();
+    }
+    world.state().config.base.translation.vector.z
+}
+
+#[test]
+fn feet_given_as_meshes_stand_on_their_hulls_as_on_the_primitives() {
+    let dir = tmp("stand");
+    let (model, mut urdf, file) = h1_with_mesh_boxes(&dir);
+    let n = resolve(&mut urdf, &MeshSearch::for_file(&file, &[])).unwrap();
+    assert!(n >= 2, "the two soles at least: {n}");
+    let init = standing(&model);
+    let config = PhysicsConfig::stand();
+    let mut meshes = RobotWorld::new(&model, &urdf, &config, &init).unwrap();
+    let (_, primitives_urdf) = h1();
+    let mut primitives = RobotWorld::new(&model, &primitives_urdf, &config, &init).unwrap();
+    let (zm, zp) = (stood(&mut meshes), stood(&mut primitives));
+    assert!(zp > 0.9, "H1 stands on its primitive soles: {zp}");
+    assert!((zm - zp).abs() < 0.003, "on mesh soles {zm} against {zp}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_package_is_found_through_the_package_path_too() {
+    let dir = tmp("path");
+    let (_, mut urdf, _) = h1_with_mesh_boxes(&dir);
+    // The URDF elsewhere: only the package path leads to the meshes.
+    let elsewhere = tmp("elsewhere").join("robot.urdf");
+    assert!(resolve(&mut urdf.clone(), &MeshSearch::for_file(&elsewhere, &[])).is_err());
+    let n = resolve(
+        &mut urdf,
+        &MeshSearch::for_file(&elsewhere, std::slice::from_ref(&dir)),
+    )
+    .unwrap();
+    assert!(n >= 2);
+    let first = urdf
+        .links
+        .iter()
+        .flat_map(|l| &l.collision)
+        .find_map(|c| match &c.geometry {
+            urdf_rs::Geometry::Mesh { filename, .. } => Some(filename.clone()),
+            _ => None,
+        })
+        .unwrap();
+    assert!(
+        Path::new(&first).is_absolute() && Path::new(&first).is_file(),
+        "{first}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_missing_unresolved_or_broken_mesh_is_an_error_naming_it() {
+    let dir = tmp("bad");
+    let (model, urdf, file) = h1_with_mesh_boxes(&dir);
+    // Missing: the error names the link, the mesh and where it looked.
+    let mut missing = urdf.clone();
+    let link = missing
+        .links
+        .iter_mut()
+        .find(|l| !l.collision.is_empty())
+        .unwrap();
+    link.collision[0].geometry = urdf_rs::Geometry::Mesh {
+        filename: "package://h1_pkg/meshes/gone.stl".into(),
+        scale: None,
+    };
+    let err = resolve(&mut missing, &MeshSearch::for_file(&file, &[])).unwrap_err();
+    assert!(
+        err.contains("collision mesh \"package://h1_pkg/meshes/gone.stl\" not found")
+            && err.contains(&dir.join("h1_pkg/meshes/gone.stl").display().to_string())
+            && err.contains("--package-path"),
+        "{err}"
+    );
+    // Not resolved at all: building the world says what to do.
+    let init = standing(&model);
+    let err = RobotWorld::new(&model, &urdf, &PhysicsConfig::stand(), &init)
+        .err()
+        .expect("unresolved")
+        .to_string();
+    assert!(err.contains("is not resolved to a file"), "{err}");
+    // Not a mesh: the file is named.
+    let mut broken = urdf.clone();
+    resolve(&mut broken, &MeshSearch::for_file(&file, &[])).unwrap();
+    let sole = broken
+        .links
+        .iter()
+        .filter(|l| l.name.contains("ankle"))
+        .flat_map(|l| &l.collision)
+        .find_map(|c| match &c.geometry {
+            urdf_rs::Geometry::Mesh { filename, .. } => Some(filename.clone()),
+            _ => None,
+        })
+        .unwrap();
+    std::fs::write(&sole, "solid nothing\nfacet normal 0 0 0\nouter loop\nvertex 0 0 0\nendloop\nendfacet\nendsolid nothing\n").unwrap();
+    let err = RobotWorld::new(&model, &broken, &PhysicsConfig::stand(), &init)
+        .err()
+        .expect("a degenerate mesh")
+        .to_string();
+    assert!(err.contains(&sole), "{err}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -107,15 +107,21 @@ pub(crate) fn body(
 ) -> Option<RigidBodyHandle> {
     let link = &model.links()[l];
     let fixed_root = config.fixed_base && l == model.root();
-    if link.mass <= 0.0 && urdf.collision.is_empty() && !fixed_root {
+    let massless = link.mass <= 0.0 && urdf.collision.is_empty();
+    if massless && !fixed_root && !carried_root(model, l) {
         return None;
     }
     let inertial = &urdf.inertial;
     let frame = urdf_pose(&inertial.origin);
     let i = &inertial.inertia;
-    let tensor = Matrix3::new(
-        i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
-    );
+    let tensor = if massless {
+        // A frame carried by the body: a gram with a tiny inertia keeps the mass matrix regular.
+        Matrix3::identity() * 1e-7
+    } else {
+        Matrix3::new(
+            i.ixx, i.ixy, i.ixz, i.ixy, i.iyy, i.iyz, i.ixz, i.iyz, i.izz,
+        )
+    };
     let r = frame.rotation.to_rotation_matrix();
     let inertia = r.matrix() * tensor * r.matrix().transpose() * config.mass_scale;
     let inertia = Matrix::from_cols_array(&std::array::from_fn::<f32, 9, _>(|k| {
@@ -184,6 +190,16 @@ pub(crate) fn colliders(
     // Mass properties are otherwise only computed at the first step.
     world.bodies[body].recompute_mass_properties_from_colliders(&world.colliders);
     Ok(())
+}
+
+/// A massless root frame fixed to the body below it (ROS's `base_link` convention, or a `world`
+/// link): it floats with that body as a gram-heavy frame, so the floating base stays the root
+/// link the model's base pose names.
+fn carried_root(model: &KinematicModel, l: usize) -> bool {
+    l == model.root() && {
+        let below: Vec<_> = model.joints().iter().filter(|j| j.parent == l).collect();
+        !below.is_empty() && below.iter().all(|j| j.kind.dof() == 0)
+    }
 }
 
 /// The rotation taking +X to `axis` (rapier's revolute joints turn about their frames' X).

@@ -127,7 +127,7 @@ impl RobotWorld {
             build::unsupported(
                 model,
                 format!(
-                    "the root link {:?} has no mass and no shape: the floating base is the root link, so it must be the robot's body (a URDF fixed to a \"world\" link: remove that link and its joint)",
+                    "the root link {:?} has no mass and no shape and a moving joint below it: the floating base is the root link, so it must be the robot's body or a frame fixed to it (remove that link and its joint)",
                     model.links()[model.root()].name
                 ),
             )

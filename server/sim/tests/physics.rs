@@ -285,10 +285,10 @@ fn a_robot_with_no_foot_shapes_is_refused_naming_the_fix() {
 }
 
 /// What a user's description needs and the errors it gets otherwise: a joint whose <limit> is
-/// missing (read as zeros) or has no effort, and a root link that is a massless `world` frame
-/// (a robot fixed to the world: the floating base must be its body).
+/// missing (read as zeros) or has no effort, and a massless root joined to the body by a moving
+/// joint (the floating base must be the body or a frame fixed to it, which is simulated).
 #[test]
-fn joints_without_effort_or_range_and_a_world_root_are_refused_by_name() {
+fn joints_without_effort_or_range_and_a_moving_world_root_are_refused_by_name() {
     let path =
         std::path::Path::new(&std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test"))
             .join("../../configs/robots/h1.urdf");
@@ -333,7 +333,30 @@ fn joints_without_effort_or_range_and_a_world_root_are_refused_by_name() {
         "<link name=\"world\"/>\n  <joint name=\"world_fixed\" type=\"fixed\"><parent link=\"world\"/><child link=\"pelvis\"/></joint>\n  <link name=\"pelvis\">",
         1,
     );
-    let e = build(&world);
+    // A massless root fixed to the body (ROS's base_link, or a world link) floats with it: the
+    // robot stands as without it.
+    let stand = |text: &str| {
+        let urdf = urdf_rs::read_from_string(text).unwrap();
+        let model = KinematicModel::from_urdf(&urdf, "edited.urdf").unwrap();
+        let mut w = RobotWorld::new(&model, &urdf, &PhysicsConfig::stand(), &standing(&model))
+            .expect("a carried root frame is simulated");
+        for _ in 0..100 {
+            w.step();
+        }
+        w.state().config.base.translation.vector.z
+    };
+    let (z_world, z_plain) = (stand(&world), stand(&text));
+    assert!(
+        z_plain > 0.9 && (z_world - z_plain).abs() < 0.005,
+        "with a world root {z_world}, without {z_plain}"
+    );
+    // A massless root whose joints below move is still no body to float.
+    let hinge = text.replacen(
+        "<link name=\"pelvis\">",
+        "<link name=\"world\"/>\n  <joint name=\"world_hinge\" type=\"revolute\"><parent link=\"world\"/><child link=\"pelvis\"/><axis xyz=\"0 0 1\"/><limit lower=\"-1\" upper=\"1\" effort=\"10\" velocity=\"1\"/></joint>\n  <link name=\"pelvis\">",
+        1,
+    );
+    let e = build(&hinge);
     assert!(
         e.contains("root link \"world\" has no mass") && e.contains("remove that link"),
         "{e}"

@@ -94,10 +94,72 @@ fn origin_pose(o: &urdf_rs::Pose) -> Isometry3<f64> {
     )
 }
 
-/// Spheres standing for every collision primitive of `urdf`'s links: a sphere stays itself, a
+/// A collision mesh as the box around it along its principal axes: its centre and rotation in
+/// the mesh frame and its size. `None` when the file cannot be read (its name not resolved to a
+/// file: `kinecorr_sim::meshes::resolve`) or holds no vertex.
+fn mesh_box(filename: &str, scale: [f64; 3]) -> Option<(Isometry3<f64>, [f64; 3])> {
+    let path = std::path::Path::new(filename.strip_prefix("file://").unwrap_or(filename));
+    if !path.is_absolute() {
+        return None;
+    }
+    let scene = mesh_loader::Loader::default().load(path).ok()?;
+    // Each vertex once (STL repeats a corner in every triangle that meets there, which would
+    // lean the principal axes towards the corners that many triangles share).
+    let mut seen = std::collections::BTreeSet::new();
+    let points: Vec<Vector3<f64>> = scene
+        .meshes
+        .iter()
+        .flat_map(|m| &m.vertices)
+        .filter(|v| seen.insert(v.map(f32::to_bits)))
+        .map(|v| {
+            Vector3::new(
+                v[0] as f64 * scale[0],
+                v[1] as f64 * scale[1],
+                v[2] as f64 * scale[2],
+            )
+        })
+        .filter(|p| p.iter().all(|x| x.is_finite()))
+        .collect();
+    if points.is_empty() {
+        return None;
+    }
+    let mean = points.iter().sum::<Vector3<f64>>() / points.len() as f64;
+    let cov = points
+        .iter()
+        .map(|p| (p - mean) * (p - mean).transpose())
+        .sum::<nalgebra::Matrix3<f64>>();
+    let mut axes = cov.symmetric_eigen().eigenvectors;
+    if axes.determinant() < 0.0 {
+        axes.set_column(2, &-axes.column(2));
+    }
+    let rotation = nalgebra::Rotation3::from_matrix_unchecked(axes);
+    let local: Vec<Vector3<f64>> = points
+        .iter()
+        .map(|p| rotation.inverse() * (p - mean))
+        .collect();
+    let lo = local
+        .iter()
+        .fold(Vector3::repeat(f64::INFINITY), |a, p| a.inf(p));
+    let hi = local
+        .iter()
+        .fold(Vector3::repeat(f64::NEG_INFINITY), |a, p| a.sup(p));
+    let centre = mean + rotation * ((lo + hi) / 2.0);
+    let size = hi - lo;
+    Some((
+        Isometry3::from_parts(
+            Translation3::from(centre),
+            UnitQuaternion::from_rotation_matrix(&rotation),
+        ),
+        [size.x, size.y, size.z],
+    ))
+}
+
+/// Spheres standing for every collision shape of `urdf`'s links: a sphere stays itself, a
 /// cylinder or capsule becomes a row of spheres of its radius along its axis (at most one radius
 /// apart, so the row's waist stays within 13% of the radius), a box a row along its longest side
-/// with half its second-longest side as radius. Meshes are skipped (their links are returned).
+/// with half its second-longest side as radius, and a mesh (its file resolved) is taken as the box
+/// around it along its principal axes. Meshes that cannot be read are skipped (their links are
+/// returned).
 pub fn link_spheres(
     model: &KinematicModel,
     urdf: &urdf_rs::Robot,
@@ -121,6 +183,21 @@ pub fn link_spheres(
                     });
                 }
             };
+            let along_box = |size: &[f64; 3], pose: &Isometry3<f64>, out: &mut Vec<LinkSphere>| {
+                let mut axes = [0usize, 1, 2];
+                axes.sort_by(|a, b| size[*b].total_cmp(&size[*a]));
+                let radius = 0.5 * size[axes[1]];
+                let half = (0.5 * size[axes[0]] - radius).max(0.0);
+                let count = ((2.0 * half / radius.max(1e-6)).ceil() as usize).max(1);
+                for k in 0..=count {
+                    let t = -half + 2.0 * half * k as f64 / count as f64;
+                    out.push(LinkSphere {
+                        link: index,
+                        center: (pose * nalgebra::Point3::from(Vector3::ith(axes[0], t))).coords,
+                        radius,
+                    });
+                }
+            };
             match &c.geometry {
                 urdf_rs::Geometry::Sphere { radius } => out.push(LinkSphere {
                     link: index,
@@ -131,18 +208,13 @@ pub fn link_spheres(
                 | urdf_rs::Geometry::Capsule { radius, length } => {
                     row(length / 2.0, *radius, Vector3::z(), &mut out)
                 }
-                urdf_rs::Geometry::Box { size } => {
-                    let mut axes = [0usize, 1, 2];
-                    axes.sort_by(|a, b| size[*b].total_cmp(&size[*a]));
-                    let radius = 0.5 * size[axes[1]];
-                    row(
-                        (0.5 * size[axes[0]] - radius).max(0.0),
-                        radius,
-                        Vector3::ith(axes[0], 1.0),
-                        &mut out,
-                    )
+                urdf_rs::Geometry::Box { size } => along_box(&size.0, &pose, &mut out),
+                urdf_rs::Geometry::Mesh { filename, scale } => {
+                    match mesh_box(filename, scale.map_or([1.0; 3], |s| s.0)) {
+                        Some((frame, size)) => along_box(&size, &(pose * frame), &mut out),
+                        None => skipped.push(link.name.clone()),
+                    }
                 }
-                urdf_rs::Geometry::Mesh { .. } => skipped.push(link.name.clone()),
             }
         }
     }

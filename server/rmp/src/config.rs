@@ -43,6 +43,9 @@ impl Default for JointLimitConfig {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SelfCollisionConfig {
+    /// Whether the gaps are watched. A follower without collision shapes is refused while this
+    /// is on (or obstacles are given); off, it runs without these RMPs. Default true.
+    pub enabled: bool,
     /// The barrier on each gap, m.
     pub barrier: Barrier,
     /// Links this many joints apart or fewer along the tree are not checked (they touch by
@@ -53,6 +56,7 @@ pub struct SelfCollisionConfig {
 impl Default for SelfCollisionConfig {
     fn default() -> Self {
         Self {
+            enabled: true,
             barrier: Barrier::self_collision(),
             skip_neighbours: 2,
         }

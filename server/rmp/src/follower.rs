@@ -149,7 +149,23 @@ impl Follower {
                 })),
             );
         }
-        let (spheres, _meshes) = link_spheres(&model, follower_urdf);
+        let (spheres, unread) = link_spheres(&model, follower_urdf);
+        if spheres.is_empty() && (r.self_collision.enabled || !cfg.obstacle.is_empty()) {
+            let what = if unread.is_empty() {
+                "no <collision> shape on any link".to_string()
+            } else {
+                format!(
+                    "collision meshes that cannot be read on {}",
+                    unread.join(", ")
+                )
+            };
+            return Err(Error::config(
+                "rmp.self_collision.enabled",
+                format!(
+                    "the follower has nothing to keep clear ({what}): the self-collision and obstacle RMPs need its links' shapes; give them <collision> shapes, or run without those RMPs (rmp.self_collision.enabled = false and no [[obstacle]])"
+                ),
+            ));
+        }
         let link_name = |l: usize| model.links()[l].name.clone();
         if !cfg.obstacle.is_empty() {
             for (k, s) in spheres.iter().enumerate() {
@@ -172,8 +188,13 @@ impl Follower {
                 }
             }
         }
-        for a in 0..spheres.len() {
-            for b in a + 1..spheres.len() {
+        let watched = if r.self_collision.enabled {
+            spheres.len()
+        } else {
+            0
+        };
+        for a in 0..watched {
+            for b in a + 1..watched {
                 let (sa, sb) = (spheres[a], spheres[b]);
                 if neighbours(&model, sa.link, sb.link, r.self_collision.skip_neighbours) {
                     continue;

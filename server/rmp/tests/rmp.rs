@@ -401,3 +401,42 @@ fn the_teleop_config_parser_refuses_or_accepts_every_mutation_without_panicking(
     );
     assert!(refused > 100, "mutations are refused ({refused} of 1000)");
 }
+
+#[test]
+fn a_follower_with_nothing_to_keep_clear_is_refused_unless_those_rmps_are_off() {
+    let (leader, follower, mut urdf) = models();
+    for link in &mut urdf.links {
+        link.collision.clear();
+    }
+    let cfg = shipped();
+    let e = Follower::new(leader.clone(), follower.clone(), &urdf, &cfg)
+        .err()
+        .expect("no collision shapes")
+        .to_string();
+    assert!(
+        e.contains("rmp.self_collision.enabled")
+            && e.contains("no <collision> shape on any link")
+            && e.contains("no [[obstacle]]"),
+        "{e}"
+    );
+    // Off by name, and no obstacle: it runs, without those RMPs.
+    let mut off = cfg.clone();
+    off.rmp.self_collision.enabled = false;
+    off.obstacle.clear();
+    let f = Follower::new(leader.clone(), follower.clone(), &urdf, &off).unwrap();
+    assert!(
+        f.flow()
+            .nodes()
+            .iter()
+            .all(|n| !n.name.starts_with("self_collision") && !n.name.starts_with("obstacle"))
+    );
+    // With shapes and the switch off, no self-collision RMP is built either.
+    let (_, _, full) = models();
+    let f = Follower::new(leader, follower, &full, &off).unwrap();
+    assert!(
+        f.flow()
+            .nodes()
+            .iter()
+            .all(|n| !n.name.starts_with("self_collision"))
+    );
+}

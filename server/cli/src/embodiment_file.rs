@@ -168,3 +168,20 @@ pub fn config(path: Option<&Path>) -> Result<CorrespondenceConfig> {
         None => CorrespondenceConfig::default(),
     })
 }
+
+/// Resolves the collision meshes of `urdf`, read from the file `file`, against its folders and
+/// `package_path` (`kinecorr_sim::meshes`); `role` names the description in the error.
+pub fn resolve_meshes(
+    urdf: &mut urdf_rs::Robot,
+    file: &Path,
+    package_path: &[PathBuf],
+    role: &str,
+) -> Result<()> {
+    let search = kinecorr_sim::meshes::MeshSearch::for_file(file, package_path);
+    let n = kinecorr_sim::meshes::resolve(urdf, &search)
+        .map_err(|e| anyhow::anyhow!("{role} {}: {e}", file.display()))?;
+    if n > 0 {
+        tracing::info!(meshes = n, "{role}: collision meshes resolved");
+    }
+    Ok(())
+}

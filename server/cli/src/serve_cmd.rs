@@ -165,12 +165,7 @@ pub fn load_assets(
         clips,
     )?;
     if let Some(file) = robot_file {
-        let search = kinecorr_sim::meshes::MeshSearch::for_file(file, package_path);
-        let n = kinecorr_sim::meshes::resolve(&mut assets.urdf, &search)
-            .map_err(|e| anyhow!("robot {}: {e}", file.display()))?;
-        if n > 0 {
-            tracing::info!(meshes = n, "collision meshes resolved");
-        }
+        embodiment_file::resolve_meshes(&mut assets.urdf, file, package_path, "robot")?;
     }
     Ok(assets)
 }

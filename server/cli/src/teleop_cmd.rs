@@ -156,12 +156,12 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
     let mut follower_urdf =
         kinecorr_correspondence::kinematics::read_urdf(&follower_text, &follower_origin)?.0;
     if !cfg.follower.starts_with("builtin:") {
-        let search = kinecorr_sim::meshes::MeshSearch::for_file(
+        crate::embodiment_file::resolve_meshes(
+            &mut follower_urdf,
             std::path::Path::new(&cfg.follower),
             &args.package_path,
-        );
-        kinecorr_sim::meshes::resolve(&mut follower_urdf, &search)
-            .map_err(|e| anyhow::anyhow!("follower {}: {e}", cfg.follower))?;
+            "follower",
+        )?;
     }
     let follower_model = KinematicModel::from_urdf(&follower_urdf, &follower_origin)?;
     let mut follower = Follower::new(

@@ -86,42 +86,18 @@ impl Matcher {
         let (correspondence, objective, iterations, method) = match self.config.method {
             Method::Limbs => match match_limbs(expert, learner, &self.config.limbs) {
                 Ok(m) => {
-                    let objective = Affinity::objective_of_pairs(
-                        expert,
-                        learner,
-                        &self.config.affinity,
-                        &self.config.distance,
-                        &m.pairs,
-                    );
                     notes.extend(unmatched_notes(&m, expert, learner));
                     confidence = Some(m.confidence);
-                    let correspondence = Correspondence {
-                        pairs: m.pairs,
-                        n_expert: expert.len(),
-                        n_learner: learner.len(),
-                    };
-                    (correspondence, objective, 0, Method::Limbs)
+                    self.of_pairs(expert, learner, m.pairs, Method::Limbs)
                 }
                 Err(e) => match match_arms(expert, learner, &self.config.limbs) {
                     Ok((pairs, c)) => {
                         confidence = Some(c);
-                        let objective = Affinity::objective_of_pairs(
-                            expert,
-                            learner,
-                            &self.config.affinity,
-                            &self.config.distance,
-                            &pairs,
-                        );
                         notes.push(format!(
                             "serial arms: matched along the chains ({} pairs)",
                             pairs.len()
                         ));
-                        let correspondence = Correspondence {
-                            pairs,
-                            n_expert: expert.len(),
-                            n_learner: learner.len(),
-                        };
-                        (correspondence, objective, 0, Method::Limbs)
+                        self.of_pairs(expert, learner, pairs, Method::Limbs)
                     }
                     Err(_) => {
                         notes.push(format!("not two humanoids ({}): matched as trees", e.0));
@@ -187,19 +163,31 @@ impl Matcher {
             }
         }
         *confidence = Some(m.confidence);
+        self.of_pairs(expert, learner, m.pairs, Method::Tree)
+    }
+
+    /// X* from the pairs a matcher without K found, with the paper's objective of those pairs
+    /// under the same K (so every method reports on one scale), and no IPFP iteration.
+    fn of_pairs(
+        &self,
+        expert: &EmbodimentGraph,
+        learner: &EmbodimentGraph,
+        pairs: Vec<(usize, usize)>,
+        method: Method,
+    ) -> (Correspondence, f64, usize, Method) {
         let objective = Affinity::objective_of_pairs(
             expert,
             learner,
             &self.config.affinity,
             &self.config.distance,
-            &m.pairs,
+            &pairs,
         );
         let correspondence = Correspondence {
-            pairs: m.pairs,
+            pairs,
             n_expert: expert.len(),
             n_learner: learner.len(),
         };
-        (correspondence, objective, 0, Method::Tree)
+        (correspondence, objective, 0, method)
     }
 
     fn solve_qap(

@@ -1,6 +1,7 @@
 //! Synthetic inputs for tests and benchmarks: random geometric trees with a known structure, so
-//! a matcher's answer can be checked against the truth, and random mutations of a text file, so
-//! a parser can be fuzzed from a real file.
+//! a matcher's answer can be checked against the truth, random mutations of a text file, so
+//! a parser can be fuzzed from a real file, and a box as a mesh file, so mesh collisions can be
+//! checked against the primitive they stand for.
 
 use std::ops::Range;
 use std::sync::Arc;
@@ -142,4 +143,30 @@ pub fn fuzz_parser<T>(
         }
     }
     refused
+}
+
+/// An ASCII STL of a box of `size` (m) centred at the origin: 12 triangles.
+pub fn box_stl(size: [f64; 3]) -> String {
+    let h = size.map(|s| s / 2.0);
+    let corner = |i: usize| [0, 1, 2].map(|k| if (i >> k) & 1 == 0 { -h[k] } else { h[k] });
+    let faces = [
+        [0, 1, 3, 2],
+        [4, 6, 7, 5],
+        [0, 4, 5, 1],
+        [2, 3, 7, 6],
+        [0, 2, 6, 4],
+        [1, 5, 7, 3],
+    ];
+    let mut s = String::from("solid box\n");
+    for q in faces {
+        for tri in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
+            s.push_str("facet normal 0 0 0\nouter loop\n");
+            for i in tri {
+                let p = corner(i);
+                s.push_str(&format!("vertex {} {} {}\n", p[0], p[1], p[2]));
+            }
+            s.push_str("endloop\nendfacet\n");
+        }
+    }
+    s + "endsolid box\n"
 }

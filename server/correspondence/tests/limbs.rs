@@ -21,17 +21,6 @@ fn rest_graph(file: &str) -> EmbodimentGraph {
     e.graph(&e.model().zero_configuration()).unwrap()
 }
 
-fn named(
-    e: &EmbodimentGraph,
-    l: &EmbodimentGraph,
-    pairs: &[(usize, usize)],
-) -> BTreeSet<(String, String)> {
-    pairs
-        .iter()
-        .map(|&(i, a)| (e.topology.names[i].clone(), l.topology.names[a].clone()))
-        .collect()
-}
-
 fn solve(e: &EmbodimentGraph, l: &EmbodimentGraph) -> Vec<(usize, usize)> {
     let r = Matcher::new(CorrespondenceConfig::default())
         .solve(e, l)
@@ -43,7 +32,7 @@ fn solve(e: &EmbodimentGraph, l: &EmbodimentGraph) -> Vec<(usize, usize)> {
 #[test]
 fn the_figure_1_pair_matches_body_part_to_body_part() {
     let (human, h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
-    let mut got = named(&human, &h1, &solve(&human, &h1));
+    let mut got = common::named(&human, &h1, &solve(&human, &h1));
     // A person has one hip node where H1 has three (yaw, roll, pitch within 12 cm): any of
     // them on the same side is the hip.
     for s in ["left", "right"] {
@@ -86,7 +75,7 @@ fn mirror_name(n: &str) -> String {
 #[test]
 fn a_symmetric_person_and_robot_give_a_mirror_symmetric_correspondence() {
     let (human, h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
-    let got = named(&human, &h1, &solve(&human, &h1));
+    let got = common::named(&human, &h1, &solve(&human, &h1));
     let mirrored: BTreeSet<_> = got
         .iter()
         .map(|(a, b)| (mirror_name(a), mirror_name(b)))
@@ -100,7 +89,7 @@ fn a_symmetric_person_and_robot_give_a_mirror_symmetric_correspondence() {
         }
         f
     };
-    let flipped = named(&human, &h1, &solve(&flip(&human), &flip(&h1)));
+    let flipped = common::named(&human, &h1, &solve(&flip(&human), &flip(&h1)));
     let expected: BTreeSet<_> = got
         .iter()
         .map(|(a, b)| (mirror_name(a), mirror_name(b)))
@@ -164,8 +153,8 @@ fn a_light_fixed_leaf_frame_is_no_node_and_a_heavy_one_is() {
     let h1 = rest_graph("h1.urdf");
     let human = rest_graph("human24.urdf");
     assert_eq!(
-        named(&human, &g, &solve(&human, &g)),
-        named(&human, &h1, &solve(&human, &h1))
+        common::named(&human, &g, &solve(&human, &g)),
+        common::named(&human, &h1, &solve(&human, &h1))
     );
 }
 

@@ -86,17 +86,6 @@ fn hand(side: f64) -> EmbodimentGraph {
     graph(&rows)
 }
 
-fn named(
-    e: &EmbodimentGraph,
-    l: &EmbodimentGraph,
-    pairs: &[(usize, usize)],
-) -> BTreeSet<(String, String)> {
-    pairs
-        .iter()
-        .map(|&(i, a)| (e.topology.names[i].clone(), l.topology.names[a].clone()))
-        .collect()
-}
-
 fn solve(e: &EmbodimentGraph, l: &EmbodimentGraph) -> kinecorr_correspondence::MatchResult {
     Matcher::new(CorrespondenceConfig::default())
         .solve(e, l)
@@ -109,7 +98,7 @@ fn quadrupeds_pair_leg_by_leg_and_leave_motor_frames_unmatched() {
     let b = quadruped(1.6, 1.4, true);
     let r = solve(&a, &b);
     assert_eq!(r.method, Method::Tree, "{:?}", r.notes);
-    let pairs = named(&a, &b, &r.correspondence.pairs);
+    let pairs = common::named(&a, &b, &r.correspondence.pairs);
     for leg in ["FL", "FR", "HL", "HR"] {
         for part in ["hip", "thigh", "knee", "foot"] {
             let name = format!("{leg}_{part}");
@@ -133,7 +122,7 @@ fn a_left_hand_matches_a_right_hand_finger_by_finger_as_its_mirror() {
     let (left, right) = (hand(1.0), hand(-1.0));
     let r = solve(&left, &right);
     assert_eq!(r.method, Method::Tree);
-    let pairs = named(&left, &right, &r.correspondence.pairs);
+    let pairs = common::named(&left, &right, &r.correspondence.pairs);
     let same: BTreeSet<(String, String)> = left
         .topology
         .names
@@ -153,7 +142,7 @@ fn a_left_hand_matches_a_right_hand_finger_by_finger_as_its_mirror() {
         "{:?}",
         r.notes
     );
-    assert_eq!(named(&left, &left, &r.correspondence.pairs), same);
+    assert_eq!(common::named(&left, &left, &r.correspondence.pairs), same);
 }
 
 #[test]
@@ -161,7 +150,7 @@ fn renamed_and_shuffled_copies_give_the_same_pairs() {
     let mut rng = common::rng(7);
     let a = quadruped(1.0, 1.0, false);
     let b = quadruped(1.3, 1.2, true);
-    let want = named(&a, &b, &solve(&a, &b).correspondence.pairs);
+    let want = common::named(&a, &b, &solve(&a, &b).correspondence.pairs);
     for _ in 0..20 {
         // The root stays node 0 (a description's root link), as the loaders produce it.
         let rooted = |mut p: Vec<usize>| {
@@ -175,7 +164,10 @@ fn renamed_and_shuffled_copies_give_the_same_pairs() {
             common::permuted(&mut rng, &a, &pa, 0.0),
             common::permuted(&mut rng, &b, &pb, 0.0),
         );
-        assert_eq!(named(&sa, &sb, &solve(&sa, &sb).correspondence.pairs), want);
+        assert_eq!(
+            common::named(&sa, &sb, &solve(&sa, &sb).correspondence.pairs),
+            want
+        );
     }
 }
 
@@ -196,7 +188,7 @@ fn a_turned_quadruped_whose_knees_say_nothing_follows_its_description_axes() {
         "{:?}",
         r.notes
     );
-    let pairs = named(&a, &b, &r.correspondence.pairs);
+    let pairs = common::named(&a, &b, &r.correspondence.pairs);
     assert!(
         pairs.contains(&("FL_foot".into(), "HR_foot".into())),
         "{pairs:?}"

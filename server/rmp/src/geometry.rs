@@ -172,31 +172,29 @@ pub fn link_spheres(
         };
         for c in &link.collision {
             let pose = origin_pose(&c.origin);
-            let row = |half: f64, radius: f64, axis: Vector3<f64>, out: &mut Vec<LinkSphere>| {
-                let count = ((2.0 * half / radius).ceil() as usize).max(1);
-                for k in 0..=count {
-                    let t = -half + 2.0 * half * k as f64 / count as f64;
-                    out.push(LinkSphere {
-                        link: index,
-                        center: (pose * nalgebra::Point3::from(axis * t)).coords,
-                        radius,
-                    });
-                }
-            };
-            let along_box = |size: &[f64; 3], pose: &Isometry3<f64>, out: &mut Vec<LinkSphere>| {
-                let mut axes = [0usize, 1, 2];
-                axes.sort_by(|a, b| size[*b].total_cmp(&size[*a]));
-                let radius = 0.5 * size[axes[1]];
-                let half = (0.5 * size[axes[0]] - radius).max(0.0);
+            // A row of spheres along `axis` of the frame `at`, at most one radius apart.
+            let row = |at: &Isometry3<f64>,
+                       half: f64,
+                       radius: f64,
+                       axis: Vector3<f64>,
+                       out: &mut Vec<LinkSphere>| {
                 let count = ((2.0 * half / radius.max(1e-6)).ceil() as usize).max(1);
                 for k in 0..=count {
                     let t = -half + 2.0 * half * k as f64 / count as f64;
                     out.push(LinkSphere {
                         link: index,
-                        center: (pose * nalgebra::Point3::from(Vector3::ith(axes[0], t))).coords,
+                        center: (at * nalgebra::Point3::from(axis * t)).coords,
                         radius,
                     });
                 }
+            };
+            // A box: the row along its longest side, half its second-longest side the radius.
+            let along_box = |at: &Isometry3<f64>, size: &[f64; 3], out: &mut Vec<LinkSphere>| {
+                let mut axes = [0usize, 1, 2];
+                axes.sort_by(|a, b| size[*b].total_cmp(&size[*a]));
+                let radius = 0.5 * size[axes[1]];
+                let half = (0.5 * size[axes[0]] - radius).max(0.0);
+                row(at, half, radius, Vector3::ith(axes[0], 1.0), out)
             };
             match &c.geometry {
                 urdf_rs::Geometry::Sphere { radius } => out.push(LinkSphere {
@@ -206,12 +204,12 @@ pub fn link_spheres(
                 }),
                 urdf_rs::Geometry::Cylinder { radius, length }
                 | urdf_rs::Geometry::Capsule { radius, length } => {
-                    row(length / 2.0, *radius, Vector3::z(), &mut out)
+                    row(&pose, length / 2.0, *radius, Vector3::z(), &mut out)
                 }
-                urdf_rs::Geometry::Box { size } => along_box(&size.0, &pose, &mut out),
+                urdf_rs::Geometry::Box { size } => along_box(&pose, &size.0, &mut out),
                 urdf_rs::Geometry::Mesh { filename, scale } => {
                     match mesh_box(filename, scale.map_or([1.0; 3], |s| s.0)) {
-                        Some((frame, size)) => along_box(&size, &(pose * frame), &mut out),
+                        Some((frame, size)) => along_box(&(pose * frame), &size, &mut out),
                         None => skipped.push(link.name.clone()),
                     }
                 }

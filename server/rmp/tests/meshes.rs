@@ -2,33 +2,8 @@
 //! box around it along its principal axes, so an STL of a box gives the box's own spheres.
 
 use kinecorr_correspondence::KinematicModel;
+use kinecorr_correspondence::synthetic::box_stl;
 use kinecorr_rmp::geometry::link_spheres;
-
-/// An ASCII STL of a box of `size` centred at the origin (12 triangles).
-fn box_stl(size: [f64; 3]) -> String {
-    let h = size.map(|s| s / 2.0);
-    let v = |i: usize| [0, 1, 2].map(|k| if (i >> k) & 1 == 0 { -h[k] } else { h[k] });
-    let quads = [
-        [0, 1, 3, 2],
-        [4, 6, 7, 5],
-        [0, 4, 5, 1],
-        [2, 3, 7, 6],
-        [0, 2, 6, 4],
-        [1, 5, 7, 3],
-    ];
-    let mut s = String::from("solid box\n");
-    for q in quads {
-        for tri in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
-            s.push_str("facet normal 0 0 0\nouter loop\n");
-            for i in tri {
-                let p = v(i);
-                s.push_str(&format!("vertex {} {} {}\n", p[0], p[1], p[2]));
-            }
-            s.push_str("endloop\nendfacet\n");
-        }
-    }
-    s + "endsolid box\n"
-}
 
 fn arm(geometry: &str) -> String {
     format!(

@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use kinecorr_correspondence::KinematicModel;
+use kinecorr_correspondence::synthetic::box_stl;
 use kinecorr_sim::meshes::{MeshSearch, resolve};
 use kinecorr_sim::{PhysicsConfig, RobotWorld};
 use nalgebra::Isometry3;
@@ -29,38 +30,6 @@ fn standing(model: &KinematicModel) -> kinecorr_correspondence::Configuration {
     }
     c.base = Isometry3::translation(0.0, 0.0, 0.975);
     c
-}
-
-/// An ASCII STL of a box of `size` centred at the origin (12 triangles).
-fn box_stl(size: [f64; 3]) -> String {
-    let h = size.map(|s| s / 2.0);
-    let v = |i: usize| {
-        [
-            if i & 1 == 0 { -h[0] } else { h[0] },
-            if i & 2 == 0 { -h[1] } else { h[1] },
-            if i & 4 == 0 { -h[2] } else { h[2] },
-        ]
-    };
-    let quads = [
-        [0, 1, 3, 2],
-        [4, 6, 7, 5],
-        [0, 4, 5, 1],
-        [2, 3, 7, 6],
-        [0, 2, 6, 4],
-        [1, 5, 7, 3],
-    ];
-    let mut s = String::from("solid box\n");
-    for q in quads {
-        for tri in [[q[0], q[1], q[2]], [q[0], q[2], q[3]]] {
-            s.push_str("facet normal 0 0 0\nouter loop\n");
-            for i in tri {
-                let p = v(i);
-                s.push_str(&format!("vertex {} {} {}\n", p[0], p[1], p[2]));
-            }
-            s.push_str("endloop\nendfacet\n");
-        }
-    }
-    s + "endsolid box\n"
 }
 
 /// H1 as a package would ship it: every box collision an STL mesh under `ROOT/h1_pkg/meshes`

@@ -1,6 +1,7 @@
 //! Shared test fixtures: random geometric trees and their jittered, permuted copies.
 #![allow(dead_code)]
 
+use std::collections::BTreeSet;
 use std::sync::Arc;
 
 use kinecorr_correspondence::{EmbodimentGraph, GraphTopology};
@@ -98,4 +99,16 @@ pub fn without_leaves(g: &EmbodimentGraph, k: usize) -> EmbodimentGraph {
         .map(|e| [index[e[0]], index[e[1]]])
         .collect();
     EmbodimentGraph::new(Arc::new(GraphTopology::new(names, edges).unwrap()), poses)
+}
+
+/// The pairs by node name (expert, learner), to compare answers across renamed or rebuilt graphs.
+pub fn named(
+    e: &EmbodimentGraph,
+    l: &EmbodimentGraph,
+    pairs: &[(usize, usize)],
+) -> BTreeSet<(String, String)> {
+    pairs
+        .iter()
+        .map(|&(i, a)| (e.topology.names[i].clone(), l.topology.names[a].clone()))
+        .collect()
 }

@@ -25,6 +25,29 @@ kinecorr_venv() {
     echo "$venv"
 }
 
+# kinecorr_clippy_env: exports what makes cargo lint the workspace with clippy (-D warnings) while
+# it builds: `cargo clippy` is `cargo check` with clippy-driver as the workspace's rustc wrapper
+# and the lint flags in CLIPPY_ARGS; the same two variables on `cargo test` lint the same targets
+# inside the test build, so the dependency tree is not compiled a second time for a check
+# (docs/setup.md). Dependencies are not wrapped, so they stay shared with plain builds. A driver
+# that no longer reads CLIPPY_ARGS would pass everything: a canary with a lint must fail first.
+kinecorr_clippy_env() {
+    local driver canary
+    driver="$(rustup which clippy-driver 2>/dev/null || command -v clippy-driver)" || {
+        echo "kinecorr: clippy-driver not found (rustup component add clippy)" >&2
+        return 1
+    }
+    export RUSTC_WORKSPACE_WRAPPER="$driver" CLIPPY_ARGS="-D__CLIPPY_HACKERY__warnings__CLIPPY_HACKERY__"
+    canary="$(mktemp -d)"
+    printf 'pub fn canary() -> u8 {\n    let x = 1u8;\n    x.clone()\n}\n' > "$canary/lib.rs"
+    if "$driver" "$(rustup which rustc 2>/dev/null || command -v rustc)" --edition 2021 --crate-type lib \
+        --emit metadata -o "$canary/out.rmeta" "$canary/lib.rs" 2>/dev/null; then
+        echo "kinecorr: clippy-driver passed a lint it must deny (CLIPPY_ARGS not read): run cargo clippy instead" >&2
+        return 1
+    fi
+    rm -rf "$canary"
+}
+
 # kinecorr_fetch_motion: makes sure the default walk is in the cache; prints its folder and exports
 # KINECORR_MOTION_DIR. The download itself is kinecorr_client.data (stdlib only), the same code
 # the client and `kinecorr fetch` run.

@@ -1,6 +1,7 @@
 """The Python client's encoders and decoders against the golden byte vectors the Rust suite pins."""
 
 import json
+import struct
 
 import numpy as np
 import pytest
@@ -29,7 +30,8 @@ def test_replies_decode_from_the_golden_bytes():
     tag, s = protocol.decode_reply(GOLDEN["stepped"])
     assert tag == protocol.STEPPED
     assert s["observation"].tolist() == [1.0] and s["reward"].tolist() == [0.5]
-    assert s["terminated"].tolist() == [1] and s["truncated"].tolist() == [0] and s["final_observation"].tolist() == [-1.0]
+    assert s["terminated"].tolist() == [1] and s["truncated"].tolist() == [0]
+    assert s["final_envs"].tolist() == [0] and s["final_observation"].tolist() == [-1.0]
     assert s["termination"].tolist() == [2] and protocol.TERMINATIONS[2] == "tilt" and s["phase"].tolist() == [0.25]
     assert s["clip"].tolist() == [1]
     assert protocol.decode_reply(GOLDEN["observations"])[1]["observation"].tolist() == [3.0]
@@ -69,3 +71,45 @@ def test_a_sessions_stepped_layout_reads_what_the_general_decoder_reads_and_hand
         layout.decode(GOLDEN["error"])
     with pytest.raises(protocol.ProtocolError, match="Observations; expected Stepped"):
         layout.decode(GOLDEN["observations"])
+
+
+def stepped_bytes(n, o, t, final_envs, rows):
+    """A Stepped reply for n envs, o observations and t terms, with finals for `final_envs`."""
+    body = struct.pack("<I", protocol.STEPPED)
+    arrays = dict(
+        observation=np.arange(n * o, dtype="<f4"),
+        reward=np.ones(n, "<f4"),
+        terms=np.zeros(n * t, "<f4"),
+        terminated=np.zeros(n, "u1"),
+        truncated=np.isin(np.arange(n), final_envs).astype("u1"),
+        termination=np.zeros(n, "u1"),
+        phase=np.zeros(n, "<f4"),
+        clip=np.zeros(n, "<u2"),
+        final_envs=np.asarray(final_envs, "<u4"),
+        final_observation=np.asarray(rows, "<f4").ravel(),
+    )
+    for name, dtype in protocol.STEPPED_FIELDS:
+        a = arrays[name].astype(dtype)
+        body += struct.pack("<Q", a.size) + a.tobytes()
+    return body
+
+
+def test_final_observations_travel_for_the_finished_envs_alone_and_come_back_dense():
+    layout = protocol.SteppedLayout(num_envs=4, observation_size=3, num_terms=2)
+    for finals in ([], [2], [0, 3]):
+        rows = [[10.0 * e + c for c in range(3)] for e in finals]
+        data = stepped_bytes(4, 3, 2, finals, rows)
+        assert len(data) == layout.size + 4 * len(finals) * 4
+        fast, general = layout.decode(data), protocol.decode_reply(data)[1]
+        for name in general:
+            assert fast[name].tolist() == general[name].tolist(), name
+        dense = protocol.dense_finals(fast, 4, 3)
+        assert dense.shape == (4, 3)
+        for e in range(4):
+            assert dense[e].tolist() == (rows[finals.index(e)] if e in finals else [0.0] * 3)
+    bad = stepped_bytes(4, 3, 2, [1], [[1.0, 2.0]])
+    with pytest.raises(protocol.ProtocolError, match="2 values for 1 final envs; expected 1 x 3"):
+        protocol.dense_finals(layout.decode(bad), 4, 3)
+    bad = stepped_bytes(4, 3, 2, [3, 1], np.zeros((2, 3)))
+    with pytest.raises(protocol.ProtocolError, match="ascending env indices below 4"):
+        protocol.dense_finals(layout.decode(bad), 4, 3)

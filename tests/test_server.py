@@ -102,6 +102,36 @@ def test_the_same_seed_gives_the_same_observation_bytes(server):
     assert run() == run()
 
 
+def test_final_observations_come_for_the_finished_envs_alone_and_are_their_last_states(server):
+    # Two sessions with one seed and one reset of env 0: in the short one, envs 1 and 2 reach
+    # the end of their episode at the third step and env 0 (reset after the first) does not;
+    # their final observations are the long session's observations at that step.
+    short = Session(server.endpoint, 3, seed=5, task_overrides="episode_length_s = 0.06\n")
+    long = Session(server.endpoint, 3, seed=5)
+    try:
+        acts = [np.full((3, 19), 0.05 * k, np.float32) for k in range(3)]
+        outs = []
+        for k, s in enumerate((short, long)):
+            s.step(acts[0])
+            s.reset([0])
+            s.step(acts[1])
+            outs.append(s.step(acts[2]))
+        a, b = outs
+        assert a["truncated"].tolist() == [False, True, True] and not a["terminated"].any()
+        assert not (b["truncated"] | b["terminated"]).any()
+        assert np.array_equal(a["final_observation"][1:], b["observation"][1:])
+        assert not a["final_observation"][0].any(), "no row where no episode ended"
+        assert not np.array_equal(a["observation"][1:], b["observation"][1:]), "the short session's envs were reset"
+        # On the wire, rows for the finished envs only: at the next step env 0's new episode
+        # (reset after the first step) reaches its end, and its row alone travels.
+        raw = short._ask(short.key, protocol.step_request(short.id, short.client, acts[0]))
+        row = 4 + 4 * short.observation_size
+        assert len(raw) == short._stepped.size + row and short._stepped.decode(raw)["final_envs"].tolist() == [0]
+    finally:
+        short.close()
+        long.close()
+
+
 def test_inspect_reports_the_world_state_that_the_reward_saw(server):
     s = Session(server.endpoint, 3, seed=4, task_overrides='action_offset = "reference"')
     first = s.inspect()

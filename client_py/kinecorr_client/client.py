@@ -156,7 +156,8 @@ class Session:
         out = self._stepped.decode(self._ask(self.key, protocol.step_request(self.id, self.client, actions)))
         n, o = self.num_envs, self.observation_size
         out["observation"] = out["observation"].reshape(n, o)
-        out["final_observation"] = out["final_observation"].reshape(n, o)
+        out["final_observation"] = protocol.dense_finals(out, n, o)
+        del out["final_envs"]  # indices local to this session; `terminated | truncated` says the same
         out["terms"] = out["terms"].reshape(n, len(self.terms))
         out["terminated"] = out["terminated"].astype(bool)
         out["truncated"] = out["truncated"].astype(bool)

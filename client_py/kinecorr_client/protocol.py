@@ -8,7 +8,7 @@ import struct
 
 import numpy as np
 
-PROTOCOL_VERSION = 4
+PROTOCOL_VERSION = 5
 
 # Request and reply variant tags, in the order of the Rust enums.
 OPEN, STEP, RESET, CLOSE, INSPECT = range(5)
@@ -63,11 +63,15 @@ STEPPED_FIELDS = (
     ("terms", "<f4"),
     ("terminated", "u1"),
     ("truncated", "u1"),
-    ("final_observation", "<f4"),
     ("termination", "u1"),
     ("phase", "<f4"),
     ("clip", "<u2"),
+    # The envs whose episode ended this step, and their final observations (rows for those alone).
+    ("final_envs", "<u4"),
+    ("final_observation", "<f4"),
 )
+# The fields of a Stepped reply that have one size per session (every one before final_envs).
+_FIXED = STEPPED_FIELDS[:-2]
 INSPECTED_FIELDS = (
     ("envs", "<u4"),
     ("steps", "<u4"),
@@ -140,30 +144,51 @@ _REPLY_NAMES = {OPENED: "Opened", STEPPED: "Stepped", OBSERVATIONS: "Observation
 
 
 class SteppedLayout:
-    """A session's Stepped replies all have one layout (its sizes are fixed at Open): the tag and
-    every length read in one `struct` call and each array at its known offset, a quarter of the
-    time of `decode_reply`. Bytes of another length, tag or field length go to `decode_reply`,
-    which checks everything."""
+    """A session's Stepped replies all begin with one layout (its sizes are fixed at Open): the
+    tag and every length of that part read in one `struct` call and each array at its known
+    offset, a quarter of the time of `decode_reply`; then the finished envs' indices and rows.
+    Bytes of another length, tag or field length go to `decode_reply`, which checks everything."""
 
     def __init__(self, num_envs: int, observation_size: int, num_terms: int):
         n, o = num_envs, observation_size
-        sizes = dict(observation=n * o, terms=n * num_terms, final_observation=n * o)
+        sizes = dict(observation=n * o, terms=n * num_terms)
         self.fields, fmt, at = [], "<I", 4
-        for name, dtype in STEPPED_FIELDS:
+        for name, dtype in _FIXED:
             count, item = sizes.get(name, n), np.dtype(dtype).itemsize
             self.fields.append((name, np.dtype(dtype), count, at + 8))
             fmt += f"Q{count * item}x"
             at += 8 + count * item
-        self.size, self.header = at, struct.Struct(fmt)
+        self.prefix, self.header = at, struct.Struct(fmt)
+        self.size = at + 16  # a reply in which no episode ended
         self.expected = (STEPPED, *(count for _, _, count, _ in self.fields))
+        self.num_envs, self.observation_size = n, o
 
     def decode(self, data: bytes) -> dict:
-        if len(data) == self.size and self.header.unpack_from(data) == self.expected:
-            return {name: np.frombuffer(data, dtype, count, at) for name, dtype, count, at in self.fields}
+        at, n, o = self.prefix, self.num_envs, self.observation_size
+        if len(data) >= at + 16 and self.header.unpack_from(data) == self.expected:
+            (k,) = struct.unpack_from("<Q", data, at)
+            if k <= n and len(data) == at + 16 + 4 * k + 4 * k * o and struct.unpack_from("<Q", data, at + 8 + 4 * k)[0] == k * o:
+                out = {name: np.frombuffer(data, dtype, count, off) for name, dtype, count, off in self.fields}
+                out["final_envs"] = np.frombuffer(data, "<u4", k, at + 8)
+                out["final_observation"] = np.frombuffer(data, "<f4", k * o, at + 16 + 4 * k)
+                return out
         tag, fields = decode_reply(data)
         if tag != STEPPED:
             raise ProtocolError(f"reply to a step: {_REPLY_NAMES[tag]}; expected Stepped")
         return fields
+
+
+def dense_finals(fields: dict, num_envs: int, observation_size: int) -> np.ndarray:
+    """`final_observation` as num_envs x observation_size rows (zeros where no episode ended), from
+    the reply's rows for `final_envs` alone; a reply whose two fields disagree is a ProtocolError."""
+    envs, rows = fields["final_envs"], fields["final_observation"]
+    if rows.size != envs.size * observation_size:
+        raise ProtocolError(f"Stepped.final_observation: {rows.size} values for {envs.size} final envs; expected {envs.size} x {observation_size}")
+    if envs.size and (int(envs.max()) >= num_envs or np.any(np.diff(envs.astype(np.int64)) <= 0)):
+        raise ProtocolError(f"Stepped.final_envs: {envs.tolist()}; expected ascending env indices below {num_envs}")
+    out = np.zeros((num_envs, observation_size), np.float32)
+    out[envs] = rows.reshape(envs.size, observation_size)
+    return out
 
 
 def decode_reply(data: bytes) -> tuple[int, dict]:

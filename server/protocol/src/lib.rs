@@ -8,7 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Checked when a session is opened; a client speaking another version is refused.
-pub const PROTOCOL_VERSION: u32 = 4;
+pub const PROTOCOL_VERSION: u32 = 5;
 
 /// Largest request the server decodes, bytes (configurable on the server; this is the default).
 pub const DEFAULT_MAX_MESSAGE_BYTES: usize = 16 << 20;
@@ -196,8 +196,6 @@ pub struct Stepped {
     pub terminated: Vec<u8>,
     /// num_envs, 0 or 1.
     pub truncated: Vec<u8>,
-    /// num_envs x observation_size: the finished episode's last observation where done.
-    pub final_observation: Vec<f32>,
     /// num_envs: why the episode ended early: 0 it did not, 1 pelvis too low, 2 torso tilted too
     /// far, 3 lost the reference (d_C), 4 non-finite physics.
     pub termination: Vec<u8>,
@@ -205,6 +203,31 @@ pub struct Stepped {
     pub phase: Vec<f32>,
     /// num_envs: the step's clip, an index into `Opened::clips` (before any reset).
     pub clip: Vec<u16>,
+    /// The envs whose episode ended this step (terminated or truncated), ascending. Last with
+    /// `final_observation`, so everything before them has one size per session.
+    pub final_envs: Vec<u32>,
+    /// final_envs x observation_size: each of those envs' finished episode's last observation
+    /// (only theirs: sending a row for every env doubled a step's reply).
+    pub final_observation: Vec<f32>,
+}
+
+impl Stepped {
+    /// The rows of `dense` (num_envs x `width`) for the envs where `done`, and their indices.
+    pub fn finals(
+        dense: &[f32],
+        done: impl Iterator<Item = bool>,
+        width: usize,
+    ) -> (Vec<u32>, Vec<f32>) {
+        let mut envs = Vec::new();
+        let mut rows = Vec::new();
+        for (k, d) in done.enumerate() {
+            if d {
+                envs.push(k as u32);
+                rows.extend_from_slice(&dense[k * width..(k + 1) * width]);
+            }
+        }
+        (envs, rows)
+    }
 }
 
 /// Observations of all envs.

@@ -130,10 +130,11 @@ fn random_messages_round_trip_through_both_decoders() {
                 terms: g.f32s(n),
                 terminated: vec![1; n % 3],
                 truncated: vec![0; n % 2],
-                final_observation: g.f32s(n),
                 termination: vec![1; n % 5],
                 phase: g.f32s(n % 3),
                 clip: vec![2; n % 4],
+                final_envs: vec![0; n % 3],
+                final_observation: g.f32s(n),
             }),
             _ => Reply::Error(ErrorReply {
                 code: g.next() as u32,

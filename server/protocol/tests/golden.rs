@@ -70,10 +70,11 @@ fn messages() -> Vec<(&'static str, Vec<u8>)> {
                 terms: vec![0.5],
                 terminated: vec![1],
                 truncated: vec![0],
-                final_observation: vec![-1.0],
                 termination: vec![2],
                 phase: vec![0.25],
                 clip: vec![1],
+                final_envs: vec![0],
+                final_observation: vec![-1.0],
             })),
         ),
         (

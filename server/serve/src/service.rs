@@ -307,17 +307,28 @@ impl Service {
             Request::Step(s) => match self.session(s.session, s.client) {
                 Err(r) => r,
                 Ok(session) => match session.batch.step(&s.actions) {
-                    Ok(out) => Reply::Stepped(Stepped {
-                        observation: out.observation,
-                        reward: out.reward,
-                        terms: out.terms,
-                        terminated: out.terminated.iter().map(|&b| b as u8).collect(),
-                        truncated: out.truncated.iter().map(|&b| b as u8).collect(),
-                        final_observation: out.final_observation,
-                        termination: out.termination,
-                        phase: out.phase,
-                        clip: out.clip,
-                    }),
+                    Ok(out) => {
+                        let done = out
+                            .terminated
+                            .iter()
+                            .zip(&out.truncated)
+                            .map(|(a, b)| *a || *b);
+                        let width = session.batch.observation_size();
+                        let (final_envs, final_observation) =
+                            Stepped::finals(&out.final_observation, done, width);
+                        Reply::Stepped(Stepped {
+                            observation: out.observation,
+                            reward: out.reward,
+                            terms: out.terms,
+                            terminated: out.terminated.iter().map(|&b| b as u8).collect(),
+                            truncated: out.truncated.iter().map(|&b| b as u8).collect(),
+                            termination: out.termination,
+                            phase: out.phase,
+                            clip: out.clip,
+                            final_envs,
+                            final_observation,
+                        })
+                    }
                     Err(
                         e @ (kinecorr_task::Error::ActionShape { .. }
                         | kinecorr_task::Error::NonFiniteAction { .. }),

@@ -111,7 +111,7 @@ def test_final_observations_come_for_the_finished_envs_alone_and_are_their_last_
     try:
         acts = [np.full((3, 19), 0.05 * k, np.float32) for k in range(3)]
         outs = []
-        for k, s in enumerate((short, long)):
+        for s in (short, long):
             s.step(acts[0])
             s.reset([0])
             s.step(acts[1])

@@ -117,7 +117,21 @@ impl Body {
         let arc: Vec<f64> = d0.iter().map(|d| d / size).collect();
         // Children by geometry (then subtree size), and every walk in that order, so that ties
         // break the same way whatever the node order.
-        let sizes: Vec<usize> = (0..n).map(|i| tree.subtree(i).len()).collect();
+        let mut sizes = vec![1usize; n];
+        {
+            // Subtree sizes, leaves first (a walk down from the root, reversed).
+            let mut walk = vec![0];
+            let mut k = 0;
+            while k < walk.len() {
+                walk.extend_from_slice(&tree.children[walk[k]]);
+                k += 1;
+            }
+            for &i in walk.iter().rev() {
+                if let Some(p) = tree.parent[i] {
+                    sizes[p] += sizes[i];
+                }
+            }
+        }
         let mut children = tree.children.clone();
         for c in &mut children {
             c.sort_by_key(|&i| (tree.geometric_key(i), sizes[i]));
@@ -134,25 +148,27 @@ impl Body {
             k += 1;
         }
         let post: Vec<usize> = order.iter().rev().copied().collect();
-        let mut below = vec![Vec::new(); n];
-        for &i in &post {
-            let mut b = Vec::new();
-            for &c in &children[i] {
-                b.push(c);
-                b.extend_from_slice(&below[c]);
-            }
-            below[i] = b;
+        // Preorder in the sorted children's order: a node's subtree is the contiguous run
+        // `pre[start[i]..start[i] + sizes[i]]`, the node first.
+        let mut pre = Vec::with_capacity(n);
+        let mut start = vec![0; n];
+        let mut stack = vec![0];
+        while let Some(i) = stack.pop() {
+            start[i] = pre.len();
+            pre.push(i);
+            stack.extend(children[i].iter().rev());
         }
+        let subtree = |i: usize| &pre[start[i]..start[i] + sizes[i]];
         let mut dir = vec![Vector3::zeros(); n];
         let mut reach = vec![0.0; n];
         for c in 1..n {
             let u = tree.parent[c].expect("a tree");
-            let sub: Vec<usize> = std::iter::once(c).chain(below[c].iter().copied()).collect();
+            let sub = subtree(c);
             // The branch's direction: towards the centre of its length (each link's midpoint
             // weighted by its length), which says where the limb as a whole goes (legs down from
             // the pelvis, arms out from the chest) rather than where a joint offset points.
             let (mut sum, mut len) = (Vector3::zeros(), 0.0);
-            for &x in &sub {
+            for &x in sub {
                 let p = tree.parent[x].expect("below the hub");
                 let l = (pos[x] - pos[p]).norm();
                 sum += l * (pos[x] + pos[p]) / 2.0;
@@ -169,9 +185,9 @@ impl Body {
         let mut branch = vec![Vec::new(); n];
         for c in 1..n {
             let u = tree.parent[c].expect("a tree");
-            branch[c] = std::iter::once(c)
-                .chain(below[c].iter().copied())
-                .map(|x| (x, (arc[x] - arc[u]) / reach[c].max(1e-9), depth[x] as f64))
+            branch[c] = subtree(c)
+                .iter()
+                .map(|&x| (x, (arc[x] - arc[u]) / reach[c].max(1e-9), depth[x] as f64))
                 .collect();
             // By place (stable: ties stay in the geometric walk order).
             branch[c].sort_by(|p, q| p.1.total_cmp(&q.1));
@@ -249,6 +265,10 @@ impl<'a> Solve<'a> {
         let mut arg = Vec::new();
         let mut col4row = Vec::new();
         let mut score = Vec::new();
+        // The best a node's row of `f` holds, once its row is complete (postorder: before any
+        // ancestor reads it): a bound that spares every (x, y) that cannot beat the best found.
+        let mut row_best = vec![0.0f64; a.pos.len()];
+        let depth_b = b.depth.iter().copied().max().unwrap_or(0) as f64;
         for &u in &a.post {
             for &v in &b.post {
                 let (cu, cv) = (&a.children[u], &b.children[v]);
@@ -279,7 +299,15 @@ impl<'a> Solve<'a> {
                             };
                             let ys = &b.branch[d];
                             let (mut lo, mut hi) = (0, 0);
+                            let top_gain = 1.0 - turn / slack;
                             for &(x, ax, dx) in &a.branch[c] {
+                                // No pair under x can beat the best so far (ties keep the
+                                // first), so skipping it changes nothing.
+                                if best.1.is_some()
+                                    && top_gain + row_best[x] + TIE_DEPTH * (dx + depth_b) <= best.0
+                                {
+                                    continue;
+                                }
                                 while lo < ys.len() && ys[lo].1 <= ax - reach {
                                     lo += 1;
                                 }
@@ -339,6 +367,10 @@ impl<'a> Solve<'a> {
                 self.f[u * nb + v] = total;
                 self.choice[u * nb + v] = start..self.chosen.len();
             }
+            row_best[u] = self.f[u * nb..(u + 1) * nb]
+                .iter()
+                .copied()
+                .fold(0.0, f64::max);
         }
         // The top pair: any (x, y), what lies above both unmatched.
         let mut top = (f64::NEG_INFINITY, (0, 0));

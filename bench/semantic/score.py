@@ -84,6 +84,11 @@ def labels(name):
     return tomllib.loads((HERE / "labels" / f"{name}.toml").read_text())
 
 
+def in_graph(labelled, nodes):
+    nodes = set(nodes)
+    return {k: v for k, v in labelled.items() if k in nodes}
+
+
 def score(pairs, la, lb):
     ca = Counter(v for v in la.values() if v != "none")
     cb = Counter(v for v in lb.values() if v != "none")
@@ -221,6 +226,10 @@ def row(binary, data, cls, hname, hd, rname, rd, method, tmp, seed, pictures=Non
     la, lb = labels(hname), labels(rname)
     picture = ["--picture", str(pictures / f"{cls}_{hname}_{rname}_{method}.svg")] if pictures else []
     m = match(binary, hpath, rpath, [*extra, *picture], method)
+    # Labels score the graph's nodes only: a label file may name a frame the graph rule folds
+    # into its link (a massless foot contact point), which no matcher can pair.
+    la = in_graph(la, [p["expert"] for p in m["pairs"]] + m["unmatched_expert"])
+    lb = in_graph(lb, [p["learner"] for p in m["pairs"]] + m["unmatched_learner"])
     s, right, made, could = score([(p["expert"], p["learner"]) for p in m["pairs"]], la, lb)
     # Name-blind: renamed (and shuffled) copies, scored through the maps back.
     hb, back_h = blinded(hpath, tmp, "h", 100 + seed)

@@ -89,6 +89,7 @@ impl TomlConfig for CorrespondenceConfig {
         positive("limbs.spine_slack", self.limbs.spine_slack)?;
         positive("limbs.head_slack", self.limbs.head_slack)?;
         positive("limbs.arm_chain_slack", self.limbs.arm_chain_slack)?;
+        positive("limbs.interior_slacks", self.limbs.interior_slacks)?;
         positive("tree.slack", self.tree.slack)?;
         non_negative("tree.direction_weight", self.tree.direction_weight)?;
         non_negative("tree.arc_weight", self.tree.arc_weight)?;

@@ -287,3 +287,37 @@ fn the_same_skeleton_in_centimetres_and_in_metres_gives_the_same_correspondence(
     }
     assert_eq!(solve(&cm, &h1), solve(&human, &h1));
 }
+
+#[test]
+fn a_compound_joint_pairs_axis_for_axis_whether_its_axes_meet_or_spread_along_the_bone() {
+    // H1's shoulder yaw sits 13 cm down the upper arm; a robot whose three shoulder axes meet
+    // at one point (JVRC-1 builds its shoulder so) has its yaw at the shoulder. The leftover
+    // yaw on both chains lies between two pairs (the shoulder's and the elbow's), so it pairs.
+    let h1 = rest_graph("h1.urdf");
+    let mut met = h1.clone();
+    let names = &h1.topology.names;
+    let at = |n: &str| names.iter().position(|x| x == n).unwrap();
+    for s in ["left", "right"] {
+        let pitch = met.poses[at(&format!("{s}_shoulder_pitch_joint"))].translation;
+        for axis in ["roll", "yaw"] {
+            met.poses[at(&format!("{s}_shoulder_{axis}_joint"))].translation = pitch;
+        }
+    }
+    let got = common::named(&h1, &met, &solve(&h1, &met));
+    for s in ["left", "right"] {
+        for axis in ["pitch", "roll", "yaw"] {
+            let n = format!("{s}_shoulder_{axis}_joint");
+            assert!(got.contains(&(n.clone(), n.clone())), "{n}: {got:?}");
+        }
+    }
+    assert_eq!(got.len(), h1.len(), "every node pairs with itself: {got:?}");
+    // Turned off (`interior_slacks = 1`), the spread yaw finds no partner within the slack.
+    let mut cfg = CorrespondenceConfig::default();
+    cfg.limbs.interior_slacks = 1.0;
+    let r = Matcher::new(cfg).solve(&h1, &met).unwrap();
+    let off = common::named(&h1, &met, &r.correspondence.pairs);
+    assert!(
+        !off.iter().any(|p| p.0 == "left_shoulder_yaw_joint"),
+        "{off:?}"
+    );
+}

@@ -170,20 +170,28 @@ def main():
         s.close()
         vec.close()
         for n in args.sizes:
-            steps = max(100, 4000 // n)  # enough for a stable median on a noisy machine
             if n == 1:
                 rows.append((1, one["step"], local_one))
                 continue
+            # The remote and the in-process n-env steps in alternating blocks too (before
+            # 2026-12-18 they were timed one after the other, and a ratio over 100% only said
+            # how far the machine had drifted between them).
             s = Session(server.endpoint, n, seed=0)
             zero = np.zeros((n, 19), np.float32)
             for _ in range(3):
                 s.step(zero)
-            remote = median_us(lambda s=s, zero=zero: s.step(zero), steps)
+            sim = subprocess.Popen([args.bench_sim, args.motion_dir, "inprocess", str(n), "0"], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+
+            def local_n(k: int, sim=sim) -> list:
+                sim.stdin.write(f"{k}\n")
+                sim.stdin.flush()
+                return json.loads(sim.stdout.readline())
+
+            both = alternating_medians_us({"remote": timed(lambda s=s, zero=zero: s.step(zero)), "local": local_n}, blocks=10, block=max(5, 400 // n))
+            sim.stdin.close()
+            sim.wait()
             s.close()
-            local = json.loads(
-                subprocess.run([args.bench_sim, args.motion_dir, "inprocess", str(n), str(steps)], capture_output=True, text=True, check=True).stdout
-            )["median_step_us"]
-            rows.append((n, remote, local))
+            rows.append((n, both["remote"], both["local"]))
         rust = None
         if args.rust_client:
             # A second server on Zenoh's default runtime (this process's Zenoh is already up

@@ -25,6 +25,7 @@
 pub mod affinity;
 pub mod assignment;
 pub mod body_frame;
+mod chain_align;
 pub mod config;
 pub mod divergence;
 pub mod error;

@@ -257,10 +257,63 @@ impl<'a> Solve<'a> {
         }
     }
 
+    /// The best pair (x, y) under branches `c` (of a) and `d` (of b), whose directions differ by
+    /// `turn`, with what lies below it: its value and the pair (none when nothing gains).
+    fn best_pair(
+        &self,
+        c: usize,
+        d: usize,
+        turn: f64,
+        row_best: &[f64],
+        depth_b: f64,
+    ) -> (f64, Option<(usize, usize)>) {
+        let (a, b, nb, slack) = (self.a, self.b, self.b.pos.len(), self.cfg.slack);
+        let mut best = (0.0, None);
+        if turn >= slack {
+            return best;
+        }
+        // Only places along the branch within the slack can pair: a window over d's nodes
+        // (sorted by place) that slides with x's place.
+        let reach = if self.cfg.arc_weight > 0.0 {
+            (slack - turn) / self.cfg.arc_weight * (1.0 + 1e-9) + 1e-12
+        } else {
+            f64::INFINITY
+        };
+        let ys = &b.branch[d];
+        let (mut lo, mut hi) = (0, 0);
+        let top_gain = 1.0 - turn / slack;
+        for &(x, ax, dx) in &a.branch[c] {
+            // No pair under x can beat the best so far (ties keep the first), so skipping it
+            // changes nothing.
+            if best.1.is_some() && top_gain + row_best[x] + TIE_DEPTH * (dx + depth_b) <= best.0 {
+                continue;
+            }
+            while lo < ys.len() && ys[lo].1 <= ax - reach {
+                lo += 1;
+            }
+            hi = hi.max(lo);
+            while hi < ys.len() && ys[hi].1 < ax + reach {
+                hi += 1;
+            }
+            let row = &self.f[x * nb..(x + 1) * nb];
+            for &(y, by, dy) in &ys[lo..hi] {
+                // A pair's gain: 1 - d / slack, d from the two branches' directions and the two
+                // nodes' places along them.
+                let dist = turn + self.cfg.arc_weight * (ax - by).abs();
+                if dist < slack {
+                    let value = (1.0 - dist / slack) + row[y] + TIE_DEPTH * (dx + dy);
+                    if value > best.0 {
+                        best = (value, Some((x, y)));
+                    }
+                }
+            }
+        }
+        best
+    }
+
     fn run(&mut self) -> (f64, Vec<(usize, usize)>) {
         let (a, b) = (self.a, self.b);
         let nb = b.pos.len();
-        let slack = self.cfg.slack;
         let mut w = Vec::new();
         let mut arg = Vec::new();
         let mut col4row = Vec::new();
@@ -288,48 +341,7 @@ impl<'a> Solve<'a> {
                         } else {
                             0.0
                         };
-                        let mut best = (0.0, None);
-                        if turn < slack {
-                            // Only places along the branch within the slack can pair: a window
-                            // over d's nodes (sorted by place) that slides with x's place.
-                            let reach = if self.cfg.arc_weight > 0.0 {
-                                (slack - turn) / self.cfg.arc_weight * (1.0 + 1e-9) + 1e-12
-                            } else {
-                                f64::INFINITY
-                            };
-                            let ys = &b.branch[d];
-                            let (mut lo, mut hi) = (0, 0);
-                            let top_gain = 1.0 - turn / slack;
-                            for &(x, ax, dx) in &a.branch[c] {
-                                // No pair under x can beat the best so far (ties keep the
-                                // first), so skipping it changes nothing.
-                                if best.1.is_some()
-                                    && top_gain + row_best[x] + TIE_DEPTH * (dx + depth_b) <= best.0
-                                {
-                                    continue;
-                                }
-                                while lo < ys.len() && ys[lo].1 <= ax - reach {
-                                    lo += 1;
-                                }
-                                hi = hi.max(lo);
-                                while hi < ys.len() && ys[hi].1 < ax + reach {
-                                    hi += 1;
-                                }
-                                let row = &self.f[x * nb..(x + 1) * nb];
-                                for &(y, by, dy) in &ys[lo..hi] {
-                                    // A pair's gain: 1 - d / slack, d from the two branches'
-                                    // directions and the two nodes' places along them.
-                                    let dist = turn + self.cfg.arc_weight * (ax - by).abs();
-                                    if dist < slack {
-                                        let value =
-                                            (1.0 - dist / slack) + row[y] + TIE_DEPTH * (dx + dy);
-                                        if value > best.0 {
-                                            best = (value, Some((x, y)));
-                                        }
-                                    }
-                                }
-                            }
-                        }
+                        let best = self.best_pair(c, d, turn, &row_best, depth_b);
                         w.push(best.0);
                         arg.push(best.1);
                     }

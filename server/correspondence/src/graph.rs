@@ -186,26 +186,23 @@ impl Embodiment {
             }
         };
         let root = model.root();
+        let keep = Self::decide(&model, root, is_node);
         let mut names = vec![model.links()[root].name.clone()];
         let mut node_links = vec![root];
-        let mut body_mass = vec![model.links()[root].mass];
         let mut edges = Vec::new();
         // owner[link] = the node a link's frame hangs from, after folding.
         let mut owner = vec![usize::MAX; model.links().len()];
         owner[root] = 0;
         for (j, joint) in model.joints().iter().enumerate() {
             let parent_node = owner[joint.parent];
-            let child_mass = model.links()[joint.child].mass;
-            if is_node(j, body_mass[parent_node]) {
+            if keep[j] {
                 let node = names.len();
                 names.push(joint.name.clone());
                 node_links.push(joint.child);
-                body_mass.push(child_mass);
                 edges.push([parent_node, node]);
                 owner[joint.child] = node;
             } else {
                 owner[joint.child] = parent_node;
-                body_mass[parent_node] += child_mass;
             }
         }
         let topology = Arc::new(GraphTopology::new(names, edges)?);
@@ -214,6 +211,60 @@ impl Embodiment {
             topology,
             node_links,
         })
+    }
+
+    /// Which joints are nodes. A fixed joint's rule weighs the body it hangs from as folded so
+    /// far, so the joints are visited in an order of the tree's own (depth first; a link's child
+    /// joints by the mass they carry, heaviest first, then by where they sit), not in the file's:
+    /// a description whose elements are shuffled folds the same frames (ANYmal's massless root
+    /// folded its IMU frame or its inertia frame depending on which the file listed first).
+    fn decide(
+        model: &KinematicModel,
+        root: usize,
+        is_node: impl Fn(usize, f64) -> bool,
+    ) -> Vec<bool> {
+        let (joints, links) = (model.joints(), model.links());
+        let mut below = vec![Vec::new(); links.len()];
+        for (j, joint) in joints.iter().enumerate() {
+            below[joint.parent].push(j);
+        }
+        // Mass carried by each link: its own and everything below it.
+        let mut carried: Vec<f64> = links.iter().map(|l| l.mass).collect();
+        for joint in joints.iter().rev() {
+            carried[joint.parent] += carried[joint.child];
+        }
+        let key = |j: usize| {
+            let t = joints[j].origin.translation.vector;
+            let r = |v: f64| (v * 1e6).round() as i64;
+            (
+                std::cmp::Reverse(r(carried[joints[j].child])),
+                [r(t.x), r(t.y), r(t.z)],
+            )
+        };
+        for b in &mut below {
+            b.sort_by_key(|&j| key(j));
+        }
+        let mut keep = vec![false; joints.len()];
+        // The body mass of each link's node so far, indexed by the link that starts the node.
+        let mut body = vec![0.0; links.len()];
+        let mut owner = vec![usize::MAX; links.len()];
+        owner[root] = root;
+        body[root] = links[root].mass;
+        let mut stack: Vec<usize> = below[root].iter().rev().copied().collect();
+        while let Some(j) = stack.pop() {
+            let joint = &joints[j];
+            let start = owner[joint.parent];
+            keep[j] = is_node(j, body[start]);
+            if keep[j] {
+                owner[joint.child] = joint.child;
+                body[joint.child] = links[joint.child].mass;
+            } else {
+                owner[joint.child] = start;
+                body[start] += links[joint.child].mass;
+            }
+            stack.extend(below[joint.child].iter().rev());
+        }
+        keep
     }
 
     /// The kinematic model.

@@ -248,6 +248,48 @@ fn a_massless_placeholder_root_folds_into_its_only_body() {
 }
 
 #[test]
+fn the_frames_a_graph_folds_do_not_depend_on_the_order_of_the_files_elements() {
+    // ANYmal's shape: a massless root with its body in an inertia frame and a light IMU frame,
+    // both fixed. Folding weighs the body a frame hangs from as folded so far; visited in the
+    // file's order, the IMU listed first made the inertia frame a node instead of the IMU.
+    let inertial = |m: f64| {
+        format!(
+            r#"<inertial><mass value="{m}"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#
+        )
+    };
+    let elements = [
+        r#"<link name="base"/>"#.to_string(),
+        format!(r#"<link name="inertia">{}</link>"#, inertial(30.0)),
+        format!(r#"<link name="imu">{}</link>"#, inertial(0.05)),
+        format!(r#"<link name="leg">{}</link>"#, inertial(2.0)),
+        r#"<joint name="to_inertia" type="fixed"><parent link="base"/><child link="inertia"/></joint>"#.to_string(),
+        r#"<joint name="to_imu" type="fixed"><parent link="base"/><child link="imu"/><origin xyz="0.04 0.06 0.18"/></joint>"#.to_string(),
+        r#"<joint name="hip" type="revolute"><parent link="base"/><child link="leg"/><origin xyz="0.3 0.1 0"/><axis xyz="1 0 0"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>"#.to_string(),
+    ];
+    let names = |order: &[usize]| {
+        let body: String = order.iter().map(|&k| elements[k].as_str()).collect();
+        let model =
+            KinematicModel::from_urdf_str(&format!(r#"<robot name="r">{body}</robot>"#), "<r>")
+                .unwrap();
+        let mut n = Embodiment::new(model, &GraphConfig::default())
+            .unwrap()
+            .topology()
+            .names
+            .clone();
+        n.sort();
+        n
+    };
+    let listed = names(&[0, 1, 2, 3, 4, 5, 6]);
+    assert_eq!(listed, ["base", "hip", "to_imu"]);
+    assert_eq!(
+        names(&[0, 2, 1, 3, 5, 4, 6]),
+        listed,
+        "the IMU listed first"
+    );
+    assert_eq!(names(&[6, 3, 5, 2, 4, 1, 0]), listed, "everything reversed");
+}
+
+#[test]
 fn what_the_graph_does_not_need_never_blocks_and_is_reported() {
     let h1 = std::fs::read_to_string(root().join("configs/robots/h1.urdf")).unwrap();
     // A real-world failure: an empty <texture/> in a material (urdf-rs wants a filename), plus

@@ -41,8 +41,13 @@ kinecorr_clippy_env() {
     canary="$(mktemp -d)"
     printf 'pub fn canary() -> u8 {\n    let x = 1u8;\n    x.clone()\n}\n' > "$canary/lib.rs"
     if "$driver" "$(rustup which rustc 2>/dev/null || command -v rustc)" --edition 2021 --crate-type lib \
-        --emit metadata -o "$canary/out.rmeta" "$canary/lib.rs" 2>/dev/null; then
+        --emit metadata -o "$canary/out.rmeta" "$canary/lib.rs" 2>"$canary/err"; then
         echo "kinecorr: clippy-driver passed a lint it must deny (CLIPPY_ARGS not read): run cargo clippy instead" >&2
+        return 1
+    fi
+    if ! grep -q "clone_on_copy" "$canary/err"; then
+        echo "kinecorr: clippy-driver's canary failed for another reason than its lint:" >&2
+        cat "$canary/err" >&2
         return 1
     fi
     rm -rf "$canary"

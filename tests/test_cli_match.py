@@ -142,9 +142,9 @@ def test_a_person_or_robot_turned_about_the_vertical_matches_as_unturned(run, tm
     base = {(p["expert"], p["learner"]) for p in match_json(run)["pairs"]}
     for k, yaw in enumerate([1.5708, 3.14159, -2.2]):
         person = turned_urdf(HUMAN, tmp_path / f"person{k}.urdf", yaw)
-        # H1's graph shows no front (straight knees, no toes): it keeps the URDF's x as forward,
-        # so it is turned by less than a quarter.
-        robot = turned_urdf(H1, tmp_path / f"robot{k}.urdf", -yaw / 3)
+        # H1 stands straight-legged on its ankles: its knee ranges (folding the shin back) say
+        # where its front is, so it is turned any way too.
+        robot = turned_urdf(H1, tmp_path / f"robot{k}.urdf", -yaw)
         for expert, learner in [(person, H1), (HUMAN, robot), (person, robot)]:
             r = run("match", "--expert", str(expert), "--learner", str(learner), "--json")
             assert r.returncode == 0, r.stderr

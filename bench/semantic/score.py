@@ -127,8 +127,8 @@ def blind_urdf(path, out, seed):
     return {new: old for (_, old), new in rename.items()}
 
 
-# Turns about the vertical applied to a URDF person (one fixed joint above its root): a person's
-# graph says where forward is (toes, knees), so X* must not change.
+# Turns about the vertical applied to a URDF expert (one fixed joint above its root): where its
+# graph says where forward is (a person's toes and knees, a biped's knee ranges), X* must not change.
 TURNS = (1.5708, 3.14159, -2.0944)
 
 

@@ -6,8 +6,9 @@
 //! hips, shoulders) is the body's lateral axis, and forward is normal to it in the horizontal
 //! plane. Which way is forward: the graph's
 //! own cues, summed along that normal: toes ahead of the ankle (the end of a hanging limb past
-//! its last long bone), knees ahead of the hip-ankle line (knees bend back), a head ahead of the
-//! neck. With no mirror pair, or cues too weak to tell, the description's own x axis is taken
+//! its last long bone), knees ahead of the hip-ankle line (knees bend back), a biped's knee
+//! joints whose ranges fold the shin back (a robot standing straight-legged on its ankles), a
+//! head ahead of the neck. With no mirror pair, or cues too weak to tell, the description's own x axis is taken
 //! (the URDF convention) and the frame says so, so a caller can put it in its notes.
 
 use nalgebra::{Rotation3, Vector3};
@@ -183,11 +184,18 @@ pub(crate) fn estimate(t: &Tree) -> BodyFrame {
     // Legs: the mirror pairs that reach the lowest point (arms hanging at rest bend their
     // elbows either way, so only what stands on the ground is read).
     let floor = pos.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
-    let cue: f64 = pairs
+    let legs: Vec<_> = pairs
         .iter()
         .filter(|&&(_, c1, c2)| lowest(t, c1).min(lowest(t, c2)) <= floor + 0.05 * size)
-        .flat_map(|&(_, c1, c2)| [c1, c2])
-        .map(|c| limb_cue(t, c, &forward))
+        .collect();
+    // A biped's knees fold back, so the way its knee joints' ranges fold tells front from back
+    // on a robot that stands with straight knees and ends at the ankle. Four legs fold every
+    // way (a dog's hind knees back, ANYmal's in an X): there the ranges are not read.
+    let biped = legs.len() == 1;
+    let cue: f64 = legs
+        .iter()
+        .flat_map(|&&(_, c1, c2)| [c1, c2])
+        .map(|c| limb_cue(t, c, &forward, biped))
         .sum::<f64>()
         + head_cue(t, &pairs, &forward);
     let kind = if cue.abs() >= CUE_MIN * size {
@@ -216,8 +224,9 @@ pub(crate) fn estimate(t: &Tree) -> BodyFrame {
 
 /// The forward cue of one mirror limb that hangs down (a leg): its end past the last long
 /// drop (toes ahead of the ankle), and its middle ahead of the line from its top to that
-/// ankle (a bent knee). Zero for limbs that do not hang.
-fn limb_cue(t: &Tree, top: usize, forward: &Vector3<f64>) -> f64 {
+/// ankle (a bent knee); with `folds`, also the way its knee's range folds the shin (back).
+/// Zero for limbs that do not hang.
+fn limb_cue(t: &Tree, top: usize, forward: &Vector3<f64>, folds: bool) -> f64 {
     let pos = &t.pos;
     // The limb's main chain: from its top, always into the child whose subtree reaches lowest.
     let mut chain = vec![top];
@@ -265,6 +274,20 @@ fn limb_cue(t: &Tree, top: usize, forward: &Vector3<f64>) -> f64 {
                 .then(|| at(x) - (at(top) + f * (at(ankle) - at(top))))
         })
         .sum();
+    // A knee joint folding its shin (where the ankle goes under a positive turn about the
+    // signed axis): the shin swings back, so forward is the other way.
+    let fold: f64 = if folds {
+        chain[1..ka]
+            .iter()
+            .filter(|&&x| {
+                let f = (pos[top].z - pos[x].z) / (pos[top].z - pos[ankle].z).max(EPS);
+                (0.25..=0.75).contains(&f)
+            })
+            .filter_map(|&x| t.folds[x].map(|a| -a.cross(&(pos[ankle] - pos[x])).dot(forward)))
+            .sum()
+    } else {
+        0.0
+    };
     // Offsets of a few centimetres are where a designer put a joint (JVRC-1's knees sit 2 cm
     // behind a straight leg), not a pose: only clear ones count.
     let clear = |v: f64| {
@@ -274,7 +297,7 @@ fn limb_cue(t: &Tree, top: usize, forward: &Vector3<f64>) -> f64 {
             0.0
         }
     };
-    clear(toes) + clear(knees)
+    clear(toes) + clear(knees) + clear(fold)
 }
 
 /// The forward cue of a head: the highest leaf of a subtree that is in no mirror pair and

@@ -3,7 +3,7 @@
 
 use std::sync::Arc;
 
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
@@ -65,6 +65,11 @@ pub struct GraphTopology {
     pub edges: Vec<[usize; 2]>,
     /// d^s: the degree of each node.
     pub degrees: Vec<u32>,
+    /// The way each node's joint folds, where its description says so: the axis of a revolute
+    /// joint whose range lies mostly on one side of zero (a knee, an elbow), signed so that a
+    /// positive turn about it goes the long way, in the node's own frame. `None` for other
+    /// joints and for descriptions with no limits (motion capture).
+    pub folds: Vec<Option<Vector3<f64>>>,
 }
 
 impl GraphTopology {
@@ -85,6 +90,7 @@ impl GraphTopology {
             degrees[j] += 1;
         }
         Ok(Self {
+            folds: vec![None; n],
             names,
             edges,
             degrees,
@@ -130,6 +136,19 @@ impl EmbodimentGraph {
             (self.poses[i].translation.vector - self.poses[j].translation.vector).norm()
         })
     }
+}
+
+/// A range whose middle is off zero by at least this fraction of its width folds one way: a
+/// knee from -0.1 to 2.9 rad does, a shoulder from -2.9 to 2.9 does not.
+const ONE_SIDED: f64 = 0.25;
+
+/// The way a joint folds (see `GraphTopology::folds`).
+fn fold(joint: &crate::kinematics::Joint) -> Option<Vector3<f64>> {
+    let (JointKind::Revolute { axis }, Some(l)) = (&joint.kind, joint.limits) else {
+        return None;
+    };
+    let (middle, width) = ((l.lower + l.upper) / 2.0, l.upper - l.lower);
+    (width > 0.0 && middle.abs() >= ONE_SIDED * width).then(|| axis.into_inner() * middle.signum())
 }
 
 /// A kinematic model together with the graph it induces; produces graphs for configurations.
@@ -205,7 +224,16 @@ impl Embodiment {
                 owner[joint.child] = parent_node;
             }
         }
-        let topology = Arc::new(GraphTopology::new(names, edges)?);
+        let mut topology = GraphTopology::new(names, edges)?;
+        topology.folds = node_links
+            .iter()
+            .map(|&l| {
+                model.links()[l]
+                    .parent_joint
+                    .and_then(|j| fold(&model.joints()[j]))
+            })
+            .collect();
+        let topology = Arc::new(topology);
         Ok(Self {
             model,
             topology,

@@ -10,6 +10,8 @@ pub(crate) struct Tree {
     pub(crate) parent: Vec<Option<usize>>,
     pub(crate) children: Vec<Vec<usize>>,
     pub(crate) pos: Vec<Vector3<f64>>,
+    /// Each node's fold direction (`GraphTopology::folds`) in world axes.
+    pub(crate) folds: Vec<Option<Vector3<f64>>>,
 }
 
 impl Tree {
@@ -36,10 +38,17 @@ impl Tree {
             }
         }
         let pos = g.poses.iter().map(|p| p.translation.vector).collect();
+        let folds = g
+            .poses
+            .iter()
+            .zip(&g.topology.folds)
+            .map(|(p, f)| f.map(|a| p.rotation * a))
+            .collect();
         Self {
             parent,
             children,
             pos,
+            folds,
         }
     }
 

@@ -241,11 +241,42 @@ fn turning_either_description_about_the_vertical_does_not_change_the_corresponde
 }
 
 #[test]
-fn a_robot_whose_graph_shows_no_front_follows_its_x_axis_and_says_so() {
+fn a_biped_standing_straight_legged_is_read_by_its_knee_ranges_whichever_way_it_faces() {
     use rand::RngExt;
     // H1 stands with straight knees and ends at the ankles: its mirror legs give the lateral
-    // axis, nothing gives its front. The side of its +x is taken as front, and the notes say so.
+    // axis, and its knees' ranges (folding the shin back) give its front, so no note is needed
+    // and either body may be turned any way.
     let (human, h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
+    let r = Matcher::new(CorrespondenceConfig::default())
+        .solve(&human, &h1)
+        .unwrap();
+    assert!(
+        !r.notes.iter().any(|n| n.contains("forward:")),
+        "{:?}",
+        r.notes
+    );
+    let base = solve(&human, &h1);
+    let mut rng = common::rng(12);
+    for _ in 0..20 {
+        let a = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        let b = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
+        assert_eq!(
+            solve(&turned(&human, a, [1.0, 0.0]), &turned(&h1, b, [0.5, -1.0])),
+            base,
+            "person turned {a:.3}, H1 turned {b:.3} rad"
+        );
+    }
+}
+
+#[test]
+fn a_robot_whose_graph_shows_no_front_follows_its_x_axis_and_says_so() {
+    use rand::RngExt;
+    // The same H1 without joint ranges (as a description with no limits): nothing in its rest
+    // pose tells front from back, so the side of its +x is taken as front, and said.
+    let (human, mut h1) = (rest_graph("human24.urdf"), rest_graph("h1.urdf"));
+    let mut top = (*h1.topology).clone();
+    top.folds = vec![None; top.len()];
+    h1.topology = std::sync::Arc::new(top);
     let r = Matcher::new(CorrespondenceConfig::default())
         .solve(&human, &h1)
         .unwrap();
@@ -263,6 +294,7 @@ fn a_robot_whose_graph_shows_no_front_follows_its_x_axis_and_says_so() {
     );
     // Any turn of less than a quarter keeps its sides, with the person turned any way at once.
     let base = solve(&human, &h1);
+    assert_eq!(base, solve(&human, &rest_graph("h1.urdf")));
     let mut rng = common::rng(12);
     for _ in 0..20 {
         let a = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);

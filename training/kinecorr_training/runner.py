@@ -75,7 +75,9 @@ def make_env(c: dict, num_envs: int | None = None, seed: int | None = None, endp
             device=c["runner"]["device"],
             server_args=local_server_args(
                 robot=config.path(e["robot"]),
-                task_config=config.path(e["task_config"]) or config.TASK_CONFIG,
+                # Another robot with no task config gets the built-in one with what its URDF
+                # gives derived over it (H1's shipped file names H1's joints and feet).
+                task_config=config.path(e["task_config"]) or (None if e["robot"] else config.TASK_CONFIG),
                 retarget_config=config.path(e["retarget_config"]),
             ),
             servers=servers,

@@ -41,9 +41,14 @@ pub struct RetargetArgs {
     #[arg(long)]
     out: PathBuf,
     /// Link-name patterns of the feet, for the plausibility figures (repeatable) [default: the
-    /// built-in task's physics.ground_contact].
+    /// built-in task's physics.ground_contact, or for another robot the feet derived from its
+    /// URDF].
     #[arg(long)]
     feet: Vec<String>,
+    /// A folder holding the packages the robot's `package://` mesh names point into
+    /// (repeatable; before ROS_PACKAGE_PATH and the URDF's own folders).
+    #[arg(long = "package-path", value_name = "DIR")]
+    package_path: Vec<PathBuf>,
     /// Also write node positions per frame (person and robot, with edges and X*) for pictures.
     #[arg(long)]
     poses_out: Option<PathBuf>,
@@ -210,9 +215,16 @@ fn retarget(
 }
 
 pub fn run(args: &RetargetArgs) -> Result<()> {
-    let (text, cfg_origin) =
-        crate::builtin::read(args.config.as_deref(), &crate::builtin::RETARGET)?;
-    let mut cfg = RetargetingConfig::from_toml_str(&text, &cfg_origin)?;
+    // For a robot other than the built-in H1, what its URDF gives is derived where no config
+    // names it (calibration leg, rest pose, pelvis height; the feet).
+    let configs = crate::robot_cmd::configs(
+        None,
+        args.config.as_deref(),
+        args.robot.as_deref(),
+        &args.package_path,
+    )?;
+    let (text, cfg_origin) = &configs.retarget;
+    let mut cfg = RetargetingConfig::from_toml_str(text, cfg_origin)?;
     cfg.bvh = args.bvh.apply(cfg.bvh)?;
     let motion_path = match args.motion.as_slice() {
         [p] => p.clone(),
@@ -226,8 +238,8 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
     }
     let model = KinematicModel::from_urdf(&urdf, &origin)?;
     let feet = if args.feet.is_empty() {
-        let (task, task_origin) = crate::builtin::read(None, &crate::builtin::TASK)?;
-        kinecorr_task::TaskConfig::from_toml_str(&task, &task_origin)?
+        let (task, task_origin) = &configs.task;
+        kinecorr_task::TaskConfig::from_toml_str(task, task_origin)?
             .physics
             .ground_contact
     } else {

@@ -143,8 +143,8 @@ pub fn run(args: &ServeArgs) -> Result<()> {
 }
 
 /// The task config, retargeting settings and robot (each the built-in file when no path is
-/// given; a robot file's collision meshes resolved against its folder and `package_path`) and
-/// the clips.
+/// given; for a robot other than H1, what its URDF gives derived where no config names it; a
+/// robot file's collision meshes resolved against its folder and `package_path`) and the clips.
 pub fn load_assets(
     config: Option<&Path>,
     retarget_config: Option<&Path>,
@@ -152,8 +152,15 @@ pub fn load_assets(
     package_path: &[PathBuf],
     motions: &[PathBuf],
 ) -> Result<Assets> {
-    let task = builtin::read(config, &builtin::TASK)?;
-    let retarget = builtin::read(retarget_config, &builtin::RETARGET)?;
+    let configs = crate::robot_cmd::configs(config, retarget_config, robot, package_path)?;
+    if let Some(d) = &configs.derived {
+        tracing::info!(
+            pelvis_height = d.base_height,
+            knees = %format!("{} {}", d.legs[0].knee, d.legs[1].knee),
+            "robot: what no config names derived from its URDF (kinecorr robot inspect)"
+        );
+    }
+    let (task, retarget) = (configs.task, configs.retarget);
     let bvh = RetargetingConfig::from_toml_str(&retarget.0, &retarget.1)?.bvh;
     let clips = embodiment_file::read_clips(motions, None, &bvh)?;
     let robot_file = robot;

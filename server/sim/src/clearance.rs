@@ -85,6 +85,18 @@ pub(crate) fn link_shapes(
     Ok(hulls)
 }
 
+/// The lowest height (world z) of a link's collision shapes with the link at `at`, or None
+/// when it has none: where a foot's sole is, whatever its shapes (a box, a mesh's hull).
+pub fn lowest_point(
+    link: &urdf_rs::Link,
+    at: &Isometry3<f64>,
+) -> std::result::Result<Option<f64>, String> {
+    Ok(link_shapes(link)?
+        .iter()
+        .map(|(shape, local)| shape.compute_aabb(&pose(&(at * local))).mins.z as f64)
+        .reduce(f64::min))
+}
+
 fn signed_distance(p1: &Pose, s1: &SharedShape, p2: &Pose, s2: &SharedShape) -> f64 {
     let d = query::distance(p1, s1.as_ref(), p2, s2.as_ref())
         .map(|d| d.distance as f64)

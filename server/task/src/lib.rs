@@ -3,6 +3,8 @@
 //! terms whose weights are configuration.
 //!
 //! # Layout
+//! - [`derive`]: what a humanoid's task needs that its URDF does not state (legs, rest pose,
+//!   pelvis height, ground contacts, gains), derived when no config names it.
 //! - [`config`]: the task file (physics, reward weights, termination, episodes, randomisation).
 //! - [`library`]: the clips a server imitates, sharing one calibration.
 //! - [`reference`]: the calibrated person and the retargeted robot trajectory per control step.
@@ -14,6 +16,7 @@
 
 pub mod batch;
 pub mod config;
+pub mod derive;
 pub mod env;
 pub mod error;
 pub mod library;

@@ -1,0 +1,595 @@
+//! What a humanoid's task needs that its URDF does not state, derived from the URDF and its
+//! graph when no config names it (`kinecorr robot inspect URDF` prints it and why): the legs and
+//! feet (the body plan), the standing rest pose, the pelvis height with the soles on the ground,
+//! the fall height, the links that touch the ground and the PD gains. A config key given
+//! overrides its derived value ([`layer`]); the gains and the rest pose are tables, replaced
+//! whole.
+//!
+//! The rules, each stated once here:
+//! - Legs: the body plan's two legs (`limbs::body_plan`, which reads no names). On each, the
+//!   knee is the joint whose range folds one way (`GraphTopology::folds`) about the body's
+//!   lateral axis; the hip pitch is the nearest joint above it, the ankle pitch the nearest below
+//!   it, whose axes are parallel to the knee's. The feet are the ankle pitch's link and every
+//!   link below it; those with collision shapes touch the ground.
+//! - Rest pose: the knees bent by [`KNEE_BEND`] the way they fold, the hip and ankle pitch
+//!   sharing the bend so each sole keeps its zero-pose orientation (level, as URDFs are drawn),
+//!   the share chosen so the whole-body centre of mass stands over the feet's (bisection).
+//! - Pelvis height: the root's height at which the feet's lowest collision point is at z = 0.
+//!   Fall height: [`FALL_FRACTION`] of it.
+//! - Gains: kp = effort limit / [`SATURATION`] (the PD asks for the joint's full effort at that
+//!   error), kd = kp x [`DAMPING_TIME`]. The description's actuators bound what a PD may ask,
+//!   so a stiffness tied to them neither saturates at small errors nor leaves a strong joint
+//!   limp; the damping is what the implicit spring gives at the shipped 20 ms step (at a finer
+//!   step it is applied explicitly). On H1 this gives 200/300/40 N m/rad at hip, knee and
+//!   ankle, where its shipped config has 150/200/40.
+
+use std::collections::BTreeMap;
+
+use kinecorr_correspondence::kinematics::{JointKind, urdf_pose};
+use kinecorr_correspondence::{
+    Configuration, Embodiment, ForwardKinematics, GraphConfig, KinematicModel, body_frame, limbs,
+};
+use kinecorr_sim::Gains;
+use nalgebra::{Isometry3, Vector3};
+
+use crate::error::{Result, argument};
+
+/// The knee bend of the rest pose, radians (JVRC-1's shipped pose bends 0.6, H1's 0.8).
+pub const KNEE_BEND: f64 = 0.6;
+/// The joint error (rad) at which the derived PD asks for the joint's full effort.
+pub const SATURATION: f64 = 1.0;
+/// kd = kp x this, seconds.
+pub const DAMPING_TIME: f64 = 0.02;
+/// The fall height as a fraction of the standing pelvis height (H1: 0.6 of 0.98 m shipped,
+/// JVRC-1: 0.5 of 0.83 m).
+pub const FALL_FRACTION: f64 = 0.6;
+/// A leg joint's stiffness is at least this many times the gravity stiffness it holds in
+/// double stance (`stance_stiffness`), so the rest pose stands under the PD alone.
+pub const STANCE_MARGIN: f64 = 3.0;
+/// A leg joint's stiffness holds the rest pose's weight within this error, radians.
+pub const MAX_SAG: f64 = 0.02;
+/// Axes whose directions' cosine is at least this are parallel (pitch joints of one leg).
+const PARALLEL: f64 = 0.9;
+
+/// One leg as derived.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Leg {
+    /// The leg's moving joints, hip to foot.
+    pub joints: Vec<String>,
+    /// Hip pitch, knee and ankle pitch.
+    pub hip: String,
+    /// The joint that folds the shin.
+    pub knee: String,
+    /// The joint that levels the foot.
+    pub ankle: String,
+    /// The foot's links that have collision shapes (they touch the ground).
+    pub feet: Vec<String>,
+}
+
+/// Everything derived, and how.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Derived {
+    /// Left and right leg (left: the body frame's +y).
+    pub legs: [Leg; 2],
+    /// PD gains per moving joint, by exact name.
+    pub gains: BTreeMap<String, Gains>,
+    /// The rest pose's joint values (others 0).
+    pub rest: BTreeMap<String, f64>,
+    /// The hip's share of the knee bend (the ankle takes the rest).
+    pub hip_share: f64,
+    /// The centre of mass ahead of the feet's at the rest pose, metres (0 when it stands over them).
+    pub com_ahead: f64,
+    /// The root link's height at rest with the soles on the ground, metres.
+    pub base_height: f64,
+    /// Fall height, metres.
+    pub min_base_height: f64,
+    /// The soles' largest tilt at the rest pose from their zero-pose orientation, radians.
+    pub sole_tilt: f64,
+}
+
+fn derive_error(what: &str, message: String) -> crate::Error {
+    argument(format!("derived {what}"), message)
+}
+
+/// Derives the task's robot facts from a model and the URDF it came from (collision meshes
+/// resolved).
+pub fn derive(model: &KinematicModel, urdf: &urdf_rs::Robot) -> Result<Derived> {
+    let zero = model.zero_configuration();
+    let body = Embodiment::new(model.clone(), &GraphConfig::default())?;
+    let graph = body.graph(&zero)?;
+    let plan = limbs::body_plan(&graph).map_err(|e| {
+        derive_error(
+            "legs",
+            format!(
+                "{}: no two legs found ({}); a robot the task can stand up has two (write \
+                 physics.gains, physics.ground_contact, calibration.robot_leg and \
+                 calibration.robot_rest in its configs instead)",
+                model.name(),
+                e.0
+            ),
+        )
+    })?;
+    let lateral = body_frame::of_graph(&graph).rotation * Vector3::y();
+    let mut fk = ForwardKinematics::new(model);
+    fk.update(model, &zero);
+    let axis = |j: usize, fk: &ForwardKinematics| -> Option<Vector3<f64>> {
+        match &model.joints()[j].kind {
+            JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
+                Some(fk.link_poses[model.joints()[j].child].rotation * axis.into_inner())
+            }
+            _ => None,
+        }
+    };
+    let names = &graph.topology.names;
+    let folds = &graph.topology.folds;
+    let mut legs = Vec::new();
+    let mut rest = BTreeMap::new();
+    let mut legs_joints = Vec::new();
+    let mut leg_all: Vec<Vec<usize>> = Vec::new();
+    for (side, nodes) in ["left", "right"].iter().zip(&plan.legs) {
+        let joints: Vec<(usize, usize)> = nodes
+            .iter()
+            .filter_map(|&n| model.joint_index(&names[n]).ok().map(|j| (n, j)))
+            .filter(|&(_, j)| model.joints()[j].kind.dof() == 1)
+            .collect();
+        let list = || {
+            joints
+                .iter()
+                .map(|&(_, j)| model.joints()[j].name.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let knee = joints
+            .iter()
+            .position(|&(n, j)| {
+                folds[n].is_some()
+                    && axis(j, &fk).is_some_and(|a| a.dot(&lateral).abs() >= PARALLEL)
+            })
+            .ok_or_else(|| {
+                derive_error(
+                    "knee",
+                    format!(
+                        "{side} leg ({}): no joint folds one way about the lateral axis (a knee \
+                         with a one-sided range); write calibration.robot_rest in the retarget \
+                         config",
+                        list()
+                    ),
+                )
+            })?;
+        let ak = axis(joints[knee].1, &fk).expect("a knee is revolute");
+        let parallel =
+            |&&(_, j): &&(usize, usize)| axis(j, &fk).is_some_and(|a| a.dot(&ak).abs() >= PARALLEL);
+        let hip = joints[..knee].iter().rev().find(parallel).copied();
+        let ankle = joints[knee + 1..].iter().find(parallel).copied();
+        let (Some(hip), Some(ankle)) = (hip, ankle) else {
+            return Err(derive_error(
+                "leg",
+                format!(
+                    "{side} leg ({}): no {} joint whose axis is parallel to the knee's {}; \
+                     write calibration.robot_rest in the retarget config",
+                    list(),
+                    if hip.is_none() { "hip" } else { "ankle" },
+                    model.joints()[joints[knee].1].name
+                ),
+            ));
+        };
+        let sign = |j: usize| axis(j, &fk).expect("revolute").dot(&ak).signum();
+        let fold = model.joints()[joints[knee].1]
+            .limits
+            .map(|l| (l.lower + l.upper).signum())
+            .unwrap_or(1.0);
+        // The foot: the ankle pitch's link and everything below it.
+        let foot_root = model.joints()[ankle.1].child;
+        let below = |mut l: usize| loop {
+            if l == foot_root {
+                return true;
+            }
+            match model.links()[l].parent_joint {
+                Some(j) => l = model.joints()[j].parent,
+                None => return false,
+            }
+        };
+        let feet: Vec<String> = model
+            .links()
+            .iter()
+            .enumerate()
+            .filter(|&(l, link)| {
+                below(l)
+                    && urdf
+                        .links
+                        .iter()
+                        .any(|u| u.name == link.name && !u.collision.is_empty())
+            })
+            .map(|(_, link)| link.name.clone())
+            .collect();
+        if feet.is_empty() {
+            return Err(derive_error(
+                "ground contact",
+                format!(
+                    "{side} foot (the links from {:?} down): no collision shapes to stand on; \
+                     add collision geometry to the foot or name physics.ground_contact",
+                    model.links()[foot_root].name
+                ),
+            ));
+        }
+        legs_joints.push((
+            hip.1,
+            joints[knee].1,
+            ankle.1,
+            sign(hip.1),
+            sign(ankle.1),
+            fold,
+        ));
+        leg_all.push(joints.iter().map(|&(_, j)| j).collect::<Vec<_>>());
+        rest.insert(
+            model.joints()[joints[knee].1].name.clone(),
+            fold * KNEE_BEND,
+        );
+        legs.push(Leg {
+            joints: joints
+                .iter()
+                .map(|&(_, j)| model.joints()[j].name.clone())
+                .collect(),
+            hip: model.joints()[hip.1].name.clone(),
+            knee: model.joints()[joints[knee].1].name.clone(),
+            ankle: model.joints()[ankle.1].name.clone(),
+            feet,
+        });
+    }
+    let legs: [Leg; 2] = legs.try_into().expect("two legs");
+
+    // The rest pose for a hip share t: the thigh turns by t of the bend, the shin's foot back
+    // by the rest, so each sole keeps its orientation.
+    let pose_at = |t: f64| -> Result<Configuration> {
+        let mut c = zero.clone();
+        for &(hip, knee, ankle, sh, sa, fold) in &legs_joints {
+            let k = fold * KNEE_BEND;
+            for (j, v) in [(hip, -t * k * sh), (knee, k), (ankle, -(1.0 - t) * k * sa)] {
+                model.set_joint(&mut c, &model.joints()[j].name, &[v])?;
+            }
+        }
+        Ok(c)
+    };
+    let inertial = |name: &str| urdf.links.iter().find(|u| u.name == name);
+    let masses: Vec<(f64, Isometry3<f64>)> = model
+        .links()
+        .iter()
+        .map(|l| {
+            inertial(&l.name).map_or((0.0, Isometry3::identity()), |u| {
+                (u.inertial.mass.value, urdf_pose(&u.inertial.origin))
+            })
+        })
+        .collect();
+    let forward = lateral.cross(&Vector3::z());
+    let foot_links: Vec<usize> = legs
+        .iter()
+        .flat_map(|l| &l.feet)
+        .filter_map(|n| model.links().iter().position(|l| &l.name == n))
+        .collect();
+    // The centre of mass ahead of the feet's (both along the body's forward axis).
+    let mut ahead = |t: f64| -> Result<f64> {
+        let c = pose_at(t)?;
+        fk.update(model, &c);
+        let centre = |links: &mut dyn Iterator<Item = usize>| {
+            let (mut m, mut x) = (0.0, Vector3::zeros());
+            for l in links {
+                let (ml, at) = masses[l];
+                m += ml;
+                x += ml * (fk.link_poses[l] * at).translation.vector;
+            }
+            x / m.max(1e-12)
+        };
+        let whole = centre(&mut (0..model.links().len()));
+        let feet = centre(&mut foot_links.iter().copied());
+        Ok((whole - feet).dot(&forward))
+    };
+    let (mut lo, mut hi) = (0.0, 1.0);
+    let (f_lo, f_hi) = (ahead(lo)?, ahead(hi)?);
+    let hip_share = if f_lo.signum() == f_hi.signum() {
+        // No share puts it over the feet: the one that comes nearest.
+        if f_lo.abs() <= f_hi.abs() { lo } else { hi }
+    } else {
+        for _ in 0..40 {
+            let mid = (lo + hi) / 2.0;
+            if ahead(mid)?.signum() == f_lo.signum() {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        (lo + hi) / 2.0
+    };
+    let com_ahead = ahead(hip_share)?;
+    let rest_pose = pose_at(hip_share)?;
+    for &(hip, _, ankle, _, _, _) in &legs_joints {
+        for j in [hip, ankle] {
+            let joint = &model.joints()[j];
+            rest.insert(joint.name.clone(), rest_pose.q[joint.q_offset]);
+        }
+    }
+    for (name, &v) in &rest {
+        let j = &model.joints()[model.joint_index(name)?];
+        if let Some(l) = j.limits
+            && !(l.lower..=l.upper).contains(&v)
+        {
+            return Err(derive_error(
+                "rest pose",
+                format!(
+                    "{name} = {v:.3} rad is outside its range [{}, {}]; write \
+                     calibration.robot_rest in the retarget config",
+                    l.lower, l.upper
+                ),
+            ));
+        }
+    }
+    // Soles on the ground: the feet's lowest collision point at the rest pose.
+    fk.update(model, &rest_pose);
+    let rest_feet = fk.link_poses.clone();
+    fk.update(model, &zero);
+    let mut lowest = f64::INFINITY;
+    let mut sole_tilt: f64 = 0.0;
+    for &l in &foot_links {
+        let link = inertial(&model.links()[l].name).expect("a foot link is in the URDF");
+        if let Some(z) = kinecorr_sim::lowest_point(link, &rest_feet[l])
+            .map_err(|e| derive_error("ground contact", e))?
+        {
+            lowest = lowest.min(z);
+        }
+        sole_tilt = sole_tilt.max(rest_feet[l].rotation.angle_to(&fk.link_poses[l].rotation));
+    }
+    let base_height = -lowest;
+    if !(base_height.is_finite() && base_height > 0.0) {
+        return Err(derive_error(
+            "pelvis height",
+            format!(
+                "the feet's lowest point is {lowest:.3} m from the root at rest: the root must \
+                 stand above its soles; write calibration.robot_base_height"
+            ),
+        ));
+    }
+    let stance = stance_stiffness(model, &masses, &rest_feet, &leg_all);
+    let mut gains = BTreeMap::new();
+    for (j, joint) in model
+        .joints()
+        .iter()
+        .enumerate()
+        .filter(|(_, j)| j.kind.dof() > 0)
+    {
+        let effort = joint.limits.map_or(0.0, |l| l.effort);
+        if !(effort.is_finite() && effort > 0.0) {
+            return Err(derive_error(
+                "gains",
+                format!(
+                    "joint {:?} has no effort limit in the URDF to derive its gains from; give \
+                     it one (<limit effort=...>) or write physics.gains.{} in the task config",
+                    joint.name, joint.name
+                ),
+            ));
+        }
+        // Rounded, so what `kinecorr robot inspect` prints is what is served.
+        let kp = round(
+            (effort / SATURATION).max(stance.get(&j).copied().unwrap_or(0.0)),
+            1,
+        );
+        gains.insert(
+            joint.name.clone(),
+            Gains {
+                kp,
+                kd: round(kp * DAMPING_TIME, 3),
+            },
+        );
+    }
+    for v in rest.values_mut() {
+        *v = round(*v, 4);
+    }
+    let base_height = round(base_height, 4);
+    Ok(Derived {
+        legs,
+        gains,
+        rest,
+        hip_share,
+        com_ahead,
+        base_height,
+        min_base_height: round(FALL_FRACTION * base_height, 4),
+        sole_tilt,
+    })
+}
+
+/// `v` to `decimals` places, as the nearest double to the decimal written (so printed and
+/// parsed back it is the same number).
+fn round(v: f64, decimals: usize) -> f64 {
+    format!("{v:.decimals$}")
+        .parse()
+        .expect("a formatted number parses")
+}
+
+/// The gravity stiffness each leg joint holds in double stance at the rest pose, N m/rad, by
+/// joint index: what the body it carries (everything but both legs below that joint, shared by
+/// the two legs) weighs times its centre of mass's distance from the joint's axis, the m g l of
+/// an inverted pendulum hinged there. Joints with a vertical axis (hip yaw) hold none.
+fn stance_stiffness(
+    model: &KinematicModel,
+    masses: &[(f64, Isometry3<f64>)],
+    poses: &[Isometry3<f64>],
+    legs: &[Vec<usize>],
+) -> BTreeMap<usize, f64> {
+    const G: f64 = 9.81;
+    let com = |l: usize| (poses[l] * masses[l].1).translation.vector;
+    let under = |top: usize, mut l: usize| loop {
+        if l == top {
+            return true;
+        }
+        match model.links()[l].parent_joint {
+            Some(j) => l = model.joints()[j].parent,
+            None => return false,
+        }
+    };
+    let below = |j: usize| {
+        let top = model.joints()[j].child;
+        let (mut m, mut mc) = (0.0, Vector3::zeros());
+        for l in 0..model.links().len() {
+            if under(top, l) {
+                m += masses[l].0;
+                mc += masses[l].0 * com(l);
+            }
+        }
+        (m, mc)
+    };
+    let (mut total, mut total_mc) = (0.0, Vector3::zeros());
+    for l in 0..model.links().len() {
+        total += masses[l].0;
+        total_mc += masses[l].0 * com(l);
+    }
+    let mut out = BTreeMap::new();
+    for (k, leg) in legs.iter().enumerate() {
+        let other = &legs[1 - k];
+        for (i, &j) in leg.iter().enumerate() {
+            let joint = &model.joints()[j];
+            let axis = match &joint.kind {
+                JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
+                    poses[joint.child].rotation * axis.into_inner()
+                }
+                _ => continue,
+            };
+            let (m1, mc1) = below(j);
+            let (m2, mc2) = other.get(i).map_or((m1, mc1), |&o| below(o));
+            let carried = total - m1 - m2;
+            if carried <= 0.0 {
+                continue;
+            }
+            let c = (total_mc - mc1 - mc2) / carried;
+            let r = c - poses[joint.child].translation.vector;
+            let lever = (r - r.dot(&axis) * axis).norm();
+            // Only the part of the lever that gravity turns about the axis: none about a
+            // vertical one.
+            let tilt = axis.cross(&Vector3::z()).norm();
+            // The torque the joint holds at rest: the carried weight's moment about its axis.
+            let torque = (carried / 2.0 * G * r.cross(&-Vector3::z()))
+                .dot(&axis)
+                .abs();
+            out.insert(
+                j,
+                (STANCE_MARGIN * carried / 2.0 * G * lever * tilt).max(torque / MAX_SAG),
+            );
+        }
+    }
+    out
+}
+
+impl Derived {
+    /// The derived keys as config lines a user may save and edit: the task config's and the
+    /// retargeting config's (they parse to [`Self::task_toml`] and [`Self::retarget_toml`]).
+    pub fn config_lines(&self) -> (String, String) {
+        let quoted = |v: &[String]| {
+            v.iter()
+                .map(|n| format!("{n:?}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let feet: Vec<String> = self.legs.iter().flat_map(|l| l.feet.clone()).collect();
+        let mut task = format!(
+            "[physics]\nground_contact = [{}]\n\n[physics.gains]\n",
+            quoted(&feet)
+        );
+        for (name, g) in &self.gains {
+            task += &format!("{name:?} = {{ kp = {:?}, kd = {:?} }}\n", g.kp, g.kd);
+        }
+        task += &format!(
+            "\n[termination]\nmin_base_height = {:?}\n",
+            self.min_base_height
+        );
+        let left = &self.legs[0];
+        let mut retarget = format!(
+            "[calibration]\nrobot_leg = [{}]\nrobot_base_height = {:?}\n\n[calibration.robot_rest]\n",
+            quoted(&[left.hip.clone(), left.ankle.clone()]),
+            self.base_height
+        );
+        for (name, v) in &self.rest {
+            retarget += &format!("{name:?} = {v:?}\n");
+        }
+        (task, retarget)
+    }
+
+    /// The task config's derived keys: `physics.gains`, `physics.ground_contact`,
+    /// `termination.min_base_height`.
+    pub fn task_toml(&self) -> toml::Table {
+        let mut gains = toml::Table::new();
+        for (name, g) in &self.gains {
+            let mut t = toml::Table::new();
+            t.insert("kp".into(), g.kp.into());
+            t.insert("kd".into(), g.kd.into());
+            gains.insert(name.clone(), t.into());
+        }
+        let contact: Vec<toml::Value> = self
+            .legs
+            .iter()
+            .flat_map(|l| &l.feet)
+            .map(|n| toml::Value::from(n.as_str()))
+            .collect();
+        let mut physics = toml::Table::new();
+        physics.insert("ground_contact".into(), contact.into());
+        physics.insert("gains".into(), gains.into());
+        let mut termination = toml::Table::new();
+        termination.insert("min_base_height".into(), self.min_base_height.into());
+        let mut out = toml::Table::new();
+        out.insert("physics".into(), physics.into());
+        out.insert("termination".into(), termination.into());
+        out
+    }
+
+    /// The retargeting config's derived keys: `calibration.robot_leg`, `.robot_base_height`,
+    /// `.robot_rest`.
+    pub fn retarget_toml(&self) -> toml::Table {
+        let mut cal = toml::Table::new();
+        let left = &self.legs[0];
+        cal.insert(
+            "robot_leg".into(),
+            vec![
+                toml::Value::from(left.hip.as_str()),
+                toml::Value::from(left.ankle.as_str()),
+            ]
+            .into(),
+        );
+        cal.insert("robot_base_height".into(), self.base_height.into());
+        let rest: toml::Table = self
+            .rest
+            .iter()
+            .map(|(k, v)| (k.clone(), toml::Value::from(*v)))
+            .collect();
+        cal.insert("robot_rest".into(), rest.into());
+        let mut out = toml::Table::new();
+        out.insert("calibration".into(), cal.into());
+        out
+    }
+}
+
+/// Tables a config replaces whole rather than key by key: a user's gains or rest pose are the
+/// whole of them (a pattern `HIP` must not lose to a derived exact name).
+const WHOLE: [[&str; 2]; 2] = [["physics", "gains"], ["calibration", "robot_rest"]];
+
+/// `over` laid on `base` key by key (tables merged, other values replaced), except the tables of
+/// [`WHOLE`], which `over` replaces whole where it has them.
+pub fn layer(base: &toml::Table, over: &toml::Table) -> toml::Table {
+    let mut out = base.clone();
+    for [section, key] in WHOLE {
+        if let (Some(toml::Value::Table(o)), Some(toml::Value::Table(b))) =
+            (over.get(section), out.get_mut(section))
+            && o.contains_key(key)
+        {
+            b.remove(key);
+        }
+    }
+    merge(&mut out, over);
+    out
+}
+
+fn merge(base: &mut toml::Table, over: &toml::Table) {
+    for (k, v) in over {
+        match (base.get_mut(k), v) {
+            (Some(toml::Value::Table(b)), toml::Value::Table(o)) => merge(b, o),
+            (_, v) => {
+                base.insert(k.clone(), v.clone());
+            }
+        }
+    }
+}

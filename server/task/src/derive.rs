@@ -91,12 +91,28 @@ fn derive_error(what: &str, message: String) -> crate::Error {
     argument(format!("derived {what}"), message)
 }
 
+/// A leg's joints by index, and the signs the rest pose needs.
+struct LegJoints {
+    /// Every moving joint, hip to foot.
+    all: Vec<usize>,
+    hip: usize,
+    knee: usize,
+    ankle: usize,
+    /// The hip's and the ankle's axis along the knee's (+1) or against it (-1).
+    hip_sign: f64,
+    ankle_sign: f64,
+    /// The knee's long side: +1 when it folds to positive angles.
+    fold: f64,
+}
+
+/// Each link's mass and centre-of-mass frame (in the link frame), from the URDF's inertials.
+type Masses = Vec<(f64, Isometry3<f64>)>;
+
 /// Derives the task's robot facts from a model and the URDF it came from (collision meshes
 /// resolved).
 pub fn derive(model: &KinematicModel, urdf: &urdf_rs::Robot) -> Result<Derived> {
     let zero = model.zero_configuration();
-    let body = Embodiment::new(model.clone(), &GraphConfig::default())?;
-    let graph = body.graph(&zero)?;
+    let graph = Embodiment::new(model.clone(), &GraphConfig::default())?.graph(&zero)?;
     let plan = limbs::body_plan(&graph).map_err(|e| {
         derive_error(
             "legs",
@@ -112,164 +128,224 @@ pub fn derive(model: &KinematicModel, urdf: &urdf_rs::Robot) -> Result<Derived> 
     let lateral = body_frame::of_graph(&graph).rotation * Vector3::y();
     let mut fk = ForwardKinematics::new(model);
     fk.update(model, &zero);
-    let axis = |j: usize, fk: &ForwardKinematics| -> Option<Vector3<f64>> {
-        match &model.joints()[j].kind {
-            JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
-                Some(fk.link_poses[model.joints()[j].child].rotation * axis.into_inner())
-            }
-            _ => None,
-        }
-    };
-    let names = &graph.topology.names;
-    let folds = &graph.topology.folds;
+    let zero_poses = fk.link_poses.clone();
     let mut legs = Vec::new();
-    let mut rest = BTreeMap::new();
-    let mut legs_joints = Vec::new();
-    let mut leg_all: Vec<Vec<usize>> = Vec::new();
-    for (side, nodes) in ["left", "right"].iter().zip(&plan.legs) {
-        let joints: Vec<(usize, usize)> = nodes
-            .iter()
-            .filter_map(|&n| model.joint_index(&names[n]).ok().map(|j| (n, j)))
-            .filter(|&(_, j)| model.joints()[j].kind.dof() == 1)
-            .collect();
-        let list = || {
-            joints
-                .iter()
-                .map(|&(_, j)| model.joints()[j].name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let knee = joints
-            .iter()
-            .position(|&(n, j)| {
-                folds[n].is_some()
-                    && axis(j, &fk).is_some_and(|a| a.dot(&lateral).abs() >= PARALLEL)
-            })
-            .ok_or_else(|| {
-                derive_error(
-                    "knee",
-                    format!(
-                        "{side} leg ({}): no joint folds one way about the lateral axis (a knee \
-                         with a one-sided range); write calibration.robot_rest in the retarget \
-                         config",
-                        list()
-                    ),
-                )
-            })?;
-        let ak = axis(joints[knee].1, &fk).expect("a knee is revolute");
-        let parallel =
-            |&&(_, j): &&(usize, usize)| axis(j, &fk).is_some_and(|a| a.dot(&ak).abs() >= PARALLEL);
-        let hip = joints[..knee].iter().rev().find(parallel).copied();
-        let ankle = joints[knee + 1..].iter().find(parallel).copied();
-        let (Some(hip), Some(ankle)) = (hip, ankle) else {
-            return Err(derive_error(
-                "leg",
-                format!(
-                    "{side} leg ({}): no {} joint whose axis is parallel to the knee's {}; \
-                     write calibration.robot_rest in the retarget config",
-                    list(),
-                    if hip.is_none() { "hip" } else { "ankle" },
-                    model.joints()[joints[knee].1].name
-                ),
-            ));
-        };
-        let sign = |j: usize| axis(j, &fk).expect("revolute").dot(&ak).signum();
-        let fold = model.joints()[joints[knee].1]
-            .limits
-            .map(|l| (l.lower + l.upper).signum())
-            .unwrap_or(1.0);
-        // The foot: the ankle pitch's link and everything below it.
-        let foot_root = model.joints()[ankle.1].child;
-        let below = |mut l: usize| loop {
-            if l == foot_root {
-                return true;
-            }
-            match model.links()[l].parent_joint {
-                Some(j) => l = model.joints()[j].parent,
-                None => return false,
-            }
-        };
-        let feet: Vec<String> = model
-            .links()
-            .iter()
-            .enumerate()
-            .filter(|&(l, link)| {
-                below(l)
-                    && urdf
-                        .links
-                        .iter()
-                        .any(|u| u.name == link.name && !u.collision.is_empty())
-            })
-            .map(|(_, link)| link.name.clone())
-            .collect();
-        if feet.is_empty() {
-            return Err(derive_error(
-                "ground contact",
-                format!(
-                    "{side} foot (the links from {:?} down): no collision shapes to stand on; \
-                     add collision geometry to the foot or name physics.ground_contact",
-                    model.links()[foot_root].name
-                ),
-            ));
-        }
-        legs_joints.push((
-            hip.1,
-            joints[knee].1,
-            ankle.1,
-            sign(hip.1),
-            sign(ankle.1),
-            fold,
-        ));
-        leg_all.push(joints.iter().map(|&(_, j)| j).collect::<Vec<_>>());
-        rest.insert(
-            model.joints()[joints[knee].1].name.clone(),
-            fold * KNEE_BEND,
-        );
-        legs.push(Leg {
-            joints: joints
-                .iter()
-                .map(|&(_, j)| model.joints()[j].name.clone())
-                .collect(),
-            hip: model.joints()[hip.1].name.clone(),
-            knee: model.joints()[joints[knee].1].name.clone(),
-            ankle: model.joints()[ankle.1].name.clone(),
-            feet,
-        });
+    let mut joints = Vec::new();
+    for (side, nodes) in ["left", "right"].into_iter().zip(&plan.legs) {
+        let (leg, j) = find_leg(model, urdf, &graph, nodes, &lateral, &zero_poses, side)?;
+        legs.push(leg);
+        joints.push(j);
     }
     let legs: [Leg; 2] = legs.try_into().expect("two legs");
+    let masses: Masses = model
+        .links()
+        .iter()
+        .map(|l| {
+            urdf.links
+                .iter()
+                .find(|u| u.name == l.name)
+                .map_or((0.0, Isometry3::identity()), |u| {
+                    (u.inertial.mass.value, urdf_pose(&u.inertial.origin))
+                })
+        })
+        .collect();
+    let feet: Vec<usize> = legs
+        .iter()
+        .flat_map(|l| &l.feet)
+        .filter_map(|n| model.links().iter().position(|l| &l.name == n))
+        .collect();
+    let forward = lateral.cross(&Vector3::z());
+    let (rest_pose, hip_share, com_ahead) = rest_pose(model, &joints, &masses, &feet, &forward)?;
+    let mut rest = BTreeMap::new();
+    for leg in &joints {
+        for j in [leg.hip, leg.knee, leg.ankle] {
+            let joint = &model.joints()[j];
+            let v = rest_pose.q[joint.q_offset];
+            if let Some(l) = joint.limits
+                && !(l.lower..=l.upper).contains(&v)
+            {
+                return Err(derive_error(
+                    "rest pose",
+                    format!(
+                        "{} = {v:.3} rad is outside its range [{}, {}]; write \
+                         calibration.robot_rest in the retarget config",
+                        joint.name, l.lower, l.upper
+                    ),
+                ));
+            }
+            // Rounded, so what `kinecorr robot inspect` prints is what is served.
+            rest.insert(joint.name.clone(), round(v, 4));
+        }
+    }
+    fk.update(model, &rest_pose);
+    let (base_height, sole_tilt) = soles(model, urdf, &fk.link_poses, &zero_poses, &feet)?;
+    let stance = stance_stiffness(model, &masses, &fk.link_poses, &joints);
+    Ok(Derived {
+        legs,
+        gains: gains(model, &stance)?,
+        rest,
+        hip_share,
+        com_ahead,
+        base_height: round(base_height, 4),
+        min_base_height: round(FALL_FRACTION * base_height, 4),
+        sole_tilt,
+    })
+}
 
-    // The rest pose for a hip share t: the thigh turns by t of the bend, the shin's foot back
-    // by the rest, so each sole keeps its orientation.
+/// A joint's axis in world coordinates at `poses` (None unless it turns).
+fn world_axis(model: &KinematicModel, j: usize, poses: &[Isometry3<f64>]) -> Option<Vector3<f64>> {
+    let joint = &model.joints()[j];
+    match &joint.kind {
+        JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
+            Some(poses[joint.child].rotation * axis.into_inner())
+        }
+        _ => None,
+    }
+}
+
+/// Whether link `l` is `top` or hangs below it.
+fn is_under(model: &KinematicModel, top: usize, mut l: usize) -> bool {
+    loop {
+        if l == top {
+            return true;
+        }
+        match model.links()[l].parent_joint {
+            Some(j) => l = model.joints()[j].parent,
+            None => return false,
+        }
+    }
+}
+
+/// One leg of the body plan (`nodes`): its knee, hip and ankle pitch, and its feet.
+fn find_leg(
+    model: &KinematicModel,
+    urdf: &urdf_rs::Robot,
+    graph: &kinecorr_correspondence::EmbodimentGraph,
+    nodes: &[usize],
+    lateral: &Vector3<f64>,
+    poses: &[Isometry3<f64>],
+    side: &str,
+) -> Result<(Leg, LegJoints)> {
+    let (names, folds) = (&graph.topology.names, &graph.topology.folds);
+    let joints: Vec<(usize, usize)> = nodes
+        .iter()
+        .filter_map(|&n| model.joint_index(&names[n]).ok().map(|j| (n, j)))
+        .filter(|&(_, j)| model.joints()[j].kind.dof() == 1)
+        .collect();
+    let name = |j: usize| model.joints()[j].name.clone();
+    let list = joints
+        .iter()
+        .map(|&(_, j)| name(j))
+        .collect::<Vec<_>>()
+        .join(", ");
+    let axis = |j: usize| world_axis(model, j, poses);
+    let knee = joints
+        .iter()
+        .position(|&(n, j)| {
+            folds[n].is_some() && axis(j).is_some_and(|a| a.dot(lateral).abs() >= PARALLEL)
+        })
+        .ok_or_else(|| {
+            derive_error(
+                "knee",
+                format!(
+                    "{side} leg ({list}): no joint folds one way about the lateral axis (a knee \
+                     with a one-sided range); write calibration.robot_rest in the retarget config"
+                ),
+            )
+        })?;
+    let k = joints[knee].1;
+    let ak = axis(k).expect("a knee turns");
+    let parallel =
+        |&&(_, j): &&(usize, usize)| axis(j).is_some_and(|a| a.dot(&ak).abs() >= PARALLEL);
+    let hip = joints[..knee].iter().rev().find(parallel).map(|p| p.1);
+    let ankle = joints[knee + 1..].iter().find(parallel).map(|p| p.1);
+    let (Some(hip), Some(ankle)) = (hip, ankle) else {
+        return Err(derive_error(
+            "leg",
+            format!(
+                "{side} leg ({list}): no {} joint whose axis is parallel to the knee's {}; write \
+                 calibration.robot_rest in the retarget config",
+                if hip.is_none() { "hip" } else { "ankle" },
+                name(k)
+            ),
+        ));
+    };
+    // The foot: the ankle pitch's link and everything below it; what has shapes stands.
+    let foot = model.joints()[ankle].child;
+    let feet: Vec<String> = model
+        .links()
+        .iter()
+        .enumerate()
+        .filter(|&(l, link)| {
+            is_under(model, foot, l)
+                && urdf
+                    .links
+                    .iter()
+                    .any(|u| u.name == link.name && !u.collision.is_empty())
+        })
+        .map(|(_, link)| link.name.clone())
+        .collect();
+    if feet.is_empty() {
+        return Err(derive_error(
+            "ground contact",
+            format!(
+                "{side} foot (the links from {:?} down): no collision shapes to stand on; add \
+                 collision geometry to the foot or name physics.ground_contact",
+                model.links()[foot].name
+            ),
+        ));
+    }
+    let sign = |j: usize| axis(j).expect("a pitch joint turns").dot(&ak).signum();
+    let fold = model.joints()[k]
+        .limits
+        .map_or(1.0, |l| (l.lower + l.upper).signum());
+    let leg = Leg {
+        joints: joints.iter().map(|&(_, j)| name(j)).collect(),
+        hip: name(hip),
+        knee: name(k),
+        ankle: name(ankle),
+        feet,
+    };
+    let indices = LegJoints {
+        all: joints.iter().map(|&(_, j)| j).collect(),
+        hip,
+        knee: k,
+        ankle,
+        hip_sign: sign(hip),
+        ankle_sign: sign(ankle),
+        fold,
+    };
+    Ok((leg, indices))
+}
+
+/// The rest pose, the hip's share of the knee bend and how far the centre of mass then stands
+/// ahead of the feet's. For a share t the thigh turns by t of the bend and the foot back by the
+/// rest, so each sole keeps its orientation; t is bisected so the centre of mass stands over
+/// the feet (or, where no share does, the nearest end).
+fn rest_pose(
+    model: &KinematicModel,
+    legs: &[LegJoints],
+    masses: &Masses,
+    feet: &[usize],
+    forward: &Vector3<f64>,
+) -> Result<(Configuration, f64, f64)> {
     let pose_at = |t: f64| -> Result<Configuration> {
-        let mut c = zero.clone();
-        for &(hip, knee, ankle, sh, sa, fold) in &legs_joints {
-            let k = fold * KNEE_BEND;
-            for (j, v) in [(hip, -t * k * sh), (knee, k), (ankle, -(1.0 - t) * k * sa)] {
+        let mut c = model.zero_configuration();
+        for leg in legs {
+            let k = leg.fold * KNEE_BEND;
+            for (j, v) in [
+                (leg.hip, -t * k * leg.hip_sign),
+                (leg.knee, k),
+                (leg.ankle, -(1.0 - t) * k * leg.ankle_sign),
+            ] {
                 model.set_joint(&mut c, &model.joints()[j].name, &[v])?;
             }
         }
         Ok(c)
     };
-    let inertial = |name: &str| urdf.links.iter().find(|u| u.name == name);
-    let masses: Vec<(f64, Isometry3<f64>)> = model
-        .links()
-        .iter()
-        .map(|l| {
-            inertial(&l.name).map_or((0.0, Isometry3::identity()), |u| {
-                (u.inertial.mass.value, urdf_pose(&u.inertial.origin))
-            })
-        })
-        .collect();
-    let forward = lateral.cross(&Vector3::z());
-    let foot_links: Vec<usize> = legs
-        .iter()
-        .flat_map(|l| &l.feet)
-        .filter_map(|n| model.links().iter().position(|l| &l.name == n))
-        .collect();
-    // The centre of mass ahead of the feet's (both along the body's forward axis).
+    let mut fk = ForwardKinematics::new(model);
     let mut ahead = |t: f64| -> Result<f64> {
-        let c = pose_at(t)?;
-        fk.update(model, &c);
+        fk.update(model, &pose_at(t)?);
         let centre = |links: &mut dyn Iterator<Item = usize>| {
             let (mut m, mut x) = (0.0, Vector3::zeros());
             for l in links {
@@ -280,13 +356,12 @@ pub fn derive(model: &KinematicModel, urdf: &urdf_rs::Robot) -> Result<Derived> 
             x / m.max(1e-12)
         };
         let whole = centre(&mut (0..model.links().len()));
-        let feet = centre(&mut foot_links.iter().copied());
-        Ok((whole - feet).dot(&forward))
+        let feet = centre(&mut feet.iter().copied());
+        Ok((whole - feet).dot(forward))
     };
     let (mut lo, mut hi) = (0.0, 1.0);
     let (f_lo, f_hi) = (ahead(lo)?, ahead(hi)?);
-    let hip_share = if f_lo.signum() == f_hi.signum() {
-        // No share puts it over the feet: the one that comes nearest.
+    let share = if f_lo.signum() == f_hi.signum() {
         if f_lo.abs() <= f_hi.abs() { lo } else { hi }
     } else {
         for _ in 0..40 {
@@ -299,46 +374,35 @@ pub fn derive(model: &KinematicModel, urdf: &urdf_rs::Robot) -> Result<Derived> 
         }
         (lo + hi) / 2.0
     };
-    let com_ahead = ahead(hip_share)?;
-    let rest_pose = pose_at(hip_share)?;
-    for &(hip, _, ankle, _, _, _) in &legs_joints {
-        for j in [hip, ankle] {
-            let joint = &model.joints()[j];
-            rest.insert(joint.name.clone(), rest_pose.q[joint.q_offset]);
-        }
-    }
-    for (name, &v) in &rest {
-        let j = &model.joints()[model.joint_index(name)?];
-        if let Some(l) = j.limits
-            && !(l.lower..=l.upper).contains(&v)
-        {
-            return Err(derive_error(
-                "rest pose",
-                format!(
-                    "{name} = {v:.3} rad is outside its range [{}, {}]; write \
-                     calibration.robot_rest in the retarget config",
-                    l.lower, l.upper
-                ),
-            ));
-        }
-    }
-    // Soles on the ground: the feet's lowest collision point at the rest pose.
-    fk.update(model, &rest_pose);
-    let rest_feet = fk.link_poses.clone();
-    fk.update(model, &zero);
+    Ok((pose_at(share)?, share, ahead(share)?))
+}
+
+/// The pelvis height (the feet's lowest collision point brought to z = 0, the root at the
+/// origin in `rest`) and the soles' largest tilt from their orientation at `zero`.
+fn soles(
+    model: &KinematicModel,
+    urdf: &urdf_rs::Robot,
+    rest: &[Isometry3<f64>],
+    zero: &[Isometry3<f64>],
+    feet: &[usize],
+) -> Result<(f64, f64)> {
     let mut lowest = f64::INFINITY;
-    let mut sole_tilt: f64 = 0.0;
-    for &l in &foot_links {
-        let link = inertial(&model.links()[l].name).expect("a foot link is in the URDF");
-        if let Some(z) = kinecorr_sim::lowest_point(link, &rest_feet[l])
+    let mut tilt: f64 = 0.0;
+    for &l in feet {
+        let name = &model.links()[l].name;
+        let link = urdf
+            .links
+            .iter()
+            .find(|u| &u.name == name)
+            .expect("a foot link is in the URDF");
+        if let Some(z) = kinecorr_sim::lowest_point(link, &rest[l])
             .map_err(|e| derive_error("ground contact", e))?
         {
             lowest = lowest.min(z);
         }
-        sole_tilt = sole_tilt.max(rest_feet[l].rotation.angle_to(&fk.link_poses[l].rotation));
+        tilt = tilt.max(rest[l].rotation.angle_to(&zero[l].rotation));
     }
-    let base_height = -lowest;
-    if !(base_height.is_finite() && base_height > 0.0) {
+    if !(lowest.is_finite() && lowest < 0.0) {
         return Err(derive_error(
             "pelvis height",
             format!(
@@ -347,14 +411,17 @@ pub fn derive(model: &KinematicModel, urdf: &urdf_rs::Robot) -> Result<Derived> 
             ),
         ));
     }
-    let stance = stance_stiffness(model, &masses, &rest_feet, &leg_all);
-    let mut gains = BTreeMap::new();
-    for (j, joint) in model
-        .joints()
-        .iter()
-        .enumerate()
-        .filter(|(_, j)| j.kind.dof() > 0)
-    {
+    Ok((-lowest, tilt))
+}
+
+/// PD gains per moving joint: kp = effort / [`SATURATION`], at least `stance` where given,
+/// kd = kp x [`DAMPING_TIME`]; rounded, so what is printed is what is served.
+fn gains(model: &KinematicModel, stance: &BTreeMap<usize, f64>) -> Result<BTreeMap<String, Gains>> {
+    let mut out = BTreeMap::new();
+    for (j, joint) in model.joints().iter().enumerate() {
+        if joint.kind.dof() == 0 {
+            continue;
+        }
         let effort = joint.limits.map_or(0.0, |l| l.effort);
         if !(effort.is_finite() && effort > 0.0) {
             return Err(derive_error(
@@ -366,12 +433,11 @@ pub fn derive(model: &KinematicModel, urdf: &urdf_rs::Robot) -> Result<Derived> 
                 ),
             ));
         }
-        // Rounded, so what `kinecorr robot inspect` prints is what is served.
         let kp = round(
             (effort / SATURATION).max(stance.get(&j).copied().unwrap_or(0.0)),
             1,
         );
-        gains.insert(
+        out.insert(
             joint.name.clone(),
             Gains {
                 kp,
@@ -379,20 +445,7 @@ pub fn derive(model: &KinematicModel, urdf: &urdf_rs::Robot) -> Result<Derived> 
             },
         );
     }
-    for v in rest.values_mut() {
-        *v = round(*v, 4);
-    }
-    let base_height = round(base_height, 4);
-    Ok(Derived {
-        legs,
-        gains,
-        rest,
-        hip_share,
-        com_ahead,
-        base_height,
-        min_base_height: round(FALL_FRACTION * base_height, 4),
-        sole_tilt,
-    })
+    Ok(out)
 }
 
 /// `v` to `decimals` places, as the nearest double to the decimal written (so printed and
@@ -409,26 +462,17 @@ fn round(v: f64, decimals: usize) -> f64 {
 /// an inverted pendulum hinged there. Joints with a vertical axis (hip yaw) hold none.
 fn stance_stiffness(
     model: &KinematicModel,
-    masses: &[(f64, Isometry3<f64>)],
+    masses: &Masses,
     poses: &[Isometry3<f64>],
-    legs: &[Vec<usize>],
+    legs: &[LegJoints],
 ) -> BTreeMap<usize, f64> {
     const G: f64 = 9.81;
     let com = |l: usize| (poses[l] * masses[l].1).translation.vector;
-    let under = |top: usize, mut l: usize| loop {
-        if l == top {
-            return true;
-        }
-        match model.links()[l].parent_joint {
-            Some(j) => l = model.joints()[j].parent,
-            None => return false,
-        }
-    };
     let below = |j: usize| {
         let top = model.joints()[j].child;
         let (mut m, mut mc) = (0.0, Vector3::zeros());
         for l in 0..model.links().len() {
-            if under(top, l) {
+            if is_under(model, top, l) {
                 m += masses[l].0;
                 mc += masses[l].0 * com(l);
             }
@@ -442,14 +486,11 @@ fn stance_stiffness(
     }
     let mut out = BTreeMap::new();
     for (k, leg) in legs.iter().enumerate() {
-        let other = &legs[1 - k];
-        for (i, &j) in leg.iter().enumerate() {
+        let other = &legs[1 - k].all;
+        for (i, &j) in leg.all.iter().enumerate() {
             let joint = &model.joints()[j];
-            let axis = match &joint.kind {
-                JointKind::Revolute { axis } | JointKind::Continuous { axis } => {
-                    poses[joint.child].rotation * axis.into_inner()
-                }
-                _ => continue,
+            let Some(axis) = world_axis(model, j, poses) else {
+                continue;
             };
             let (m1, mc1) = below(j);
             let (m2, mc2) = other.get(i).map_or((m1, mc1), |&o| below(o));

@@ -6,6 +6,8 @@ import pathlib
 
 import pytest
 
+from conftest import ROOT
+
 MOTION_DIR = pathlib.Path(os.environ.get("KINECORR_MOTION_DIR", pathlib.Path.home() / ".cache/kinecorr/data/deepmimic"))
 WALK = MOTION_DIR / "humanoid3d_walk.txt"
 
@@ -73,6 +75,29 @@ def test_retarget_writes_a_trajectory_with_its_residual(run, walk, tmp_path):
     assert abs(sum(t["residual_cm"]) / 151 - report["residual_cm_mean"]) < 1e-9
     # The robot walks with the person: about 1 m/s for 3 s.
     assert 2.5 < t["base_position"][-1][0] - t["base_position"][0][0] < 3.5
+
+
+def test_retarget_reports_the_clips_quality_where_the_feet_are_planted(run, walk, tmp_path):
+    r = run("retarget", "--motion", str(walk), "--duration", "3", "--out", str(tmp_path / "w.json"), "--json")
+    assert r.returncode == 0, r.stderr
+    q = json.loads(r.stdout)["quality"]
+    # A walk plants each foot about half the time (the person's foot near its lowest and still).
+    assert all(40 < n < 110 for n in q["stance_frames"]), q
+    assert 0.0 <= q["skate_cm"][0] <= q["skate_cm"][1] and q["stance_float_mm"][0] <= q["stance_float_mm"][1]
+    assert q["joint_limit_frames"] == 0 and q["jerk_rms"] > 0
+    # Today's reference sinks its stance foot into the ground (issue 27): flagged with the
+    # figure, the threshold and the key that sets it.
+    assert q["stance_penetration_mm"] > 5.0
+    assert any(f.startswith("stance foot penetration mm") and "(quality.penetration_mm)" in f for f in q["flags"]), q["flags"]
+    # The threshold is config: raised past the figure, the flag goes.
+    cfg = tmp_path / "r.toml"
+    cfg.write_text((ROOT / "configs/retarget.toml").read_text() + f"\n[quality]\npenetration_mm = {q['stance_penetration_mm'] + 1}\n")
+    r = run("retarget", "--motion", str(walk), "--duration", "3", "--config", str(cfg), "--out", str(tmp_path / "w.json"), "--json")
+    assert r.returncode == 0, r.stderr
+    assert not any("penetration" in f for f in json.loads(r.stdout)["quality"]["flags"])
+    cfg.write_text((ROOT / "configs/retarget.toml").read_text() + "\n[quality]\nfloat_mm = -1\n")
+    r = run("retarget", "--motion", str(walk), "--config", str(cfg), "--out", str(tmp_path / "w.json"))
+    assert r.returncode == 1 and "quality.float_mm" in r.stderr and "expected a finite value > 0" in r.stderr
 
 
 def test_retarget_without_motion_uses_the_default_walk(run, walk, tmp_path):

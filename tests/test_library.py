@@ -85,6 +85,15 @@ def test_retarget_over_a_folder_writes_each_clip_and_a_summary(run, tmp_path):
     assert walk["foot_height_m"][0] > -0.06 and walk["frames_airborne"] == 0 and walk["root_height_m"][0] > 0.9
     # The roll goes down to the ground; the walk does not.
     assert by["humanoid3d_roll"]["root_height_m"][0] < 0.3 < walk["root_height_m"][0]
+    # Every clip carries its quality report; one with no planted foot is flagged, not dropped.
+    assert all({"skate_cm", "stance_frames", "flags"} <= set(row["quality"]) for row in rows)
+    crawl = tmp_path / "crawl"
+    crawl.mkdir()
+    for name in ("humanoid3d_crawl.txt", "humanoid.urdf"):
+        shutil.copy(MOTION_DIR / name, crawl / name)
+    r = run("retarget", "--motion", str(MOTION_DIR / "humanoid3d_walk.txt"), "--motion", str(crawl), "--out", str(tmp_path / "c"))
+    assert r.returncode == 0, r.stderr
+    assert "humanoid3d_crawl flagged: no stance frames" in r.stdout and "its contacts cannot be found" in r.stdout
     r = run("retarget", "--motion", str(folder), "--out", str(out), "--poses-out", str(tmp_path / "p.json"))
     assert r.returncode == 1 and "--poses-out takes one clip" in r.stderr
     empty = tmp_path / "empty"

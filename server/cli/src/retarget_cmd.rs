@@ -145,6 +145,8 @@ struct Report {
     residual_cm_max: f64,
     #[serde(flatten)]
     plausibility: Plausibility,
+    /// Foot skate, stance penetration and float, joint ranges and speeds, jerk, flags.
+    quality: kinecorr_motion::Quality,
     /// What the loader assumed (BVH unit and up axis).
     notes: Vec<String>,
     frames_per_second: f64,
@@ -178,6 +180,16 @@ fn retarget(
         write_poses(p, calibration, motion, &trajectory, args.rate, duration)?;
     }
     let n = trajectory.len();
+    let people = motion.resample(args.rate, duration)?;
+    let (person_feet, robot_feet) = calibration.feet(&people, &setup.feet)?;
+    let quality = kinecorr_motion::quality(
+        &trajectory,
+        &setup.model,
+        &setup.urdf,
+        &person_feet,
+        &robot_feet,
+        &setup.cfg.quality,
+    );
     Ok(Report {
         clip: name.to_owned(),
         source: motion.name.clone(),
@@ -203,6 +215,7 @@ fn retarget(
             &setup.urdf,
             &setup.feet,
         ),
+        quality,
         notes: motion
             .notes
             .iter()
@@ -319,6 +332,23 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
         p.frames_penetrating,
         p.frames_airborne
     );
+    let q = &report.quality;
+    println!(
+        "quality: {} and {} stance frames (left, right); foot skate {:.2} cm median, {:.2} cm 95th percentile per stance frame; stance foot {:.1} mm deepest, {:.1} mm median and {:.1} mm most above the ground; {} frames past a joint range, {} past a joint speed; jerk {:.0} rad/s^3 RMS",
+        q.stance_frames[0],
+        q.stance_frames[1],
+        q.skate_cm[0],
+        q.skate_cm[1],
+        q.stance_penetration_mm,
+        q.stance_float_mm[0],
+        q.stance_float_mm[1],
+        q.joint_limit_frames,
+        q.joint_speed_frames,
+        q.jerk_rms
+    );
+    for flag in &q.flags {
+        println!("  flagged: {flag}");
+    }
     println!("speed: {:.0} frames/s", report.frames_per_second);
     Ok(())
 }
@@ -373,13 +403,24 @@ fn run_library(args: &RetargetArgs, setup: &Setup) -> Result<()> {
         return Ok(());
     }
     println!(
-        "{:<28} {:>6} {:>7} {:>9} {:>8} {:>8} {:>15} {:>9} {:>9}",
-        "clip", "frames", "loops", "calib", "res cm", "max cm", "root m", "feet min", "sink cm"
+        "{:<28} {:>6} {:>7} {:>9} {:>8} {:>8} {:>15} {:>9} {:>9} {:>9} {:>9} {:>6}",
+        "clip",
+        "frames",
+        "loops",
+        "calib",
+        "res cm",
+        "max cm",
+        "root m",
+        "feet min",
+        "sink cm",
+        "skate cm",
+        "float mm",
+        "flags"
     );
     for r in &reports {
-        let p = &r.plausibility;
+        let (p, q) = (&r.plausibility, &r.quality);
         println!(
-            "{:<28} {:>6} {:>7} {:>9} {:>8.2} {:>8.2} {:>6.2} to {:<5.2} {:>9.3} {:>9.1}",
+            "{:<28} {:>6} {:>7} {:>9} {:>8.2} {:>8.2} {:>6.2} to {:<5.2} {:>9.3} {:>9.1} {:>9.2} {:>9.1} {:>6}",
             r.clip,
             r.frames,
             if r.looping { "yes" } else { "no" },
@@ -389,8 +430,14 @@ fn run_library(args: &RetargetArgs, setup: &Setup) -> Result<()> {
             p.root_height_m[0],
             p.root_height_m[2],
             p.foot_height_m[0],
-            p.penetration_cm_max
+            p.penetration_cm_max,
+            q.skate_cm[0],
+            q.stance_float_mm[0],
+            q.flags.len()
         );
+    }
+    for r in reports.iter().filter(|r| !r.quality.flags.is_empty()) {
+        println!("{} flagged: {}", r.clip, r.quality.flags.join("; "));
     }
     println!(
         "calibrated on {} (X* and scale shared by its skeleton's clips); wrote {} trajectories and {} ({} at {} Hz)",

@@ -367,6 +367,63 @@ impl Calibration {
         Ok(EmbodimentGraph::new(self.human.topology().clone(), poses))
     }
 
+    /// The feet the quality report compares (`quality`): the person's left and right foot (the
+    /// ends of its body plan's legs) per frame of `people`, in the robot's world; and the robot's
+    /// foot links on each side, those whose names contain one of `feet` (ignoring case) below
+    /// each of its body plan's legs. Empty where a body has no legs to find.
+    pub fn feet(
+        &self,
+        people: &[Configuration],
+        feet: &[String],
+    ) -> Result<([Vec<Vector3<f64>>; 2], [Vec<usize>; 2])> {
+        let mut person: [Vec<Vector3<f64>>; 2] = [Vec::new(), Vec::new()];
+        if let Some(first) = people.first()
+            && let Ok(plan) = kinecorr_correspondence::limbs::body_plan(&self.expert_graph(first)?)
+        {
+            let ends = [
+                *plan.legs[0].last().unwrap_or(&0),
+                *plan.legs[1].last().unwrap_or(&0),
+            ];
+            let mut fk = ForwardKinematics::new(self.human.model());
+            let mut poses = Vec::new();
+            for c in people {
+                self.human.model().check_configuration(c)?;
+                self.expert_poses(c, &mut fk, &mut poses);
+                for side in 0..2 {
+                    person[side].push(poses[ends[side]].translation.vector);
+                }
+            }
+        }
+        let mut robot: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
+        let model = self.robot.model();
+        if let Ok(plan) =
+            kinecorr_correspondence::limbs::body_plan(&self.robot.graph(&self.robot_rest)?)
+        {
+            for side in 0..2 {
+                let Some(&hip) = plan.legs[side].first() else {
+                    continue;
+                };
+                let top = self.robot.node_links()[hip];
+                let under = |mut l: usize| loop {
+                    if l == top {
+                        return true;
+                    }
+                    match model.links()[l].parent_joint {
+                        Some(j) => l = model.joints()[j].parent,
+                        None => return false,
+                    }
+                };
+                robot[side] = (0..model.links().len())
+                    .filter(|&l| {
+                        let name = model.links()[l].name.to_lowercase();
+                        under(l) && feet.iter().any(|p| name.contains(&p.to_lowercase()))
+                    })
+                    .collect();
+            }
+        }
+        Ok((person, robot))
+    }
+
     /// Matched pairs as (person node name, robot node name).
     pub fn named_pairs(&self) -> Vec<(&str, &str)> {
         let (h, r) = (&self.human.topology().names, &self.robot.topology().names);

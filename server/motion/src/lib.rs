@@ -9,6 +9,8 @@
 //! - [`retarget`]: per-frame minimisation of d_C over the robot's base and joints.
 //! - [`trajectory`]: the retargeted trajectory file.
 //! - [`plausibility`]: root height, foot height and ground penetration of a trajectory.
+//! - [`quality`]: where the person's feet are planted, the robot's foot skate, penetration and
+//!   float; joint ranges and speeds, jerk; flags past the config's thresholds.
 //! - [`settings`]: the retargeting configuration file.
 
 #![warn(missing_docs)]
@@ -19,6 +21,7 @@ pub mod deepmimic;
 pub mod error;
 pub mod motion;
 pub mod plausibility;
+pub mod quality;
 pub mod retarget;
 pub mod settings;
 pub mod trajectory;
@@ -29,6 +32,7 @@ pub use deepmimic::load_deepmimic;
 pub use error::{Error, Result};
 pub use motion::{Motion, UpAxis};
 pub use plausibility::{Plausibility, plausibility};
+pub use quality::{Quality, QualityConfig, quality};
 pub use retarget::{RetargetConfig, Retargeter};
 pub use settings::RetargetingConfig;
 pub use trajectory::Trajectory;

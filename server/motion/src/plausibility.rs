@@ -33,7 +33,7 @@ pub struct Plausibility {
 
 /// The lowest world height of each link's collision primitives (link origin where it has
 /// none): boxes, cylinders (local z axis) and spheres; meshes count by their link's origin.
-struct Shapes {
+pub(crate) struct Shapes {
     /// Per link: (shape pose in the link frame, lowest-point rule).
     by_link: Vec<Vec<(Isometry3<f64>, Shape)>>,
 }
@@ -68,7 +68,7 @@ impl Shape {
 }
 
 impl Shapes {
-    fn new(model: &KinematicModel, urdf: &urdf_rs::Robot) -> Self {
+    pub(crate) fn new(model: &KinematicModel, urdf: &urdf_rs::Robot) -> Self {
         let mut by_link: Vec<Vec<(Isometry3<f64>, Shape)>> = vec![Vec::new(); model.links().len()];
         for link in &urdf.links {
             let Some(k) = model.link_index(&link.name) else {
@@ -97,7 +97,7 @@ impl Shapes {
         Self { by_link }
     }
 
-    fn lowest(&self, link: usize, pose: &Isometry3<f64>) -> f64 {
+    pub(crate) fn lowest(&self, link: usize, pose: &Isometry3<f64>) -> f64 {
         self.by_link[link]
             .iter()
             .map(|(local, s)| s.lowest(&(pose * local)))

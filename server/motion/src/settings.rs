@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::bvh::BvhOptions;
 use crate::calibration::CalibrationConfig;
+use crate::quality::QualityConfig;
 use crate::retarget::RetargetConfig;
 
 /// Everything `kinecorr retarget` and the imitation task read from one file.
@@ -22,6 +23,8 @@ pub struct RetargetingConfig {
     pub retarget: RetargetConfig,
     /// BVH reading (scale, T-pose frame, up axis).
     pub bvh: BvhOptions,
+    /// The clip quality report's contact rule and flag thresholds.
+    pub quality: QualityConfig,
 }
 
 impl TomlConfig for RetargetingConfig {
@@ -31,6 +34,7 @@ impl TomlConfig for RetargetingConfig {
             .validate()
             .map_err(|e| e.under("correspondence"))?;
         self.retarget.validate()?;
+        self.quality.validate()?;
         if let Some(scale) = self.bvh.scale
             && !(scale.is_finite() && scale > 0.0)
         {

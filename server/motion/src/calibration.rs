@@ -12,6 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, invalid};
 use crate::motion::Motion;
+use crate::quality::{PersonFeet, RobotFeet};
 
 /// How the person is scaled to the robot.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -375,8 +376,8 @@ impl Calibration {
         &self,
         people: &[Configuration],
         feet: &[String],
-    ) -> Result<([Vec<Vector3<f64>>; 2], [Vec<usize>; 2])> {
-        let mut person: [Vec<Vector3<f64>>; 2] = [Vec::new(), Vec::new()];
+    ) -> Result<(PersonFeet, RobotFeet)> {
+        let mut person: PersonFeet = [Vec::new(), Vec::new()];
         if let Some(first) = people.first()
             && let Ok(plan) = kinecorr_correspondence::limbs::body_plan(&self.expert_graph(first)?)
         {
@@ -394,7 +395,7 @@ impl Calibration {
                 }
             }
         }
-        let mut robot: [Vec<usize>; 2] = [Vec::new(), Vec::new()];
+        let mut robot: RobotFeet = [Vec::new(), Vec::new()];
         let model = self.robot.model();
         if let Ok(plan) =
             kinecorr_correspondence::limbs::body_plan(&self.robot.graph(&self.robot_rest)?)

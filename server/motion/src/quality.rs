@@ -16,6 +16,11 @@ use serde::{Deserialize, Serialize};
 use crate::plausibility::Shapes;
 use crate::trajectory::Trajectory;
 
+/// The person's left and right foot node per frame, in the robot's world.
+pub type PersonFeet = [Vec<Vector3<f64>>; 2];
+/// The robot's left and right foot links.
+pub type RobotFeet = [Vec<usize>; 2];
+
 /// Contact detection and the thresholds past which a clip is flagged.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -105,8 +110,8 @@ pub fn quality(
     trajectory: &Trajectory,
     model: &KinematicModel,
     urdf: &urdf_rs::Robot,
-    person_feet: &[Vec<Vector3<f64>>; 2],
-    robot_feet: &[Vec<usize>; 2],
+    person_feet: &PersonFeet,
+    robot_feet: &RobotFeet,
     cfg: &QualityConfig,
 ) -> Quality {
     let n = trajectory.len();

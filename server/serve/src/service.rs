@@ -47,6 +47,38 @@ pub struct Assets {
 const MAX_CACHED_REFERENCES: usize = 8;
 
 impl Assets {
+    /// The task config with `overrides` (TOML, as an `Open` carries them) merged over it.
+    pub fn task_with(&self, overrides: &str) -> Result<TaskConfig, String> {
+        if overrides.trim().is_empty() {
+            return Ok(self.task.clone());
+        }
+        let over: toml::Table =
+            toml::from_str(overrides).map_err(|e| format!("task_overrides is not TOML: {e}"))?;
+        let mut merged = self.task_toml.clone();
+        merge(&mut merged, over);
+        TaskConfig::from_toml_str(
+            &toml::to_string(&merged).unwrap_or_default(),
+            "task_overrides",
+        )
+        .map_err(|e| e.to_string())
+    }
+
+    /// A batch of `num_envs` as a session with `overrides` would get one (its references built
+    /// here, not cached): what `kinecorr contract` reads the task off.
+    pub fn batch(&self, overrides: &str, num_envs: usize, seed: u64) -> anyhow::Result<BatchEnv> {
+        let task = self.task_with(overrides).map_err(anyhow::Error::msg)?;
+        let clips = BatchEnv::build_clips(&task, &self.library, &self.retargeting)?;
+        Ok(BatchEnv::with_clips(
+            task,
+            clips,
+            self.model.clone(),
+            self.urdf.clone(),
+            &self.retargeting,
+            num_envs,
+            seed,
+        )?)
+    }
+
     /// Parses and checks the task config and retargeting settings (TOML text, `origin` naming
     /// each in errors) and the robot's URDF, and calibrates the named clips (the first is the
     /// default; the others need its skeleton).
@@ -408,18 +440,7 @@ impl Service {
 
     /// The task config of a session: the server's, with `overrides` (TOML) merged over it.
     fn task_of(&self, overrides: &str) -> Result<TaskConfig, String> {
-        if overrides.trim().is_empty() {
-            return Ok(self.assets.task.clone());
-        }
-        let over: toml::Table =
-            toml::from_str(overrides).map_err(|e| format!("task_overrides is not TOML: {e}"))?;
-        let mut merged = self.assets.task_toml.clone();
-        merge(&mut merged, over);
-        TaskConfig::from_toml_str(
-            &toml::to_string(&merged).unwrap_or_default(),
-            "task_overrides",
-        )
-        .map_err(|e| e.to_string())
+        self.assets.task_with(overrides)
     }
 
     /// Caches `reference` under `key` (unless one is there already) and returns the cached one.

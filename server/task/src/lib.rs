@@ -11,11 +11,14 @@
 //! - [`reward`]: the reward terms.
 //! - [`env`]: one environment (reset with reference state initialisation, step, observation).
 //! - [`batch`]: N envs stepped in parallel with auto-reset.
+//! - [`contract`]: what a policy trained on the task needs to run elsewhere (joint order, PD,
+//!   rates, actions, the observation term by term, the reference).
 
 #![warn(missing_docs)]
 
 pub mod batch;
 pub mod config;
+pub mod contract;
 pub mod derive;
 pub mod env;
 pub mod error;
@@ -25,7 +28,7 @@ pub mod reward;
 
 pub use batch::{BatchEnv, StepOutput};
 pub use config::{ActionOffset, ResetPhase, TaskConfig};
-pub use env::{Clip, EnvParams, Snapshot, Termination};
+pub use env::{Clip, EnvParams, OBSERVATION, ObservationTerm, Snapshot, Termination};
 pub use error::{Error, Result};
 pub use library::{Library, ReferenceKey};
 pub use reward::{TERM_COUNT, TERMS};

@@ -91,11 +91,13 @@ def test_retarget_reports_the_clips_quality_where_the_feet_are_planted(run, walk
     assert any(f.startswith("stance foot penetration mm") and "(quality.penetration_mm)" in f for f in q["flags"]), q["flags"]
     # The threshold is config: raised past the figure, the flag goes.
     cfg = tmp_path / "r.toml"
-    cfg.write_text((ROOT / "configs/retarget.toml").read_text() + f"\n[quality]\npenetration_mm = {q['stance_penetration_mm'] + 1}\n")
+    shipped = (ROOT / "configs/retarget.toml").read_text()
+    assert "penetration_mm = 5.0" in shipped and "float_mm = 10.0" in shipped
+    cfg.write_text(shipped.replace("penetration_mm = 5.0", f"penetration_mm = {q['stance_penetration_mm'] + 1}"))
     r = run("retarget", "--motion", str(walk), "--duration", "3", "--config", str(cfg), "--out", str(tmp_path / "w.json"), "--json")
     assert r.returncode == 0, r.stderr
     assert not any("penetration" in f for f in json.loads(r.stdout)["quality"]["flags"])
-    cfg.write_text((ROOT / "configs/retarget.toml").read_text() + "\n[quality]\nfloat_mm = -1\n")
+    cfg.write_text(shipped.replace("float_mm = 10.0", "float_mm = -1.0"))
     r = run("retarget", "--motion", str(walk), "--config", str(cfg), "--out", str(tmp_path / "w.json"))
     assert r.returncode == 1 and "quality.float_mm" in r.stderr and "expected a finite value > 0" in r.stderr
 

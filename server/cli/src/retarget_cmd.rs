@@ -235,6 +235,7 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
         args.config.as_deref(),
         args.robot.as_deref(),
         &args.package_path,
+        false,
     )?;
     let (text, cfg_origin) = &configs.retarget;
     let mut cfg = RetargetingConfig::from_toml_str(text, cfg_origin)?;

@@ -159,11 +159,15 @@ pub struct RobotConfigs {
     pub derived: Option<Derived>,
 }
 
+///
+/// With `need_task` false (retargeting, which reads the task config for the feet only), a robot
+/// nothing can be derived for keeps a retargeting file given as it is.
 pub fn configs(
     task: Option<&Path>,
     retarget: Option<&Path>,
     robot: Option<&Path>,
     package_path: &[PathBuf],
+    need_task: bool,
 ) -> Result<RobotConfigs> {
     let task_file = builtin::read(task, &builtin::TASK)?;
     let retarget_file = builtin::read(retarget, &builtin::RETARGET)?;
@@ -184,8 +188,8 @@ pub fn configs(
     }
     let derived = match derived_for(&text, &origin, file, package_path) {
         Ok(d) => d,
-        // Both files given: they say what the task needs, nothing is derived.
-        Err(e) if task.is_some() && retarget.is_some() => {
+        // The files needed given: they say what the task needs, nothing is derived.
+        Err(e) if (task.is_some() || !need_task) && retarget.is_some() => {
             tracing::info!("{e:#}; the configs given are used as they are");
             return Ok(RobotConfigs {
                 task: task_file,

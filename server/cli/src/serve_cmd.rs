@@ -152,7 +152,7 @@ pub fn load_assets(
     package_path: &[PathBuf],
     motions: &[PathBuf],
 ) -> Result<Assets> {
-    let configs = crate::robot_cmd::configs(config, retarget_config, robot, package_path)?;
+    let configs = crate::robot_cmd::configs(config, retarget_config, robot, package_path, true)?;
     if let Some(d) = &configs.derived {
         tracing::info!(
             pelvis_height = d.base_height,

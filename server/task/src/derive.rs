@@ -17,11 +17,12 @@
 //! - Pelvis height: the root's height at which the feet's lowest collision point is at z = 0.
 //!   Fall height: [`FALL_FRACTION`] of it.
 //! - Gains: kp = effort limit / [`SATURATION`] (the PD asks for the joint's full effort at that
-//!   error), kd = kp x [`DAMPING_TIME`]. The description's actuators bound what a PD may ask,
-//!   so a stiffness tied to them neither saturates at small errors nor leaves a strong joint
-//!   limp; the damping is what the implicit spring gives at the shipped 20 ms step (at a finer
-//!   step it is applied explicitly). On H1 this gives 200/300/40 N m/rad at hip, knee and
-//!   ankle, where its shipped config has 150/200/40.
+//!   error), and for a leg joint at least [`STANCE_MARGIN`] x the m g l it holds in double
+//!   stance and its rest torque / [`MAX_SAG`] (`stance_stiffness`), so the rest pose stands under
+//!   the PD alone; kd = kp x [`DAMPING_TIME`], what the implicit spring damps at the shipped
+//!   20 ms step (at a finer step it is applied explicitly). On H1: elbow 18, hip yaw 200, ankle
+//!   753, knee 1431 N m/rad, where its shipped RL config (which does not hold the rest pose 2 s
+//!   without a policy) has 100, 150, 40 and 200.
 
 use std::collections::BTreeMap;
 

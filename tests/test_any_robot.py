@@ -86,3 +86,19 @@ def test_what_cannot_be_derived_says_what_and_which_key_fixes_it(kinecorr_bin, t
     r = subprocess.run([kinecorr_bin, "robot", "inspect", str(arm)], capture_output=True, text=True, timeout=60)
     assert r.returncode == 1
     assert "no two legs found" in r.stderr and "physics.gains" in r.stderr, r.stderr
+
+
+def test_retargeting_it_measures_its_feet_by_their_mesh_hulls(kinecorr_bin, tmp_path):
+    r = subprocess.run(
+        [kinecorr_bin, "retarget", "--robot", str(URDF), "--duration", "2", "--out", str(tmp_path / "t.json"), "--json"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert r.returncode == 0, r.stderr
+    report = json.loads(r.stdout)
+    # The soles (COLLADA hulls) stand on the ground: measured by their link origins they were
+    # 10 cm up in every frame.
+    low, high = report["foot_height_m"]
+    assert -0.06 < low < 0.0 < high < 0.06 and report["frames_airborne"] == 0, report
+    assert sum(report["quality"]["stance_frames"]) > 40

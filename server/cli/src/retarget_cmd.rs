@@ -157,9 +157,41 @@ struct Report {
 struct Setup {
     cfg: RetargetingConfig,
     model: KinematicModel,
-    urdf: urdf_rs::Robot,
     origin: String,
     feet: Vec<String>,
+    /// Its collision shapes for the figures (meshes as hulls where their files resolve).
+    shapes: kinecorr_motion::Shapes,
+}
+
+/// The robot's collision shapes for the plausibility and quality figures: its primitives, and
+/// its meshes' hulls where their files resolve (else those links count by their origin, said).
+fn robot_shapes(
+    model: &KinematicModel,
+    urdf: &urdf_rs::Robot,
+    file: Option<&Path>,
+    package_path: &[PathBuf],
+) -> kinecorr_motion::Shapes {
+    let shapes = kinecorr_motion::Shapes::new(model, urdf);
+    let Some(file) = file else {
+        return shapes;
+    };
+    let mut resolved = urdf.clone();
+    if let Err(e) = embodiment_file::resolve_meshes(&mut resolved, file, package_path, "robot") {
+        eprintln!(
+            "kinecorr: warning: {e:#}; links whose collisions are meshes count by their origin in the figures"
+        );
+        return shapes;
+    }
+    let links: Vec<Option<urdf_rs::Link>> = model
+        .links()
+        .iter()
+        .map(|l| resolved.links.iter().find(|u| u.name == l.name).cloned())
+        .collect();
+    shapes.with_meshes(Box::new(move |l, pose| {
+        links[l]
+            .as_ref()
+            .and_then(|u| kinecorr_sim::lowest_point(u, pose).ok().flatten())
+    }))
 }
 
 /// Retargets one clip with `calibration` and writes its trajectory to `out`.
@@ -185,7 +217,7 @@ fn retarget(
     let quality = kinecorr_motion::quality(
         &trajectory,
         &setup.model,
-        &setup.urdf,
+        &setup.shapes,
         &person_feet,
         &robot_feet,
         &setup.cfg.quality,
@@ -212,7 +244,7 @@ fn retarget(
         plausibility: kinecorr_motion::plausibility(
             &trajectory,
             &setup.model,
-            &setup.urdf,
+            &setup.shapes,
             &setup.feet,
         ),
         quality,
@@ -259,12 +291,13 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
     } else {
         args.feet.clone()
     };
+    let shapes = robot_shapes(&model, &urdf, args.robot.as_deref(), &args.package_path);
     let setup = Setup {
         cfg,
         model,
-        urdf,
         origin,
         feet,
+        shapes,
     };
     if args.motion.len() > 1 || motion_path.is_dir() {
         return run_library(args, &setup);

@@ -31,7 +31,7 @@ pub use calibration::{Calibration, CalibrationConfig};
 pub use deepmimic::load_deepmimic;
 pub use error::{Error, Result};
 pub use motion::{Motion, UpAxis};
-pub use plausibility::{Plausibility, plausibility};
+pub use plausibility::{MeshLowest, Plausibility, Shapes, plausibility};
 pub use quality::{Quality, QualityConfig, quality};
 pub use retarget::{RetargetConfig, Retargeter};
 pub use settings::RetargetingConfig;

@@ -31,11 +31,19 @@ pub struct Plausibility {
     pub frames_airborne: usize,
 }
 
-/// The lowest world height of each link's collision primitives (link origin where it has
-/// none): boxes, cylinders (local z axis) and spheres; meshes count by their link's origin.
-pub(crate) struct Shapes {
+/// Where a link's shapes meet the ground at a pose: the lowest world height of its mesh
+/// collisions, or None (a caller with a geometry library gives it: `kinecorr_sim::lowest_point`).
+pub type MeshLowest = Box<dyn Fn(usize, &Isometry3<f64>) -> Option<f64> + Send + Sync>;
+
+/// The lowest world height of each link's collision shapes: primitives (boxes, cylinders on
+/// their local z axis, spheres) here, meshes through [`Shapes::with_meshes`]; a link with neither
+/// counts by its origin.
+pub struct Shapes {
     /// Per link: (shape pose in the link frame, lowest-point rule).
     by_link: Vec<Vec<(Isometry3<f64>, Shape)>>,
+    /// Links whose collisions are meshes only.
+    meshed: Vec<bool>,
+    meshes: Option<MeshLowest>,
 }
 
 #[derive(Clone, Copy)]
@@ -68,8 +76,10 @@ impl Shape {
 }
 
 impl Shapes {
-    pub(crate) fn new(model: &KinematicModel, urdf: &urdf_rs::Robot) -> Self {
+    /// The primitives of `urdf`'s collisions, per link of `model`.
+    pub fn new(model: &KinematicModel, urdf: &urdf_rs::Robot) -> Self {
         let mut by_link: Vec<Vec<(Isometry3<f64>, Shape)>> = vec![Vec::new(); model.links().len()];
+        let mut meshed = vec![false; model.links().len()];
         for link in &urdf.links {
             let Some(k) = model.link_index(&link.name) else {
                 continue;
@@ -84,20 +94,40 @@ impl Shapes {
                         radius: *radius,
                         half_length: length / 2.0,
                     },
-                    _ => Shape::Point,
+                    _ => {
+                        meshed[k] = true;
+                        continue;
+                    }
                 };
                 by_link[k].push((pose, shape));
             }
         }
-        for shapes in &mut by_link {
+        for (k, shapes) in by_link.iter_mut().enumerate() {
+            meshed[k] &= shapes.is_empty();
             if shapes.is_empty() {
                 shapes.push((Isometry3::identity(), Shape::Point));
             }
         }
-        Self { by_link }
+        Self {
+            by_link,
+            meshed,
+            meshes: None,
+        }
     }
 
+    /// Links whose collisions are meshes only are measured by `lowest` (their hulls).
+    pub fn with_meshes(mut self, lowest: MeshLowest) -> Self {
+        self.meshes = Some(lowest);
+        self
+    }
+
+    /// The link's lowest world height at `pose`.
     pub(crate) fn lowest(&self, link: usize, pose: &Isometry3<f64>) -> f64 {
+        if self.meshed[link]
+            && let Some(z) = self.meshes.as_ref().and_then(|m| m(link, pose))
+        {
+            return z;
+        }
         self.by_link[link]
             .iter()
             .map(|(local, s)| s.lowest(&(pose * local)))
@@ -105,16 +135,15 @@ impl Shapes {
     }
 }
 
-/// The figures of `trajectory` for `model` (its URDF `urdf` for the collision shapes); `feet`
+/// The figures of `trajectory` for `model` (`shapes`: its collision shapes); `feet`
 /// are link-name patterns (a link is a foot when its name contains one, ignoring case, so H1's
 /// `ankle` finds JVRC-1's `R_ANKLE_P_S`; none found: the lowest link of each frame).
 pub fn plausibility(
     trajectory: &Trajectory,
     model: &KinematicModel,
-    urdf: &urdf_rs::Robot,
+    shapes: &Shapes,
     feet: &[String],
 ) -> Plausibility {
-    let shapes = Shapes::new(model, urdf);
     let foot_links: Vec<usize> = model
         .links()
         .iter()

@@ -103,20 +103,19 @@ pub struct Quality {
     pub flags: Vec<String>,
 }
 
-/// Measures `trajectory` (the robot, `model` with `urdf`'s collision shapes) against the
+/// Measures `trajectory` (the robot, `model` with its collision `shapes`) against the
 /// person's foot tracks (`person_feet`: left and right foot node per frame, in the robot's
 /// world) and the robot's feet (`robot_feet`: left and right foot links).
 pub fn quality(
     trajectory: &Trajectory,
     model: &KinematicModel,
-    urdf: &urdf_rs::Robot,
+    shapes: &Shapes,
     person_feet: &PersonFeet,
     robot_feet: &RobotFeet,
     cfg: &QualityConfig,
 ) -> Quality {
     let n = trajectory.len();
     let dt = 1.0 / trajectory.rate_hz;
-    let shapes = Shapes::new(model, urdf);
     let mut fk = ForwardKinematics::new(model);
     // Per frame and side: the robot foot's lowest point and its links' mean origin.
     let mut low = vec![[f64::INFINITY; 2]; n];

@@ -292,7 +292,12 @@ fn plausibility_sees_feet_on_the_ground_and_a_trajectory_sunk_or_lifted() {
     let path = root().join("configs/robots/h1.urdf");
     let urdf = urdf_rs::read_file(&path).unwrap();
     let feet = ["ankle".to_string()];
-    let p = kinecorr_motion::plausibility(&t, cal.robot.model(), &urdf, &feet);
+    let p = kinecorr_motion::plausibility(
+        &t,
+        cal.robot.model(),
+        &kinecorr_motion::Shapes::new(cal.robot.model(), &urdf),
+        &feet,
+    );
     println!("{p:?}");
     assert!(
         p.root_height_m[0] > 0.9 && p.root_height_m[2] < 1.05,
@@ -308,7 +313,12 @@ fn plausibility_sees_feet_on_the_ground_and_a_trajectory_sunk_or_lifted() {
     let shifted = |dz: f64| {
         let mut s = t.clone();
         s.base_position.iter_mut().for_each(|b| b[2] += dz);
-        kinecorr_motion::plausibility(&s, cal.robot.model(), &urdf, &feet)
+        kinecorr_motion::plausibility(
+            &s,
+            cal.robot.model(),
+            &kinecorr_motion::Shapes::new(cal.robot.model(), &urdf),
+            &feet,
+        )
     };
     let sunk = shifted(-0.1);
     assert!(

@@ -88,6 +88,11 @@ def test_retarget_reports_the_clips_quality_where_the_feet_are_planted(run, walk
     # Today's reference sinks its stance foot into the ground (issue 27): flagged with the
     # figure, the threshold and the key that sets it.
     assert q["stance_penetration_mm"] > 5.0
+    # Played under the task's PD with no policy (16 starts) it falls within a second (issue 27's
+    # 0.68 s median, as kinecorr-play --reference measures it): flagged too.
+    median, shortest = q["survival_s"]
+    assert 0.4 < shortest <= median < 1.5, q["survival_s"]
+    assert any("(quality.min_survival_s)" in f for f in q["flags"]), q["flags"]
     assert any(f.startswith("stance foot penetration mm") and "(quality.penetration_mm)" in f for f in q["flags"]), q["flags"]
     # The threshold is config: raised past the figure, the flag goes.
     cfg = tmp_path / "r.toml"

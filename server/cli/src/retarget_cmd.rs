@@ -55,6 +55,10 @@ pub struct RetargetArgs {
     /// Print one JSON object instead of text.
     #[arg(long)]
     json: bool,
+    /// Skip the quality report's open-loop survival (the reference played under the task's PD
+    /// from 16 starts, about a second per clip).
+    #[arg(long)]
+    no_survival: bool,
     #[command(flatten)]
     bvh: crate::bvh_args::BvhArgs,
 }
@@ -161,37 +165,47 @@ struct Setup {
     feet: Vec<String>,
     /// Its collision shapes for the figures (meshes as hulls where their files resolve).
     shapes: kinecorr_motion::Shapes,
+    /// The task (its physics and PD) and the URDF with its meshes resolved, for the survival;
+    /// None where the meshes do not resolve.
+    task: Option<(kinecorr_task::TaskConfig, urdf_rs::Robot)>,
 }
+
+/// Starts and the longest time of the survival figure (the pinned evaluation's).
+const SURVIVAL_STARTS: usize = 16;
+const SURVIVAL_SECONDS: f64 = 20.0;
 
 /// The robot's collision shapes for the plausibility and quality figures: its primitives, and
 /// its meshes' hulls where their files resolve (else those links count by their origin, said).
+/// Also the URDF with its meshes resolved (None where they do not resolve).
 fn robot_shapes(
     model: &KinematicModel,
     urdf: &urdf_rs::Robot,
     file: Option<&Path>,
     package_path: &[PathBuf],
-) -> kinecorr_motion::Shapes {
+) -> (kinecorr_motion::Shapes, Option<urdf_rs::Robot>) {
     let shapes = kinecorr_motion::Shapes::new(model, urdf);
     let Some(file) = file else {
-        return shapes;
+        return (shapes, Some(urdf.clone()));
     };
     let mut resolved = urdf.clone();
     if let Err(e) = embodiment_file::resolve_meshes(&mut resolved, file, package_path, "robot") {
         eprintln!(
-            "kinecorr: warning: {e:#}; links whose collisions are meshes count by their origin in the figures"
+            "kinecorr: warning: {e:#}; links whose collisions are meshes count by their origin in the figures, and the reference's survival is not measured"
         );
-        return shapes;
+        return (shapes, None);
     }
+    let simulated = resolved.clone();
     let links: Vec<Option<urdf_rs::Link>> = model
         .links()
         .iter()
         .map(|l| resolved.links.iter().find(|u| u.name == l.name).cloned())
         .collect();
-    shapes.with_meshes(Box::new(move |l, pose| {
+    let shapes = shapes.with_meshes(Box::new(move |l, pose| {
         links[l]
             .as_ref()
             .and_then(|u| kinecorr_sim::lowest_point(u, pose).ok().flatten())
-    }))
+    }));
+    (shapes, Some(simulated))
 }
 
 /// Retargets one clip with `calibration` and writes its trajectory to `out`.
@@ -214,7 +228,7 @@ fn retarget(
     let n = trajectory.len();
     let people = motion.resample(args.rate, duration)?;
     let (person_feet, robot_feet) = calibration.feet(&people, &setup.feet)?;
-    let quality = kinecorr_motion::quality(
+    let mut quality = kinecorr_motion::quality(
         &trajectory,
         &setup.model,
         &setup.shapes,
@@ -222,6 +236,18 @@ fn retarget(
         &robot_feet,
         &setup.cfg.quality,
     );
+    if let Some((task, urdf)) = &setup.task {
+        let up = kinecorr_task::survival::reference_survival(
+            task,
+            motion,
+            &setup.model,
+            urdf,
+            &setup.cfg,
+            SURVIVAL_STARTS,
+            SURVIVAL_SECONDS,
+        )?;
+        quality = quality.with_survival(&up, &setup.cfg.quality);
+    }
     Ok(Report {
         clip: name.to_owned(),
         source: motion.name.clone(),
@@ -283,21 +309,24 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
         eprintln!("kinecorr: warning: {w}");
     }
     let model = KinematicModel::from_urdf(&urdf, &origin)?;
+    let task = {
+        let (text, origin) = &configs.task;
+        kinecorr_task::TaskConfig::from_toml_str(text, origin)?
+    };
     let feet = if args.feet.is_empty() {
-        let (task, task_origin) = &configs.task;
-        kinecorr_task::TaskConfig::from_toml_str(task, task_origin)?
-            .physics
-            .ground_contact
+        task.physics.ground_contact.clone()
     } else {
         args.feet.clone()
     };
-    let shapes = robot_shapes(&model, &urdf, args.robot.as_deref(), &args.package_path);
+    let (shapes, simulated) =
+        robot_shapes(&model, &urdf, args.robot.as_deref(), &args.package_path);
     let setup = Setup {
         cfg,
         model,
         origin,
         feet,
         shapes,
+        task: simulated.filter(|_| !args.no_survival).map(|u| (task, u)),
     };
     if args.motion.len() > 1 || motion_path.is_dir() {
         return run_library(args, &setup);
@@ -380,6 +409,11 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
         q.joint_speed_frames,
         q.jerk_rms
     );
+    if let Some([median, shortest]) = q.survival_s {
+        println!(
+            "  the reference alone under the task's PD ({SURVIVAL_STARTS} evenly spaced starts, falls only): up {median:.2} s median, {shortest:.2} s the shortest"
+        );
+    }
     for flag in &q.flags {
         println!("  flagged: {flag}");
     }
@@ -437,7 +471,7 @@ fn run_library(args: &RetargetArgs, setup: &Setup) -> Result<()> {
         return Ok(());
     }
     println!(
-        "{:<28} {:>6} {:>7} {:>9} {:>8} {:>8} {:>15} {:>9} {:>9} {:>9} {:>9} {:>6}",
+        "{:<28} {:>6} {:>7} {:>9} {:>8} {:>8} {:>15} {:>9} {:>9} {:>9} {:>9} {:>6} {:>6}",
         "clip",
         "frames",
         "loops",
@@ -449,12 +483,13 @@ fn run_library(args: &RetargetArgs, setup: &Setup) -> Result<()> {
         "sink cm",
         "skate cm",
         "float mm",
+        "up s",
         "flags"
     );
     for r in &reports {
         let (p, q) = (&r.plausibility, &r.quality);
         println!(
-            "{:<28} {:>6} {:>7} {:>9} {:>8.2} {:>8.2} {:>6.2} to {:<5.2} {:>9.3} {:>9.1} {:>9.2} {:>9.1} {:>6}",
+            "{:<28} {:>6} {:>7} {:>9} {:>8.2} {:>8.2} {:>6.2} to {:<5.2} {:>9.3} {:>9.1} {:>9.2} {:>9.1} {:>6} {:>6}",
             r.clip,
             r.frames,
             if r.looping { "yes" } else { "no" },
@@ -467,6 +502,8 @@ fn run_library(args: &RetargetArgs, setup: &Setup) -> Result<()> {
             p.penetration_cm_max,
             q.skate_cm[0],
             q.stance_float_mm[0],
+            q.survival_s
+                .map_or_else(|| "-".to_owned(), |[m, _]| format!("{m:.2}")),
             q.flags.len()
         );
     }

@@ -42,6 +42,9 @@ pub struct QualityConfig {
     pub joint_limit_frames: usize,
     /// Flag: more frames than this with a joint faster than its velocity limit. Default 0.
     pub joint_speed_frames: usize,
+    /// Flag: the reference played under the task's PD with no policy (16 evenly spaced starts,
+    /// falls only) stays up less than this, median, seconds. Default 1.5.
+    pub min_survival_s: f64,
 }
 
 impl Default for QualityConfig {
@@ -55,6 +58,7 @@ impl Default for QualityConfig {
             float_mm: 10.0,
             joint_limit_frames: 0,
             joint_speed_frames: 0,
+            min_survival_s: 1.5,
         }
     }
 }
@@ -69,6 +73,7 @@ impl QualityConfig {
             ("skate_p95_cm", self.skate_p95_cm),
             ("penetration_mm", self.penetration_mm),
             ("float_mm", self.float_mm),
+            ("min_survival_s", self.min_survival_s),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(ConfigError::key(
@@ -99,8 +104,33 @@ pub struct Quality {
     pub joint_speed_frames: usize,
     /// RMS of the joints' jerk (third difference over the frame time), rad/s^3.
     pub jerk_rms: f64,
+    /// The reference played under the task's PD with no policy: seconds up, median and
+    /// shortest over the starts (None when not measured).
+    pub survival_s: Option<[f64; 2]>,
     /// Thresholds passed, each naming its figure and key; empty for a clip fit to train on.
     pub flags: Vec<String>,
+}
+
+impl Quality {
+    /// Records the reference's open-loop survival (seconds per start) and flags it when the
+    /// median is under `cfg.min_survival_s`.
+    pub fn with_survival(mut self, seconds: &[f64], cfg: &QualityConfig) -> Self {
+        if seconds.is_empty() {
+            return self;
+        }
+        let mut s = seconds.to_vec();
+        s.sort_by(f64::total_cmp);
+        let median = s[s.len() / 2];
+        self.survival_s = Some([median, s[0]]);
+        if median < cfg.min_survival_s {
+            self.flags.push(format!(
+                "the reference alone stays up {median:.2} s median over {} starts < {} (quality.min_survival_s)",
+                s.len(),
+                cfg.min_survival_s
+            ));
+        }
+        self
+    }
 }
 
 /// Measures `trajectory` (the robot, `model` with its collision `shapes`) against the
@@ -272,6 +302,7 @@ pub fn quality(
         joint_limit_frames,
         joint_speed_frames,
         jerk_rms,
+        survival_s: None,
         flags,
     }
 }

@@ -11,6 +11,7 @@
 //! - [`reward`]: the reward terms.
 //! - [`env`]: one environment (reset with reference state initialisation, step, observation).
 //! - [`batch`]: N envs stepped in parallel with auto-reset.
+//! - [`survival`]: how long a retargeted reference stays up under the PD with no policy.
 //! - [`contract`]: what a policy trained on the task needs to run elsewhere (joint order, PD,
 //!   rates, actions, the observation term by term, the reference).
 
@@ -25,6 +26,7 @@ pub mod error;
 pub mod library;
 pub mod reference;
 pub mod reward;
+pub mod survival;
 
 pub use batch::{BatchEnv, StepOutput};
 pub use config::{ActionOffset, ResetPhase, TaskConfig};

@@ -54,6 +54,10 @@ def test_the_shipped_contract_is_the_tasks_and_fits_the_onnx_policy(kinecorr_bin
     assert [d.dim_value for d in model.graph.input[0].type.tensor_type.shape.dim][-1] == now["observation"]["size"]
     assert [d.dim_value for d in model.graph.output[0].type.tensor_type.shape.dim][-1] == len(now["joints"]) == now["action"]["size"]
     assert shipped["onnx"]["input"] == model.graph.input[0].name
+    # The client's termination names are the task's, code by code.
+    from kinecorr_client import protocol
+
+    assert now["termination"]["causes"] == [protocol.TERMINATIONS[k] for k in range(len(protocol.TERMINATIONS))]
     # A session of the same task agrees: sizes, and the observation's joint terms in the
     # contract's joint order (at reset, joint positions are the reference's minus standing).
     env = gym.make("kinecorr/H1Imitation-v0", task_overrides=c["env"]["task_overrides"])

@@ -90,6 +90,8 @@ INSPECTED_FIELDS = (
 
 
 # Stepped.termination: why an episode ended early.
+# Why an episode ended early, by code: the task's `Termination` table (server/task/src/env.rs),
+# checked against `kinecorr contract`'s termination causes (tests/test_shipped_policy.py).
 TERMINATIONS = {0: "none", 1: "height", 2: "tilt", 3: "tracking", 4: "physics"}
 
 

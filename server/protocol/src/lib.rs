@@ -196,8 +196,9 @@ pub struct Stepped {
     pub terminated: Vec<u8>,
     /// num_envs, 0 or 1.
     pub truncated: Vec<u8>,
-    /// num_envs: why the episode ended early: 0 it did not, 1 pelvis too low, 2 torso tilted too
-    /// far, 3 lost the reference (d_C), 4 non-finite physics.
+    /// num_envs: why the episode ended early, by code: the task's `Termination` (0 it did not,
+    /// 1 pelvis too low, 2 torso tilted too far, 3 lost the reference, 4 non-finite physics;
+    /// `kinecorr contract` lists the names by code).
     pub termination: Vec<u8>,
     /// num_envs: the step's place in the clip's cycle, in [0, 1) (before any reset).
     pub phase: Vec<f32>,

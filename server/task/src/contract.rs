@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use crate::batch::BatchEnv;
 use crate::config::ActionOffset;
-use crate::env::{OBSERVATION, ObservationDims};
+use crate::env::{OBSERVATION, ObservationDims, Termination};
 
 /// The contract's format; a change of meaning changes it.
 pub const FORMAT: &str = "kinecorr-contract/1";
@@ -117,6 +117,8 @@ pub struct Falls {
     pub min_base_height: f64,
     /// The root's up axis tilted past this, rad.
     pub max_tilt: f64,
+    /// The causes an episode ends by, by code (`Stepped::termination`'s values).
+    pub causes: Vec<&'static str>,
 }
 
 impl BatchEnv {
@@ -207,6 +209,7 @@ impl BatchEnv {
             termination: Falls {
                 min_base_height: cfg.termination.min_base_height,
                 max_tilt: cfg.termination.max_tilt,
+                causes: Termination::ALL.iter().map(|t| t.name()).collect(),
             },
         }
     }

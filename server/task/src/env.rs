@@ -92,6 +92,29 @@ pub enum Termination {
     Physics = 4,
 }
 
+impl Termination {
+    /// Every cause, by code (its discriminant is its index): the one table of them; the
+    /// deployment contract carries the names, and the Python client is tested against it.
+    pub const ALL: [Termination; 5] = [
+        Termination::None,
+        Termination::Height,
+        Termination::Tilt,
+        Termination::Tracking,
+        Termination::Physics,
+    ];
+
+    /// Its name, as logs, the contract and the client call it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Termination::None => "none",
+            Termination::Height => "height",
+            Termination::Tilt => "tilt",
+            Termination::Tracking => "tracking",
+            Termination::Physics => "physics",
+        }
+    }
+}
+
 /// Outcome of one env step.
 pub struct StepResult {
     /// Weighted sum of the terms.

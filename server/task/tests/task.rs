@@ -409,3 +409,12 @@ fn the_default_is_the_shipped_task() {
     // An empty file is the default too, so leaving a key out means "as shipped".
     assert_eq!(TaskConfig::from_toml_str("", "empty").unwrap(), shipped);
 }
+
+#[test]
+fn every_termination_code_is_its_place_in_the_one_table() {
+    for (code, t) in Termination::ALL.iter().enumerate() {
+        assert_eq!(*t as usize, code, "{t:?}");
+    }
+    let names: Vec<&str> = Termination::ALL.iter().map(|t| t.name()).collect();
+    assert_eq!(names, ["none", "height", "tilt", "tracking", "physics"]);
+}

@@ -47,6 +47,7 @@ def main() -> None:
     ap.add_argument("motion_dir")
     ap.add_argument("--iterations", type=int, default=4, help="timed iterations (one more runs first, untimed)")
     ap.add_argument("--config", default=str(ROOT / "configs/train_walk.toml"))
+    ap.add_argument("--update-threads", type=int, help="torch threads during the PPO update (default: the config's runner.update_threads)")
     args = ap.parse_args()
     os.environ["KINECORR_BIN"] = args.kinecorr_bin
     from kinecorr_training import config, runner
@@ -54,6 +55,8 @@ def main() -> None:
     torch.set_num_threads(1)
     c = config.load_config(args.config)
     c["runner"]["max_iterations"] = 1
+    if args.update_threads is not None:
+        c["runner"]["update_threads"] = args.update_threads
     envs, steps = c["env"]["num_envs"], c["runner"]["num_steps_per_env"]
     env = runner.make_env(c)
     clock = Clock()
@@ -99,6 +102,7 @@ def main() -> None:
         "ppo_minibatch_ms": 1000 * med["PPO update"] / (epochs * batches),
         "ppo_epochs": epochs,
         "ppo_minibatches": batches,
+        "update_threads": c["runner"]["update_threads"],
         "training_env_steps_per_s": envs * steps / med["total"],
         "collection_env_steps_per_s": envs / env_step,
         "inprocess_env_steps_per_s": envs / (inproc_us / 1e6),
@@ -110,7 +114,7 @@ def main() -> None:
         f"  per env step: {out['env_step_ms']:.2f} ms remote, of which {out['inprocess_step_ms']:.2f} ms the batch in-process "
         f"(physics, reward, observation) and {out['transport_and_client_ms']:.2f} ms transport and the client"
     )
-    print(f"  PPO: {epochs} epochs x {batches} mini-batches, {out['ppo_minibatch_ms']:.1f} ms each")
+    print(f"  PPO: {epochs} epochs x {batches} mini-batches, {out['ppo_minibatch_ms']:.1f} ms each, on {c['runner']['update_threads']} torch threads")
     print(
         f"env-steps/s: training {out['training_env_steps_per_s']:.0f}, collection alone {out['collection_env_steps_per_s']:.0f}, "
         f"the batch in-process {out['inprocess_env_steps_per_s']:.0f} (anchor): training at {100 * out['training_env_steps_per_s'] / out['inprocess_env_steps_per_s']:.0f}% of it"

@@ -58,7 +58,10 @@ def load_config(path) -> dict:
         raise SystemExit(f"train config {path}: no such file")
     raw = tomllib.loads(path.read_text())
     check(raw)
-    return over_template(raw)
+    out = over_template(raw)
+    if out["runner"]["update_threads"] < 1:
+        raise SystemExit(f"train config: runner.update_threads = {out['runner']['update_threads']}: expected at least 1")
+    return out
 
 
 def over_template(raw: dict) -> dict:

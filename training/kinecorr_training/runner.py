@@ -5,6 +5,8 @@ training, evaluation, sweeps and shipping share.
 import json
 import pathlib
 
+import torch
+
 from kinecorr_client import KinecorrTimeout
 from kinecorr_client.envs import ServerLost
 
@@ -94,7 +96,25 @@ def make_env(c: dict, num_envs: int | None = None, seed: int | None = None, endp
 def make_runner(env, c: dict, log_dir=None):
     from rsl_rl.runners import OnPolicyRunner
 
-    return OnPolicyRunner(env, runner_config(c), log_dir=None if log_dir is None else str(log_dir), device=c["runner"]["device"])
+    runner = OnPolicyRunner(env, runner_config(c), log_dir=None if log_dir is None else str(log_dir), device=c["runner"]["device"])
+    threaded_update(runner.alg, c["runner"]["update_threads"])
+    return runner
+
+
+def threaded_update(alg, threads: int) -> None:
+    """The PPO update runs on `threads` torch threads, the rollout on one: the server steps the
+    physics on the cores during a rollout and idles during the update (bench/train/run.sh)."""
+    update = alg.update
+
+    def update_on_threads(*args, **kwargs):
+        before = torch.get_num_threads()
+        torch.set_num_threads(threads)
+        try:
+            return update(*args, **kwargs)
+        finally:
+            torch.set_num_threads(before)
+
+    alg.update = update_on_threads
 
 
 def load_checkpoint(runner, path) -> None:

@@ -10,21 +10,8 @@ use anyhow::{Context, Result};
 /// Arguments of `kinecorr contract`.
 #[derive(clap::Args, Debug)]
 pub struct ContractArgs {
-    /// Task configuration [default: the built-in configs/h1_imitation.toml].
-    #[arg(long)]
-    config: Option<PathBuf>,
-    /// Reference calibration and retargeting [default: the built-in configs/retarget.toml].
-    #[arg(long)]
-    retarget_config: Option<PathBuf>,
-    /// The robot [default: the built-in configs/robots/h1.urdf].
-    #[arg(long)]
-    robot: Option<PathBuf>,
-    /// A folder holding the robot's `package://` mesh packages (repeatable).
-    #[arg(long = "package-path", value_name = "DIR")]
-    package_path: Vec<PathBuf>,
-    /// Clips, as `serve` takes them [default: the downloaded default walk].
-    #[arg(long)]
-    motion: Vec<PathBuf>,
+    #[command(flatten)]
+    files: crate::serve_cmd::TaskFiles,
     /// A session's task overrides (TOML), as a trainer sends them, e.g. 'action_offset = "reference"'.
     #[arg(long, default_value = "")]
     task_overrides: String,
@@ -34,19 +21,7 @@ pub struct ContractArgs {
 }
 
 pub fn run(args: &ContractArgs) -> Result<()> {
-    let motions = if args.motion.is_empty() {
-        let dir = crate::fetch_cmd::default_motion_dir_fetched()?;
-        vec![dir.join("humanoid3d_walk.txt"), dir]
-    } else {
-        args.motion.clone()
-    };
-    let assets = crate::serve_cmd::load_assets(
-        args.config.as_deref(),
-        args.retarget_config.as_deref(),
-        args.robot.as_deref(),
-        &args.package_path,
-        &motions,
-    )?;
+    let assets = args.files.assets()?;
     let contract = assets.batch(&args.task_overrides, 1, 0)?.contract();
     let text = format!("{}\n", serde_json::to_string_pretty(&contract)?);
     match &args.out {

@@ -13,18 +13,10 @@ use zenoh::Wait;
 use crate::builtin;
 use crate::embodiment_file;
 
-/// Arguments of `kinecorr serve`.
+/// What a task is built from: the task and retargeting files, the robot and its packages, the
+/// clips (`serve` and `contract` read the same).
 #[derive(clap::Args, Debug)]
-pub struct ServeArgs {
-    /// Zenoh endpoint to listen on (loopback unless you say otherwise).
-    #[arg(long, default_value = "tcp/127.0.0.1:7447")]
-    listen: String,
-    /// Zenoh endpoints to connect to as well, e.g. a `kinecorr router` (repeatable).
-    #[arg(long)]
-    connect: Vec<String>,
-    /// Server id: its keys are kinecorr/<id>/... (distinct per server behind one router).
-    #[arg(long, default_value = "kinecorr")]
-    id: String,
+pub struct TaskFiles {
     /// Task configuration [default: the built-in configs/h1_imitation.toml].
     #[arg(long)]
     config: Option<PathBuf>,
@@ -38,12 +30,46 @@ pub struct ServeArgs {
     /// (repeatable; before ROS_PACKAGE_PATH and the URDF's own folders).
     #[arg(long = "package-path", value_name = "DIR")]
     package_path: Vec<PathBuf>,
-    /// Clips to serve: a BVH or DeepMimic file, or a folder of them (repeatable). The first clip
-    /// is the default one and calibrates the rest, which need its skeleton; a clip is named by
-    /// its file stem [default: the downloaded default walk, then the other DeepMimic clips
-    /// beside it].
+    /// Clips: a BVH or DeepMimic file, or a folder of them (repeatable). The first clip is the
+    /// default one and calibrates the rest, which need its skeleton; a clip is named by its file
+    /// stem [default: the downloaded default walk, then the other DeepMimic clips beside it].
     #[arg(long)]
     motion: Vec<PathBuf>,
+}
+
+impl TaskFiles {
+    /// The assets sessions are built from (`load_assets`), the default walk fetched if needed.
+    pub fn assets(&self) -> Result<Assets> {
+        let motions = if self.motion.is_empty() {
+            let dir = crate::fetch_cmd::default_motion_dir_fetched()?;
+            vec![dir.join("humanoid3d_walk.txt"), dir]
+        } else {
+            self.motion.clone()
+        };
+        load_assets(
+            self.config.as_deref(),
+            self.retarget_config.as_deref(),
+            self.robot.as_deref(),
+            &self.package_path,
+            &motions,
+        )
+    }
+}
+
+/// Arguments of `kinecorr serve`.
+#[derive(clap::Args, Debug)]
+pub struct ServeArgs {
+    /// Zenoh endpoint to listen on (loopback unless you say otherwise).
+    #[arg(long, default_value = "tcp/127.0.0.1:7447")]
+    listen: String,
+    /// Zenoh endpoints to connect to as well, e.g. a `kinecorr router` (repeatable).
+    #[arg(long)]
+    connect: Vec<String>,
+    /// Server id: its keys are kinecorr/<id>/... (distinct per server behind one router).
+    #[arg(long, default_value = "kinecorr")]
+    id: String,
+    #[command(flatten)]
+    files: TaskFiles,
     /// Sessions open at once.
     #[arg(long, default_value_t = 8)]
     max_sessions: usize,
@@ -104,19 +130,7 @@ pub fn run(args: &ServeArgs) -> Result<()> {
     if args.max_sessions == 0 || args.max_envs == 0 {
         bail!("--max-sessions and --max-envs must be at least 1");
     }
-    let motions = if args.motion.is_empty() {
-        let dir = crate::fetch_cmd::default_motion_dir_fetched()?;
-        vec![dir.join("humanoid3d_walk.txt"), dir]
-    } else {
-        args.motion.clone()
-    };
-    let assets = load_assets(
-        args.config.as_deref(),
-        args.retarget_config.as_deref(),
-        args.robot.as_deref(),
-        &args.package_path,
-        &motions,
-    )?;
+    let assets = args.files.assets()?;
     let limits = Limits {
         max_sessions: args.max_sessions,
         max_envs_per_session: args.max_envs,

@@ -160,9 +160,11 @@ pub fn quality(
             at[side] /= robot_feet[side].len().max(1) as f64;
         }
     }
+    let lowest = person_feet
+        .each_ref()
+        .map(|track| track.iter().map(|p| p.z).fold(f64::INFINITY, f64::min));
     let planted = |side: usize, k: usize| {
-        let track = &person_feet[side];
-        let lowest = track.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+        let (track, lowest) = (&person_feet[side], lowest[side]);
         let speed = if k + 1 < track.len() {
             (track[k + 1] - track[k]).xy().norm() / dt
         } else if k > 0 {

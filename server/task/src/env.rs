@@ -115,6 +115,28 @@ impl Termination {
     }
 }
 
+/// What the fall checks read of a step.
+struct FallView<'a> {
+    /// The root's height, m.
+    height: f64,
+    /// The root's up axis from the world's, rad.
+    tilt: f64,
+    /// d_C against the reference, m.
+    d_c: f64,
+    limits: &'a crate::config::TerminationConfig,
+}
+
+/// The falls in the order they are checked: the first that holds ends the episode (non-finite
+/// physics is checked before them all, since nothing else can be read then). A new cause is a
+/// `Termination` variant, its name, and a row here.
+const FALLS: [(Termination, fn(&FallView) -> bool); 3] = [
+    (Termination::Height, |v| v.height < v.limits.min_base_height),
+    (Termination::Tilt, |v| v.tilt > v.limits.max_tilt),
+    (Termination::Tracking, |v| {
+        v.limits.max_d_c.is_some_and(|m| v.d_c > m)
+    }),
+];
+
 /// Outcome of one env step.
 pub struct StepResult {
     /// Weighted sum of the terms.
@@ -435,16 +457,16 @@ impl Env {
         let base = &self.state.config.base;
         let up = base.rotation * Vector3::z();
         let tilt = up.z.clamp(-1.0, 1.0).acos();
-        let t = &cfg.termination;
-        let termination = if base.translation.vector.z < t.min_base_height {
-            Termination::Height
-        } else if tilt > t.max_tilt {
-            Termination::Tilt
-        } else if t.max_d_c.is_some_and(|m| d_c > m) {
-            Termination::Tracking
-        } else {
-            Termination::None
+        let view = FallView {
+            height: base.translation.vector.z,
+            tilt,
+            d_c,
+            limits: &cfg.termination,
         };
+        let termination = FALLS
+            .iter()
+            .find(|(_, fell)| fell(&view))
+            .map_or(Termination::None, |(t, _)| *t);
         // A clip that does not loop ends its episodes where it ends.
         let clip_over = !reference.looping && self.frame >= reference.cycle_steps;
         let truncated =

@@ -126,10 +126,13 @@ struct FallView<'a> {
     limits: &'a crate::config::TerminationConfig,
 }
 
+/// Whether a step is a fall of one cause.
+type FallCheck = fn(&FallView) -> bool;
+
 /// The falls in the order they are checked: the first that holds ends the episode (non-finite
 /// physics is checked before them all, since nothing else can be read then). A new cause is a
 /// `Termination` variant, its name, and a row here.
-const FALLS: [(Termination, fn(&FallView) -> bool); 3] = [
+const FALLS: [(Termination, FallCheck); 3] = [
     (Termination::Height, |v| v.height < v.limits.min_base_height),
     (Termination::Tilt, |v| v.tilt > v.limits.max_tilt),
     (Termination::Tracking, |v| {

@@ -405,19 +405,11 @@ impl Calibration {
                     continue;
                 };
                 let top = self.robot.node_links()[hip];
-                let under = |mut l: usize| loop {
-                    if l == top {
-                        return true;
-                    }
-                    match model.links()[l].parent_joint {
-                        Some(j) => l = model.joints()[j].parent,
-                        None => return false,
-                    }
-                };
                 robot[side] = (0..model.links().len())
                     .filter(|&l| {
                         let name = model.links()[l].name.to_lowercase();
-                        under(l) && feet.iter().any(|p| name.contains(&p.to_lowercase()))
+                        model.is_below(l, top)
+                            && feet.iter().any(|p| name.contains(&p.to_lowercase()))
                     })
                     .collect();
             }

@@ -204,19 +204,6 @@ fn world_axis(model: &KinematicModel, j: usize, poses: &[Isometry3<f64>]) -> Opt
     }
 }
 
-/// Whether link `l` is `top` or hangs below it.
-fn is_under(model: &KinematicModel, top: usize, mut l: usize) -> bool {
-    loop {
-        if l == top {
-            return true;
-        }
-        match model.links()[l].parent_joint {
-            Some(j) => l = model.joints()[j].parent,
-            None => return false,
-        }
-    }
-}
-
 /// One leg of the body plan (`nodes`): its knee, hip and ankle pitch, and its feet.
 fn find_leg(
     model: &KinematicModel,
@@ -278,7 +265,7 @@ fn find_leg(
         .iter()
         .enumerate()
         .filter(|&(l, link)| {
-            is_under(model, foot, l)
+            model.is_below(l, foot)
                 && urdf
                     .links
                     .iter()
@@ -473,7 +460,7 @@ fn stance_stiffness(
         let top = model.joints()[j].child;
         let (mut m, mut mc) = (0.0, Vector3::zeros());
         for l in 0..model.links().len() {
-            if is_under(model, top, l) {
+            if model.is_below(l, top) {
                 m += masses[l].0;
                 mc += masses[l].0 * com(l);
             }

@@ -117,6 +117,20 @@ impl KinematicModel {
         }
     }
 
+    /// Whether link `link` is `top` or hangs below it in the tree (a foot below its ankle).
+    pub fn is_below(&self, link: usize, top: usize) -> bool {
+        let mut l = link;
+        loop {
+            if l == top {
+                return true;
+            }
+            match self.links[l].parent_joint {
+                Some(j) => l = self.joints[j].parent,
+                None => return false,
+            }
+        }
+    }
+
     /// Moving joints on the tree path between links `a` and `b` (fixed joints weld links into
     /// one body and do not count): 0 within a body, 1 for a joint's two sides.
     pub fn moving_joints_between(&self, a: usize, b: usize) -> usize {

@@ -138,6 +138,9 @@ def test_bad_inputs_fail_before_training(tmp_path, kinecorr_bin):
     bad.write_text('[policy]\nhidden_dims = "big"\n')
     out = run("train", "--config", str(bad))
     assert out.returncode != 0 and "policy.hidden_dims" in out.stderr
+    bad.write_text("[runner]\nupdate_threads = 0\n")
+    out = run("train", "--config", str(bad))
+    assert out.returncode != 0 and "runner.update_threads = 0: expected at least 1" in out.stderr
     out = run("train", "--resume", str(tmp_path / "none.pt"))
     assert out.returncode != 0 and "no such checkpoint" in out.stderr
     dead = tmp_path / "dead.toml"

@@ -110,6 +110,11 @@ impl TomlConfig for CorrespondenceConfig {
             if let Some(g) = g {
                 non_negative(&format!("{key}.min_link_mass"), g.min_link_mass)?;
                 non_negative(&format!("{key}.min_leaf_mass"), g.min_leaf_mass)?;
+                non_negative(
+                    &format!("{key}.min_attachment_fraction"),
+                    g.min_attachment_fraction,
+                )?;
+                non_negative(&format!("{key}.min_end_fraction"), g.min_end_fraction)?;
             }
         }
         if self.distance.translation_weight == 0.0 && self.distance.rotation_weight == 0.0 {

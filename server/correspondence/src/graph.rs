@@ -37,6 +37,19 @@ pub struct GraphConfig {
     /// with no body of its own (IMU, camera, logo, contact point) that would otherwise become an
     /// end node and absorb a body node. Default 0.01.
     pub min_leaf_mass: f64,
+    /// Fraction of the whole description's mass below which `fold_massless` also folds a fixed
+    /// joint to a leaf link that hangs beside a moving branch (its parent link carries another
+    /// joint that moves or leads to one): a motor rotor, an IMU, a cover or a camera on a limb
+    /// or the trunk is an attachment, not a body part, and would otherwise be paired with the
+    /// other body's attachments. A chain's end (a foot, a hand, a fingertip) has no such
+    /// sibling and stays; a head heavier than this stays. Default 0.01.
+    pub min_attachment_fraction: f64,
+    /// A leaf lighter than `min_leaf_mass` stays a node when it ends a limb: it is the only
+    /// joint on its link and lies at least this fraction of the description's size (the
+    /// diagonal of its link frames' box at zero configuration) from that link. A massless foot
+    /// frame at the end of a lower leg (Solo12's, HyQ's, ANYmal's) is where the leg ends; a
+    /// contact point a few centimetres under an ankle is not. Default 0.1.
+    pub min_end_fraction: f64,
     /// Fixed joints that are nodes whatever the rule. Default empty.
     pub include: Vec<String>,
     /// Joints (fixed or moving) that are never nodes; their children attach to the nearest kept
@@ -50,6 +63,8 @@ impl Default for GraphConfig {
             fixed_joints: FixedJointRule::FoldMassless,
             min_link_mass: 1e-3,
             min_leaf_mass: 1e-2,
+            min_attachment_fraction: 1e-2,
+            min_end_fraction: 0.1,
             include: Vec::new(),
             exclude: Vec::new(),
         }
@@ -151,6 +166,19 @@ fn fold(joint: &crate::kinematics::Joint) -> Option<Vector3<f64>> {
     (width > 0.0 && middle.abs() >= ONE_SIDED * width).then(|| axis.into_inner() * middle.signum())
 }
 
+/// The diagonal of the box around every link frame at zero configuration: a description's size
+/// before any graph exists.
+fn frames_diagonal(model: &KinematicModel) -> f64 {
+    let mut fk = ForwardKinematics::new(model);
+    fk.update(model, &model.zero_configuration());
+    let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+    for p in &fk.link_poses {
+        lo = lo.inf(&p.translation.vector);
+        hi = hi.sup(&p.translation.vector);
+    }
+    (hi - lo).norm()
+}
+
 /// A kinematic model together with the graph it induces; produces graphs for configurations.
 #[derive(Clone, Debug)]
 pub struct Embodiment {
@@ -182,6 +210,19 @@ impl Embodiment {
         for joint in model.joints() {
             has_child_joint[joint.parent] = true;
         }
+        // Whether a joint moves or leads to one that does (joints are listed parents first).
+        let mut moves = vec![false; model.joints().len()];
+        let mut moves_below = vec![false; model.links().len()];
+        for (j, joint) in model.joints().iter().enumerate().rev() {
+            moves[j] = joint.kind.dof() > 0 || moves_below[joint.child];
+            moves_below[joint.parent] |= moves[j];
+        }
+        let attachment_mass = config.min_attachment_fraction * model.total_mass();
+        let mut child_joints = vec![0usize; model.links().len()];
+        for joint in model.joints() {
+            child_joints[joint.parent] += 1;
+        }
+        let end_length = config.min_end_fraction * frames_diagonal(&model);
         // A fixed joint weighs the body it hangs from (every link folded into the parent's node
         // so far), not the parent link alone: a massless frame between two bodies (a flange
         // between a wrist and a hand) folds away without taking the second body with it.
@@ -199,8 +240,15 @@ impl Embodiment {
                 FixedJointRule::FoldMassless => {
                     let child = model.links()[joint.child].mass;
                     let leaf = !has_child_joint[joint.child];
+                    let beside_a_limb = leaf && moves_below[joint.parent];
+                    let limb_end = leaf
+                        && child_joints[joint.parent] == 1
+                        && joint.origin.translation.vector.norm() >= end_length;
+                    if leaf && child < config.min_leaf_mass {
+                        return limb_end;
+                    }
                     parent_body.min(child) >= config.min_link_mass
-                        && !(leaf && child < config.min_leaf_mass)
+                        && !(beside_a_limb && child < attachment_mass)
                 }
             }
         };

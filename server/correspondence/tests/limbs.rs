@@ -146,7 +146,7 @@ fn a_light_fixed_leaf_frame_is_no_node_and_a_heavy_one_is() {
     };
     let light = with(0.005);
     assert!(!light.topology().names.iter().any(|n| n == "probe_joint"));
-    let heavy = with(0.5);
+    let heavy = with(2.0);
     assert!(heavy.topology().names.iter().any(|n| n == "probe_joint"));
     // The light frame changes nothing; X* is the same as without it.
     let g = light.graph(&light.model().zero_configuration()).unwrap();

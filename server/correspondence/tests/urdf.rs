@@ -120,8 +120,9 @@ fn package_meshes_sensor_frames_and_links_without_inertia_load() {
     };
     assert_eq!(
         names(FixedJointRule::FoldMassless, &[], &[]),
-        ["base", "shoulder", "tool_joint"],
-        "massless frames fold, the tool with mass stays"
+        ["base", "shoulder", "tool_joint", "tip_joint"],
+        "the massless camera frame folds, the tool with mass stays, and so does the massless tip \
+         that ends it (0.1 m, 17% of the description's size)"
     );
     assert_eq!(
         names(FixedJointRule::FoldAll, &[], &[]),
@@ -157,7 +158,7 @@ fn package_meshes_sensor_frames_and_links_without_inertia_load() {
     );
     assert_eq!(
         names(FixedJointRule::FoldMassless, &[], &["shoulder"]),
-        ["base", "tool_joint"]
+        ["base", "tool_joint", "tip_joint"]
     );
     let err = Embodiment::new(
         model.clone(),
@@ -249,8 +250,8 @@ fn a_massless_placeholder_root_folds_into_its_only_body() {
 
 #[test]
 fn the_frames_a_graph_folds_do_not_depend_on_the_order_of_the_files_elements() {
-    // ANYmal's shape: a massless root with its body in an inertia frame and a light IMU frame,
-    // both fixed. Folding weighs the body a frame hangs from as folded so far; visited in the
+    // ANYmal's shape: a massless root with its body in an inertia frame and an IMU frame, both
+    // fixed (the IMU made 3% of the robot here, so the attachment rule keeps it). Folding weighs the body a frame hangs from as folded so far; visited in the
     // file's order, the IMU listed first made the inertia frame a node instead of the IMU.
     let inertial = |m: f64| {
         format!(
@@ -260,7 +261,7 @@ fn the_frames_a_graph_folds_do_not_depend_on_the_order_of_the_files_elements() {
     let elements = [
         r#"<link name="base"/>"#.to_string(),
         format!(r#"<link name="inertia">{}</link>"#, inertial(30.0)),
-        format!(r#"<link name="imu">{}</link>"#, inertial(0.05)),
+        format!(r#"<link name="imu">{}</link>"#, inertial(1.0)),
         format!(r#"<link name="leg">{}</link>"#, inertial(2.0)),
         r#"<joint name="to_inertia" type="fixed"><parent link="base"/><child link="inertia"/></joint>"#.to_string(),
         r#"<joint name="to_imu" type="fixed"><parent link="base"/><child link="imu"/><origin xyz="0.04 0.06 0.18"/></joint>"#.to_string(),
@@ -287,6 +288,79 @@ fn the_frames_a_graph_folds_do_not_depend_on_the_order_of_the_files_elements() {
         "the IMU listed first"
     );
     assert_eq!(names(&[6, 3, 5, 2, 4, 1, 0]), listed, "everything reversed");
+}
+
+/// One leg on a trunk, with `extra` elements: trunk 10 kg, hip and shank links 1 kg each.
+fn leg_with(extra: &str) -> Vec<String> {
+    let inertial = |m: f64| {
+        format!(
+            r#"<inertial><mass value="{m}"/><inertia ixx="1" ixy="0" ixz="0" iyy="1" iyz="0" izz="1"/></inertial>"#
+        )
+    };
+    let body = format!(
+        r#"<robot name="leg"><link name="trunk">{}</link><link name="thigh">{}</link><link name="shank">{}</link>
+        <joint name="hip" type="revolute"><parent link="trunk"/><child link="thigh"/><origin xyz="0.2 0.1 0"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="10" velocity="1"/></joint>
+        <joint name="knee" type="revolute"><parent link="thigh"/><child link="shank"/><origin xyz="0 0 -0.3"/><axis xyz="0 1 0"/><limit lower="-2" upper="0" effort="10" velocity="1"/></joint>
+        {extra}</robot>"#,
+        inertial(10.0),
+        inertial(1.0),
+        inertial(1.0)
+    );
+    let model = KinematicModel::from_urdf_str(&body, "<leg>").unwrap();
+    Embodiment::new(model, &GraphConfig::default())
+        .unwrap()
+        .topology()
+        .names
+        .clone()
+}
+
+#[test]
+fn a_light_attachment_beside_a_limb_is_no_node_and_a_limbs_end_is() {
+    let link = |name: &str, m: f64| {
+        format!(
+            r#"<link name="{name}"><inertial><mass value="{m}"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link>"#
+        )
+    };
+    let fixed = |name: &str, parent: &str, z: f64| {
+        format!(
+            r#"<joint name="{name}" type="fixed"><parent link="{parent}"/><child link="{name}_link"/><origin xyz="0 0.03 {z}"/></joint>"#
+        )
+    };
+    // A motor rotor (0.09 kg, 0.7% of the robot) beside the knee on the thigh, and the same
+    // rotor on the trunk beside the hip: attachments. A foot of the same mass ending the shank
+    // stays, and so does a 0.5 kg head (4%) beside the hip.
+    let names = leg_with(&format!(
+        "{}{}{}{}{}{}{}{}",
+        link("rotor_link", 0.09),
+        fixed("rotor", "thigh", 0.0),
+        link("trunk_rotor_link", 0.09),
+        fixed("trunk_rotor", "trunk", 0.0),
+        link("foot_link", 0.09),
+        fixed("foot", "shank", -0.3),
+        link("head_link", 0.5),
+        fixed("head", "trunk", 0.4),
+    ));
+    assert_eq!(names, ["trunk", "hip", "knee", "foot", "head"]);
+}
+
+#[test]
+fn a_massless_frame_ending_a_limb_is_a_node_and_a_contact_point_is_not() {
+    // Solo12, HyQ and ANYmal end each lower leg in a massless foot frame: without it the leg
+    // would end at the knee. A massless point 2 cm under the shank (2% of the robot's size) is
+    // a contact point and folds.
+    let tip = |z: f64| {
+        format!(
+            r#"<link name="tip_link"/><joint name="tip" type="fixed"><parent link="shank"/><child link="tip_link"/><origin xyz="0 0 {z}"/></joint>"#
+        )
+    };
+    assert_eq!(leg_with(&tip(-0.3)), ["trunk", "hip", "knee", "tip"]);
+    assert_eq!(leg_with(&tip(-0.02)), ["trunk", "hip", "knee"]);
+    // Beside another child of the shank it is a side frame, not the limb's end, and folds.
+    let side = format!(
+        r#"{}<link name="toe"><inertial><mass value="0.3"/><inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial></link><joint name="toe_joint" type="revolute"><parent link="shank"/><child link="toe"/><origin xyz="0.1 0 -0.3"/><axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>"#,
+        tip(-0.3)
+    );
+    assert_eq!(leg_with(&side), ["trunk", "hip", "knee", "toe_joint"]);
 }
 
 #[test]

@@ -85,6 +85,10 @@ pub struct GraphTopology {
     /// positive turn about it goes the long way, in the node's own frame. `None` for other
     /// joints and for descriptions with no limits (motion capture).
     pub folds: Vec<Option<Vector3<f64>>>,
+    /// Whether each node's joint is fixed: a rigid body on its parent (a hand, a gripper's
+    /// housing, a foot frame), not a joint that moves. `false` for the root and for
+    /// descriptions without fixed joints (motion capture).
+    pub fixed: Vec<bool>,
 }
 
 impl GraphTopology {
@@ -106,6 +110,7 @@ impl GraphTopology {
         }
         Ok(Self {
             folds: vec![None; n],
+            fixed: vec![false; n],
             names,
             edges,
             degrees,
@@ -279,6 +284,14 @@ impl Embodiment {
                 model.links()[l]
                     .parent_joint
                     .and_then(|j| fold(&model.joints()[j]))
+            })
+            .collect();
+        topology.fixed = node_links
+            .iter()
+            .map(|&l| {
+                model.links()[l]
+                    .parent_joint
+                    .is_some_and(|j| model.joints()[j].kind == JointKind::Fixed)
             })
             .collect();
         let topology = Arc::new(topology);

@@ -440,42 +440,68 @@ pub fn arm_chain(g: &EmbodimentGraph) -> Result<Vec<usize>, NotAHumanoid> {
 }
 
 /// Serial arms matched along their chains: each node's feature is its fraction of the arc
-/// length from base to tool, base and tool are pinned to each other, and the order-preserving
-/// alignment with slack `cfg.arm_chain_slack` pairs the rest (a joint with no counterpart,
-/// such as the Panda's seventh, stays unmatched; fingers past the tool are never matched).
-/// Pose-independent: the fractions are the same at every configuration.
+/// length from base to its last joint before a rigid end body, base and that joint are pinned
+/// to each other, and the order-preserving alignment with slack `cfg.arm_chain_slack` pairs the
+/// rest (a joint with no counterpart, such as the Panda's seventh, stays unmatched; fingers that
+/// branch past the tool are never matched). The end, from the first fixed node on (a hand, a
+/// gripper's housing and a jaw behind it), is aligned with the other's end by its own arc
+/// fraction, and against an arm that ends in a flange joint it stays unmatched: a hand is not a
+/// wrist joint. Pose-independent: the fractions are the same at every configuration.
 pub fn match_arms(
     expert: &EmbodimentGraph,
     learner: &EmbodimentGraph,
     cfg: &LimbConfig,
 ) -> Result<(Vec<(usize, usize)>, f64), NotAHumanoid> {
     let which = |side: &str, e: NotAHumanoid| NotAHumanoid(format!("{side}: {}", e.0));
-    let features = |g: &EmbodimentGraph, chain: &[usize]| -> Chain {
-        let mut arc = vec![0.0];
-        for w in chain.windows(2) {
-            let d = (g.poses[w[1]].translation.vector - g.poses[w[0]].translation.vector).norm();
-            arc.push(arc.last().unwrap() + d);
-        }
-        let total = arc.last().copied().unwrap_or(0.0).max(EPS);
-        chain
-            .iter()
-            .zip(&arc)
-            .map(|(&i, a)| (i, [a / total, 0.0, 0.0]))
-            .collect()
-    };
     let ce = arm_chain(expert).map_err(|e| which("expert", e))?;
     let cl = arm_chain(learner).map_err(|e| which("learner", e))?;
     if ce.len() < 2 || cl.len() < 2 {
         return Err(NotAHumanoid("an arm needs a base and a tool".into()));
     }
-    let aligned = align(
-        &features(expert, &ce),
-        &features(learner, &cl),
+    let (ae, te) = split_end(expert, &ce);
+    let (al, tl) = split_end(learner, &cl);
+    let mut aligned = align(
+        &arc_fractions(expert, ae),
+        &arc_fractions(learner, al),
         cfg.arm_chain_slack,
         cfg.interior_slacks,
         Anchors::Ends,
     );
+    if !te.is_empty() && !tl.is_empty() {
+        aligned.extend(align(
+            &arc_fractions(expert, te),
+            &arc_fractions(learner, tl),
+            cfg.arm_chain_slack,
+            cfg.interior_slacks,
+            Anchors::None,
+        ));
+    }
     Ok(pairs_and_confidence(aligned, ce.len().min(cl.len())))
+}
+
+/// A chain's nodes with their fractions of its arc length (a single node: 0).
+fn arc_fractions(g: &EmbodimentGraph, chain: &[usize]) -> Chain {
+    let mut arc = vec![0.0];
+    for w in chain.windows(2) {
+        let d = (g.poses[w[1]].translation.vector - g.poses[w[0]].translation.vector).norm();
+        arc.push(arc.last().unwrap() + d);
+    }
+    let total = arc.last().copied().unwrap_or(0.0).max(EPS);
+    chain
+        .iter()
+        .zip(&arc)
+        .map(|(&i, a)| (i, [a / total, 0.0, 0.0]))
+        .collect()
+}
+
+/// An arm's chain cut before its first fixed node past the base: the arm's joints, and the end
+/// body with whatever hangs on it.
+fn split_end<'a>(g: &EmbodimentGraph, chain: &'a [usize]) -> (&'a [usize], &'a [usize]) {
+    let cut = (1..chain.len())
+        .find(|&k| g.topology.fixed[chain[k]])
+        .unwrap_or(chain.len());
+    // A chain of fixed nodes only keeps its last as the tool.
+    chain.split_at(cut.max(2).min(chain.len()))
 }
 
 /// Sorted pairs, and the confidence: the summed margins over the chain nodes of the side with

@@ -176,7 +176,10 @@ fn fold(joint: &crate::kinematics::Joint) -> Option<Vector3<f64>> {
 fn frames_diagonal(model: &KinematicModel) -> f64 {
     let mut fk = ForwardKinematics::new(model);
     fk.update(model, &model.zero_configuration());
-    let (mut lo, mut hi) = (Vector3::repeat(f64::INFINITY), Vector3::repeat(f64::NEG_INFINITY));
+    let (mut lo, mut hi) = (
+        Vector3::repeat(f64::INFINITY),
+        Vector3::repeat(f64::NEG_INFINITY),
+    );
     for p in &fk.link_poses {
         lo = lo.inf(&p.translation.vector);
         hi = hi.sup(&p.translation.vector);

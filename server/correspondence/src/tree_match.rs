@@ -180,7 +180,7 @@ impl Body {
                     dir[c] = to.normalize();
                 }
             }
-            reach[c] = sub.iter().map(|&x| arc[x] - arc[u]).fold(0.0, f64::max);
+            reach[c] = limb_reach(&tree, sub, &arc, arc[u]);
         }
         let mut branch = vec![Vec::new(); n];
         for c in 1..n {
@@ -217,6 +217,46 @@ impl Body {
         }
     }
 }
+
+/// A limb's reach from its hub (at arc `from`): the farthest arc of its nodes, short of a
+/// gripper or a hand's fingers. Where the limb fans out into two or more branches (a node with
+/// several children), the part below counts by how long its longest branch is: not at all up
+/// to `FAN.0` body sizes (a gripper's jaws, a person's fingers), fully from `FAN.1` (a
+/// quadruped's legs from its trunk, an Allegro hand's fingers from its palm), linearly between,
+/// so that the reach, and every place along the limb, moves continuously with the geometry. A
+/// robot's jaws then do not make its arm longer than a person's, and elbows and wrists keep
+/// their places along it; the fan's nodes lie past 1.
+fn limb_reach(tree: &Tree, sub: &[usize], arc: &[f64], from: f64) -> f64 {
+    let inside: std::collections::HashSet<usize> = sub.iter().copied().collect();
+    // For each node below a fan, the topmost fan above it and the share its arc counts for.
+    let mut fan_of: std::collections::HashMap<usize, (usize, f64)> = Default::default();
+    for &y in sub {
+        if tree.children[y].len() < 2 || fan_of.contains_key(&y) {
+            continue;
+        }
+        let below: Vec<usize> = tree
+            .subtree(y)
+            .into_iter()
+            .filter(|&x| x != y && inside.contains(&x))
+            .collect();
+        let longest = below.iter().map(|&x| arc[x] - arc[y]).fold(0.0, f64::max);
+        let share = ((longest - FAN.0) / (FAN.1 - FAN.0)).clamp(0.0, 1.0);
+        for x in below {
+            fan_of.entry(x).or_insert((y, share));
+        }
+    }
+    sub.iter()
+        .map(|&x| match fan_of.get(&x) {
+            Some(&(y, share)) => arc[y] - from + share * (arc[x] - arc[y]),
+            None => arc[x] - from,
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Branches past a fan no longer than the first (body sizes: half the tree's diameter) do not
+/// lengthen their limb, from the second on they fully do (`limb_reach`): Baxter's jaws reach
+/// 0.11, a person's fingers about 0.1, a quadruped's legs 0.8, an Allegro hand's fingers 1.
+const FAN: (f64, f64) = (0.15, 0.3);
 
 fn argmax(v: &[f64]) -> usize {
     let mut best = 0;

@@ -104,3 +104,27 @@ fn branched_graphs_are_not_arms() {
     let err = arm_chain(&h1.graph(&h1.model().zero_configuration()).unwrap()).unwrap_err();
     assert!(err.0.contains("not a serial arm"), "{}", err.0);
 }
+
+#[test]
+fn a_hand_is_not_paired_with_a_wrist_joint() {
+    // The UR10e without its tool body ends at its third wrist joint. The Panda's chain is
+    // pinned at its last joint, not its hand: the hand stays unmatched rather than take the
+    // wrist joint from the Panda's seventh.
+    let panda = arm("panda.urdf");
+    let mut graph = CorrespondenceConfig::default().graph;
+    graph.exclude = vec!["flange-tool0".into()];
+    let model = kinecorr_correspondence::KinematicModel::from_urdf_file(
+        root().join("configs/robots/ur10e.urdf"),
+    )
+    .unwrap();
+    let bare = Embodiment::new(model, &graph).unwrap();
+    let pairs = named(&panda, &bare, &[], &[]);
+    assert!(
+        pairs.contains(&("panda_joint7".into(), "wrist_3_joint".into())),
+        "{pairs:?}"
+    );
+    assert!(
+        !pairs.iter().any(|(a, _)| a == "panda_hand_joint"),
+        "{pairs:?}"
+    );
+}

@@ -233,3 +233,67 @@ fn a_body_without_mirror_limbs_matches_its_jittered_copy_node_for_node() {
         assert_eq!(right, n, "{n} nodes: a jittered copy matches node for node");
     }
 }
+
+/// A legless upper body: a chest, a head and two arms straight out sideways, shoulder ->
+/// elbow -> wrist -> hand; `jaws` adds a gripper base and two 10 cm jaws past each hand.
+fn upper_body(jaws: bool) -> EmbodimentGraph {
+    let mut rows: Vec<(String, Option<usize>, [f64; 3])> = vec![("chest".into(), None, [0.0; 3])];
+    rows.push(("head".into(), Some(0), [0.0, 0.0, 0.3]));
+    for (side, y) in [("left", 1.0), ("right", -1.0)] {
+        let top = rows.len();
+        for (k, (part, at)) in [
+            ("shoulder", 0.2),
+            ("elbow", 0.5),
+            ("wrist", 0.75),
+            ("hand", 0.83),
+        ]
+        .iter()
+        .enumerate()
+        {
+            let parent = if k == 0 { 0 } else { top + k - 1 };
+            rows.push((format!("{side}_{part}"), Some(parent), [0.0, y * at, 0.1]));
+        }
+        if jaws {
+            let hand = rows.len() - 1;
+            rows.push((format!("{side}_gripper"), Some(hand), [0.0, y * 0.86, 0.1]));
+            for dz in [0.03, -0.03] {
+                rows.push((
+                    format!("{side}_jaw"),
+                    Some(hand + 1),
+                    [0.0, y * 0.96, 0.1 + dz],
+                ));
+            }
+        }
+    }
+    let rows: Vec<(&str, Option<usize>, [f64; 3])> =
+        rows.iter().map(|r| (r.0.as_str(), r.1, r.2)).collect();
+    graph(&rows)
+}
+
+#[test]
+fn a_grippers_jaws_do_not_lengthen_its_arm() {
+    // Measured along the arm to the jaws' tips, the robot's elbow and wrist sat at other places
+    // than the person's; past a fan of short branches the limb counts as ended.
+    let (person, robot) = (upper_body(false), upper_body(true));
+    let m = kinecorr_correspondence::tree_match::match_trees(&person, &robot, &Default::default());
+    let named: BTreeSet<(String, String)> = m
+        .pairs
+        .iter()
+        .map(|&(a, b)| {
+            (
+                person.topology.names[a].clone(),
+                robot.topology.names[b].clone(),
+            )
+        })
+        .collect();
+    for side in ["left", "right"] {
+        for part in ["shoulder", "elbow", "wrist"] {
+            let n = format!("{side}_{part}");
+            assert!(named.contains(&(n.clone(), n.clone())), "{n}: {named:?}");
+        }
+    }
+    assert!(
+        !named.iter().any(|(_, b)| b.ends_with("_jaw")),
+        "the jaws have no counterpart: {named:?}"
+    );
+}

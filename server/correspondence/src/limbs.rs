@@ -241,8 +241,31 @@ fn plan_of(t: &Tree) -> Result<BodyPlan, NotAHumanoid> {
     })
 }
 
-/// Chain features in the canonical pose: spine, left leg, right leg, left arm, right arm, head.
-fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
+/// Where an arm's hand begins, if it has one: its last node when it stands for fingers past a
+/// branching wrist (the plan keeps one), or when it is a rigid body on a short last bone (under
+/// `HAND_BONE` of the arm's arc: a person's hand, G1's palm; DeepMimic's fixed wrist ends its
+/// forearm and is the wrist). An arm without one (T1's ends in a wrist roll, H1's at its elbow)
+/// has nothing for a hand to pair with.
+fn hand_start(t: &Tree, hub: usize, arm: &[usize]) -> Option<usize> {
+    let k = arm.len().checked_sub(1).filter(|&k| k > 0)?;
+    let bone = |a: usize, b: usize| (t.pos[b] - t.pos[a]).norm();
+    let arc: f64 = std::iter::once(hub)
+        .chain(arm.iter().copied())
+        .collect::<Vec<_>>()
+        .windows(2)
+        .map(|w| bone(w[0], w[1]))
+        .sum();
+    let past_fan = t.children[arm[k - 1]].len() >= 2;
+    let short_body = t.fixed[arm[k]] && bone(arm[k - 1], arm[k]) < HAND_BONE * arc;
+    (past_fan || short_body).then_some(k)
+}
+
+/// A rigid last body on a bone shorter than this fraction of its arm's arc is a hand.
+const HAND_BONE: f64 = 0.25;
+
+/// Chain features in the canonical pose: spine, left leg, right leg, left arm, right arm, head,
+/// left hand, right hand.
+fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 8] {
     let mut pos = t.pos.clone();
     let bone = |a: usize, b: usize| (t.pos[b] - t.pos[a]).norm();
     // Canonical pose: long leg bones straight down.
@@ -323,8 +346,25 @@ fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
     // nodes before the shoulder measure 0); a truncated arm's tip measures as an elbow. Whether
     // the arms are truncated is decided once for the body, from both arms' mean reach, so two
     // arms near the threshold (a small person) are never measured two ways.
-    let measured: Vec<(Vec<f64>, f64, f64)> = plan
+    // Hands apart: an arm is measured to its wrist, and a hand pairs with a hand only.
+    let cut: Vec<usize> = plan
         .arms
+        .iter()
+        .map(|arm| hand_start(t, plan.shoulders, arm).unwrap_or(arm.len()))
+        .collect();
+    let hands: Vec<Chain> = plan
+        .arms
+        .iter()
+        .zip(&cut)
+        .map(|(arm, &c)| {
+            arm[c..]
+                .iter()
+                .map(|&i| (i, [0.0, 0.0, tie_key(i)]))
+                .collect()
+        })
+        .collect();
+    let arm_only: Vec<&[usize]> = plan.arms.iter().zip(&cut).map(|(a, &c)| &a[..c]).collect();
+    let measured: Vec<(Vec<f64>, f64, f64)> = arm_only
         .iter()
         .zip(SIDES)
         .map(|(arm, s)| {
@@ -341,7 +381,7 @@ fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
         .collect();
     let truncated = (measured[0].2 + measured[1].2) / 2.0 < ARM_COMPLETE * body_scale;
     let mut arms = [Vec::new(), Vec::new()];
-    for (k, (arm, (lateral, base, reach))) in plan.arms.iter().zip(&measured).enumerate() {
+    for (k, (arm, (lateral, base, reach))) in arm_only.iter().zip(&measured).enumerate() {
         let (base, reach) = (*base, *reach);
         let scale = if truncated {
             reach.max(EPS) / ELBOW_FRACTION
@@ -364,7 +404,10 @@ fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 6] {
         .collect();
     let [left_leg, right_leg] = legs;
     let [left_arm, right_arm] = arms;
-    [spine, left_leg, right_leg, left_arm, right_arm, head]
+    let [left_hand, right_hand]: [Chain; 2] = hands.try_into().expect("two arms");
+    [
+        spine, left_leg, right_leg, left_arm, right_arm, head, left_hand, right_hand,
+    ]
 }
 
 /// Walks a chain from `base`, turning each bone for which `rule` gives a direction onto it; a
@@ -551,6 +594,8 @@ pub fn match_limbs(
         cfg.arm_slack,
         cfg.arm_slack,
         cfg.head_slack,
+        cfg.arm_slack,
+        cfg.arm_slack,
     ];
     // A pelvis hub that is not the root is a waist joint below a trunk root (T1): if one side
     // is built so and the other is not, the other's pelvis node has no partner on the spine,

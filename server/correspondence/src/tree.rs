@@ -12,6 +12,8 @@ pub(crate) struct Tree {
     pub(crate) pos: Vec<Vector3<f64>>,
     /// Each node's fold direction (`GraphTopology::folds`) in world axes.
     pub(crate) folds: Vec<Option<Vector3<f64>>>,
+    /// Whether each node's joint is fixed (`GraphTopology::fixed`).
+    pub(crate) fixed: Vec<bool>,
 }
 
 impl Tree {
@@ -49,6 +51,7 @@ impl Tree {
             children,
             pos,
             folds,
+            fixed: g.topology.fixed.clone(),
         }
     }
 

@@ -353,3 +353,27 @@ fn a_compound_joint_pairs_axis_for_axis_whether_its_axes_meet_or_spread_along_th
         "{off:?}"
     );
 }
+
+#[test]
+fn a_hand_pairs_with_a_hand_and_an_arm_that_ends_at_its_wrist_keeps_its_wrist() {
+    // The person against itself without hands (T1's arms end in a wrist roll): the arm was
+    // measured to its last node, so the hand at the end of one took the wrist at the end of
+    // the other. Hands are measured apart now.
+    let person = rest_graph("human24.urdf");
+    let model = KinematicModel::from_urdf_file(root().join("configs/robots/human24.urdf")).unwrap();
+    let graph = GraphConfig {
+        exclude: vec!["left_hand".into(), "right_hand".into()],
+        ..GraphConfig::default()
+    };
+    let e = Embodiment::new(model, &graph).unwrap();
+    let handless = e.graph(&e.model().zero_configuration()).unwrap();
+    let named = common::named(&person, &handless, &solve(&person, &handless));
+    for side in ["left", "right"] {
+        for part in ["shoulder", "elbow", "wrist"] {
+            let n = format!("{side}_{part}");
+            assert!(named.contains(&(n.clone(), n.clone())), "{n}: {named:?}");
+        }
+        let hand = format!("{side}_hand");
+        assert!(!named.iter().any(|(a, _)| *a == hand), "{named:?}");
+    }
+}

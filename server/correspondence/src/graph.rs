@@ -45,7 +45,8 @@ pub struct GraphConfig {
     /// sibling and stays; a head heavier than this stays. Default 0.01.
     pub min_attachment_fraction: f64,
     /// A leaf lighter than `min_leaf_mass` stays a node when it ends a limb: it is the only
-    /// joint on its link and lies at least this fraction of the description's size (the
+    /// joint on its link, is not a marker (motion capture's End Sites fold) and lies at
+    /// least this fraction of the description's size (the
     /// diagonal of its link frames' box at zero configuration) from that link. A massless foot
     /// frame at the end of a lower leg (Solo12's, HyQ's, ANYmal's) is where the leg ends; a
     /// contact point a few centimetres under an ankle is not. Default 0.1.
@@ -250,6 +251,7 @@ impl Embodiment {
                     let leaf = !has_child_joint[joint.child];
                     let beside_a_limb = leaf && moves_below[joint.parent];
                     let limb_end = leaf
+                        && !model.links()[joint.child].marker
                         && child_joints[joint.parent] == 1
                         && joint.origin.translation.vector.norm() >= end_length;
                     if leaf && child < config.min_leaf_mass {

@@ -474,8 +474,11 @@ fn units(joints: &[BvhJoint], options: &BvhOptions, notes: &mut Vec<String>) -> 
 fn skeleton_of(joints: &[BvhJoint], origin: &str) -> Result<KinematicModel> {
     let mut b = KinematicModel::builder(origin.to_owned(), joints[0].name.clone(), 1.0);
     for j in &joints[1..] {
-        let mass = if j.channels.is_empty() { 0.0 } else { 1.0 };
-        b = b.link(j.name.clone(), mass);
+        b = if j.channels.is_empty() {
+            b.marker(j.name.clone())
+        } else {
+            b.link(j.name.clone(), 1.0)
+        };
     }
     for j in &joints[1..] {
         let parent = &joints[j.parent.expect("non-root joints have parents")];

@@ -61,6 +61,8 @@ pub struct Link {
     pub mass: f64,
     /// The joint whose child this link is; `None` for the root.
     pub parent_joint: Option<usize>,
+    /// A point with no body (motion capture's End Sites): never where a limb ends in the graph.
+    pub marker: bool,
 }
 
 /// A joint of the tree. Its frame is `parent link frame * origin`; the child link frame is the
@@ -112,7 +114,7 @@ impl KinematicModel {
     ) -> ModelBuilder {
         ModelBuilder {
             name: name.into(),
-            links: vec![(first_link.into(), first_mass)],
+            links: vec![(first_link.into(), first_mass, false)],
             joints: Vec::new(),
         }
     }
@@ -285,14 +287,20 @@ type JointSpec = (
 #[must_use]
 pub struct ModelBuilder {
     name: String,
-    links: Vec<(String, f64)>,
+    links: Vec<(String, f64, bool)>,
     joints: Vec<JointSpec>,
 }
 
 impl ModelBuilder {
     /// Adds a link (mass in kg; 0 for a massless frame).
     pub fn link(mut self, name: impl Into<String>, mass: f64) -> Self {
-        self.links.push((name.into(), mass));
+        self.links.push((name.into(), mass, false));
+        self
+    }
+
+    /// Adds a massless marker link: a point with no body (a motion-capture End Site).
+    pub fn marker(mut self, name: impl Into<String>) -> Self {
+        self.links.push((name.into(), 0.0, true));
         self
     }
 
@@ -327,7 +335,7 @@ impl ModelBuilder {
             message,
         };
         let mut links: Vec<Link> = Vec::with_capacity(self.links.len());
-        for (name, mass) in &self.links {
+        for (name, mass, marker) in &self.links {
             if links.iter().any(|l| &l.name == name) {
                 return Err(bad(format!("link {name:?} is defined twice")));
             }
@@ -340,6 +348,7 @@ impl ModelBuilder {
                 name: name.clone(),
                 mass: *mass,
                 parent_joint: None,
+                marker: *marker,
             });
         }
         let find = |name: &str, joint: &str, role: &str| {

@@ -2,13 +2,21 @@
 //! library: `kinecorr serve` is a thin main over it.
 //!
 //! # Layout
-//! - [`service`]: sessions of batched envs, leases, limits and the shared references, on
-//!   encoded requests (no transport: the Rust tests call it on bytes).
+//! - [`service`]: sessions of batched envs, leases and limits, on encoded requests (no
+//!   transport: the Rust tests call it on bytes).
+//! - [`assets`]: what every session is built from (task, clips, robot, retargeting).
+//! - [`references`]: the retargeted references sessions share, and the job that builds them.
+//! - `replies`: the task's results as protocol replies (the step record on the wire).
 //! - [`server`]: the service on a Zenoh session (queryable, client liveliness, announcement).
 //! - [`net`]: the Zenoh configuration of every `kinecorr` process (loopback unless told).
 
+pub mod assets;
 pub mod net;
+pub mod references;
+mod replies;
 pub mod server;
 pub mod service;
 
-pub use service::{Assets, Limits, ReferenceJob, Service};
+pub use assets::Assets;
+pub use references::{BuiltReferences, ReferenceJob};
+pub use service::{Limits, Service};

@@ -93,6 +93,7 @@ impl TomlConfig for CorrespondenceConfig {
         positive("tree.slack", self.tree.slack)?;
         non_negative("tree.direction_weight", self.tree.direction_weight)?;
         non_negative("tree.arc_weight", self.tree.arc_weight)?;
+        non_negative("tree.fold_weight", self.tree.fold_weight)?;
         positive("affinity.sigma_e", self.affinity.sigma_e)?;
         non_negative("affinity.w_v", self.affinity.w_v)?;
         non_negative("affinity.w_s", self.affinity.w_s)?;

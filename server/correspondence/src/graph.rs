@@ -90,6 +90,10 @@ pub struct GraphTopology {
     /// housing, a foot frame), not a joint that moves. `false` for the root and for
     /// descriptions without fixed joints (motion capture).
     pub fixed: Vec<bool>,
+    /// Whether each node's joint is a revolute joint with a range, so that `folds` says
+    /// something either way: a shoulder's symmetric range says it does not fold, a motion
+    /// capture joint's missing range says nothing.
+    pub ranged: Vec<bool>,
 }
 
 impl GraphTopology {
@@ -112,6 +116,7 @@ impl GraphTopology {
         Ok(Self {
             folds: vec![None; n],
             fixed: vec![false; n],
+            ranged: vec![false; n],
             names,
             edges,
             degrees,
@@ -289,6 +294,15 @@ impl Embodiment {
                 model.links()[l]
                     .parent_joint
                     .and_then(|j| fold(&model.joints()[j]))
+            })
+            .collect();
+        topology.ranged = node_links
+            .iter()
+            .map(|&l| {
+                model.links()[l].parent_joint.is_some_and(|j| {
+                    let joint = &model.joints()[j];
+                    matches!(joint.kind, JointKind::Revolute { .. }) && joint.limits.is_some()
+                })
             })
             .collect();
         topology.fixed = node_links

@@ -46,6 +46,10 @@ pub struct TreeConfig {
     /// Weight of the difference between the two nodes' places along their branches (arc length
     /// from the hub over the branch's reach). Default 1.0.
     pub arc_weight: f64,
+    /// Added to a pair of two ranged joints of which one folds one way (an elbow, a knee) and
+    /// the other does not (a roll with a symmetric range): their ranges say they are different
+    /// kinds of joint. Nothing where either has no range (motion capture). Default 0.15.
+    pub fold_weight: f64,
 }
 
 impl Default for TreeConfig {
@@ -54,6 +58,7 @@ impl Default for TreeConfig {
             slack: 0.5,
             direction_weight: 0.25,
             arc_weight: 1.0,
+            fold_weight: 0.15,
         }
     }
 }
@@ -98,6 +103,8 @@ struct Body {
     branch: Vec<Vec<(usize, f64, f64)>>,
     /// Children sorted by geometry, so assignments do not depend on node order.
     children: Vec<Vec<usize>>,
+    /// For each node: whether it folds one way, where its range says (`GraphTopology::ranged`).
+    folds: Vec<Option<bool>>,
     /// Nodes in postorder (children before parents).
     post: Vec<usize>,
 }
@@ -105,6 +112,9 @@ struct Body {
 impl Body {
     fn new(g: &EmbodimentGraph) -> (Self, BodyFrame) {
         let mut tree = Tree::new(g);
+        let folds = (0..g.len())
+            .map(|i| g.topology.ranged[i].then(|| g.topology.folds[i].is_some()))
+            .collect();
         let frame = body_frame::estimate(&tree);
         tree.pos = frame.to_body(&tree.pos, tree.pos[0]);
         let n = tree.pos.len();
@@ -201,6 +211,7 @@ impl Body {
                 branch,
                 children,
                 post,
+                folds,
             },
             frame,
         )
@@ -339,7 +350,11 @@ impl<'a> Solve<'a> {
             for &(y, by, dy) in &ys[lo..hi] {
                 // A pair's gain: 1 - d / slack, d from the two branches' directions and the two
                 // nodes' places along them.
-                let dist = turn + self.cfg.arc_weight * (ax - by).abs();
+                let kinds = match (a.folds[x], b.folds[y]) {
+                    (Some(p), Some(q)) if p != q => self.cfg.fold_weight,
+                    _ => 0.0,
+                };
+                let dist = turn + self.cfg.arc_weight * (ax - by).abs() + kinds;
                 if dist < slack {
                     let value = (1.0 - dist / slack) + row[y] + TIE_DEPTH * (dx + dy);
                     if value > best.0 {

@@ -297,3 +297,53 @@ fn a_grippers_jaws_do_not_lengthen_its_arm() {
         "the jaws have no counterpart: {named:?}"
     );
 }
+
+#[test]
+fn a_folding_elbow_pairs_with_a_folding_elbow_not_with_a_roll_beside_it() {
+    // DeepMimic's elbow folds one way (0 to 3.14 rad); Baxter's e1 does too, its forearm roll
+    // w0 beside it has a symmetric range and sits nearer the person's elbow by arc alone.
+    let arm = |rows: &[(&str, f64, bool)]| {
+        let mut names = vec!["chest".to_string()];
+        let mut edges = Vec::new();
+        let mut poses = vec![Isometry3::identity()];
+        for (k, (name, at, _)) in rows.iter().enumerate() {
+            names.push(name.to_string());
+            edges.push([k, k + 1]);
+            poses.push(Isometry3::translation(0.0, *at, 0.0));
+        }
+        let mut t = GraphTopology::new(names, edges).unwrap();
+        for (k, (_, _, folds)) in rows.iter().enumerate() {
+            t.ranged[k + 1] = true;
+            t.folds[k + 1] = folds.then(Vector3::z);
+        }
+        EmbodimentGraph::new(Arc::new(t), poses)
+    };
+    let person = arm(&[
+        ("shoulder", 0.2, false),
+        ("elbow", 0.5, true),
+        ("wrist", 0.75, false),
+        ("hand", 0.83, false),
+    ]);
+    let robot = arm(&[
+        ("shoulder", 0.2, false),
+        ("elbow", 0.42, true),
+        ("roll", 0.52, false),
+        ("wrist", 0.75, false),
+        ("hand", 0.83, false),
+    ]);
+    let m = kinecorr_correspondence::tree_match::match_trees(&person, &robot, &Default::default());
+    let of = |name: &str| {
+        let i = person
+            .topology
+            .names
+            .iter()
+            .position(|n| n == name)
+            .unwrap();
+        m.pairs
+            .iter()
+            .find(|p| p.0 == i)
+            .map(|p| robot.topology.names[p.1].clone())
+    };
+    assert_eq!(of("elbow").as_deref(), Some("elbow"), "{:?}", m.pairs);
+    assert_eq!(of("wrist").as_deref(), Some("wrist"), "{:?}", m.pairs);
+}

@@ -66,9 +66,11 @@ impl Default for TreeConfig {
 /// The mirror is taken when its branches' directions disagree less than this fraction of the
 /// unmirrored ones' (a bilateral body disagrees equally both ways).
 const MIRROR_MARGIN: f64 = 0.5;
-/// Matched branches whose directions differ by less than this on average (about 6 degrees) are
-/// not worth trying the mirror for.
-const MIRROR_NEEDLESS: f64 = 0.1;
+/// Matched branches whose directions differ by less than this on average (about 14 degrees) are
+/// not worth trying the mirror for: a left hand against a right one disagrees by 0.37 (Allegro),
+/// a random tree against its copy jittered by 5 cm by more than this in 13 of 100 pairs (by
+/// more than 0.1, the value until 2026-12-24, in 99: the second solve ran almost always).
+const MIRROR_NEEDLESS: f64 = 0.25;
 /// A branch whose centre of length lies closer to its hub than this (body sizes) has no direction.
 const APART: f64 = 0.02;
 /// Tie-break between candidates the geometry cannot tell apart (co-located joints): the more

@@ -12,6 +12,7 @@ mod embodiment_file;
 mod fetch_cmd;
 mod graph_cmd;
 mod match_cmd;
+mod net_args;
 mod picture;
 mod retarget_cmd;
 mod robot_cmd;
@@ -19,7 +20,6 @@ mod router_cmd;
 mod serve_cmd;
 mod stdout;
 mod teleop_cmd;
-mod tls_args;
 
 /// Kinematics correspondence as inexact graph matching.
 #[derive(Parser, Debug)]

@@ -14,37 +14,13 @@ pub struct RouterArgs {
     /// Zenoh endpoint to listen on (loopback unless you say otherwise).
     #[arg(long, default_value = "tcp/127.0.0.1:7447")]
     listen: String,
-    /// Turn Zenoh multicast scouting and gossip on (off by default).
-    #[arg(long)]
-    scouting: bool,
-    /// Allow plain TCP endpoints beyond loopback (unencrypted, unauthenticated); with TLS, use
-    /// tls/ endpoints instead.
-    #[arg(long)]
-    insecure_network: bool,
     #[command(flatten)]
-    tls: crate::tls_args::TlsArgs,
-    /// A Zenoh config file (JSON5) under Kinecorr's own settings, for what has no flag here,
-    /// e.g. `access_control` (which certificate may use which keys; docs/protocol.md).
-    #[arg(long)]
-    zenoh_config: Option<std::path::PathBuf>,
+    net: crate::net_args::NetArgs,
 }
 
 pub fn run(args: &RouterArgs) -> Result<()> {
-    let tls = args.tls.tls()?;
-    kinecorr_serve::net::check_network(
-        std::slice::from_ref(&args.listen),
-        &[],
-        args.insecure_network,
-        tls.as_ref(),
-    )?;
-    let session = kinecorr_serve::net::open(
-        "router",
-        &args.listen,
-        &[],
-        args.scouting,
-        tls.as_ref(),
-        args.zenoh_config.as_deref(),
-    )?;
+    let tls = args.net.check(&args.listen, &[])?;
+    let session = args.net.open("router", &args.listen, &[], tls.as_ref())?;
     let stop = crate::stop_on_signal()?;
     println!("kinecorr: routing on {}", args.listen);
     while !stop.load(Ordering::SeqCst) {

@@ -82,19 +82,8 @@ pub struct ServeArgs {
     /// Seconds without requests after which a session is freed.
     #[arg(long, default_value_t = 30.0)]
     lease_s: f64,
-    /// Turn Zenoh multicast scouting and gossip on (off by default: loopback only).
-    #[arg(long)]
-    scouting: bool,
-    /// Allow plain TCP endpoints beyond loopback (unencrypted, unauthenticated); with TLS, use
-    /// tls/ endpoints instead.
-    #[arg(long)]
-    insecure_network: bool,
     #[command(flatten)]
-    tls: crate::tls_args::TlsArgs,
-    /// A Zenoh config file (JSON5) under Kinecorr's own settings, for what has no flag here,
-    /// e.g. `access_control` (which certificate may use which keys; docs/protocol.md).
-    #[arg(long)]
-    zenoh_config: Option<std::path::PathBuf>,
+    net: crate::net_args::NetArgs,
 }
 
 pub fn run(args: &ServeArgs) -> Result<()> {
@@ -106,13 +95,7 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         .with_writer(std::io::stderr)
         .with_ansi(std::io::IsTerminal::is_terminal(&std::io::stderr()))
         .init();
-    let tls = args.tls.tls()?;
-    kinecorr_serve::net::check_network(
-        std::slice::from_ref(&args.listen),
-        &args.connect,
-        args.insecure_network,
-        tls.as_ref(),
-    )?;
+    let tls = args.net.check(&args.listen, &args.connect)?;
     if !(args.lease_s.is_finite() && args.lease_s > 0.0) {
         bail!("--lease-s {}: expected a finite value > 0", args.lease_s);
     }
@@ -138,14 +121,9 @@ pub fn run(args: &ServeArgs) -> Result<()> {
         lease: Duration::from_secs_f64(args.lease_s),
     };
     let service = Service::new(assets, limits);
-    let session = kinecorr_serve::net::open(
-        "peer",
-        &args.listen,
-        &args.connect,
-        args.scouting,
-        tls.as_ref(),
-        args.zenoh_config.as_deref(),
-    )?;
+    let session = args
+        .net
+        .open("peer", &args.listen, &args.connect, tls.as_ref())?;
     let stop = crate::stop_on_signal()?;
     kinecorr_serve::server::run(&session, &args.id, service, &stop, || {
         tracing::info!(listen = %args.listen, id = %args.id, "serving");

@@ -59,29 +59,12 @@ pub struct TeleopArgs {
     /// Physics of the simulated follower [default: the built-in configs/ur10e_sim.toml].
     #[arg(long)]
     sim_config: Option<PathBuf>,
-    /// Turn Zenoh multicast scouting and gossip on (off by default: loopback only).
-    #[arg(long)]
-    scouting: bool,
-    /// Allow plain TCP endpoints beyond loopback (unencrypted, unauthenticated); with TLS, use
-    /// tls/ endpoints instead.
-    #[arg(long)]
-    insecure_network: bool,
     #[command(flatten)]
-    tls: crate::tls_args::TlsArgs,
-    /// A Zenoh config file (JSON5) under Kinecorr's own settings, for what has no flag here,
-    /// e.g. `access_control` (which certificate may use which keys; docs/protocol.md).
-    #[arg(long)]
-    zenoh_config: Option<std::path::PathBuf>,
+    net: crate::net_args::NetArgs,
 }
 
 pub fn run(args: &TeleopArgs) -> Result<()> {
-    let tls = args.tls.tls()?;
-    kinecorr_serve::net::check_network(
-        std::slice::from_ref(&args.listen),
-        &args.connect,
-        args.insecure_network,
-        tls.as_ref(),
-    )?;
+    let tls = args.net.check(&args.listen, &args.connect)?;
     let (text, origin) = crate::builtin::read(args.config.as_deref(), &crate::builtin::TELEOP)?;
     let cfg = TeleopConfig::from_toml_str(&text, &origin)?;
     let (leader_text, leader_origin) = crate::builtin::robot(&cfg.leader)?;
@@ -136,14 +119,9 @@ pub fn run(args: &TeleopArgs) -> Result<()> {
         other => bail!("--follower {other:?}: expected rmp or ik"),
     };
     let (scripted, duration) = leader_plan(args)?;
-    let session = kinecorr_serve::net::open(
-        "peer",
-        &args.listen,
-        &args.connect,
-        args.scouting,
-        tls.as_ref(),
-        args.zenoh_config.as_deref(),
-    )?;
+    let session = args
+        .net
+        .open("peer", &args.listen, &args.connect, tls.as_ref())?;
     let stop = crate::stop_on_signal()?;
     let leader_thread = match scripted {
         Some(motion) => {

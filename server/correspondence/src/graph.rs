@@ -45,11 +45,11 @@ pub struct GraphConfig {
     /// sibling and stays; a head heavier than this stays. Default 0.01.
     pub min_attachment_fraction: f64,
     /// A leaf lighter than `min_leaf_mass` stays a node when it ends a limb: it is the only
-    /// joint on its link, is not a marker (motion capture's End Sites fold) and lies at
-    /// least this fraction of the description's size (the
-    /// diagonal of its link frames' box at zero configuration) from that link. A massless foot
-    /// frame at the end of a lower leg (Solo12's, HyQ's, ANYmal's) is where the leg ends; a
-    /// contact point a few centimetres under an ankle is not. Default 0.1.
+    /// joint on its link, is not a marker (motion capture's End Sites fold) and lies at least
+    /// this fraction of the description's size (the diagonal of its link frames' box at zero
+    /// configuration) from that link. A massless foot frame at the end of a lower leg
+    /// (Solo12's, HyQ's, ANYmal's) is where the leg ends; a contact point a few centimetres
+    /// under an ankle is not. Default 0.1.
     pub min_end_fraction: f64,
     /// Fixed joints that are nodes whatever the rule. Default empty.
     pub include: Vec<String>,

@@ -173,6 +173,8 @@ impl Body {
         let subtree = |i: usize| &pre[start[i]..start[i] + sizes[i]];
         let mut dir = vec![Vector3::zeros(); n];
         let mut reach = vec![0.0; n];
+        let share = fan_shares(&tree, &post, &arc);
+        let (mut effective, mut factor) = (vec![0.0; n], vec![1.0; n]);
         for c in 1..n {
             let u = tree.parent[c].expect("a tree");
             let sub = subtree(c);
@@ -192,7 +194,7 @@ impl Body {
                     dir[c] = to.normalize();
                 }
             }
-            reach[c] = limb_reach(&tree, sub, &arc, arc[u]);
+            reach[c] = limb_reach(&tree, sub, &arc, &share, (&mut effective, &mut factor));
         }
         let mut branch = vec![Vec::new(); n];
         for c in 1..n {
@@ -231,39 +233,57 @@ impl Body {
     }
 }
 
-/// A limb's reach from its hub (at arc `from`): the farthest arc of its nodes, short of a
-/// gripper or a hand's fingers. Where the limb fans out into two or more branches (a node with
-/// several children), the part below counts by how long its longest branch is: not at all up
-/// to `FAN.0` body sizes (a gripper's jaws, a person's fingers), fully from `FAN.1` (a
-/// quadruped's legs from its trunk, an Allegro hand's fingers from its palm), linearly between,
-/// so that the reach, and every place along the limb, moves continuously with the geometry. A
-/// robot's jaws then do not make its arm longer than a person's, and elbows and wrists keep
-/// their places along it; the fan's nodes lie past 1.
-fn limb_reach(tree: &Tree, sub: &[usize], arc: &[f64], from: f64) -> f64 {
-    let inside: std::collections::HashSet<usize> = sub.iter().copied().collect();
-    // For each node below a fan, the topmost fan above it and the share its arc counts for.
-    let mut fan_of: std::collections::HashMap<usize, (usize, f64)> = Default::default();
-    for &y in sub {
-        if tree.children[y].len() < 2 || fan_of.contains_key(&y) {
-            continue;
-        }
-        let below: Vec<usize> = tree
-            .subtree(y)
-            .into_iter()
-            .filter(|&x| x != y && inside.contains(&x))
-            .collect();
-        let longest = below.iter().map(|&x| arc[x] - arc[y]).fold(0.0, f64::max);
-        let share = ((longest - FAN.0) / (FAN.1 - FAN.0)).clamp(0.0, 1.0);
-        for x in below {
-            fan_of.entry(x).or_insert((y, share));
+/// How much of the arc below each node counts towards its limb's reach (`limb_reach`): 1 for a
+/// node with one child or none; for a node where the limb fans out into two or more branches,
+/// by how long its longest branch is: nothing up to `FAN.0` body sizes (a gripper's jaws, a
+/// person's fingers), all from `FAN.1` (a quadruped's legs from its trunk, an Allegro hand's
+/// fingers from its palm), linearly between, so that reaches, and every place along a limb,
+/// move continuously with the geometry.
+fn fan_shares(tree: &Tree, post: &[usize], arc: &[f64]) -> Vec<f64> {
+    // The longest arc below each node (postorder: children first).
+    let mut height = vec![0.0f64; arc.len()];
+    for &x in post {
+        if let Some(p) = tree.parent[x] {
+            height[p] = height[p].max(height[x] + arc[x] - arc[p]);
         }
     }
-    sub.iter()
-        .map(|&x| match fan_of.get(&x) {
-            Some(&(y, share)) => arc[y] - from + share * (arc[x] - arc[y]),
-            None => arc[x] - from,
+    (0..arc.len())
+        .map(|y| {
+            if tree.children[y].len() < 2 {
+                1.0
+            } else {
+                ((height[y] - FAN.0) / (FAN.1 - FAN.0)).clamp(0.0, 1.0)
+            }
         })
-        .fold(0.0, f64::max)
+        .collect()
+}
+
+/// A limb's reach from its hub: the farthest arc of its nodes (`sub`, the branch in preorder),
+/// each edge below a fan counted by the fan's share (`fan_shares`, compounded where fans nest).
+/// A robot's jaws then do not make its arm longer than a person's, whose hand has none, and
+/// elbows and wrists keep their places along it; the fan's nodes lie past 1.
+fn limb_reach(
+    tree: &Tree,
+    sub: &[usize],
+    arc: &[f64],
+    share: &[f64],
+    (effective, factor): (&mut [f64], &mut [f64]),
+) -> f64 {
+    // effective[x]: the counted arc from the hub to x; factor[x]: how much an edge below x
+    // counts (buffers shared by every branch, each written before it is read).
+    let mut reach = 0.0f64;
+    for (k, &x) in sub.iter().enumerate() {
+        let p = tree.parent[x].expect("below the hub");
+        let (above, f) = if k == 0 {
+            (0.0, 1.0)
+        } else {
+            (effective[p], factor[p])
+        };
+        effective[x] = above + f * (arc[x] - arc[p]);
+        factor[x] = f * share[x];
+        reach = reach.max(effective[x]);
+    }
+    reach
 }
 
 /// Branches past a fan no longer than the first (body sizes: half the tree's diameter) do not

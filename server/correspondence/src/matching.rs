@@ -287,10 +287,11 @@ fn unmatched_notes(
                 "{side}: no counterpart on the same chain within its slack: {far}"
             ));
         }
-        if !off.is_empty() {
+        let alone: Vec<usize> = off.into_iter().filter(|i| !matched.contains(i)).collect();
+        if !alone.is_empty() {
             notes.push(format!(
-                "{side}: on no limb chain (side branches: fingers, sensor frames, toes past the foot, a second spine branch): {}",
-                names(&mut off.iter().copied())
+                "{side}: on no limb chain and unmatched (side branches: fingers with no counterpart, sensor frames, toes past the foot, a second spine branch): {}",
+                names(&mut alone.iter().copied())
             ));
         }
     }

@@ -113,11 +113,16 @@ struct Body {
 
 impl Body {
     fn new(g: &EmbodimentGraph) -> (Self, BodyFrame) {
+        let frame = body_frame::estimate(&Tree::new(g));
+        (Self::in_frame(g, &frame), frame)
+    }
+
+    /// The body with its positions in `frame` (relative to its root).
+    fn in_frame(g: &EmbodimentGraph, frame: &BodyFrame) -> Self {
         let mut tree = Tree::new(g);
         let folds = (0..g.len())
             .map(|i| g.topology.ranged[i].then(|| g.topology.folds[i].is_some()))
             .collect();
-        let frame = body_frame::estimate(&tree);
         tree.pos = frame.to_body(&tree.pos, tree.pos[0]);
         let n = tree.pos.len();
         // Size: half the tree's diameter (two sweeps of geodesics), whatever the root.
@@ -206,19 +211,16 @@ impl Body {
             // By place (stable: ties stay in the geometric walk order).
             branch[c].sort_by(|p, q| p.1.total_cmp(&q.1));
         }
-        (
-            Self {
-                tree,
-                pos,
-                dir,
-                depth,
-                branch,
-                children,
-                post,
-                folds,
-            },
-            frame,
-        )
+        Self {
+            tree,
+            pos,
+            dir,
+            depth,
+            branch,
+            children,
+            post,
+            folds,
+        }
     }
 
     /// The body's mirror image: its lateral axis flipped. Walk orders stay those of the
@@ -495,6 +497,22 @@ fn disagreement(a: &Body, b: &Body, pairs: &[(usize, usize)]) -> (f64, usize) {
         .fold((0.0, 0), |(sum, k), &(x, y)| {
             (sum + (a.dir[x] - b.dir[y]).norm(), k + 1)
         })
+}
+
+/// Two bodies whose positions already share one frame (a hand each, turned the same way by the
+/// caller), matched as trees with no frame of their own estimated and no mirror tried: the
+/// pairs, the roots' own pair included when it is made.
+pub(crate) fn match_in_place(
+    a: &EmbodimentGraph,
+    b: &EmbodimentGraph,
+    cfg: &TreeConfig,
+) -> Vec<(usize, usize)> {
+    let frame = BodyFrame {
+        rotation: nalgebra::Rotation3::identity(),
+        forward: body_frame::Forward::Convention,
+    };
+    let (a, b) = (Body::in_frame(a, &frame), Body::in_frame(b, &frame));
+    Solve::new(&a, &b, cfg).run().1
 }
 
 /// Matches any two graphs as trees (see the module's documentation).

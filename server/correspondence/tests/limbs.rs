@@ -377,3 +377,41 @@ fn a_hand_pairs_with_a_hand_and_an_arm_that_ends_at_its_wrist_keeps_its_wrist() 
         assert!(!named.iter().any(|(a, _)| *a == hand), "{named:?}");
     }
 }
+
+#[test]
+fn fingers_pair_with_fingers_whatever_the_arm_pose() {
+    // The person with a thumb beside each hand (two rigid links forward of the hand axis: a
+    // moving thumb would make the light hand body beside it an attachment, folded), against itself with its arms raised sideways into a T-pose: each hand is matched
+    // in a frame where its forearm points up, so the thumbs go to the thumbs.
+    let text = std::fs::read_to_string(root().join("configs/robots/human24.urdf")).unwrap();
+    let mut extra = String::new();
+    for side in ["left", "right"] {
+        extra.push_str(&format!(
+            r#"<link name="{side}_thumb_link"><inertial><mass value="0.05"/><inertia ixx="1e-5" iyy="1e-5" izz="1e-5" ixy="0" ixz="0" iyz="0"/></inertial></link>
+<link name="{side}_thumb_tip_link"><inertial><mass value="0.02"/><inertia ixx="1e-6" iyy="1e-6" izz="1e-6" ixy="0" ixz="0" iyz="0"/></inertial></link>
+<joint name="{side}_thumb" type="fixed"><parent link="{side}_hand_link"/><child link="{side}_thumb_link"/><origin xyz="0.03 0 -0.02"/></joint>
+<joint name="{side}_thumb_tip" type="fixed"><parent link="{side}_thumb_link"/><child link="{side}_thumb_tip_link"/><origin xyz="0.02 0 -0.03"/></joint>
+"#
+        ));
+    }
+    let urdf = text.replacen("</robot>", &format!("{extra}</robot>"), 1);
+    let model = KinematicModel::from_urdf_str(&urdf, "human24 + thumbs").unwrap();
+    let e = Embodiment::new(model, &GraphConfig::default()).unwrap();
+    let rest = e.graph(&e.model().zero_configuration()).unwrap();
+    let mut t_pose = e.model().zero_configuration();
+    let half = std::f64::consts::FRAC_PI_2;
+    e.model()
+        .set_joint(&mut t_pose, "left_shoulder", &[half, 0.0, 0.0])
+        .unwrap();
+    e.model()
+        .set_joint(&mut t_pose, "right_shoulder", &[-half, 0.0, 0.0])
+        .unwrap();
+    let raised = e.graph(&t_pose).unwrap();
+    let named = common::named(&rest, &raised, &solve(&rest, &raised));
+    for side in ["left", "right"] {
+        for part in ["wrist", "hand", "thumb", "thumb_tip"] {
+            let n = format!("{side}_{part}");
+            assert!(named.contains(&(n.clone(), n.clone())), "{n}: {named:?}");
+        }
+    }
+}

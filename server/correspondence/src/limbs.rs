@@ -19,7 +19,10 @@ use serde::{Deserialize, Serialize};
 use crate::body_frame::{self, BodyFrame};
 use crate::chain_align::{Anchors, Chain, align};
 use crate::graph::EmbodimentGraph;
+use crate::hands::{hand_start, match_fingers};
 use crate::tree::Tree;
+
+pub use crate::serial_arms::{arm_chain, match_arms};
 
 /// Slack and canonical-pose settings of the body-plan matcher.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -72,7 +75,7 @@ const SHOULDER_OFFSET: f64 = 0.10;
 /// Hands hang at least this fraction of the pelvis height above the feet (people with arms
 /// down: about 0.8); lower, the limbs are front legs (a quadruped).
 const HAND_ABOVE_FEET: f64 = 0.25;
-const EPS: f64 = 1e-9;
+pub(crate) const EPS: f64 = 1e-9;
 
 /// Why a graph is not cut into limbs.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -239,95 +242,6 @@ fn plan_of(t: &Tree) -> Result<BodyPlan, NotAHumanoid> {
         arms,
         head,
     })
-}
-
-/// Where an arm's hand begins, if it has one: its last node when it stands for fingers past a
-/// branching wrist (the plan keeps one), or when it is a rigid body on a short last bone (under
-/// `HAND_BONE` of the arm's arc: a person's hand, G1's palm; DeepMimic's fixed wrist ends its
-/// forearm and is the wrist). An arm without one (T1's ends in a wrist roll, H1's at its elbow)
-/// has nothing for a hand to pair with.
-fn hand_start(t: &Tree, hub: usize, arm: &[usize]) -> Option<usize> {
-    let k = arm.len().checked_sub(1).filter(|&k| k > 0)?;
-    let bone = |a: usize, b: usize| (t.pos[b] - t.pos[a]).norm();
-    let arc: f64 = std::iter::once(hub)
-        .chain(arm.iter().copied())
-        .collect::<Vec<_>>()
-        .windows(2)
-        .map(|w| bone(w[0], w[1]))
-        .sum();
-    let past_fan = t.children[arm[k - 1]].len() >= 2;
-    let short_body = t.fixed[arm[k]] && bone(arm[k - 1], arm[k]) < HAND_BONE * arc;
-    (past_fan || short_body).then_some(k)
-}
-
-/// A rigid last body on a bone shorter than this fraction of its arm's arc is a hand.
-const HAND_BONE: f64 = 0.25;
-
-/// An arm's wrist, where its hand branches into fingers (the plan keeps one finger's first node
-/// on the chain); None for an arm that ends otherwise.
-fn fingered_wrist(t: &Tree, arm: &[usize]) -> Option<usize> {
-    let k = arm.len().checked_sub(2)?;
-    (t.children[arm[k]].len() >= 2).then_some(arm[k])
-}
-
-/// Fingers: where both arms of one side branch into fingers past wrists that are paired with
-/// each other, the two hands (each wrist's subtree) are matched as trees (`tree_match`), each
-/// hand turned about the body's forward axis so that its forearm points up: a person's hand
-/// hanging at the side and a robot's held out in a T-pose then face one way, thumbs forward on
-/// both. Those pairs replace the one pair the chains made inside the hands (a finger node for
-/// the hand); each counts with margin 0 in the confidence, which is over chain nodes.
-fn match_fingers(
-    (te, pe): (&Tree, &BodyPlan),
-    (tl, pl): (&Tree, &BodyPlan),
-    aligned: &mut Vec<(usize, usize, f64)>,
-) {
-    for k in 0..2 {
-        let (Some(we), Some(wl)) = (
-            fingered_wrist(te, &pe.arms[k]),
-            fingered_wrist(tl, &pl.arms[k]),
-        ) else {
-            continue;
-        };
-        if !aligned.iter().any(|p| p.0 == we && p.1 == wl) {
-            continue;
-        }
-        let (he, ge) = hand_graph(te, pe, we);
-        let (hl, gl) = hand_graph(tl, pl, wl);
-        aligned.retain(|p| !(he[1..].contains(&p.0) || hl[1..].contains(&p.1)));
-        for (i, j) in crate::tree_match::match_in_place(&ge, &gl, &Default::default()) {
-            if i != 0 && j != 0 {
-                aligned.push((he[i], hl[j], 0.0));
-            }
-        }
-    }
-}
-
-/// The hand beyond wrist `w`: its nodes (the wrist first) and their graph, placed at the wrist
-/// and turned about the forward axis so that the forearm points up.
-fn hand_graph(t: &Tree, plan: &BodyPlan, w: usize) -> (Vec<usize>, EmbodimentGraph) {
-    let nodes = t.subtree(w);
-    let elbow = t.parent[w].unwrap_or(plan.shoulders);
-    let p = t.pos[w] - t.pos[elbow];
-    let turn = Rotation3::from_axis_angle(&Vector3::x_axis(), p.y.atan2(p.z));
-    let local = |x: usize| nodes.iter().position(|&n| n == x).expect("in the hand");
-    let edges = nodes[1..]
-        .iter()
-        .map(|&x| [local(t.parent[x].expect("below the wrist")), local(x)])
-        .collect();
-    let names = nodes.iter().map(|x| x.to_string()).collect();
-    let mut topology = crate::graph::GraphTopology::new(names, edges).expect("a subtree");
-    topology.fixed = nodes.iter().map(|&x| t.fixed[x]).collect();
-    let poses = nodes
-        .iter()
-        .map(|&x| {
-            let v = turn * (t.pos[x] - t.pos[w]);
-            nalgebra::Isometry3::translation(v.x, v.y, v.z)
-        })
-        .collect();
-    (
-        nodes,
-        EmbodimentGraph::new(std::sync::Arc::new(topology), poses),
-    )
 }
 
 /// Chain features in the canonical pose: spine, left leg, right leg, left arm, right arm, head,
@@ -514,109 +428,9 @@ fn rotation_between(a: &Vector3<f64>, b: &Vector3<f64>) -> Rotation3<f64> {
     })
 }
 
-/// Branches beyond an arm's tool (gripper fingers) are at most this fraction of the arm's arc.
-const END_BRANCH: f64 = 0.15;
-
-/// A serial arm's main chain, base to tool, or why the graph is not one: from the root, each
-/// node has one child until the tool, past which only short branches (fingers) hang.
-pub fn arm_chain(g: &EmbodimentGraph) -> Result<Vec<usize>, NotAHumanoid> {
-    let t = Tree::new(g);
-    let mut chain = vec![0];
-    let mut arc = 0.0;
-    loop {
-        let i = *chain.last().unwrap();
-        match t.children[i].as_slice() {
-            [] => return Ok(chain),
-            [only] => {
-                arc += (t.pos[*only] - t.pos[i]).norm();
-                chain.push(*only);
-            }
-            many => {
-                let reach = |c: usize| {
-                    let d = t.geodesic(i);
-                    t.subtree(c).iter().map(|&x| d[x]).fold(0.0, f64::max)
-                };
-                let longest = many.iter().map(|&c| reach(c)).fold(0.0, f64::max);
-                if longest <= END_BRANCH * arc.max(EPS) {
-                    return Ok(chain);
-                }
-                return Err(NotAHumanoid(format!(
-                    "not a serial arm: node {i} branches into {} chains",
-                    many.len()
-                )));
-            }
-        }
-    }
-}
-
-/// Serial arms matched along their chains: each node's feature is its fraction of the arc
-/// length from base to its last joint before a rigid end body, base and that joint are pinned
-/// to each other, and the order-preserving alignment with slack `cfg.arm_chain_slack` pairs the
-/// rest (a joint with no counterpart, such as the Panda's seventh, stays unmatched; fingers that
-/// branch past the tool are never matched). The end, from the first fixed node on (a hand, a
-/// gripper's housing and a jaw behind it), is aligned with the other's end by its own arc
-/// fraction, and against an arm that ends in a flange joint it stays unmatched: a hand is not a
-/// wrist joint. Pose-independent: the fractions are the same at every configuration.
-pub fn match_arms(
-    expert: &EmbodimentGraph,
-    learner: &EmbodimentGraph,
-    cfg: &LimbConfig,
-) -> Result<(Vec<(usize, usize)>, f64), NotAHumanoid> {
-    let which = |side: &str, e: NotAHumanoid| NotAHumanoid(format!("{side}: {}", e.0));
-    let ce = arm_chain(expert).map_err(|e| which("expert", e))?;
-    let cl = arm_chain(learner).map_err(|e| which("learner", e))?;
-    if ce.len() < 2 || cl.len() < 2 {
-        return Err(NotAHumanoid("an arm needs a base and a tool".into()));
-    }
-    let (ae, te) = split_end(expert, &ce);
-    let (al, tl) = split_end(learner, &cl);
-    let mut aligned = align(
-        &arc_fractions(expert, ae),
-        &arc_fractions(learner, al),
-        cfg.arm_chain_slack,
-        cfg.interior_slacks,
-        Anchors::Ends,
-    );
-    if !te.is_empty() && !tl.is_empty() {
-        aligned.extend(align(
-            &arc_fractions(expert, te),
-            &arc_fractions(learner, tl),
-            cfg.arm_chain_slack,
-            cfg.interior_slacks,
-            Anchors::None,
-        ));
-    }
-    Ok(pairs_and_confidence(aligned, ce.len().min(cl.len())))
-}
-
-/// A chain's nodes with their fractions of its arc length (a single node: 0).
-fn arc_fractions(g: &EmbodimentGraph, chain: &[usize]) -> Chain {
-    let mut arc = vec![0.0];
-    for w in chain.windows(2) {
-        let d = (g.poses[w[1]].translation.vector - g.poses[w[0]].translation.vector).norm();
-        arc.push(arc.last().unwrap() + d);
-    }
-    let total = arc.last().copied().unwrap_or(0.0).max(EPS);
-    chain
-        .iter()
-        .zip(&arc)
-        .map(|(&i, a)| (i, [a / total, 0.0, 0.0]))
-        .collect()
-}
-
-/// An arm's chain cut before its first fixed node past the base: the arm's joints, and the end
-/// body with whatever hangs on it.
-fn split_end<'a>(g: &EmbodimentGraph, chain: &'a [usize]) -> (&'a [usize], &'a [usize]) {
-    let cut = (1..chain.len())
-        .find(|&k| g.topology.fixed[chain[k]])
-        .unwrap_or(chain.len());
-    // A chain of fixed nodes only keeps its last as the tool.
-    chain.split_at(cut.max(2).min(chain.len()))
-}
-
 /// Sorted pairs, and the confidence: the summed margins over the chain nodes of the side with
 /// fewer (1 when every node of the smaller body found a partner at feature distance 0).
-fn pairs_and_confidence(
+pub(crate) fn pairs_and_confidence(
     aligned: Vec<(usize, usize, f64)>,
     smaller: usize,
 ) -> (Vec<(usize, usize)>, f64) {

@@ -36,6 +36,15 @@ def test_a_smoke_run_writes_checkpoints_exports_and_evaluation_then_resumes_and_
     # Every env starts on the reference at a random phase of a forward walk.
     assert m["reference_distance_m"] > 0.1
     assert m["joint_error_cm"] > 5.0 and m["d_c_m"] > 1.0 and 0 < m["reward_per_step"] < 0.3
+    # Each iteration's time, part by part: the parts explain all but 5% of its wall time.
+    rows = [json.loads(line) for line in (tmp_path / "timing.jsonl").read_text().splitlines()]
+    assert [r["iteration"] for r in rows] == [0, 1]
+    for r in rows:
+        parts = sum(v for k, v in r.items() if k.endswith("_s") and k not in ("wall_s", "other_s"))
+        assert abs(parts + r["other_s"] - r["wall_s"]) < 1e-9
+        assert 0 <= r["other_s"] < 0.05 * r["wall_s"], r
+        assert r["env_step_s"] > 0 and r["update_s"] > 0 and r["inference_s"] > 0, r
+    assert "timing: iteration 1:" in out.stdout
 
     resumed = tmp_path / "resumed"
     out = run("train", "--iterations", "1", "--num-envs", "2", "--log-dir", str(resumed), "--resume", str(tmp_path / "model_1.pt"), "--no-eval")

@@ -98,6 +98,10 @@ def make_runner(env, c: dict, log_dir=None):
 
     runner = OnPolicyRunner(env, runner_config(c), log_dir=None if log_dir is None else str(log_dir), device=c["runner"]["device"])
     threaded_update(runner.alg, c["runner"]["update_threads"])
+    if log_dir is not None:
+        from .timing import IterationClock
+
+        IterationClock(runner, log_dir, c["runner"]["num_steps_per_env"], env.num_envs)
     return runner
 
 

@@ -1,6 +1,7 @@
 """Where a training iteration's time goes (issue 29): rsl-rl's PPO on the walking run's config
 (configs/train_walk.toml: 256 envs x 32 steps = 8,192 env-steps per iteration) against a local
-server, each part of the iteration timed by wrapping the runner's own calls, then the same batch
+server, each part of the iteration timed by the trainer's own breakdown (`timing.jsonl`,
+training/kinecorr_training/timing.py: the runner's calls wrapped), then the same batch
 stepped in-process by bench-sim in the same run (physics, reward and observation, no transport)
 as the anchor.
 
@@ -16,28 +17,10 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import time
 
 import torch
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-
-
-class Clock:
-    """Seconds spent in each wrapped call, per iteration."""
-
-    def __init__(self):
-        self.spent = {}
-
-    def wrap(self, name, fn):
-        def timed(*args, **kwargs):
-            t = time.perf_counter()
-            try:
-                return fn(*args, **kwargs)
-            finally:
-                self.spent[name] = self.spent.get(name, 0.0) + time.perf_counter() - t
-
-        return timed
 
 
 def main() -> None:
@@ -59,26 +42,27 @@ def main() -> None:
         c["runner"]["update_threads"] = args.update_threads
     envs, steps = c["env"]["num_envs"], c["runner"]["num_steps_per_env"]
     env = runner.make_env(c)
-    clock = Clock()
+    names = {
+        "env_step_s": "env step (server + transport)",
+        "inference_s": "policy inference",
+        "storage_s": "rollout storage",
+        "returns_s": "returns (GAE)",
+        "update_s": "PPO update",
+        "logging_s": "logging",
+        "checkpoint_s": "logging",
+    }
     rows = []
     try:
         with tempfile.TemporaryDirectory() as logs:
             rsl = runner.make_runner(env, c, logs)
-            alg = rsl.alg
-            alg.act = clock.wrap("policy inference", alg.act)
-            alg.process_env_step = clock.wrap("rollout storage", alg.process_env_step)
-            alg.compute_returns = clock.wrap("returns (GAE)", alg.compute_returns)
-            alg.update = clock.wrap("PPO update", alg.update)
-            env.step = clock.wrap("env step (server + transport)", env.step)
-            rsl.logger.process_env_step = clock.wrap("logging", rsl.logger.process_env_step)
-            rsl.logger.log = clock.wrap("logging", rsl.logger.log)
-            for it in range(args.iterations + 1):
-                clock.spent = {}
-                t = time.perf_counter()
+            for _ in range(args.iterations + 1):
                 rsl.learn(num_learning_iterations=1)
-                total = time.perf_counter() - t
-                if it > 0:  # the first one warms caches and the allocator
-                    rows.append({"total": total, **clock.spent})
+            timed = [json.loads(line) for line in (pathlib.Path(logs) / "timing.jsonl").read_text().splitlines()]
+            for t in timed[1:]:  # the first one warms caches and the allocator
+                row = {"total": t["wall_s"]}
+                for key, name in names.items():
+                    row[name] = row.get(name, 0.0) + t[key]
+                rows.append(row)
     finally:
         env.close()
     # The same batch in-process, after the server has stopped (no competition for the cores).

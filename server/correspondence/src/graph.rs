@@ -220,22 +220,17 @@ impl Embodiment {
                 .into());
             }
         }
-        let mut has_child_joint = vec![false; model.links().len()];
-        for joint in model.joints() {
-            has_child_joint[joint.parent] = true;
-        }
-        // Whether a joint moves or leads to one that does (joints are listed parents first).
-        let mut moves = vec![false; model.joints().len()];
-        let mut moves_below = vec![false; model.links().len()];
-        for (j, joint) in model.joints().iter().enumerate().rev() {
-            moves[j] = joint.kind.dof() > 0 || moves_below[joint.child];
-            moves_below[joint.parent] |= moves[j];
-        }
-        let attachment_mass = config.min_attachment_fraction * model.total_mass();
         let mut child_joints = vec![0usize; model.links().len()];
         for joint in model.joints() {
             child_joints[joint.parent] += 1;
         }
+        // Whether a link carries a joint that moves or leads to one that does (joints are
+        // listed parents first, so a reverse pass sees every child before its parent).
+        let mut moves_below = vec![false; model.links().len()];
+        for joint in model.joints().iter().rev() {
+            moves_below[joint.parent] |= joint.kind.dof() > 0 || moves_below[joint.child];
+        }
+        let attachment_mass = config.min_attachment_fraction * model.total_mass();
         let end_length = config.min_end_fraction * frames_diagonal(&model);
         // A fixed joint weighs the body it hangs from (every link folded into the parent's node
         // so far), not the parent link alone: a massless frame between two bodies (a flange
@@ -253,7 +248,7 @@ impl Embodiment {
                 FixedJointRule::KeepAll => true,
                 FixedJointRule::FoldMassless => {
                     let child = model.links()[joint.child].mass;
-                    let leaf = !has_child_joint[joint.child];
+                    let leaf = child_joints[joint.child] == 0;
                     let beside_a_limb = leaf && moves_below[joint.parent];
                     let limb_end = leaf
                         && !model.links()[joint.child].marker

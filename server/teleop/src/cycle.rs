@@ -4,7 +4,7 @@
 
 use std::time::{Duration, Instant};
 
-use kinecorr_protocol::teleop::{FollowerState, status};
+use kinecorr_protocol::teleop::{FollowerState, LeaderState, status};
 use kinecorr_rmp::ik::DlsIk;
 use kinecorr_rmp::{Follower, TeleopConfig};
 use kinecorr_sim::RobotWorld;
@@ -36,8 +36,7 @@ pub struct Teleop {
     state: u8,
     message: String,
     /// The newest valid leader state received since the last cycle.
-    newest: Option<Vec<f64>>,
-    newest_seq: u64,
+    newest: Option<LeaderState>,
     cycle: u64,
     received: u64,
     bad: u64,
@@ -70,7 +69,6 @@ impl Teleop {
             state: status::WAITING,
             message: String::new(),
             newest: None,
-            newest_seq: 0,
             cycle: 0,
             received: 0,
             bad: 0,
@@ -95,10 +93,7 @@ impl Teleop {
     pub fn receive(&mut self, bytes: &[u8]) {
         self.received += 1;
         match crate::leader::check(bytes, &self.follower) {
-            Ok(m) => {
-                self.newest = Some(m.q);
-                self.newest_seq = m.seq;
-            }
+            Ok(m) => self.newest = Some(m),
             Err(e) => {
                 self.bad += 1;
                 self.message = e;
@@ -109,9 +104,9 @@ impl Teleop {
 
     /// One control cycle begun at `t0`: the follower state to publish.
     pub fn cycle(&mut self, t0: Instant) -> crate::Result<FollowerState> {
-        if let Some(q) = self.newest.take() {
-            self.follower.set_leader(Some(&q))?;
-            self.leader_seq = self.newest_seq;
+        if let Some(m) = self.newest.take() {
+            self.follower.set_leader(Some(&m.q))?;
+            self.leader_seq = m.seq;
             self.last_valid = Some(t0);
             self.state = status::FOLLOWING;
             self.message.clear();

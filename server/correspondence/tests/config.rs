@@ -41,6 +41,16 @@ fn unknown_keys_and_bad_values_are_rejected() {
     assert!(err("[solver]\nstarts = [\"random\"]\n").contains("unknown variant `random`"));
     assert!(err("[solver]\nstarts = []\n").contains("solver.starts is empty"));
     assert!(err("[graph]\nfixed_joints = \"fold_some\"\n").contains("unknown variant `fold_some`"));
+    // The keys of 2026-12-24, each refused by name.
+    assert!(
+        err("[graph]\nmin_attachment_fraction = -0.01\n")
+            .contains("graph.min_attachment_fraction = -0.01")
+    );
+    assert!(
+        err("[learner_graph]\nmin_end_fraction = nan\n")
+            .contains("learner_graph.min_end_fraction = NaN")
+    );
+    assert!(err("[tree]\nfold_weight = -1.0\n").contains("tree.fold_weight = -1"));
     assert!(
         err("[distance]\ntranslation_weight = 0.0\nrotation_weight = 0.0\n").contains("both 0")
     );

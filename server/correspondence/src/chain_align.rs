@@ -7,6 +7,15 @@
 /// the features cannot tell apart (H1's hip roll and pitch differ only sideways).
 pub(crate) type Chain = Vec<(usize, [f64; 3])>;
 
+/// How nodes left over between two pairs pair up (see [`align`]).
+#[derive(Clone, Copy)]
+pub(crate) struct Interior {
+    /// Farthest pairing, in slacks (1: off).
+    pub slacks: f64,
+    /// Gain at distance 0, as a fraction of a pair's within the slack.
+    pub weight: f64,
+}
+
 /// Which ends of the two chains are pinned to each other.
 #[derive(Clone, Copy, PartialEq, Eq)]
 pub(crate) enum Anchors {
@@ -22,15 +31,18 @@ pub(crate) enum Anchors {
 ///
 /// Nodes left over on both chains between two such pairs are a compound joint whose axes one
 /// body spreads along the bone and the other does not (a shoulder yaw down the upper arm, a hip
-/// yaw at mid-thigh): they pair in order when their distance is under `interior` slacks, for a
-/// gain far below any real one (so they never displace a pair within the slack) and a margin of
-/// 0. Before the first pair or after the last nothing bounds them (a person's toe past the
-/// ankle against a robot's ankle roll), so they stay unmatched there.
+/// yaw at mid-thigh): they pair in order when their distance is under `interior.slacks`
+/// slacks, with a margin of 0. Their gain is `interior.weight` times a pair's at distance 0,
+/// falling linearly to 0 at `interior.slacks` slacks, plus a floor far below any real gain:
+/// with weight 0 they only fill what the pairs within the slack leave; with weight 1 three hip
+/// axes at one point pair with three spread down the thigh, although two of them alone would
+/// sit nearer. Before the first pair or after the last nothing bounds them (a person's toe past
+/// the ankle against a robot's ankle roll), so they stay unmatched there.
 pub(crate) fn align(
     a: &Chain,
     b: &Chain,
     slack: f64,
-    interior: f64,
+    interior: Interior,
     anchors: Anchors,
 ) -> Vec<(usize, usize, f64)> {
     let (n, m) = (a.len(), b.len());
@@ -95,7 +107,7 @@ pub(crate) fn align(
                     let (ok, from): (bool, &[usize]) = if s == 1 {
                         (pinned || (free && gain > 0.0), &[0, 1, 2])
                     } else if s == 2 {
-                        (free && gain <= 0.0 && d < interior * slack, &[1, 2])
+                        (free && gain <= 0.0 && d < interior.slacks * slack, &[1, 2])
                     } else {
                         (false, &[])
                     };
@@ -103,7 +115,9 @@ pub(crate) fn align(
                         let add = if s == 1 {
                             gain + if pinned { BONUS } else { 0.0 }
                         } else {
-                            INTERIOR + ties
+                            INTERIOR
+                                + ties
+                                + interior.weight * slack * (1.0 - d / (interior.slacks * slack))
                         };
                         for &f in from {
                             let prev = v[at(i - 1, j - 1, f)];

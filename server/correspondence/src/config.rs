@@ -90,6 +90,11 @@ impl TomlConfig for CorrespondenceConfig {
         positive("limbs.head_slack", self.limbs.head_slack)?;
         positive("limbs.arm_chain_slack", self.limbs.arm_chain_slack)?;
         positive("limbs.interior_slacks", self.limbs.interior_slacks)?;
+        non_negative("limbs.interior_weight", self.limbs.interior_weight)?;
+        non_negative(
+            "limbs.arm_chain_interior_weight",
+            self.limbs.arm_chain_interior_weight,
+        )?;
         positive("tree.slack", self.tree.slack)?;
         non_negative("tree.direction_weight", self.tree.direction_weight)?;
         non_negative("tree.arc_weight", self.tree.arc_weight)?;

@@ -17,7 +17,7 @@ use nalgebra::{Rotation3, Unit, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::body_frame::{self, BodyFrame};
-use crate::chain_align::{Anchors, Chain, align};
+use crate::chain_align::{Anchors, Chain, Interior, align};
 use crate::graph::EmbodimentGraph;
 use crate::hands::{hand_start, match_fingers};
 use crate::tree::Tree;
@@ -42,6 +42,12 @@ pub struct LimbConfig {
     /// Nodes left over on both chains between two pairs (a compound joint spread along its bone
     /// on one body) pair in order when closer than this many slacks. Default 3.0; 1 turns it off.
     pub interior_slacks: f64,
+    /// Such a pair's gain at distance 0 as a fraction of a pair's within the slack, falling to 0
+    /// at `interior_slacks` (0: they only fill what the other pairs leave). Default 1.0.
+    pub interior_weight: f64,
+    /// The same for serial arms, whose left-over joints are distinct joints (a wrist against an
+    /// elbow) rather than one joint's spread axes. Default 0.0.
+    pub arm_chain_interior_weight: f64,
 }
 
 impl Default for LimbConfig {
@@ -53,6 +59,8 @@ impl Default for LimbConfig {
             head_slack: 0.20,
             arm_chain_slack: 0.20,
             interior_slacks: 3.0,
+            interior_weight: 1.0,
+            arm_chain_interior_weight: 0.0,
         }
     }
 }
@@ -492,21 +500,13 @@ pub fn match_limbs(
         }
         anchors = Anchors::Last;
     }
-    let mut aligned = align(
-        &spine_e,
-        &spine_l,
-        cfg.spine_slack,
-        cfg.interior_slacks,
-        anchors,
-    );
+    let interior = Interior {
+        slacks: cfg.interior_slacks,
+        weight: cfg.interior_weight,
+    };
+    let mut aligned = align(&spine_e, &spine_l, cfg.spine_slack, interior, anchors);
     for (k, slack) in slacks.iter().enumerate().skip(1) {
-        aligned.extend(align(
-            &fe[k],
-            &fl[k],
-            *slack,
-            cfg.interior_slacks,
-            Anchors::None,
-        ));
+        aligned.extend(align(&fe[k], &fl[k], *slack, interior, Anchors::None));
     }
     match_fingers((&te, &pe), (&tl, &pl), &mut aligned);
     let on_chains = |p: &BodyPlan, n: usize| n - p.off_chain(n).len();

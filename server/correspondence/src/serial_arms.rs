@@ -2,7 +2,7 @@
 //! follows): each arm a chain from base to tool, aligned by arc fraction with slack; the end
 //! bodies (a hand, a gripper) aligned apart.
 
-use crate::chain_align::{Anchors, Chain, align};
+use crate::chain_align::{Anchors, Chain, Interior, align};
 use crate::graph::EmbodimentGraph;
 use crate::limbs::{EPS, LimbConfig, NotAHumanoid, pairs_and_confidence};
 use crate::tree::Tree;
@@ -63,11 +63,15 @@ pub fn match_arms(
     }
     let (ae, te) = split_end(expert, &ce);
     let (al, tl) = split_end(learner, &cl);
+    let interior = Interior {
+        slacks: cfg.interior_slacks,
+        weight: cfg.arm_chain_interior_weight,
+    };
     let mut aligned = align(
         &arc_fractions(expert, ae),
         &arc_fractions(learner, al),
         cfg.arm_chain_slack,
-        cfg.interior_slacks,
+        interior,
         Anchors::Ends,
     );
     if !te.is_empty() && !tl.is_empty() {
@@ -75,7 +79,7 @@ pub fn match_arms(
             &arc_fractions(expert, te),
             &arc_fractions(learner, tl),
             cfg.arm_chain_slack,
-            cfg.interior_slacks,
+            interior,
             Anchors::None,
         ));
     }

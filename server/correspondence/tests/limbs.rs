@@ -355,6 +355,36 @@ fn a_compound_joint_pairs_axis_for_axis_whether_its_axes_meet_or_spread_along_th
 }
 
 #[test]
+fn three_hip_axes_at_the_pelvis_pair_with_three_spread_down_the_thigh() {
+    // T1 and G1 build their hips so: two axes at the pelvis, the third down the thigh. H1's three
+    // sit near the pelvis (its yaw 4 cm behind the other two). Of the two pairs within the
+    // slack, H1's roll and pitch sit nearer the learner's top two axes than its yaw and roll
+    // do; pairing them so leaves one axis over on each side and no pair between them.
+    let h1 = rest_graph("h1.urdf");
+    let mut spread = h1.clone();
+    let names = &h1.topology.names;
+    let at = |n: &str| names.iter().position(|x| x == n).unwrap();
+    for s in ["left", "right"] {
+        let roll = spread.poses[at(&format!("{s}_hip_roll_joint"))].translation;
+        spread.poses[at(&format!("{s}_hip_yaw_joint"))].translation = roll;
+        spread.poses[at(&format!("{s}_hip_pitch_joint"))]
+            .translation
+            .vector
+            .z -= 0.12;
+    }
+    let got = common::named(&h1, &spread, &solve(&h1, &spread));
+    assert_eq!(got.len(), h1.len(), "every node pairs with itself: {got:?}");
+    assert!(got.iter().all(|(a, b)| a == b), "{got:?}");
+    // With the compound joint's pairs weighing nothing (`interior_weight = 0`, as before
+    // 2026-12-24), the nearer two win and each hip yaw is left over.
+    let mut cfg = CorrespondenceConfig::default();
+    cfg.limbs.interior_weight = 0.0;
+    let r = Matcher::new(cfg).solve(&h1, &spread).unwrap();
+    let off = common::named(&h1, &spread, &r.correspondence.pairs);
+    assert!(!off.iter().any(|p| p.0 == "left_hip_yaw_joint"), "{off:?}");
+}
+
+#[test]
 fn a_hand_pairs_with_a_hand_and_an_arm_that_ends_at_its_wrist_keeps_its_wrist() {
     // The person against itself without hands (T1's arms end in a wrist roll): the arm was
     // measured to its last node, so the hand at the end of one took the wrist at the end of

@@ -71,27 +71,10 @@ pub(crate) fn match_fingers(
 /// The hand beyond wrist `w`: its nodes (the wrist first) and their graph, placed at the wrist
 /// and turned about the forward axis so that the forearm points up.
 fn hand_graph(t: &Tree, plan: &BodyPlan, w: usize) -> (Vec<usize>, EmbodimentGraph) {
-    let nodes = t.subtree(w);
     let elbow = t.parent[w].unwrap_or(plan.shoulders);
     let p = t.pos[w] - t.pos[elbow];
-    let turn = Rotation3::from_axis_angle(&Vector3::x_axis(), p.y.atan2(p.z));
-    let local = |x: usize| nodes.iter().position(|&n| n == x).expect("in the hand");
-    let edges = nodes[1..]
-        .iter()
-        .map(|&x| [local(t.parent[x].expect("below the wrist")), local(x)])
-        .collect();
-    let names = nodes.iter().map(|x| x.to_string()).collect();
-    let mut topology = crate::graph::GraphTopology::new(names, edges).expect("a subtree");
-    topology.fixed = nodes.iter().map(|&x| t.fixed[x]).collect();
-    let poses = nodes
-        .iter()
-        .map(|&x| {
-            let v = turn * (t.pos[x] - t.pos[w]);
-            nalgebra::Isometry3::translation(v.x, v.y, v.z)
-        })
-        .collect();
-    (
-        nodes,
-        EmbodimentGraph::new(std::sync::Arc::new(topology), poses),
+    t.subgraph(
+        w,
+        &Rotation3::from_axis_angle(&Vector3::x_axis(), p.y.atan2(p.z)),
     )
 }

@@ -1,6 +1,10 @@
 //! Two serial arms matched along their chains (the teleoperation pair: a Panda leads, a UR10e
 //! follows): each arm a chain from base to tool, aligned by arc fraction with slack; the end
-//! bodies (a hand, a gripper) aligned apart.
+//! bodies (a hand, a gripper and its fingers) matched apart as trees.
+
+use std::f64::consts::PI;
+
+use nalgebra::{Rotation3, Vector3};
 
 use crate::chain_align::{Anchors, Chain, Interior, align};
 use crate::graph::EmbodimentGraph;
@@ -45,11 +49,10 @@ pub fn arm_chain(g: &EmbodimentGraph) -> Result<Vec<usize>, NotAHumanoid> {
 /// Serial arms matched along their chains: each node's feature is its fraction of the arc
 /// length from base to its last joint before a rigid end body, base and that joint are pinned
 /// to each other, and the order-preserving alignment with slack `cfg.arm_chain_slack` pairs the
-/// rest (a joint with no counterpart, such as the Panda's seventh, stays unmatched; fingers that
-/// branch past the tool are never matched). The end, from the first fixed node on (a hand, a
-/// gripper's housing and a jaw behind it), is aligned with the other's end by its own arc
-/// fraction, and against an arm that ends in a flange joint it stays unmatched: a hand is not a
-/// wrist joint. Pose-independent: the fractions are the same at every configuration.
+/// rest (a joint with no counterpart, such as the Panda's seventh, stays unmatched). What lies
+/// below the pinned joints (a hand, a gripper's housing, its jaws or fingers, on the chain or
+/// branching past it) is matched as two trees (`match_ends`); against an arm that ends in a
+/// flange joint it stays unmatched: a hand is not a wrist joint.
 pub fn match_arms(
     expert: &EmbodimentGraph,
     learner: &EmbodimentGraph,
@@ -61,8 +64,7 @@ pub fn match_arms(
     if ce.len() < 2 || cl.len() < 2 {
         return Err(NotAHumanoid("an arm needs a base and a tool".into()));
     }
-    let (ae, te) = split_end(expert, &ce);
-    let (al, tl) = split_end(learner, &cl);
+    let (ae, al) = (arm_joints(expert, &ce), arm_joints(learner, &cl));
     let interior = Interior {
         slacks: cfg.interior_slacks,
         weight: cfg.arm_chain_interior_weight,
@@ -74,17 +76,74 @@ pub fn match_arms(
         interior,
         Anchors::Ends,
     );
-    if !te.is_empty() && !tl.is_empty() {
-        aligned.extend(align(
+    let (te, tl) = (&ce[ae.len()..], &cl[al.len()..]);
+    let (je, jl) = (ae[ae.len() - 1], al[al.len() - 1]);
+    match match_ends((expert, je), (learner, jl)) {
+        Some(ends) => aligned.extend(ends),
+        // An end with no extent (frames at the flange) has no shape to match: the end bodies
+        // on the chains pair by their order.
+        None if !te.is_empty() && !tl.is_empty() => aligned.extend(align(
             &arc_fractions(expert, te),
             &arc_fractions(learner, tl),
             cfg.arm_chain_slack,
             interior,
             Anchors::None,
-        ));
+        )),
+        None => {}
     }
     Ok(pairs_and_confidence(aligned, ce.len().min(cl.len())))
 }
+
+/// The ends of two arms below their pinned last joints `je` and `jl` (a hand, a gripper's
+/// housing, its jaws or fingers, whether on the chain or branching past it), matched as trees
+/// (`tree_match`), each turned so that it points up from its joint (towards the mean of its
+/// nodes): a Panda's two fingers past its hand then pair with a Kinova's two fingers past its
+/// last joint. Margin 0 each in the confidence. None when either end reaches no farther than
+/// `END_EXTENT` of its arm's arc from its joint (a tool frame at the flange: no shape to
+/// match), or has nothing below its joint.
+fn match_ends(
+    (ge, je): (&EmbodimentGraph, usize),
+    (gl, jl): (&EmbodimentGraph, usize),
+) -> Option<Vec<(usize, usize, f64)>> {
+    let upright = |g: &EmbodimentGraph, j: usize| {
+        let t = Tree::new(g);
+        let nodes = t.subtree(j);
+        let arc: f64 = t
+            .to_root(j)
+            .windows(2)
+            .map(|w| (t.pos[w[0]] - t.pos[w[1]]).norm())
+            .sum();
+        let far = nodes
+            .iter()
+            .map(|&x| (t.pos[x] - t.pos[j]).norm())
+            .fold(0.0, f64::max);
+        if nodes.len() < 2 || far <= END_EXTENT * arc.max(EPS) {
+            return None;
+        }
+        let mean = nodes
+            .iter()
+            .map(|&x| t.pos[x] - t.pos[j])
+            .sum::<Vector3<f64>>()
+            / nodes.len() as f64;
+        let turn = Rotation3::rotation_between(&mean, &Vector3::z())
+            .unwrap_or_else(|| Rotation3::from_axis_angle(&Vector3::x_axis(), PI));
+        Some(t.subgraph(j, &turn))
+    };
+    let (ne, he) = upright(ge, je)?;
+    let (nl, hl) = upright(gl, jl)?;
+    let pairs = crate::tree_match::match_in_place(&he, &hl, &Default::default());
+    Some(
+        pairs
+            .into_iter()
+            .filter(|&(i, j)| i != 0 && j != 0)
+            .map(|(i, j)| (ne[i], nl[j], 0.0))
+            .collect(),
+    )
+}
+
+/// An arm's end reaching no farther than this fraction of the arm's arc from its last joint has
+/// no shape of its own (`match_ends`).
+const END_EXTENT: f64 = 0.01;
 
 /// A chain's nodes with their fractions of its arc length (a single node: 0).
 fn arc_fractions(g: &EmbodimentGraph, chain: &[usize]) -> Chain {
@@ -101,12 +160,12 @@ fn arc_fractions(g: &EmbodimentGraph, chain: &[usize]) -> Chain {
         .collect()
 }
 
-/// An arm's chain cut before its first fixed node past the base: the arm's joints, and the end
-/// body with whatever hangs on it.
-fn split_end<'a>(g: &EmbodimentGraph, chain: &'a [usize]) -> (&'a [usize], &'a [usize]) {
+/// An arm's chain up to its last joint before its first fixed node past the base (the end body
+/// and whatever hangs on it are matched apart, `match_ends`).
+fn arm_joints<'a>(g: &EmbodimentGraph, chain: &'a [usize]) -> &'a [usize] {
     let cut = (1..chain.len())
         .find(|&k| g.topology.fixed[chain[k]])
         .unwrap_or(chain.len());
     // A chain of fixed nodes only keeps its last as the tool.
-    chain.split_at(cut.max(2).min(chain.len()))
+    &chain[..cut.max(2).min(chain.len())]
 }

@@ -1,9 +1,11 @@
 //! A graph as a tree rooted at its node 0, with rest positions: the walks the matchers and the
 //! body frame share (paths, subtrees, geodesics, a geometric order for tie-breaks).
 
-use nalgebra::Vector3;
+use std::sync::Arc;
 
-use crate::graph::EmbodimentGraph;
+use nalgebra::{Isometry3, Rotation3, Vector3};
+
+use crate::graph::{EmbodimentGraph, GraphTopology};
 
 /// The tree of a graph rooted at node 0, with rest positions.
 pub(crate) struct Tree {
@@ -93,6 +95,32 @@ impl Tree {
             stack.extend(&self.children[x]);
         }
         out
+    }
+
+    /// The subtree below `root` as a graph of its own (its nodes, `root` first, and the graph),
+    /// placed at `root` and turned by `turn`: a hand or a gripper handed to `tree_match` alone.
+    pub(crate) fn subgraph(
+        &self,
+        root: usize,
+        turn: &Rotation3<f64>,
+    ) -> (Vec<usize>, EmbodimentGraph) {
+        let nodes = self.subtree(root);
+        let local = |x: usize| nodes.iter().position(|&n| n == x).expect("in the subtree");
+        let edges = nodes[1..]
+            .iter()
+            .map(|&x| [local(self.parent[x].expect("below the root")), local(x)])
+            .collect();
+        let names = nodes.iter().map(|x| x.to_string()).collect();
+        let mut topology = GraphTopology::new(names, edges).expect("a subtree is a tree");
+        topology.fixed = nodes.iter().map(|&x| self.fixed[x]).collect();
+        let poses = nodes
+            .iter()
+            .map(|&x| {
+                let v = turn * (self.pos[x] - self.pos[root]);
+                Isometry3::translation(v.x, v.y, v.z)
+            })
+            .collect();
+        (nodes, EmbodimentGraph::new(Arc::new(topology), poses))
     }
 
     /// Path length along the edges from `a` to every node.

@@ -128,3 +128,28 @@ fn a_hand_is_not_paired_with_a_wrist_joint() {
         "{pairs:?}"
     );
 }
+
+#[test]
+fn fingers_pair_with_fingers_whether_they_hang_from_a_hand_or_from_the_last_joint() {
+    // A Kinova's fingers branch from its last joint; a Panda's from a hand body past its last
+    // joint. The Panda against itself with its hand folded into the last joint stands for the
+    // pair: the ends below the pinned last joints are matched as trees, so the fingers pair
+    // (they were never matched, being past the chain's tool) and the hand finds nothing.
+    let panda = arm("panda.urdf");
+    let model = kinecorr_correspondence::KinematicModel::from_urdf_file(
+        root().join("configs/robots/panda.urdf"),
+    )
+    .unwrap();
+    let mut graph = CorrespondenceConfig::default().graph;
+    graph.exclude = vec!["panda_hand_joint".into()];
+    let handless = Embodiment::new(model, &graph).unwrap();
+    let got = named(&panda, &handless, &[], &[]);
+    let fingers: Vec<_> = got.iter().filter(|p| p.0.contains("finger")).collect();
+    assert_eq!(fingers.len(), 2, "{got:?}");
+    assert!(fingers.iter().all(|p| p.1.contains("finger")), "{got:?}");
+    assert!(!got.iter().any(|p| p.0 == "panda_hand_joint"), "{got:?}");
+    for j in 1..=7 {
+        let n = format!("panda_joint{j}");
+        assert!(got.contains(&(n.clone(), n)), "{got:?}");
+    }
+}

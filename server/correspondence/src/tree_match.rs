@@ -179,6 +179,7 @@ impl Body {
         let mut dir = vec![Vector3::zeros(); n];
         let mut reach = vec![0.0; n];
         let share = fan_shares(&tree, &post, &arc);
+        let hand = hands(&tree, &post, &arc, &share);
         let (mut effective, mut factor) = (vec![0.0; n], vec![1.0; n]);
         for c in 1..n {
             let u = tree.parent[c].expect("a tree");
@@ -199,7 +200,12 @@ impl Body {
                     dir[c] = to.normalize();
                 }
             }
-            reach[c] = limb_reach(&tree, sub, &arc, &share, (&mut effective, &mut factor));
+            reach[c] = limb_reach(
+                &tree,
+                sub,
+                (&arc, &share, &hand),
+                (&mut effective, &mut factor),
+            );
         }
         let mut branch = vec![Vec::new(); n];
         for c in 1..n {
@@ -260,15 +266,53 @@ fn fan_shares(tree: &Tree, post: &[usize], arc: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// For each node, whether a hand starts at it: a rigid end (the node is fixed, its parent is
+/// not, and everything below it is fixed or past a fan that does not lengthen its limb: a hand
+/// body and its short jaws, a person's hand, a fingertip frame) shorter than `HAND_END` of the
+/// arc from its parent up to the nearest branch point (its limb's hub, whichever hub a pair is
+/// measured from). Lengths as `limb_reach` counts them.
+fn hands(tree: &Tree, post: &[usize], arc: &[f64], share: &[f64]) -> Vec<bool> {
+    let n = arc.len();
+    // rigid[x]: x and what is counted below it are fixed; below[x]: the counted arc below x.
+    let (mut rigid, mut below) = (vec![false; n], vec![0.0f64; n]);
+    for &x in post {
+        let kids = &tree.children[x];
+        rigid[x] = tree.fixed[x] && (share[x] == 0.0 || kids.iter().all(|&c| rigid[c]));
+        below[x] = share[x]
+            * kids
+                .iter()
+                .map(|&c| arc[c] - arc[x] + below[c])
+                .fold(0.0, f64::max);
+    }
+    let limb_arc = |p: usize| {
+        let mut hub = p;
+        while let Some(q) = tree.parent[hub] {
+            hub = q;
+            if tree.children[q].len() >= 2 {
+                break;
+            }
+        }
+        arc[p] - arc[hub]
+    };
+    (0..n)
+        .map(|x| {
+            tree.parent[x].is_some_and(|p| {
+                rigid[x] && !tree.fixed[p] && arc[x] - arc[p] + below[x] < HAND_END * limb_arc(p)
+            })
+        })
+        .collect()
+}
+
 /// A limb's reach from its hub: the farthest arc of its nodes (`sub`, the branch in preorder),
-/// each edge below a fan counted by the fan's share (`fan_shares`, compounded where fans nest).
-/// A robot's jaws then do not make its arm longer than a person's, whose hand has none, and
-/// elbows and wrists keep their places along it; the fan's nodes lie past 1.
+/// each edge below a fan counted by the fan's share (`fan_shares`, compounded where fans nest),
+/// and nothing of a hand (`hands`).
+/// A robot's jaws then do not make its arm longer than a person's, whose hand has none, a
+/// gripper body does not make it longer than a person's whose wrist ends it, and elbows and
+/// wrists keep their places along it; the fan's and the hand's nodes lie past 1.
 fn limb_reach(
     tree: &Tree,
     sub: &[usize],
-    arc: &[f64],
-    share: &[f64],
+    (arc, share, hand): (&[f64], &[f64], &[bool]),
     (effective, factor): (&mut [f64], &mut [f64]),
 ) -> f64 {
     // effective[x]: the counted arc from the hub to x; factor[x]: how much an edge below x
@@ -276,17 +320,25 @@ fn limb_reach(
     let mut reach = 0.0f64;
     for (k, &x) in sub.iter().enumerate() {
         let p = tree.parent[x].expect("below the hub");
-        let (above, f) = if k == 0 {
+        let (above, mut f) = if k == 0 {
             (0.0, 1.0)
         } else {
             (effective[p], factor[p])
         };
+        if k > 0 && hand[x] {
+            f = 0.0;
+        }
         effective[x] = above + f * (arc[x] - arc[p]);
         factor[x] = f * share[x];
         reach = reach.max(effective[x]);
     }
     reach
 }
+
+/// A rigid end shorter than this fraction of its limb's arc up to it is a hand, not a limb
+/// segment (`hands`): Baxter's gripper (0.1), a person's hand; DeepMimic's fixed wrist, on a
+/// forearm about as long as the upper arm, ends its arm.
+const HAND_END: f64 = 0.25;
 
 /// Branches past a fan no longer than the first (body sizes: half the tree's diameter) do not
 /// lengthen their limb, from the second on they fully do (`limb_reach`): Baxter's jaws reach

@@ -347,3 +347,63 @@ fn a_folding_elbow_pairs_with_a_folding_elbow_not_with_a_roll_beside_it() {
     assert_eq!(of("elbow").as_deref(), Some("elbow"), "{:?}", m.pairs);
     assert_eq!(of("wrist").as_deref(), Some("wrist"), "{:?}", m.pairs);
 }
+
+/// `g` with the nodes whose names end in one of `suffixes` marked as fixed joints.
+fn with_fixed(g: &EmbodimentGraph, suffixes: &[&str]) -> EmbodimentGraph {
+    let mut topology = (*g.topology).clone();
+    topology.fixed = topology
+        .names
+        .iter()
+        .map(|n| suffixes.iter().any(|s| n.ends_with(s)))
+        .collect();
+    EmbodimentGraph::new(Arc::new(topology), g.poses.clone())
+}
+
+#[test]
+fn a_wrist_that_ends_its_arm_pairs_with_a_wrist_not_with_a_hand_body() {
+    // DeepMimic's arm ends in a fixed wrist body on a forearm as long as its upper arm; Baxter's
+    // in a short rigid hand and a gripper past its last wrist joint. Measured to the gripper,
+    // the robot's arm ended where the person's wrist does; a short rigid end is a hand now,
+    // past its limb's end, so the wrist pairs with the wrist and the hand with nothing.
+    let full = upper_body(false);
+    let keep: Vec<usize> = (0..full.len())
+        .filter(|&i| !full.topology.names[i].ends_with("_hand"))
+        .collect();
+    let rows: Vec<(&str, Option<usize>, [f64; 3])> = keep
+        .iter()
+        .map(|&i| {
+            let parent = full.topology.edges.iter().find(|e| e[1] == i).map(|e| {
+                keep.iter()
+                    .position(|&k| k == e[0])
+                    .expect("parents are kept")
+            });
+            let p = full.poses[i].translation.vector;
+            (full.topology.names[i].as_str(), parent, [p.x, p.y, p.z])
+        })
+        .collect();
+    let person = with_fixed(&graph(&rows), &["_wrist"]);
+    let robot = with_fixed(&upper_body(true), &["_hand", "_gripper", "_jaw"]);
+    let m = kinecorr_correspondence::tree_match::match_trees(&person, &robot, &Default::default());
+    let named: BTreeSet<(String, String)> = m
+        .pairs
+        .iter()
+        .map(|&(a, b)| {
+            (
+                person.topology.names[a].clone(),
+                robot.topology.names[b].clone(),
+            )
+        })
+        .collect();
+    for side in ["left", "right"] {
+        for part in ["shoulder", "elbow", "wrist"] {
+            let n = format!("{side}_{part}");
+            assert!(named.contains(&(n.clone(), n.clone())), "{n}: {named:?}");
+        }
+    }
+    assert!(
+        !named
+            .iter()
+            .any(|(_, b)| b.ends_with("_hand") || b.ends_with("_gripper")),
+        "the hand and gripper have no counterpart: {named:?}"
+    );
+}

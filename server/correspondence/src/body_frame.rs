@@ -82,11 +82,9 @@ pub(crate) fn estimate(t: &Tree) -> BodyFrame {
     let (children, pos) = (&t.children, &t.pos);
     let n = pos.len();
     let shape = shapes(children);
-    let length = |i: usize| t.subtree(i).iter().map(|&x| edge(t, x)).sum::<f64>();
-    let centroid = |i: usize| {
-        let s = t.subtree(i);
-        s.iter().map(|&x| pos[x]).sum::<Vector3<f64>>() / s.len() as f64
-    };
+    let sub = Subtrees::of(t);
+    let length = |i: usize| sub.length[i];
+    let centroid = |i: usize| sub.pos_sum[i] / sub.count[i] as f64;
     // Mirror pairs: the lateral axis is the length-weighted mean of their horizontal
     // differences, taken as a line (outer products), so no pair's order or sign matters.
     let mut scatter = nalgebra::Matrix2::<f64>::zeros();
@@ -113,6 +111,10 @@ pub(crate) fn estimate(t: &Tree) -> BodyFrame {
                 })
         };
         for (k, &c1) in cs.iter().enumerate() {
+            // A limb has at least two links (below): a leaf is no limb.
+            if children[c1].is_empty() {
+                continue;
+            }
             for &c2 in &cs[k + 1..] {
                 if shape[c1] != shape[c2] || nearest(c1) != Some(c2) || nearest(c2) != Some(c1) {
                     continue;
@@ -186,7 +188,7 @@ pub(crate) fn estimate(t: &Tree) -> BodyFrame {
     let floor = pos.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
     let legs: Vec<_> = pairs
         .iter()
-        .filter(|&&(_, c1, c2)| lowest(t, c1).min(lowest(t, c2)) <= floor + 0.05 * size)
+        .filter(|&&(_, c1, c2)| sub.lowest[c1].min(sub.lowest[c2]) <= floor + 0.05 * size)
         .collect();
     // A biped's knees fold back, so the way its knee joints' ranges fold tells front from back
     // on a robot that stands with straight knees and ends at the ankle. Four legs fold every
@@ -195,7 +197,7 @@ pub(crate) fn estimate(t: &Tree) -> BodyFrame {
     let cue: f64 = legs
         .iter()
         .flat_map(|&&(_, c1, c2)| [c1, c2])
-        .map(|c| limb_cue(t, c, &forward, biped))
+        .map(|c| limb_cue(t, &sub.lowest, c, &forward, biped))
         .sum::<f64>()
         + head_cue(t, &pairs, &forward);
     let kind = if cue.abs() >= CUE_MIN * size {
@@ -226,13 +228,13 @@ pub(crate) fn estimate(t: &Tree) -> BodyFrame {
 /// drop (toes ahead of the ankle), and its middle ahead of the line from its top to that
 /// ankle (a bent knee); with `folds`, also the way its knee's range folds the shin (back).
 /// Zero for limbs that do not hang.
-fn limb_cue(t: &Tree, top: usize, forward: &Vector3<f64>, folds: bool) -> f64 {
+fn limb_cue(t: &Tree, lowest: &[f64], top: usize, forward: &Vector3<f64>, folds: bool) -> f64 {
     let pos = &t.pos;
     // The limb's main chain: from its top, always into the child whose subtree reaches lowest.
     let mut chain = vec![top];
     while let Some(&next) = t.children[*chain.last().unwrap()]
         .iter()
-        .min_by(|&&a, &&b| lowest(t, a).total_cmp(&lowest(t, b)))
+        .min_by(|&&a, &&b| lowest[a].total_cmp(&lowest[b]))
     {
         chain.push(next);
     }
@@ -328,12 +330,36 @@ fn edge(t: &Tree, i: usize) -> f64 {
     t.parent[i].map_or(0.0, |p| (t.pos[i] - t.pos[p]).norm())
 }
 
-/// The lowest height in a node's subtree.
-fn lowest(t: &Tree, i: usize) -> f64 {
-    t.subtree(i)
-        .iter()
-        .map(|&x| t.pos[x].z)
-        .fold(f64::INFINITY, f64::min)
+/// What the frame estimate reads of every node's subtree, summed once (leaves first).
+struct Subtrees {
+    /// The summed lengths of the links to the subtree's nodes (its root's own link included).
+    length: Vec<f64>,
+    /// The summed positions of its nodes, and how many there are.
+    pos_sum: Vec<Vector3<f64>>,
+    count: Vec<usize>,
+    /// Its lowest height.
+    lowest: Vec<f64>,
+}
+
+impl Subtrees {
+    fn of(t: &Tree) -> Self {
+        let n = t.pos.len();
+        let mut s = Self {
+            length: (0..n).map(|i| edge(t, i)).collect(),
+            pos_sum: t.pos.clone(),
+            count: vec![1; n],
+            lowest: t.pos.iter().map(|p| p.z).collect(),
+        };
+        for x in t.subtree(0).into_iter().rev() {
+            if let Some(p) = t.parent[x] {
+                s.length[p] += s.length[x];
+                s.pos_sum[p] = s.pos_sum[p] + s.pos_sum[x];
+                s.count[p] += s.count[x];
+                s.lowest[p] = s.lowest[p].min(s.lowest[x]);
+            }
+        }
+        s
+    }
 }
 
 /// A canonical id of each rooted subtree's shape (AHU): equal ids, isomorphic subtrees.
@@ -345,13 +371,27 @@ fn shapes(children: &[Vec<usize>]) -> Vec<usize> {
         order.push(x);
         stack.extend(&children[x]);
     }
-    let mut ids: std::collections::HashMap<Vec<usize>, usize> = std::collections::HashMap::new();
+    // Ids: 0 a leaf; one child of shape k: `chain[k]`; several: by their sorted shapes.
+    let mut count = 1;
+    let mut chain: Vec<Option<usize>> = vec![None; n];
+    let mut fans: std::collections::BTreeMap<Vec<usize>, usize> = Default::default();
     let mut shape = vec![0; n];
     for &x in order.iter().rev() {
-        let mut key: Vec<usize> = children[x].iter().map(|&c| shape[c]).collect();
-        key.sort_unstable();
-        let next = ids.len();
-        shape[x] = *ids.entry(key).or_insert(next);
+        shape[x] = match children[x].as_slice() {
+            [] => 0,
+            [c] => *chain[shape[*c]].get_or_insert_with(|| {
+                count += 1;
+                count - 1
+            }),
+            many => {
+                let mut key: Vec<usize> = many.iter().map(|&c| shape[c]).collect();
+                key.sort_unstable();
+                *fans.entry(key).or_insert_with(|| {
+                    count += 1;
+                    count - 1
+                })
+            }
+        };
     }
     shape
 }

@@ -101,8 +101,10 @@ struct Body {
     depth: Vec<usize>,
     /// For each node `c`: every node `x` of its branch (`c` and below) with its place along
     /// it, the arc from `c`'s parent over the branch's reach (the largest such arc), and its
-    /// depth; sorted by place.
-    branch: Vec<Vec<(usize, f64, f64)>>,
+    /// depth; sorted by place (`Body::branch`).
+    branch: Vec<(usize, f64, f64)>,
+    /// Where each node's branch lies in `branch`: `branch_at[c]..branch_at[c + 1]`.
+    branch_at: Vec<usize>,
     /// Children sorted by geometry, so assignments do not depend on node order.
     children: Vec<Vec<usize>>,
     /// For each node: whether it folds one way, where its range says (`GraphTopology::ranged`).
@@ -113,13 +115,18 @@ struct Body {
 
 impl Body {
     fn new(g: &EmbodimentGraph) -> (Self, BodyFrame) {
-        let frame = body_frame::estimate(&Tree::new(g));
-        (Self::in_frame(g, &frame), frame)
+        let tree = Tree::new(g);
+        let frame = body_frame::estimate(&tree);
+        (Self::of_tree(tree, g, &frame), frame)
     }
 
     /// The body with its positions in `frame` (relative to its root).
     fn in_frame(g: &EmbodimentGraph, frame: &BodyFrame) -> Self {
-        let mut tree = Tree::new(g);
+        Self::of_tree(Tree::new(g), g, frame)
+    }
+
+    /// `in_frame` for the tree of `g`, already built.
+    fn of_tree(mut tree: Tree, g: &EmbodimentGraph, frame: &BodyFrame) -> Self {
         let folds = (0..g.len())
             .map(|i| g.topology.ranged[i].then(|| g.topology.folds[i].is_some()))
             .collect();
@@ -150,8 +157,9 @@ impl Body {
             }
         }
         let mut children = tree.children.clone();
+        let keys: Vec<[i64; 3]> = (0..n).map(|i| tree.geometric_key(i)).collect();
         for c in &mut children {
-            c.sort_by_key(|&i| (tree.geometric_key(i), sizes[i]));
+            c.sort_by_key(|&i| (keys[i], sizes[i]));
         }
         let mut depth = vec![0; n];
         let mut order = vec![0];
@@ -207,15 +215,21 @@ impl Body {
                 (&mut effective, &mut factor),
             );
         }
-        let mut branch = vec![Vec::new(); n];
-        for c in 1..n {
-            let u = tree.parent[c].expect("a tree");
-            branch[c] = subtree(c)
-                .iter()
-                .map(|&x| (x, (arc[x] - arc[u]) / reach[c].max(1e-9), depth[x] as f64))
-                .collect();
-            // By place (stable: ties stay in the geometric walk order).
-            branch[c].sort_by(|p, q| p.1.total_cmp(&q.1));
+        // Every branch end to end, each in `branch_at[c]..branch_at[c + 1]`.
+        let mut branch = Vec::with_capacity(sizes.iter().sum());
+        let mut branch_at = vec![0; n + 1];
+        for c in 0..n {
+            let start = branch.len();
+            if let Some(u) = tree.parent[c] {
+                branch.extend(
+                    subtree(c)
+                        .iter()
+                        .map(|&x| (x, (arc[x] - arc[u]) / reach[c].max(1e-9), depth[x] as f64)),
+                );
+                // By place (stable: ties stay in the geometric walk order).
+                branch[start..].sort_by(|p, q| p.1.total_cmp(&q.1));
+            }
+            branch_at[c + 1] = branch.len();
         }
         Self {
             tree,
@@ -223,10 +237,16 @@ impl Body {
             dir,
             depth,
             branch,
+            branch_at,
             children,
             post,
             folds,
         }
+    }
+
+    /// The nodes of `c`'s branch with their places and depths (see the field).
+    fn branch(&self, c: usize) -> &[(usize, f64, f64)] {
+        &self.branch[self.branch_at[c]..self.branch_at[c + 1]]
     }
 
     /// The body's mirror image: its lateral axis flipped. Walk orders stay those of the
@@ -368,6 +388,10 @@ struct Solve<'a> {
     /// The chosen pairs of every (u, v), end to end (`choice` indexes into it).
     chosen: Vec<(usize, usize)>,
     lap: LinearAssignment,
+    /// 1 / slack, and 1 / arc_weight (infinite when the arc is not weighed): divisions of the
+    /// innermost loop taken out of it.
+    per_slack: f64,
+    per_arc: f64,
 }
 
 impl<'a> Solve<'a> {
@@ -381,6 +405,12 @@ impl<'a> Solve<'a> {
             choice: vec![0..0; na * nb],
             chosen: Vec::new(),
             lap: LinearAssignment::default(),
+            per_slack: 1.0 / cfg.slack,
+            per_arc: if cfg.arc_weight > 0.0 {
+                1.0 / cfg.arc_weight
+            } else {
+                f64::INFINITY
+            },
         }
     }
 
@@ -401,15 +431,11 @@ impl<'a> Solve<'a> {
         }
         // Only places along the branch within the slack can pair: a window over d's nodes
         // (sorted by place) that slides with x's place.
-        let reach = if self.cfg.arc_weight > 0.0 {
-            (slack - turn) / self.cfg.arc_weight * (1.0 + 1e-9) + 1e-12
-        } else {
-            f64::INFINITY
-        };
-        let ys = &b.branch[d];
+        let reach = (slack - turn) * self.per_arc * (1.0 + 1e-9) + 1e-12;
+        let ys = b.branch(d);
         let (mut lo, mut hi) = (0, 0);
-        let top_gain = 1.0 - turn / slack;
-        for &(x, ax, dx) in &a.branch[c] {
+        let top_gain = 1.0 - turn * self.per_slack;
+        for &(x, ax, dx) in a.branch(c) {
             // No pair under x can beat the best so far (ties keep the first), so skipping it
             // changes nothing.
             if best.1.is_some() && top_gain + row_best[x] + TIE_DEPTH * (dx + depth_b) <= best.0 {
@@ -432,7 +458,7 @@ impl<'a> Solve<'a> {
                 };
                 let dist = turn + self.cfg.arc_weight * (ax - by).abs() + kinds;
                 if dist < slack {
-                    let value = (1.0 - dist / slack) + row[y] + TIE_DEPTH * (dx + dy);
+                    let value = (1.0 - dist * self.per_slack) + row[y] + TIE_DEPTH * (dx + dy);
                     if value > best.0 {
                         best = (value, Some((x, y)));
                     }
@@ -459,6 +485,17 @@ impl<'a> Solve<'a> {
                 if cu.is_empty() || cv.is_empty() {
                     continue;
                 }
+                // A chain against a chain: one branch pair, nothing to assign.
+                if let ([c], [d]) = (cu.as_slice(), cv.as_slice()) {
+                    let (value, pair) = self.best_pair(*c, *d, 0.0, &row_best, depth_b);
+                    let start = self.chosen.len();
+                    if let Some(p) = pair {
+                        self.f[u * nb + v] = value;
+                        self.chosen.push(p);
+                    }
+                    self.choice[u * nb + v] = start..self.chosen.len();
+                    continue;
+                }
                 // Each child branch of u against each of v: the best pair (x, y) inside them.
                 w.clear();
                 arg.clear();
@@ -482,14 +519,15 @@ impl<'a> Solve<'a> {
                 let transpose = nu > nv;
                 let (nr, nc) = if transpose { (nv, nu) } else { (nu, nv) };
                 score.clear();
-                score.extend((0..nr * nc).map(|k| {
-                    let (r, c) = (k / nc, k % nc);
-                    if transpose {
-                        w[c * nv + r]
-                    } else {
-                        w[r * nv + c]
-                    }
-                }));
+                if transpose {
+                    score.extend(
+                        (0..nr)
+                            .flat_map(|r| (0..nc).map(move |c| (c, r)))
+                            .map(|(c, r)| w[c * nv + r]),
+                    );
+                } else {
+                    score.extend_from_slice(&w);
+                }
                 col4row.clear();
                 col4row.resize(nr, 0);
                 if nr == 1 {

@@ -85,23 +85,33 @@ def test_retarget_reports_the_clips_quality_where_the_feet_are_planted(run, walk
     assert all(40 < n < 110 for n in q["stance_frames"]), q
     assert 0.0 <= q["skate_cm"][0] <= q["skate_cm"][1] and q["stance_float_mm"][0] <= q["stance_float_mm"][1]
     assert q["joint_limit_frames"] == 0 and q["jerk_rms"] > 0
-    # Today's reference sinks its stance foot into the ground (issue 27): flagged with the
-    # figure, the threshold and the key that sets it.
-    assert q["stance_penetration_mm"] > 5.0
-    # Played under the task's PD with no policy (16 starts) it falls within a second (issue 27's
-    # 0.68 s median, as kinecorr-play --reference measures it): flagged too.
+    # The stance foot is held on the ground where the person's is planted (contact-aware
+    # retargeting): within the 5 mm threshold, so not flagged.
+    assert q["stance_penetration_mm"] <= 5.0 and q["stance_float_mm"][0] <= 10.0, q
+    assert q["skate_cm"][0] <= 1.0 and q["skate_cm"][1] <= 3.0 and q["joint_speed_frames"] == 0, q
+    assert not any("penetration" in f for f in q["flags"]), q["flags"]
+    # Played under the task's PD with no policy (16 starts) it still falls within a second
+    # (issue 27): flagged with the figure, the threshold and the key that sets it.
     median, shortest = q["survival_s"]
     assert 0.4 < shortest <= median < 1.5, q["survival_s"]
     assert any("(quality.min_survival_s)" in f for f in q["flags"]), q["flags"]
-    assert any(f.startswith("stance foot penetration mm") and "(quality.penetration_mm)" in f for f in q["flags"]), q["flags"]
-    # The threshold is config: raised past the figure, the flag goes.
+    # The threshold is config: lowered under the figure, the flag comes.
     cfg = tmp_path / "r.toml"
     shipped = (ROOT / "configs/retarget.toml").read_text()
     assert "penetration_mm = 5.0" in shipped and "float_mm = 10.0" in shipped
-    cfg.write_text(shipped.replace("penetration_mm = 5.0", f"penetration_mm = {q['stance_penetration_mm'] + 1}"))
+    cfg.write_text(shipped.replace("penetration_mm = 5.0", f"penetration_mm = {q['stance_penetration_mm'] / 2}"))
     r = run("retarget", "--motion", str(walk), "--duration", "3", "--config", str(cfg), "--out", str(tmp_path / "w.json"), "--json")
     assert r.returncode == 0, r.stderr
-    assert not any("penetration" in f for f in json.loads(r.stdout)["quality"]["flags"])
+    flags = json.loads(r.stdout)["quality"]["flags"]
+    assert any(f.startswith("stance foot penetration mm") and "(quality.penetration_mm)" in f for f in flags), flags
+    # Without the contact terms (`ground_weight = 0`, the kinematic reference the shipped policy
+    # was trained on) the stance foot sinks into the ground, flagged.
+    cfg.write_text(shipped.replace("[retarget]\n", "[retarget]\nground_weight = 0.0\n"))
+    r = run("retarget", "--motion", str(walk), "--duration", "3", "--config", str(cfg), "--out", str(tmp_path / "w.json"), "--json")
+    assert r.returncode == 0, r.stderr
+    sunk = json.loads(r.stdout)["quality"]
+    assert sunk["stance_penetration_mm"] > 20.0, sunk
+    assert any("(quality.penetration_mm)" in f for f in sunk["flags"]), sunk["flags"]
     cfg.write_text(shipped.replace("float_mm = 10.0", "float_mm = -1.0"))
     r = run("retarget", "--motion", str(walk), "--config", str(cfg), "--out", str(tmp_path / "w.json"))
     assert r.returncode == 1 and "quality.float_mm" in r.stderr and "expected a finite value > 0" in r.stderr

@@ -2,6 +2,7 @@
 
 use kinecorr_config::TomlConfig;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::{Context, Result, bail};
@@ -164,7 +165,7 @@ struct Setup {
     origin: String,
     feet: Vec<String>,
     /// Its collision shapes for the figures (meshes as hulls where their files resolve).
-    shapes: kinecorr_motion::Shapes,
+    shapes: Arc<kinecorr_motion::Shapes>,
     /// The task (its physics and PD) and the URDF with its meshes resolved, for the survival;
     /// None where the meshes do not resolve.
     task: Option<(kinecorr_task::TaskConfig, urdf_rs::Robot)>,
@@ -182,30 +183,22 @@ fn robot_shapes(
     urdf: &urdf_rs::Robot,
     file: Option<&Path>,
     package_path: &[PathBuf],
-) -> (kinecorr_motion::Shapes, Option<urdf_rs::Robot>) {
-    let shapes = kinecorr_motion::Shapes::new(model, urdf);
+) -> (Arc<kinecorr_motion::Shapes>, Option<urdf_rs::Robot>) {
     let Some(file) = file else {
-        return (shapes, Some(urdf.clone()));
+        return (
+            Arc::new(kinecorr_motion::Shapes::new(model, urdf)),
+            Some(urdf.clone()),
+        );
     };
     let mut resolved = urdf.clone();
     if let Err(e) = embodiment_file::resolve_meshes(&mut resolved, file, package_path, "robot") {
         eprintln!(
-            "kinecorr: warning: {e:#}; links whose collisions are meshes count by their origin in the figures, and the reference's survival is not measured"
+            "kinecorr: warning: {e:#}; links whose collisions are meshes count by their origin in the figures and the contact terms, and the reference's survival is not measured"
         );
-        return (shapes, None);
+        return (Arc::new(kinecorr_motion::Shapes::new(model, urdf)), None);
     }
-    let simulated = resolved.clone();
-    let links: Vec<Option<urdf_rs::Link>> = model
-        .links()
-        .iter()
-        .map(|l| resolved.links.iter().find(|u| u.name == l.name).cloned())
-        .collect();
-    let shapes = shapes.with_meshes(Box::new(move |l, pose| {
-        links[l]
-            .as_ref()
-            .and_then(|u| kinecorr_sim::lowest_point(u, pose).ok().flatten())
-    }));
-    (shapes, Some(simulated))
+    let shapes = kinecorr_task::reference::Ground::new(model, &resolved, &[]).shapes;
+    (shapes, Some(resolved))
 }
 
 /// Retargets one clip with `calibration` and writes its trajectory to `out`.
@@ -216,8 +209,17 @@ fn retarget(
     (calibration, shared): (&Calibration, bool),
     out: &Path,
 ) -> Result<Report> {
-    let mut retargeter = Retargeter::new(calibration, setup.cfg.retarget.clone())?;
     let duration = args.duration.unwrap_or_else(|| motion.duration());
+    let people = motion.resample(args.rate, duration)?;
+    let contacts = calibration.foot_contacts(
+        &people,
+        args.rate,
+        &setup.feet,
+        setup.shapes.clone(),
+        &setup.cfg.quality,
+    )?;
+    let mut retargeter =
+        Retargeter::new(calibration, setup.cfg.retarget.clone())?.with_contacts(contacts);
     let start = Instant::now();
     let trajectory = retargeter.run(motion, args.rate, duration)?;
     let seconds = start.elapsed().as_secs_f64();
@@ -226,7 +228,6 @@ fn retarget(
         write_poses(p, calibration, motion, &trajectory, args.rate, duration)?;
     }
     let n = trajectory.len();
-    let people = motion.resample(args.rate, duration)?;
     let (person_feet, robot_feet) = calibration.feet(&people, &setup.feet)?;
     let mut quality = kinecorr_motion::quality(
         &trajectory,

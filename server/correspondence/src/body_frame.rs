@@ -8,8 +8,9 @@
 //! own cues, summed along that normal: toes ahead of the ankle (the end of a hanging limb past
 //! its last long bone), knees ahead of the hip-ankle line (knees bend back), a biped's knee
 //! joints whose ranges fold the shin back (a robot standing straight-legged on its ankles), a
-//! head ahead of the neck. With no mirror pair, or cues too weak to tell, the description's own x axis is taken
-//! (the URDF convention) and the frame says so, so a caller can put it in its notes.
+//! head ahead of the neck. With no mirror pair, or cues too weak to tell, the description's own x
+//! axis is taken (its root's x, horizontal: the URDF convention; a mocap clip's root as its frame
+//! turns it) and the frame says so, so a caller can put it in its notes.
 
 use nalgebra::{Rotation3, Vector3};
 
@@ -158,8 +159,13 @@ pub(crate) fn estimate(t: &Tree) -> BodyFrame {
         }
     }
     if pairs.is_empty() {
+        let h = t.heading;
         return BodyFrame {
-            rotation: Rotation3::identity(),
+            rotation: Rotation3::from_matrix_unchecked(nalgebra::Matrix3::from_columns(&[
+                h,
+                Vector3::z().cross(&h),
+                Vector3::z(),
+            ])),
             forward: Forward::Convention,
         };
     }
@@ -206,7 +212,11 @@ pub(crate) fn estimate(t: &Tree) -> BodyFrame {
         }
         Forward::FromGraph
     } else {
-        if forward.x < 0.0 || (forward.x.abs() < EPS && forward.y < 0.0) {
+        let (along, aside) = (
+            forward.dot(&t.heading),
+            forward.dot(&Vector3::z().cross(&t.heading)),
+        );
+        if along < 0.0 || (along.abs() < EPS && aside < 0.0) {
             forward = -forward;
         }
         Forward::SignFromConvention

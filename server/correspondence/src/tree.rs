@@ -16,6 +16,9 @@ pub(crate) struct Tree {
     pub(crate) folds: Vec<Option<Vector3<f64>>>,
     /// Whether each node's joint is fixed (`GraphTopology::fixed`).
     pub(crate) fixed: Vec<bool>,
+    /// The description's own forward: its root's x axis, horizontal (world x where the root's
+    /// x points up or down). What the body frame falls back on where the graph cannot tell.
+    pub(crate) heading: Vector3<f64>,
 }
 
 impl Tree {
@@ -48,12 +51,23 @@ impl Tree {
             .zip(&g.topology.folds)
             .map(|(p, f)| f.map(|a| p.rotation * a))
             .collect();
+        let x = g
+            .poses
+            .first()
+            .map_or(Vector3::x(), |p| p.rotation * Vector3::x());
+        let flat = Vector3::new(x.x, x.y, 0.0);
+        let heading = if flat.norm() > 1e-6 {
+            flat.normalize()
+        } else {
+            Vector3::x()
+        };
         Self {
             parent,
             children,
             pos,
             folds,
             fixed: g.topology.fixed.clone(),
+            heading,
         }
     }
 

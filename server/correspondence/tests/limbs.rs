@@ -292,22 +292,29 @@ fn a_robot_whose_graph_shows_no_front_follows_its_x_axis_and_says_so() {
         "{:?}",
         r.notes
     );
-    // Any turn of less than a quarter keeps its sides, with the person turned any way at once.
+    // Its +x is its root's, which turns with it: any turn keeps its sides, with the person
+    // turned any way at once (until 2026-12-24 the world's x was taken, so a half turn
+    // swapped them).
     let base = solve(&human, &h1);
     assert_eq!(base, solve(&human, &rest_graph("h1.urdf")));
     let mut rng = common::rng(12);
     for _ in 0..20 {
         let a = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
-        let b = rng.random_range(-1.5..1.5);
+        let b = rng.random_range(-std::f64::consts::PI..std::f64::consts::PI);
         assert_eq!(
             solve(&turned(&human, a, [1.0, 0.0]), &turned(&h1, b, [0.5, -1.0])),
             base,
             "person turned {a:.3}, H1 turned {b:.3} rad"
         );
     }
-    // A half turn swaps its sides: that is the convention deciding, and said.
-    let half = solve(&human, &turned(&h1, std::f64::consts::PI, [0.0, 0.0]));
-    assert_ne!(half, base);
+    // The root's axis alone turned half a turn swaps its sides: the convention decides, and
+    // says so.
+    let mut backwards = h1.clone();
+    backwards.poses[0].rotation = nalgebra::UnitQuaternion::from_axis_angle(
+        &nalgebra::Vector3::z_axis(),
+        std::f64::consts::PI,
+    ) * backwards.poses[0].rotation;
+    assert_ne!(solve(&human, &backwards), base);
 }
 
 #[test]

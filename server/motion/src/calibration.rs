@@ -132,8 +132,13 @@ pub struct Calibration {
     pub robot: Embodiment,
     /// Person-to-robot scale.
     pub scale: f64,
-    /// Added to scaled person positions so that the roots coincide at rest.
+    /// Added to scaled (and turned) person positions so that the roots coincide at rest.
     pub offset: Vector3<f64>,
+    /// A turn about the vertical applied to the person (positions and rotations) before the
+    /// offset: the clip's forward (its graph's, or its root's x where the graph cannot tell)
+    /// onto the robot's, when they differ by more than `TURN_MIN_DEG`; None otherwise (a clip
+    /// facing the robot's way keeps its own heading to the bit).
+    pub turn: Option<UnitQuaternion<f64>>,
     /// Per person node: rotation that makes its rest orientation the identity (robot frames are
     /// identity at rest too), so d^v compares rotations relative to rest.
     pub rest_alignment: Vec<UnitQuaternion<f64>>,
@@ -146,6 +151,35 @@ pub struct Calibration {
     pub config: CorrespondenceConfig,
     /// What calibrating assumed (a leg found by the body plan, not named), for reports.
     pub notes: Vec<String>,
+    /// The lowest height any of the person's nodes reaches over the calibrated clip, in the
+    /// clip's own units (its ground): [`Self::for_clip`] puts every clip's on the same height.
+    pub clip_ground: f64,
+}
+
+/// Clips whose forward differs from the robot's by at most this are not turned.
+const TURN_MIN_DEG: f64 = 45.0;
+
+/// The turn about the vertical that brings `person`'s forward onto `robot`'s (each as its body
+/// frame reads it), when they differ by more than `TURN_MIN_DEG`.
+fn heading_turn(person: &EmbodimentGraph, robot: &EmbodimentGraph) -> Option<UnitQuaternion<f64>> {
+    let forward = |g: &EmbodimentGraph| {
+        kinecorr_correspondence::body_frame::of_graph(g).rotation * Vector3::x()
+    };
+    let (p, r) = (forward(person), forward(robot));
+    let yaw = (p.x * r.y - p.y * r.x).atan2(p.x * r.x + p.y * r.y);
+    (yaw.abs().to_degrees() > TURN_MIN_DEG)
+        .then(|| UnitQuaternion::from_axis_angle(&Vector3::z_axis(), yaw))
+}
+
+/// The lowest height any node of `human` reaches over `motion`'s frames (and its rest frame).
+fn clip_ground(human: &Embodiment, motion: &Motion) -> Result<f64> {
+    let mut low = f64::INFINITY;
+    for c in std::iter::once(&motion.rest).chain(&motion.frames) {
+        for p in &human.graph(c)?.poses {
+            low = low.min(p.translation.vector.z);
+        }
+    }
+    Ok(low)
 }
 
 impl Calibration {
@@ -254,8 +288,10 @@ impl Calibration {
             .map(|p| p.translation.vector.z)
             .fold(f64::INFINITY, f64::min);
         let robot_base = robot_rest.base.translation.vector;
+        let turn = heading_turn(&raw_rest, &robot.graph(&robot_rest)?);
+        let turned = |v: Vector3<f64>| turn.map_or(v, |t| t * v);
         let offset_for = |align: Alignment| {
-            let mut o = robot_base - scale * motion.rest.base.translation.vector;
+            let mut o = robot_base - turned(scale * motion.rest.base.translation.vector);
             if align == Alignment::Feet {
                 o.z = robot_low - scale * person_low;
             }
@@ -265,13 +301,14 @@ impl Calibration {
         let rest_alignment = raw_rest
             .poses
             .iter()
-            .map(|p| p.rotation.inverse())
+            .map(|p| turn.map_or(p.rotation, |t| t * p.rotation).inverse())
             .collect();
         let mut me = Self {
             human,
             robot,
             scale,
             offset,
+            turn,
             rest_alignment,
             robot_rest,
             rest_match: MatchResult {
@@ -290,8 +327,16 @@ impl Calibration {
             },
             config: correspondence.clone(),
             notes,
+            clip_ground: 0.0,
         };
-        let expert = me.expert_graph(&motion.rest)?;
+        me.clip_ground = clip_ground(&me.human, motion)?;
+        let mut expert = me.expert_graph(&motion.rest)?;
+        // Rotations relative to rest are the identity at rest; the root keeps the way the clip
+        // turns it, which is where the matcher's convention looks for forward when the graph
+        // cannot tell (a backflip's first frame stands straight, facing -x).
+        expert.poses[0].rotation = turn.map_or(raw_rest.poses[0].rotation, |t| {
+            t * raw_rest.poses[0].rotation
+        });
         let learner = me.robot.graph(&me.robot_rest)?;
         me.rest_match = Matcher::new(correspondence.clone()).solve(&expert, &learner)?;
         // X* is fixed now; from here on the person stands where d_C is evaluated.
@@ -302,11 +347,14 @@ impl Calibration {
         Ok(me)
     }
 
-    /// This calibration for another clip of the same skeleton (a motion library): X*, scale, the
-    /// height and the rest alignment stay this clip's, solved once at its rest pose, and only the
-    /// horizontal placement follows `motion`'s first root position, so the person starts over
-    /// the robot. A crawl or a roll starts far from any rest pose: solving X* there would pair the
-    /// wrong joints, which is why a library shares one calibration.
+    /// This calibration for another clip of the same skeleton (a motion library): X*, scale and
+    /// the rest alignment stay this clip's, solved once at its rest pose; the horizontal
+    /// placement follows `motion`'s first root position, so the person starts over the robot,
+    /// and the height puts the lowest point `motion`'s person reaches where this clip's person's
+    /// lowest point is: every clip on one ground (a walk calibrated with a backflip whose first
+    /// frame stands taller was placed 6 cm into the ground, until 2026-12-24). A crawl or a roll
+    /// starts far from any rest pose: solving X* there would pair the wrong joints, which is why
+    /// a library shares one calibration.
     pub fn for_clip(&self, motion: &Motion) -> Result<Self> {
         let (ours, theirs) = (self.human.model().joints(), motion.skeleton.joints());
         let same = ours.len() == theirs.len()
@@ -327,11 +375,14 @@ impl Calibration {
             ));
         }
         // The horizontal part of `Self::new`'s placement, for this clip's first root position.
-        let placed = self.robot_rest.base.translation.vector
-            - self.scale * motion.rest.base.translation.vector;
+        let root = self.scale * motion.rest.base.translation.vector;
+        let placed = self.robot_rest.base.translation.vector - self.turn.map_or(root, |t| t * root);
         let mut me = self.clone();
         me.offset.x = placed.x;
         me.offset.y = placed.y;
+        let ground = clip_ground(&self.human, motion)?;
+        me.offset.z += self.scale * (self.clip_ground - ground);
+        me.clip_ground = ground;
         Ok(me)
     }
 
@@ -351,7 +402,10 @@ impl Calibration {
         fk.update(self.human.model(), config);
         out.clear();
         for (k, &link) in self.human.node_links().iter().enumerate() {
-            let p = fk.link_poses[link];
+            let p = match self.turn {
+                Some(t) => UnitQuaternion::from(t) * fk.link_poses[link],
+                None => fk.link_poses[link],
+            };
             out.push(Isometry3::from_parts(
                 Translation3::from(p.translation.vector * self.scale + self.offset),
                 p.rotation * self.rest_alignment[k],
@@ -415,6 +469,28 @@ impl Calibration {
             }
         }
         Ok((person, robot))
+    }
+
+    /// The foot contacts of the clip sampled as `people` at `rate_hz` (`crate::contact`): the
+    /// person's feet planted by `rule`, the robot's feet as [`Self::feet`] finds them by the
+    /// link-name patterns `feet`, measured by `shapes`.
+    pub fn foot_contacts(
+        &self,
+        people: &[Configuration],
+        rate_hz: f64,
+        feet: &[String],
+        shapes: std::sync::Arc<crate::plausibility::Shapes>,
+        rule: &crate::quality::QualityConfig,
+    ) -> Result<crate::contact::FootContacts> {
+        let (person, robot) = self.feet(people, feet)?;
+        let planted = crate::quality::planted_frames(&person, rate_hz, rule);
+        Ok(crate::contact::FootContacts::new(
+            self.robot.model(),
+            &self.robot_rest,
+            planted,
+            robot,
+            shapes,
+        ))
     }
 
     /// Matched pairs as (person node name, robot node name).

@@ -7,6 +7,8 @@
 //! - [`bvh`], [`deepmimic`]: loaders.
 //! - [`calibration`]: scaling, rest alignment, X* between the person and the robot.
 //! - [`retarget`]: per-frame minimisation of d_C over the robot's base and joints.
+//! - [`contact`]: the person's planted feet as terms of that objective (feet on the ground,
+//!   level, kept where they touched down).
 //! - [`trajectory`]: the retargeted trajectory file.
 //! - [`plausibility`]: root height, foot height and ground penetration of a trajectory.
 //! - [`quality`]: where the person's feet are planted, the robot's foot skate, penetration and
@@ -17,6 +19,7 @@
 
 pub mod bvh;
 pub mod calibration;
+pub mod contact;
 pub mod deepmimic;
 pub mod error;
 pub mod motion;
@@ -28,6 +31,7 @@ pub mod trajectory;
 
 pub use bvh::{BvhOptions, load_bvh, parse_bvh};
 pub use calibration::{Calibration, CalibrationConfig};
+pub use contact::FootContacts;
 pub use deepmimic::load_deepmimic;
 pub use error::{Error, Result};
 pub use motion::{Motion, UpAxis};

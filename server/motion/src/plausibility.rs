@@ -31,9 +31,9 @@ pub struct Plausibility {
     pub frames_airborne: usize,
 }
 
-/// Where a link's shapes meet the ground at a pose: the lowest world height of its mesh
-/// collisions, or None (a caller with a geometry library gives it: `kinecorr_sim::lowest_point`).
-pub type MeshLowest = Box<dyn Fn(usize, &Isometry3<f64>) -> Option<f64> + Send + Sync>;
+/// Where a link's shapes meet the ground at a pose: the lowest point (world frame) of its mesh
+/// collisions, or None (a caller with a geometry library gives it: `kinecorr_sim::GroundProbe`).
+pub type MeshLowest = Box<dyn Fn(usize, &Isometry3<f64>) -> Option<Vector3<f64>> + Send + Sync>;
 
 /// The lowest world height of each link's collision shapes: primitives (boxes, cylinders on
 /// their local z axis, spheres) here, meshes through [`Shapes::with_meshes`]; a link with neither
@@ -55,21 +55,35 @@ enum Shape {
 }
 
 impl Shape {
-    /// The lowest z of this shape at world pose `pose`.
-    fn lowest(&self, pose: &Isometry3<f64>) -> f64 {
-        let z = pose.translation.vector.z;
+    /// The lowest point of this shape at world pose `pose` (a box's lowest corner; of a flat
+    /// face or a level cylinder's line, its middle).
+    fn lowest(&self, pose: &Isometry3<f64>) -> Vector3<f64> {
+        let c = pose.translation.vector;
         let r = pose.rotation.to_rotation_matrix();
-        let row = r.matrix().row(2);
+        let (m, row) = (r.matrix(), r.matrix().row(2));
+        // -1 towards a side whose axis points up, +1 down, 0 for an axis lying flat.
+        let down = |i: usize| -row[i].signum() * f64::from(u8::from(row[i].abs() > 1e-12));
         match *self {
-            Shape::Point => z,
-            Shape::Sphere(radius) => z - radius,
-            Shape::Box(half) => z - (0..3).map(|i| row[i].abs() * half[i]).sum::<f64>(),
+            Shape::Point => c,
+            Shape::Sphere(radius) => c - Vector3::z() * radius,
+            Shape::Box(half) => {
+                c + (0..3)
+                    .map(|i| m.column(i) * (down(i) * half[i]))
+                    .sum::<Vector3<f64>>()
+            }
             Shape::Cylinder {
                 radius,
                 half_length,
             } => {
-                let axis = row[2].abs();
-                z - axis * half_length - radius * (1.0 - axis * axis).max(0.0).sqrt()
+                let axis = m.column(2).into_owned();
+                // The rim's lowest point: down the axis to the lower cap, then down its face.
+                let across = -(Vector3::z() - axis * axis.z);
+                let across = if across.norm() > 1e-12 {
+                    across.normalize() * radius
+                } else {
+                    Vector3::zeros()
+                };
+                c + axis * (down(2) * half_length) + across
             }
         }
     }
@@ -123,15 +137,25 @@ impl Shapes {
 
     /// The link's lowest world height at `pose`.
     pub(crate) fn lowest(&self, link: usize, pose: &Isometry3<f64>) -> f64 {
+        self.lowest_point(link, pose).z
+    }
+
+    /// The link's lowest point (world frame) at `pose`: it moves with the link, so the height's
+    /// gradient is that of a point fixed on the link (`crate::contact`).
+    pub(crate) fn lowest_point(&self, link: usize, pose: &Isometry3<f64>) -> Vector3<f64> {
         if self.meshed[link]
-            && let Some(z) = self.meshes.as_ref().and_then(|m| m(link, pose))
+            && let Some(p) = self.meshes.as_ref().and_then(|m| m(link, pose))
         {
-            return z;
+            return p;
         }
-        self.by_link[link]
-            .iter()
-            .map(|(local, s)| s.lowest(&(pose * local)))
-            .fold(f64::INFINITY, f64::min)
+        let mut best = Vector3::repeat(f64::INFINITY);
+        for (local, s) in &self.by_link[link] {
+            let p = s.lowest(&(pose * local));
+            if p.z < best.z {
+                best = p;
+            }
+        }
+        best
     }
 }
 

@@ -133,6 +133,31 @@ impl Quality {
     }
 }
 
+/// Per side and frame of `person_feet` (sampled at `rate_hz`): whether the person's foot is
+/// planted, by the module's contact rule.
+pub fn planted_frames(
+    person_feet: &PersonFeet,
+    rate_hz: f64,
+    cfg: &QualityConfig,
+) -> [Vec<bool>; 2] {
+    let dt = 1.0 / rate_hz;
+    person_feet.each_ref().map(|track| {
+        let lowest = track.iter().map(|p| p.z).fold(f64::INFINITY, f64::min);
+        (0..track.len())
+            .map(|k| {
+                let speed = if k + 1 < track.len() {
+                    (track[k + 1] - track[k]).xy().norm() / dt
+                } else if k > 0 {
+                    (track[k] - track[k - 1]).xy().norm() / dt
+                } else {
+                    0.0
+                };
+                track[k].z - lowest < cfg.contact_height_m && speed < cfg.contact_speed_m_s
+            })
+            .collect()
+    })
+}
+
 /// Measures `trajectory` (the robot, `model` with its collision `shapes`) against the
 /// person's foot tracks (`person_feet`: left and right foot node per frame, in the robot's
 /// world) and the robot's feet (`robot_feet`: left and right foot links).
@@ -160,20 +185,8 @@ pub fn quality(
             at[side] /= robot_feet[side].len().max(1) as f64;
         }
     }
-    let lowest = person_feet
-        .each_ref()
-        .map(|track| track.iter().map(|p| p.z).fold(f64::INFINITY, f64::min));
-    let planted = |side: usize, k: usize| {
-        let (track, lowest) = (&person_feet[side], lowest[side]);
-        let speed = if k + 1 < track.len() {
-            (track[k + 1] - track[k]).xy().norm() / dt
-        } else if k > 0 {
-            (track[k] - track[k - 1]).xy().norm() / dt
-        } else {
-            0.0
-        };
-        track[k].z - lowest < cfg.contact_height_m && speed < cfg.contact_speed_m_s
-    };
+    let stance = planted_frames(person_feet, trajectory.rate_hz, cfg);
+    let planted = |side: usize, k: usize| stance[side].get(k).copied().unwrap_or(false);
     let mut stance_frames = [0; 2];
     let (mut slides, mut floats) = (Vec::new(), Vec::new());
     let mut deepest: f64 = 0.0;

@@ -7,10 +7,11 @@
 
 use kinecorr_config::ConfigError;
 use kinecorr_correspondence::{Configuration, ForwardKinematics, PoseMetric};
-use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, UnitQuaternion, Vector2, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::calibration::Calibration;
+use crate::contact::{ContactWeights, FootContacts};
 use crate::error::Result;
 use crate::motion::Motion;
 use crate::trajectory::Trajectory;
@@ -31,6 +32,16 @@ pub struct RetargetConfig {
     /// A robot base that leans with the person's chest (H1's torso turns only about yaw) puts
     /// the centre of mass ahead of the feet; this keeps the reference balanced. Default 1 (as shipped).
     pub upright_weight: f64,
+    /// With foot contacts ([`Retargeter::with_contacts`], `crate::contact`): weight (1/m) of
+    /// the squared height of a planted foot's lowest point above or below the ground, and of a
+    /// foot in the air below it. Default 500 (1 cm costs 0.05). 0 turns contacts off.
+    pub ground_weight: f64,
+    /// Weight of a planted foot's sole tilt (|horizontal part of its normal|^2, sin^2 of the
+    /// tilt). Default 1.
+    pub level_weight: f64,
+    /// Weight (1/m) of the squared horizontal distance of a planted foot from where it touched
+    /// down. Default 300.
+    pub plant_weight: f64,
 }
 
 impl Default for RetargetConfig {
@@ -41,6 +52,9 @@ impl Default for RetargetConfig {
             smoothness: 0.01,
             rest_weight: 0.001,
             upright_weight: 1.0,
+            ground_weight: 500.0,
+            level_weight: 1.0,
+            plant_weight: 300.0,
         }
     }
 }
@@ -59,6 +73,9 @@ impl RetargetConfig {
             ("retarget.smoothness", self.smoothness),
             ("retarget.rest_weight", self.rest_weight),
             ("retarget.upright_weight", self.upright_weight),
+            ("retarget.ground_weight", self.ground_weight),
+            ("retarget.level_weight", self.level_weight),
+            ("retarget.plant_weight", self.plant_weight),
         ] {
             if !(v.is_finite() && v >= 0.0) {
                 return Err(ConfigError::key(
@@ -95,7 +112,21 @@ pub struct Retargeter<'a> {
     grad: Vec<f64>,
     lower: Vec<f64>,
     upper: Vec<f64>,
+    /// Each joint's speed limit (rad/s or m/s; infinite where the description gives none) and
+    /// the box of the frame being solved: its range, narrowed to what the limit lets it move
+    /// from the previous frame in one frame time (`run`'s rate).
+    speed: Vec<f64>,
+    frame_lower: Vec<f64>,
+    frame_upper: Vec<f64>,
+    frame_dt: Option<f64>,
     previous: Option<Configuration>,
+    /// The clip's foot contacts, the frame being solved, and where each planted foot touched
+    /// down (None in the air, and on its touchdown frame).
+    contacts: Option<FootContacts>,
+    frame_index: usize,
+    anchors: [Option<Vector2<f64>>; 2],
+    contact_fk: ForwardKinematics,
+    contact_grad: Vec<f64>,
 }
 
 impl<'a> Retargeter<'a> {
@@ -105,11 +136,15 @@ impl<'a> Retargeter<'a> {
         let robot = calibration.robot.model();
         let mut lower = vec![f64::NEG_INFINITY; robot.nq()];
         let mut upper = vec![f64::INFINITY; robot.nq()];
+        let mut speed = vec![f64::INFINITY; robot.nq()];
         for j in robot.joints() {
             if let Some(l) = j.limits {
                 for k in 0..j.kind.dof() {
                     lower[j.q_offset + k] = l.lower;
                     upper[j.q_offset + k] = l.upper;
+                    if l.velocity > 0.0 {
+                        speed[j.q_offset + k] = l.velocity;
+                    }
                 }
             }
         }
@@ -121,10 +156,27 @@ impl<'a> Retargeter<'a> {
             robot_fk: ForwardKinematics::new(robot),
             expert: Vec::new(),
             grad: vec![0.0; 6 + robot.nq()],
+            frame_lower: lower.clone(),
+            frame_upper: upper.clone(),
             lower,
             upper,
+            speed,
+            frame_dt: None,
             previous: None,
+            contacts: None,
+            frame_index: 0,
+            anchors: [None, None],
+            contact_fk: ForwardKinematics::new(robot),
+            contact_grad: vec![0.0; 6 + robot.nq()],
         })
+    }
+
+    /// Retargets with the clip's foot contacts (`crate::contact`) as terms of each frame's
+    /// objective, under the `ground_weight`, `level_weight` and `plant_weight` keys: `run`'s
+    /// frames must be the ones `contacts` was made for (its rate and duration).
+    pub fn with_contacts(mut self, contacts: FootContacts) -> Self {
+        self.contacts = Some(contacts);
+        self
     }
 
     /// Objective and gradient at `c` (into `self.grad`).
@@ -149,6 +201,24 @@ impl<'a> Retargeter<'a> {
                 self.grad[3 + k] += g[k];
             }
         }
+        if let Some(contacts) = &self.contacts
+            && self.config.ground_weight > 0.0
+        {
+            let w = ContactWeights {
+                ground: self.config.ground_weight,
+                level: self.config.level_weight,
+                plant: self.config.plant_weight,
+            };
+            f += contacts.cost_and_gradient(
+                &mut self.contact_fk,
+                cal.robot.model(),
+                c,
+                self.frame_index,
+                &self.anchors,
+                w,
+                (&mut self.grad, &mut self.contact_grad),
+            );
+        }
         let rest = &cal.robot_rest.q;
         for k in 0..c.q.len() {
             let dr = c.q[k] - rest[k];
@@ -172,7 +242,8 @@ impl<'a> Retargeter<'a> {
         // The gradient's angular part is about the base origin in the world frame.
         out.base.rotation = UnitQuaternion::from_scaled_axis(w) * out.base.rotation;
         for k in 0..out.q.len() {
-            out.q[k] = (out.q[k] - step * direction[6 + k]).clamp(self.lower[k], self.upper[k]);
+            out.q[k] = (out.q[k] - step * direction[6 + k])
+                .clamp(self.frame_lower[k], self.frame_upper[k]);
         }
         out
     }
@@ -194,6 +265,22 @@ impl<'a> Retargeter<'a> {
     pub fn frame(&mut self, person: &Configuration) -> RetargetedFrame {
         let cal = self.calibration;
         cal.expert_poses(person, &mut self.human_fk, &mut self.expert);
+        // Joint speeds held: within `run`, no joint moves farther from the previous frame than
+        // its limit allows in one frame time (the warm start lies inside that box).
+        for k in 0..self.lower.len() {
+            let reach = match (&self.previous, self.frame_dt) {
+                // A hair inside the limit, so that rounding never reads as past it.
+                (Some(p), Some(dt)) => Some((p.q[k], self.speed[k] * dt * (1.0 - 1e-9))),
+                _ => None,
+            };
+            (self.frame_lower[k], self.frame_upper[k]) = match reach {
+                Some((q, d)) if d.is_finite() => (
+                    self.lower[k].max(q - d).min(q),
+                    self.upper[k].min(q + d).max(q),
+                ),
+                _ => (self.lower[k], self.upper[k]),
+            };
+        }
         let mut x = match &self.previous {
             Some(p) => p.clone(),
             None => {
@@ -283,11 +370,46 @@ impl<'a> Retargeter<'a> {
         let frames = motion.resample(rate, duration)?;
         let robot = self.calibration.robot.model();
         let mut t = Trajectory::new(robot, rate, &motion.name);
+        // Contacts with no frames (a person whose feet the body plan does not find) only keep
+        // the robot's feet out of the ground.
+        if let Some(c) = &self.contacts
+            && !c.is_empty()
+            && c.len() < frames.len()
+        {
+            return Err(crate::error::Error::Invalid {
+                what: "foot contacts".into(),
+                message: format!(
+                    "they cover {} frames, the clip at {rate} Hz for {duration} s has {}: expected contacts made for the same rate and duration",
+                    c.len(),
+                    frames.len()
+                ),
+            });
+        }
         self.previous = None;
-        for person in &frames {
+        self.anchors = [None, None];
+        self.frame_dt = Some(1.0 / rate);
+        for (k, person) in frames.iter().enumerate() {
+            self.frame_index = k;
             let r = self.frame(person);
+            self.touch_down(k, &r.config);
             t.push(&r.config, r.residual_cm);
         }
         Ok(t)
+    }
+
+    /// After frame `k` is solved at `c`: a foot planted from this frame on is anchored where it
+    /// stands; a foot that lifts lets go.
+    fn touch_down(&mut self, k: usize, c: &Configuration) {
+        let Some(contacts) = &self.contacts else {
+            return;
+        };
+        let at = contacts.anchors(&mut self.contact_fk, self.calibration.robot.model(), c);
+        for side in 0..2 {
+            if !contacts.planted(side, k) {
+                self.anchors[side] = None;
+            } else if self.anchors[side].is_none() {
+                self.anchors[side] = at[side];
+            }
+        }
     }
 }

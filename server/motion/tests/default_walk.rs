@@ -352,3 +352,87 @@ fn a_skeleton_without_the_named_leg_is_scaled_by_its_body_plan() {
     );
     assert!(named.notes.is_empty());
 }
+
+/// The default walk retargeted to H1 for `seconds` with the feet held on the ground where the
+/// person's are planted (or not, `ground_weight = 0`), and its quality report.
+fn with_contacts(ground_weight: f64, seconds: f64) -> (Trajectory, kinecorr_motion::Quality) {
+    let m = walk();
+    let cal = calibration(&m);
+    let mut cfg = RetargetingConfig::from_file(root().join("configs/retarget.toml")).unwrap();
+    cfg.retarget.ground_weight = ground_weight;
+    let urdf = urdf_rs::read_file(root().join("configs/robots/h1.urdf")).unwrap();
+    let shapes = std::sync::Arc::new(kinecorr_motion::Shapes::new(cal.robot.model(), &urdf));
+    let feet = ["ankle".to_string()];
+    let people = m.resample(50.0, seconds).unwrap();
+    let contacts = cal
+        .foot_contacts(&people, 50.0, &feet, shapes.clone(), &cfg.quality)
+        .unwrap();
+    let t = Retargeter::new(&cal, cfg.retarget.clone())
+        .unwrap()
+        .with_contacts(contacts)
+        .run(&m, 50.0, seconds)
+        .unwrap();
+    let (person_feet, robot_feet) = cal.feet(&people, &feet).unwrap();
+    let q = kinecorr_motion::quality(
+        &t,
+        cal.robot.model(),
+        &shapes,
+        &person_feet,
+        &robot_feet,
+        &cfg.quality,
+    );
+    (t, q)
+}
+
+#[test]
+fn contact_aware_retargeting_plants_the_stance_foot_on_the_ground() {
+    // Kinematic (as before 2026-12-24): the stance foot sinks up to 4 cm into the ground.
+    let (kinematic, before) = with_contacts(0.0, 3.0);
+    assert!(before.stance_penetration_mm > 20.0, "{before:?}");
+    let (t, q) = with_contacts(RetargetingConfig::default().retarget.ground_weight, 3.0);
+    assert!(q.stance_frames[0] > 20 && q.stance_frames[1] > 20, "{q:?}");
+    assert!(q.stance_penetration_mm <= 5.0, "{q:?}");
+    assert!(q.stance_float_mm[0] <= 10.0, "{q:?}");
+    assert!(q.skate_cm[0] <= 1.0 && q.skate_cm[1] <= 3.0, "{q:?}");
+    assert_eq!(
+        (q.joint_limit_frames, q.joint_speed_frames),
+        (0, 0),
+        "{q:?}"
+    );
+    // The matched joints stay as close to the person's as the kinematic fit's, within 1 cm.
+    let mean = |t: &Trajectory| t.residual_cm.iter().sum::<f64>() / t.len() as f64;
+    assert!(
+        mean(&t) < mean(&kinematic) + 1.0,
+        "{} vs {}",
+        mean(&t),
+        mean(&kinematic)
+    );
+}
+
+#[test]
+fn a_clip_that_starts_facing_backwards_keeps_the_persons_sides() {
+    // DeepMimic's backflip starts standing straight, facing -x: nothing in its first frame's
+    // graph tells front from back, so the matcher's convention decides, and it reads the clip's
+    // root axis, not the world's x (which swapped left and right for every clip of a library
+    // calibrated on it, until 2026-12-24).
+    let dir = PathBuf::from(std::env::var("KINECORR_MOTION_DIR").expect("see walk()"));
+    let flip = load_deepmimic(
+        dir.join("humanoid3d_backflip.txt"),
+        dir.join("humanoid.urdf"),
+        0.25,
+    )
+    .unwrap();
+    let heading = flip.rest.base.rotation * nalgebra::Vector3::x();
+    assert!(heading.x < -0.9, "the clip starts facing -x: {heading:?}");
+    let cal = calibration(&flip);
+    let pairs = cal.named_pairs();
+    for side in ["left", "right"] {
+        for (person, robot) in [("hip", "hip_roll"), ("knee", "knee"), ("ankle", "ankle")] {
+            let want = (format!("{side}_{person}"), format!("{side}_{robot}_joint"));
+            assert!(
+                pairs.iter().any(|&(a, b)| a == want.0 && b == want.1),
+                "{want:?}: {pairs:?}"
+            );
+        }
+    }
+}

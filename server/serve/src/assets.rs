@@ -6,6 +6,7 @@ use std::sync::Arc;
 use kinecorr_config::TomlConfig;
 use kinecorr_correspondence::KinematicModel;
 use kinecorr_motion::{Motion, RetargetingConfig};
+use kinecorr_task::reference::Ground;
 use kinecorr_task::{BatchEnv, Library, TaskConfig};
 
 /// What every session is built from.
@@ -75,7 +76,10 @@ impl Assets {
             tracing::warn!("{w}");
         }
         let model = KinematicModel::from_urdf(&urdf, urdf_origin)?;
-        let library = Arc::new(Library::new(clips, &model, &retargeting)?);
+        // References hold the robot's feet on the ground where the person's are planted, by
+        // the served task's feet (a session's own `physics.ground_contact` does not change them).
+        let ground = Ground::new(&model, &urdf, &task.physics.ground_contact);
+        let library = Arc::new(Library::new(clips, &model, &retargeting)?.with_ground(ground));
         // The served config must name served clips.
         library.select(&task)?;
         Ok(Self {

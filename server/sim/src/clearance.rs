@@ -85,6 +85,51 @@ pub(crate) fn link_shapes(
     Ok(hulls)
 }
 
+/// A link's collision shapes, read once (`link_shapes`), and their lowest point at any pose of
+/// the link: where a foot touches the ground, a box's corner or a mesh hull's vertex, so that a
+/// caller can take the gradient of its height (the point moves with the link).
+pub struct GroundProbe {
+    shapes: Vec<(SharedShape, Isometry3<f64>)>,
+}
+
+impl GroundProbe {
+    /// The probe of `link` (its mesh file names resolved), or None when it has no collision
+    /// shape; an unreadable mesh is an error naming it.
+    pub fn new(link: &urdf_rs::Link) -> std::result::Result<Option<Self>, String> {
+        let shapes = link_shapes(link)?;
+        Ok((!shapes.is_empty()).then_some(Self { shapes }))
+    }
+
+    /// The lowest point (world frame) of the shapes with the link at `at`.
+    pub fn lowest(&self, at: &Isometry3<f64>) -> Vector3<f64> {
+        let mut best = Vector3::repeat(f64::INFINITY);
+        for (shape, local) in &self.shapes {
+            let p = at * local;
+            let down = p.rotation.inverse() * -Vector3::z();
+            let point = match shape.as_support_map() {
+                Some(s) => {
+                    let v = s.local_support_point(Vector::new(
+                        down.x as f32,
+                        down.y as f32,
+                        down.z as f32,
+                    ));
+                    p * nalgebra::Point3::new(v.x as f64, v.y as f64, v.z as f64)
+                }
+                // Not convex (no support map): the box around it, under its centre.
+                None => {
+                    let b = shape.compute_aabb(&pose(&p));
+                    let c = b.center();
+                    nalgebra::Point3::new(c.x as f64, c.y as f64, b.mins.z as f64)
+                }
+            };
+            if point.z < best.z {
+                best = point.coords;
+            }
+        }
+        best
+    }
+}
+
 /// The lowest height (world z) of a link's collision shapes with the link at `at`, or None
 /// when it has none: where a foot's sole is, whatever its shapes (a box, a mesh's hull).
 pub fn lowest_point(

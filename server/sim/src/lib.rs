@@ -16,7 +16,7 @@ pub mod error;
 pub mod meshes;
 pub mod robot_world;
 
-pub use clearance::{Clearance, ObstacleShape, lowest_point};
+pub use clearance::{Clearance, GroundProbe, ObstacleShape, lowest_point};
 pub use config::{Gains, PdModel, PhysicsConfig};
 pub use error::{Error, Result};
 pub use robot_world::{RobotState, RobotWorld};

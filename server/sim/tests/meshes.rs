@@ -168,3 +168,45 @@ fn a_missing_unresolved_or_broken_mesh_is_an_error_naming_it() {
     assert!(err.contains(&sole), "{err}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_mesh_feet_lowest_point_is_the_corner_its_box_would_put_down() {
+    // Contact-aware retargeting takes the gradient of a foot's lowest point as a point fixed on
+    // the link: for a mesh it must be the hull's vertex that the box it was made of would put
+    // lowest, at any tilt.
+    let root = tmp("probe");
+    let (_, urdf, file) = h1_with_mesh_boxes(&root);
+    let (_, primitives) = h1();
+    let mut meshed = urdf.clone();
+    resolve(&mut meshed, &MeshSearch::for_file(&file, &[])).unwrap();
+    let link = |u: &urdf_rs::Robot| {
+        u.links
+            .iter()
+            .find(|l| l.name == "left_ankle_link")
+            .cloned()
+            .unwrap()
+    };
+    let (box_probe, mesh_probe) = (
+        kinecorr_sim::GroundProbe::new(&link(&primitives))
+            .unwrap()
+            .unwrap(),
+        kinecorr_sim::GroundProbe::new(&link(&meshed))
+            .unwrap()
+            .unwrap(),
+    );
+    let at = Isometry3::new(
+        nalgebra::Vector3::new(0.1, 0.2, 0.08),
+        nalgebra::Vector3::new(0.05, -0.1, 0.3),
+    );
+    let (a, b) = (box_probe.lowest(&at), mesh_probe.lowest(&at));
+    assert!((a - b).norm() < 1e-4, "box {a:?}, mesh {b:?}");
+    assert!(
+        (a.z - kinecorr_sim::lowest_point(&link(&primitives), &at)
+            .unwrap()
+            .unwrap())
+        .abs()
+            < 1e-6,
+        "the same height as the shapes' box"
+    );
+    std::fs::remove_dir_all(&root).unwrap();
+}

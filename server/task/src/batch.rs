@@ -15,7 +15,7 @@ use crate::config::{ResetPhase, TaskConfig};
 use crate::env::{Clip, Env, EnvParams, Shared, Snapshot, Termination, observation_size};
 use crate::error::{Error, Result, argument};
 use crate::library::{Library, ReferenceKey};
-use crate::reference::Reference;
+use crate::reference::{Ground, Reference};
 use crate::reward::{self, TERM_COUNT};
 
 /// Everything one batched step returns; arrays are row-major, one row per env.
@@ -61,7 +61,9 @@ impl BatchEnv {
         n: usize,
         seed: u64,
     ) -> Result<Self> {
-        let library = Library::single(&motion.name, motion.clone(), &model, retargeting)?;
+        let ground = Ground::new(&model, &urdf, &config.physics.ground_contact);
+        let library =
+            Library::single(&motion.name, motion.clone(), &model, retargeting)?.with_ground(ground);
         let clips = Self::build_clips(&config, &library, retargeting)?;
         Self::with_clips(config, clips, model, urdf, retargeting, n, seed)
     }

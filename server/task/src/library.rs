@@ -9,13 +9,15 @@ use kinecorr_motion::{Calibration, Motion, RetargetingConfig};
 
 use crate::config::TaskConfig;
 use crate::error::{Result, argument};
-use crate::reference::Reference;
+use crate::reference::{Ground, Reference};
 
 /// Named clips sharing one calibration.
 pub struct Library {
     names: Vec<String>,
     motions: Vec<Motion>,
     calibrations: Vec<Calibration>,
+    /// The robot's shapes and feet, for references whose feet are held on the ground.
+    ground: Option<Ground>,
 }
 
 /// What a clip's reference depends on besides the library: the clip, the control rate's bits and
@@ -71,7 +73,15 @@ impl Library {
             names,
             motions,
             calibrations,
+            ground: None,
         })
+    }
+
+    /// References built with the robot's feet held on the ground where the person's are
+    /// planted (contact-aware retargeting, `kinecorr_motion::contact`).
+    pub fn with_ground(mut self, ground: Ground) -> Self {
+        self.ground = Some(ground);
+        self
     }
 
     /// A library of one clip.
@@ -146,6 +156,7 @@ impl Library {
             retargeting,
             f64::from_bits(key.rate),
             key.frames,
+            self.ground.as_ref(),
         )
     }
 }

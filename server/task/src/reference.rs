@@ -1,8 +1,10 @@
 //! The reference the task imitates: the calibrated person's node poses and the retargeted robot
 //! trajectory, sampled at the control rate over one cycle plus an episode plus the lookahead.
 
+use std::sync::Arc;
+
 use kinecorr_correspondence::{Configuration, ForwardKinematics, KinematicModel};
-use kinecorr_motion::{Calibration, Motion, Retargeter, RetargetingConfig};
+use kinecorr_motion::{Calibration, Motion, Retargeter, RetargetingConfig, Shapes};
 use nalgebra::{Isometry3, Vector3};
 
 use crate::error::Result;
@@ -24,6 +26,39 @@ pub struct Reference {
     pub velocity: Vec<Velocity>,
     /// Whether the clip loops ("wrap"): a clip that does not ends its episodes at its last frame.
     pub looping: bool,
+}
+
+/// What contact-aware retargeting needs of the robot (`kinecorr_motion::contact`): its collision
+/// shapes as the ground sees them, and the link-name patterns of its feet (the task's
+/// `physics.ground_contact`).
+pub struct Ground {
+    /// Primitives, and mesh collisions by their convex hulls (`kinecorr_sim::GroundProbe`).
+    pub shapes: Arc<Shapes>,
+    /// Foot link patterns (a link is a foot when its name contains one, ignoring case).
+    pub feet: Vec<String>,
+}
+
+impl Ground {
+    /// The shapes of `urdf` (its mesh file names resolved, as the physics reads them) for
+    /// `model`, and the feet `feet`.
+    pub fn new(model: &KinematicModel, urdf: &urdf_rs::Robot, feet: &[String]) -> Self {
+        // Each link's shapes read once (a mesh's hull), not at every pose.
+        let probes: Vec<Option<kinecorr_sim::GroundProbe>> = model
+            .links()
+            .iter()
+            .map(|l| {
+                let u = urdf.links.iter().find(|u| u.name == l.name)?;
+                kinecorr_sim::GroundProbe::new(u).ok().flatten()
+            })
+            .collect();
+        let shapes = Shapes::new(model, urdf).with_meshes(Box::new(move |l, pose| {
+            probes[l].as_ref().map(|p| p.lowest(pose))
+        }));
+        Self {
+            shapes: Arc::new(shapes),
+            feet: feet.to_vec(),
+        }
+    }
 }
 
 /// A robot velocity: base (world frame) and joints.
@@ -68,22 +103,33 @@ impl Reference {
         frames: usize,
     ) -> Result<Self> {
         let calibration = Calibration::new(motion, robot, &rc.correspondence, &rc.calibration)?;
-        Self::with_calibration(motion, calibration, rc, rate, frames)
+        Self::with_calibration(motion, calibration, rc, rate, frames, None)
     }
 
     /// Samples `frames` control steps of `motion` and retargets them with a calibration already
-    /// made (the library's one, [`Calibration::for_clip`]).
+    /// made (the library's one, [`Calibration::for_clip`]), with the feet held on the ground
+    /// where the person's are planted when `ground` is given.
     pub fn with_calibration(
         motion: &Motion,
         calibration: Calibration,
         rc: &RetargetingConfig,
         rate: f64,
         frames: usize,
+        ground: Option<&Ground>,
     ) -> Result<Self> {
         let duration = (frames.max(1) - 1) as f64 / rate;
-        let trajectory =
-            Retargeter::new(&calibration, rc.retarget.clone())?.run(motion, rate, duration)?;
         let people = motion.resample(rate, duration)?;
+        let mut retargeter = Retargeter::new(&calibration, rc.retarget.clone())?;
+        if let Some(g) = ground {
+            retargeter = retargeter.with_contacts(calibration.foot_contacts(
+                &people,
+                rate,
+                &g.feet,
+                g.shapes.clone(),
+                &rc.quality,
+            )?);
+        }
+        let trajectory = retargeter.run(motion, rate, duration)?;
         let mut fk = ForwardKinematics::new(calibration.human.model());
         let expert = people
             .iter()

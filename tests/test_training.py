@@ -214,3 +214,17 @@ def test_training_streams_a_live_view_of_env_0(tmp_path, kinecorr_bin):
     rows = sum(c.num_rows for c in RrdReader(rrd).stream() if str(c.entity_path) == "/world/robot")
     steps = tomllib.loads((ROOT / "configs/train.toml").read_text())["runner"]["num_steps_per_env"]
     assert rows == steps // 4, (rows, steps)
+
+
+def test_the_progress_curve_counts_training_time_not_the_pause_before_a_resume():
+    """A resumed run's logs beside its first run's: the wall clock between the two runs is a pause,
+    not training (the shipped walk was trained 1,900 iterations, then resumed for 700)."""
+    from kinecorr_training import curves
+
+    first = [(i, 1000.0 + 0.75 * i) for i in range(100)]
+    resumed = [(100 + i, 1000.0 + 0.75 * 99 + 480.0 + 0.75 * i) for i in range(50)]
+    t = curves.training_time(first + resumed)
+    assert len(t) == 150 and t[0] == 0.0
+    assert abs(t[99] - 0.75 * 99) < 1e-9
+    # The 8-minute gap counts as one iteration.
+    assert abs(t[100] - 0.75 * 100) < 1e-9 and abs(t[-1] - 0.75 * 149) < 1e-9

@@ -30,17 +30,33 @@ def scalars(log_dir, wall: bool = False) -> dict[str, tuple[list, list[float]]]:
     return out
 
 
+def training_time(points) -> list:
+    """Seconds of training at each logged (iteration, wall time) point: the wall clock, less the
+    time between a run's last iteration and the first of a run resumed from it (logs of both in one
+    folder), which is a pause, not training: such a gap counts as one median iteration."""
+    walls = [w for _, w in points]
+    if not walls:
+        return []
+    steps = sorted(b - a for a, b in zip(walls, walls[1:], strict=False))
+    typical = steps[len(steps) // 2] if steps else 0.0
+    out, t = [0.0], 0.0
+    for a, b in zip(walls, walls[1:], strict=False):
+        gap = b - a
+        t += typical if gap > 20 * typical + 10 else gap
+        out.append(t)
+    return out
+
+
 def progress(log_dir, out_png, steps_per_iteration: int, control_dt: float = 0.02) -> bool:
     """Mean episode length (s, with exploration noise) against env-steps and against wall time."""
     s = scalars(log_dir, wall=True)
     if "Train/mean_episode_length" not in s:
         return False
     x, y = s["Train/mean_episode_length"]
-    t0 = min(w for _, w in x)
     fig, axes = plt.subplots(1, 2, figsize=(10, 3.4))
     axes[0].plot([i * steps_per_iteration / 1e6 for i, _ in x], [v * control_dt for v in y], color="tab:green")
     axes[0].set_xlabel("env-steps (millions)")
-    axes[1].plot([(w - t0) / 60 for _, w in x], [v * control_dt for v in y], color="tab:green")
+    axes[1].plot([m / 60 for m in training_time(x)], [v * control_dt for v in y], color="tab:green")
     axes[1].set_xlabel("wall time (minutes)")
     for ax in axes:
         ax.set_ylabel("mean episode length (s)")

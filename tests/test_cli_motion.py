@@ -104,8 +104,8 @@ def test_retarget_reports_the_clips_quality_where_the_feet_are_planted(run, walk
     assert r.returncode == 0, r.stderr
     flags = json.loads(r.stdout)["quality"]["flags"]
     assert any(f.startswith("stance foot penetration mm") and "(quality.penetration_mm)" in f for f in flags), flags
-    # Without the contact terms (`ground_weight = 0`, the kinematic reference the shipped policy
-    # was trained on) the stance foot sinks into the ground, flagged.
+    # Without the contact terms (`ground_weight = 0`: the kinematic reference of before
+    # 2026-12-24) the stance foot sinks into the ground, flagged.
     assert "ground_weight = 500.0" in shipped
     cfg.write_text(shipped.replace("ground_weight = 500.0", "ground_weight = 0.0"))
     r = run("retarget", "--motion", str(walk), "--duration", "3", "--config", str(cfg), "--out", str(tmp_path / "w.json"), "--json")

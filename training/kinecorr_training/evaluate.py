@@ -85,15 +85,16 @@ def evaluate(checkpoint, c: dict, num_envs: int = 16, seconds: float | None = No
                         terms = dict(zip(env.term_names, extras["terms"][0].tolist(), strict=True))
                         view.log(int(steps[0]), dt, ins, terms, float(rew[0]))
         measured = np.maximum(steps - ended, 1)  # states inspected after a step (a finished env's last is reset)
+        walked = np.round(steps * dt, 6)  # one rounding for every figure: 35 x 0.02 is 0.7, not 0.7000000000000001
         metrics = {
             "checkpoint": "reference (zero residual)" if checkpoint is None else str(checkpoint),
             "envs": num_envs,
             "seed": seed,
             "horizon_s": horizon * dt,
-            "seconds_walked": float((steps * dt).mean()),
-            "seconds_walked_median": float(np.median(steps * dt)),
-            "seconds_walked_min": float((steps * dt).min()),
-            "seconds_walked_per_start": (steps * dt).round(2).tolist(),
+            "seconds_walked": float(walked.mean()),
+            "seconds_walked_median": float(np.median(walked)),
+            "seconds_walked_min": float(walked.min()),
+            "seconds_walked_per_start": walked.tolist(),
             "falls": int(fell.sum()),
             "distance_m": float((end_base[:, 0] - start_base[:, 0]).mean()),
             "reference_distance_m": float((end_ref[:, 0] - start_ref[:, 0]).mean()),

@@ -90,6 +90,9 @@ def test_retarget_reports_the_clips_quality_where_the_feet_are_planted(run, walk
     assert q["stance_penetration_mm"] <= 5.0 and q["stance_float_mm"][0] <= 10.0, q
     assert q["skate_cm"][0] <= 1.0 and q["skate_cm"][1] <= 3.0 and q["joint_speed_frames"] == 0, q
     assert not any("penetration" in f for f in q["flags"]), q["flags"]
+    # Links inside each other (apart at rest) are counted with the deepest overlap, in mm.
+    frames, deepest = q["self_collision"]
+    assert 0 <= frames <= 151 and (deepest > 1.0) == (frames > 0), q["self_collision"]
     # Played under the task's PD with no policy (16 starts) it still falls within a second
     # (issue 27): flagged with the figure, the threshold and the key that sets it.
     median, shortest = q["survival_s"]

@@ -169,6 +169,36 @@ struct Setup {
     /// The task (its physics and PD) and the URDF with its meshes resolved, for the survival;
     /// None where the meshes do not resolve.
     task: Option<(kinecorr_task::TaskConfig, urdf_rs::Robot)>,
+    /// The URDF with its meshes resolved, for the self-collision count (None where they do not).
+    resolved: Option<urdf_rs::Robot>,
+}
+
+/// Frames of `trajectory` in which two of the robot's links that are apart at its rest pose
+/// (and more than one moving joint apart) are inside each other by more than
+/// `quality.self_collision_mm`, and the deepest overlap (mm): the URDF's collision shapes, meshes
+/// as their hulls (`kinecorr_sim::Clearance`).
+fn self_collision(
+    model: &KinematicModel,
+    urdf: &urdf_rs::Robot,
+    calibration: &Calibration,
+    trajectory: &kinecorr_motion::Trajectory,
+    quality: &kinecorr_motion::QualityConfig,
+) -> Result<(usize, f64)> {
+    let mut fk = kinecorr_correspondence::ForwardKinematics::new(model);
+    fk.update(model, &calibration.robot_rest);
+    let clearance = kinecorr_sim::Clearance::new(model, urdf, 1, &[])
+        .map_err(anyhow::Error::msg)?
+        .without_pairs_touching_at(&fk.link_poses);
+    let (mut frames, mut deepest) = (0, 0.0f64);
+    for k in 0..trajectory.len() {
+        fk.update(model, &trajectory.configuration(k));
+        let own = clearance.distances(&fk.link_poses).1;
+        if -own * 1000.0 > quality.self_collision_mm {
+            frames += 1;
+        }
+        deepest = deepest.max(-own * 1000.0);
+    }
+    Ok((frames, deepest.max(0.0)))
 }
 
 /// Starts and the longest time of the survival figure (the pinned evaluation's).
@@ -237,6 +267,16 @@ fn retarget(
         &robot_feet,
         &setup.cfg.quality,
     );
+    if let Some(urdf) = &setup.resolved {
+        let (frames, deepest) = self_collision(
+            &setup.model,
+            urdf,
+            calibration,
+            &trajectory,
+            &setup.cfg.quality,
+        )?;
+        quality = quality.with_self_collision(frames, deepest, &setup.cfg.quality);
+    }
     if let Some((task, urdf)) = &setup.task {
         let up = kinecorr_task::survival::reference_survival(
             task,
@@ -327,6 +367,7 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
         origin,
         feet,
         shapes,
+        resolved: simulated.clone(),
         task: simulated.filter(|_| !args.no_survival).map(|u| (task, u)),
     };
     if args.motion.len() > 1 || motion_path.is_dir() {

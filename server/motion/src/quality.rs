@@ -45,6 +45,11 @@ pub struct QualityConfig {
     /// Flag: the reference played under the task's PD with no policy (16 evenly spaced starts,
     /// falls only) stays up less than this, median, seconds. Default 1.5.
     pub min_survival_s: f64,
+    /// Flag: more frames than this with two of the robot's links inside each other by more than
+    /// `self_collision_mm` (links apart at the rest pose only). Default 0.
+    pub self_collision_frames: usize,
+    /// How deep two links must be inside each other to count, mm. Default 1.
+    pub self_collision_mm: f64,
 }
 
 impl Default for QualityConfig {
@@ -59,6 +64,8 @@ impl Default for QualityConfig {
             joint_limit_frames: 0,
             joint_speed_frames: 0,
             min_survival_s: 1.5,
+            self_collision_frames: 0,
+            self_collision_mm: 1.0,
         }
     }
 }
@@ -74,6 +81,7 @@ impl QualityConfig {
             ("penetration_mm", self.penetration_mm),
             ("float_mm", self.float_mm),
             ("min_survival_s", self.min_survival_s),
+            ("self_collision_mm", self.self_collision_mm),
         ] {
             if !(v.is_finite() && v > 0.0) {
                 return Err(ConfigError::key(
@@ -107,11 +115,33 @@ pub struct Quality {
     /// The reference played under the task's PD with no policy: seconds up, median and
     /// shortest over the starts (None when not measured).
     pub survival_s: Option<[f64; 2]>,
+    /// Frames with two links (apart at the rest pose) inside each other by more than
+    /// `self_collision_mm`, and the deepest such overlap, mm (None when not measured: the
+    /// collision shapes did not resolve).
+    pub self_collision: Option<(usize, f64)>,
     /// Thresholds passed, each naming its figure and key; empty for a clip fit to train on.
     pub flags: Vec<String>,
 }
 
 impl Quality {
+    /// Records the self-collision figures (`frames` past `cfg.self_collision_mm`, the deepest
+    /// overlap in mm) and flags them past `cfg.self_collision_frames`.
+    pub fn with_self_collision(
+        mut self,
+        frames: usize,
+        deepest_mm: f64,
+        cfg: &QualityConfig,
+    ) -> Self {
+        self.self_collision = Some((frames, deepest_mm));
+        if frames > cfg.self_collision_frames {
+            self.flags.push(format!(
+                "frames with links inside each other by more than {} mm {frames} > {} (quality.self_collision_frames; deepest {deepest_mm:.1} mm)",
+                cfg.self_collision_mm, cfg.self_collision_frames
+            ));
+        }
+        self
+    }
+
     /// Records the reference's open-loop survival (seconds per start) and flags it when the
     /// median is under `cfg.min_survival_s`.
     pub fn with_survival(mut self, seconds: &[f64], cfg: &QualityConfig) -> Self {
@@ -318,6 +348,7 @@ pub fn quality(
         joint_speed_frames,
         jerk_rms,
         survival_s: None,
+        self_collision: None,
         flags,
     }
 }

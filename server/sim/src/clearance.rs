@@ -203,6 +203,27 @@ impl Clearance {
         })
     }
 
+    /// Stops watching the link pairs whose shapes already touch or overlap at `link_poses` (a
+    /// rest pose): there they are the design (a hip's links nested in the pelvis's box), not a
+    /// collision to count.
+    pub fn without_pairs_touching_at(mut self, link_poses: &[Isometry3<f64>]) -> Self {
+        let world: Vec<Pose> = self
+            .shapes
+            .iter()
+            .map(|(l, _, local)| pose(&(link_poses[*l] * local)))
+            .collect();
+        let shapes = &self.shapes;
+        self.pairs.retain(|&(a, b)| {
+            signed_distance(&world[a], &shapes[a].1, &world[b], &shapes[b].1) > 0.0
+        });
+        self
+    }
+
+    /// Link pairs watched.
+    pub fn pair_count(&self) -> usize {
+        self.pairs.len()
+    }
+
     /// Collision shapes found.
     pub fn shape_count(&self) -> usize {
         self.shapes.len()

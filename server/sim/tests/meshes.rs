@@ -210,3 +210,30 @@ fn a_mesh_feet_lowest_point_is_the_corner_its_box_would_put_down() {
     );
     std::fs::remove_dir_all(&root).unwrap();
 }
+
+#[test]
+fn links_apart_at_rest_are_watched_and_found_inside_each_other_when_crossed() {
+    // The quality report's self-collision count: pairs touching at the rest pose are the design
+    // and dropped; two feet inside each other are found.
+    let (model, urdf) = h1();
+    let rest = standing(&model);
+    let mut fk = kinecorr_correspondence::ForwardKinematics::new(&model);
+    fk.update(&model, &rest);
+    let all = kinecorr_sim::Clearance::new(&model, &urdf, 1, &[]).unwrap();
+    let watched = kinecorr_sim::Clearance::new(&model, &urdf, 1, &[])
+        .unwrap()
+        .without_pairs_touching_at(&fk.link_poses);
+    assert!(watched.pair_count() <= all.pair_count() && watched.pair_count() > 0);
+    assert!(
+        watched.distances(&fk.link_poses).1 > 0.0,
+        "nothing touches at rest"
+    );
+    // The left foot put where the right one is: the two feet inside each other.
+    let (l, r) = (
+        model.link_index("left_ankle_link").unwrap(),
+        model.link_index("right_ankle_link").unwrap(),
+    );
+    let mut crossed = fk.link_poses.clone();
+    crossed[l] = crossed[r];
+    assert!(watched.distances(&crossed).1 < -0.01, "the feet overlap");
+}

@@ -270,12 +270,13 @@ fn upper_body(jaws: bool) -> EmbodimentGraph {
     graph(&rows)
 }
 
-#[test]
-fn a_grippers_jaws_do_not_lengthen_its_arm() {
-    // Measured along the arm to the jaws' tips, the robot's elbow and wrist sat at other places
-    // than the person's; past a fan of short branches the limb counts as ended.
-    let (person, robot) = (upper_body(false), upper_body(true));
-    let m = kinecorr_correspondence::tree_match::match_trees(&person, &robot, &Default::default());
+/// The tree matcher's pairs of two upper bodies by name, after checking that each arm's
+/// shoulder, elbow and wrist pair with their namesakes.
+fn arms_pair_joint_for_joint(
+    person: &EmbodimentGraph,
+    robot: &EmbodimentGraph,
+) -> BTreeSet<(String, String)> {
+    let m = kinecorr_correspondence::tree_match::match_trees(person, robot, &Default::default());
     let named: BTreeSet<(String, String)> = m
         .pairs
         .iter()
@@ -292,6 +293,15 @@ fn a_grippers_jaws_do_not_lengthen_its_arm() {
             assert!(named.contains(&(n.clone(), n.clone())), "{n}: {named:?}");
         }
     }
+    named
+}
+
+#[test]
+fn a_grippers_jaws_do_not_lengthen_its_arm() {
+    // Measured along the arm to the jaws' tips, the robot's elbow and wrist sat at other places
+    // than the person's; past a fan of short branches the limb counts as ended.
+    let (person, robot) = (upper_body(false), upper_body(true));
+    let named = arms_pair_joint_for_joint(&person, &robot);
     assert!(
         !named.iter().any(|(_, b)| b.ends_with("_jaw")),
         "the jaws have no counterpart: {named:?}"
@@ -383,23 +393,7 @@ fn a_wrist_that_ends_its_arm_pairs_with_a_wrist_not_with_a_hand_body() {
         .collect();
     let person = with_fixed(&graph(&rows), &["_wrist"]);
     let robot = with_fixed(&upper_body(true), &["_hand", "_gripper", "_jaw"]);
-    let m = kinecorr_correspondence::tree_match::match_trees(&person, &robot, &Default::default());
-    let named: BTreeSet<(String, String)> = m
-        .pairs
-        .iter()
-        .map(|&(a, b)| {
-            (
-                person.topology.names[a].clone(),
-                robot.topology.names[b].clone(),
-            )
-        })
-        .collect();
-    for side in ["left", "right"] {
-        for part in ["shoulder", "elbow", "wrist"] {
-            let n = format!("{side}_{part}");
-            assert!(named.contains(&(n.clone(), n.clone())), "{n}: {named:?}");
-        }
-    }
+    let named = arms_pair_joint_for_joint(&person, &robot);
     assert!(
         !named
             .iter()

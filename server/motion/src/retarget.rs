@@ -1,5 +1,6 @@
-//! Kinematic retargeting: per frame, minimise d_C(G1^t, G2(q)) over the robot's floating base and
-//! joints within their limits, with the analytic gradient and a warm start from the previous frame.
+//! Retargeting: per frame, minimise d_C(G1^t, G2(q)) over the robot's floating base and joints
+//! within their limits and speeds, with the analytic gradient and a warm start from the previous
+//! frame; with the clip's foot contacts (`crate::contact`), the planted feet held on the ground.
 //!
 //! The optimiser is projected gradient descent with Barzilai-Borwein steps and a backtracking
 //! safeguard (spectral projected gradient): it needs only the gradient, handles the joint boxes by

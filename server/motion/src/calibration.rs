@@ -351,8 +351,8 @@ impl Calibration {
     /// the rest alignment stay this clip's, solved once at its rest pose; the horizontal
     /// placement follows `motion`'s first root position, so the person starts over the robot,
     /// and the height puts the lowest point `motion`'s person reaches where this clip's person's
-    /// lowest point is: every clip on one ground (a walk calibrated with a backflip whose first
-    /// frame stands taller was placed 6 cm into the ground, until 2026-12-24). A crawl or a roll
+    /// lowest point is: every clip on one ground, whatever its first frame's root height (until
+    /// 2026-12-24 the calibrated clip's height served every clip). A crawl or a roll
     /// starts far from any rest pose: solving X* there would pair the wrong joints, which is why
     /// a library shares one calibration.
     pub fn for_clip(&self, motion: &Motion) -> Result<Self> {

@@ -121,7 +121,8 @@ impl FootContacts {
     /// lowest point to the ground, its sole level and, once `anchors` holds where it touched
     /// down, kept there; a foot in the air out of the ground. The lowest point is a point of the
     /// foot's shapes (a corner, a hull vertex) and moves with the link, so its height's gradient
-    /// is that of a point fixed on the link.
+    /// is that of a point fixed on the link. `fk` must hold the link poses at `c` (d_C's pass
+    /// has just computed them); its gradients are cleared and used here.
     #[allow(clippy::too_many_arguments)]
     pub(crate) fn cost_and_gradient(
         &self,
@@ -133,7 +134,6 @@ impl FootContacts {
         w: ContactWeights,
         (gradient, scratch): (&mut [f64], &mut [f64]),
     ) -> f64 {
-        fk.update(model, c);
         fk.clear_gradients(model);
         let mut f = 0.0;
         for side in 0..2 {

@@ -126,7 +126,6 @@ pub struct Retargeter<'a> {
     contacts: Option<FootContacts>,
     frame_index: usize,
     anchors: [Option<Vector2<f64>>; 2],
-    contact_fk: ForwardKinematics,
     contact_grad: Vec<f64>,
 }
 
@@ -167,7 +166,6 @@ impl<'a> Retargeter<'a> {
             contacts: None,
             frame_index: 0,
             anchors: [None, None],
-            contact_fk: ForwardKinematics::new(robot),
             contact_grad: vec![0.0; 6 + robot.nq()],
         })
     }
@@ -210,8 +208,9 @@ impl<'a> Retargeter<'a> {
                 level: self.config.level_weight,
                 plant: self.config.plant_weight,
             };
+            // `robot_fk` holds the link poses at `c` from d_C's pass above.
             f += contacts.cost_and_gradient(
-                &mut self.contact_fk,
+                &mut self.robot_fk,
                 cal.robot.model(),
                 c,
                 self.frame_index,
@@ -404,7 +403,7 @@ impl<'a> Retargeter<'a> {
         let Some(contacts) = &self.contacts else {
             return;
         };
-        let at = contacts.anchors(&mut self.contact_fk, self.calibration.robot.model(), c);
+        let at = contacts.anchors(&mut self.robot_fk, self.calibration.robot.model(), c);
         for side in 0..2 {
             if !contacts.planted(side, k) {
                 self.anchors[side] = None;

@@ -261,6 +261,7 @@ def row(binary, data, cls, hname, hd, rname, rd, method, tmp, seed, pictures=Non
         calibrated=cal,
         held_out=held,
         confidence=m.get("confidence"),
+        pairs=[(p["expert"], p["learner"]) for p in m["pairs"]],
     )
 
 

@@ -15,7 +15,7 @@
 use nalgebra::{Rotation3, Vector3};
 
 use crate::graph::EmbodimentGraph;
-use crate::tree::Tree;
+use crate::tree::{Children, Tree};
 
 /// How the forward direction was decided.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -373,7 +373,7 @@ impl Subtrees {
 }
 
 /// A canonical id of each rooted subtree's shape (AHU): equal ids, isomorphic subtrees.
-fn shapes(children: &[Vec<usize>]) -> Vec<usize> {
+fn shapes(children: &Children) -> Vec<usize> {
     let n = children.len();
     let mut order = Vec::with_capacity(n);
     let mut stack = vec![0];
@@ -387,7 +387,7 @@ fn shapes(children: &[Vec<usize>]) -> Vec<usize> {
     let mut fans: std::collections::BTreeMap<Vec<usize>, usize> = Default::default();
     let mut shape = vec![0; n];
     for &x in order.iter().rev() {
-        shape[x] = match children[x].as_slice() {
+        shape[x] = match &children[x] {
             [] => 0,
             [c] => *chain[shape[*c]].get_or_insert_with(|| {
                 count += 1;

@@ -22,7 +22,7 @@ pub fn arm_chain(g: &EmbodimentGraph) -> Result<Vec<usize>, NotAHumanoid> {
     let mut arc = 0.0;
     loop {
         let i = *chain.last().unwrap();
-        match t.children[i].as_slice() {
+        match &t.children[i] {
             [] => return Ok(chain),
             [only] => {
                 arc += (t.pos[*only] - t.pos[i]).norm();

@@ -7,10 +7,46 @@ use nalgebra::{Isometry3, Rotation3, Vector3};
 
 use crate::graph::{EmbodimentGraph, GraphTopology};
 
+/// Each node's children, end to end in one buffer (`children[i]` is a slice): a tree of a few
+/// dozen nodes is built for every match, and one allocation per node was most of its cost.
+#[derive(Clone, Debug, Default)]
+pub(crate) struct Children {
+    flat: Vec<usize>,
+    /// Where node `i`'s children lie in `flat`.
+    span: Vec<(usize, usize)>,
+}
+
+impl Children {
+    /// How many nodes.
+    pub(crate) fn len(&self) -> usize {
+        self.span.len()
+    }
+
+    /// Each node's children, in node order.
+    pub(crate) fn iter(&self) -> impl Iterator<Item = &[usize]> {
+        self.span.iter().map(|&(a, b)| &self.flat[a..b])
+    }
+}
+
+impl std::ops::Index<usize> for Children {
+    type Output = [usize];
+    fn index(&self, i: usize) -> &[usize] {
+        let (a, b) = self.span[i];
+        &self.flat[a..b]
+    }
+}
+
+impl std::ops::IndexMut<usize> for Children {
+    fn index_mut(&mut self, i: usize) -> &mut [usize] {
+        let (a, b) = self.span[i];
+        &mut self.flat[a..b]
+    }
+}
+
 /// The tree of a graph rooted at node 0, with rest positions.
 pub(crate) struct Tree {
     pub(crate) parent: Vec<Option<usize>>,
-    pub(crate) children: Vec<Vec<usize>>,
+    pub(crate) children: Children,
     pub(crate) pos: Vec<Vector3<f64>>,
     /// Each node's fold direction (`GraphTopology::folds`) in world axes.
     pub(crate) folds: Vec<Option<Vector3<f64>>>,
@@ -24,25 +60,43 @@ pub(crate) struct Tree {
 impl Tree {
     pub(crate) fn new(g: &EmbodimentGraph) -> Self {
         let n = g.len();
-        let mut adj = vec![Vec::new(); n];
+        // Neighbours end to end, in edge order.
+        let mut at = vec![0usize; n + 1];
         for &[i, j] in &g.topology.edges {
-            adj[i].push(j);
-            adj[j].push(i);
+            at[i + 1] += 1;
+            at[j + 1] += 1;
         }
+        for i in 0..n {
+            at[i + 1] += at[i];
+        }
+        let mut fill = at.clone();
+        let mut adj = vec![0usize; at[n]];
+        for &[i, j] in &g.topology.edges {
+            adj[fill[i]] = j;
+            fill[i] += 1;
+            adj[fill[j]] = i;
+            fill[j] += 1;
+        }
+        // A walk from the root: a node's unseen neighbours are its children, found together.
         let mut parent = vec![None; n];
-        let mut children = vec![Vec::new(); n];
+        let mut children = Children {
+            flat: Vec::with_capacity(n),
+            span: vec![(0, 0); n],
+        };
         let mut seen = vec![false; n];
         let mut stack = vec![0];
         seen[0] = true;
         while let Some(i) = stack.pop() {
-            for &j in &adj[i] {
+            let start = children.flat.len();
+            for &j in &adj[at[i]..at[i + 1]] {
                 if !seen[j] {
                     seen[j] = true;
                     parent[j] = Some(i);
-                    children[i].push(j);
+                    children.flat.push(j);
                     stack.push(j);
                 }
             }
+            children.span[i] = (start, children.flat.len());
         }
         let pos = g.poses.iter().map(|p| p.translation.vector).collect();
         let folds = g

@@ -32,7 +32,7 @@ use serde::{Deserialize, Serialize};
 use crate::assignment::LinearAssignment;
 use crate::body_frame::{self, BodyFrame};
 use crate::graph::EmbodimentGraph;
-use crate::tree::Tree;
+use crate::tree::{Children, Tree};
 
 /// Settings of the general tree matcher (`[tree]` in the correspondence configuration).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -99,18 +99,31 @@ struct Body {
     /// vector in the body frame (zero when that centre is at the parent).
     dir: Vec<Vector3<f64>>,
     depth: Vec<usize>,
-    /// For each node `c`: every node `x` of its branch (`c` and below) with its place along
-    /// it, the arc from `c`'s parent over the branch's reach (the largest such arc), and its
-    /// depth; sorted by place (`Body::branch`).
-    branch: Vec<(usize, f64, f64)>,
+    /// For each node `c`: every node of its branch (`c` and below), sorted by place
+    /// (`Body::branch`).
+    branch: Vec<Place>,
     /// Where each node's branch lies in `branch`: `branch_at[c]..branch_at[c + 1]`.
     branch_at: Vec<usize>,
     /// Children sorted by geometry, so assignments do not depend on node order.
-    children: Vec<Vec<usize>>,
-    /// For each node: whether it folds one way, where its range says (`GraphTopology::ranged`).
-    folds: Vec<Option<bool>>,
+    children: Children,
     /// Nodes in postorder (children before parents).
     post: Vec<usize>,
+    /// The nodes with children, in postorder: the only ones a pair below can be made under.
+    inner: Vec<usize>,
+}
+
+/// A node of a branch as the dynamic programme reads it, in one place so that its innermost
+/// loop touches one array.
+#[derive(Clone, Copy, Debug)]
+struct Place {
+    node: usize,
+    /// The arc from the branch's hub to the node over the branch's reach.
+    at: f64,
+    /// The node's depth in its tree (tie-breaks).
+    depth: f64,
+    /// Its joint's kind by its range: 0 no range, 1 a range that does not fold one way, 2 one
+    /// that does (so a product of 2 is a folding joint against a roll).
+    kind: u8,
 }
 
 impl Body {
@@ -127,9 +140,11 @@ impl Body {
 
     /// `in_frame` for the tree of `g`, already built.
     fn of_tree(mut tree: Tree, g: &EmbodimentGraph, frame: &BodyFrame) -> Self {
-        let folds = (0..g.len())
-            .map(|i| g.topology.ranged[i].then(|| g.topology.folds[i].is_some()))
-            .collect();
+        let kind = |i: usize| match (g.topology.ranged[i], g.topology.folds[i].is_some()) {
+            (false, _) => 0u8,
+            (true, false) => 1,
+            (true, true) => 2,
+        };
         tree.pos = frame.to_body(&tree.pos, tree.pos[0]);
         let n = tree.pos.len();
         // Size: half the tree's diameter (two sweeps of geodesics), whatever the root.
@@ -158,8 +173,8 @@ impl Body {
         }
         let mut children = tree.children.clone();
         let keys: Vec<[i64; 3]> = (0..n).map(|i| tree.geometric_key(i)).collect();
-        for c in &mut children {
-            c.sort_by_key(|&i| (keys[i], sizes[i]));
+        for i in 0..n {
+            children[i].sort_by_key(|&c| (keys[c], sizes[c]));
         }
         let mut depth = vec![0; n];
         let mut order = vec![0];
@@ -221,13 +236,14 @@ impl Body {
         for c in 0..n {
             let start = branch.len();
             if let Some(u) = tree.parent[c] {
-                branch.extend(
-                    subtree(c)
-                        .iter()
-                        .map(|&x| (x, (arc[x] - arc[u]) / reach[c].max(1e-9), depth[x] as f64)),
-                );
+                branch.extend(subtree(c).iter().map(|&x| Place {
+                    node: x,
+                    at: (arc[x] - arc[u]) / reach[c].max(1e-9),
+                    depth: depth[x] as f64,
+                    kind: kind(x),
+                }));
                 // By place (stable: ties stay in the geometric walk order).
-                branch[start..].sort_by(|p, q| p.1.total_cmp(&q.1));
+                branch[start..].sort_by(|p, q| p.at.total_cmp(&q.at));
             }
             branch_at[c + 1] = branch.len();
         }
@@ -238,14 +254,18 @@ impl Body {
             depth,
             branch,
             branch_at,
+            inner: post
+                .iter()
+                .copied()
+                .filter(|&i| !children[i].is_empty())
+                .collect(),
             children,
             post,
-            folds,
         }
     }
 
     /// The nodes of `c`'s branch with their places and depths (see the field).
-    fn branch(&self, c: usize) -> &[(usize, f64, f64)] {
+    fn branch(&self, c: usize) -> &[Place] {
         &self.branch[self.branch_at[c]..self.branch_at[c + 1]]
     }
 
@@ -435,32 +455,40 @@ impl<'a> Solve<'a> {
         let ys = b.branch(d);
         let (mut lo, mut hi) = (0, 0);
         let top_gain = 1.0 - turn * self.per_slack;
-        for &(x, ax, dx) in a.branch(c) {
+        for &Place {
+            node: x,
+            at: ax,
+            depth: dx,
+            kind: kx,
+        } in a.branch(c)
+        {
             // No pair under x can beat the best so far (ties keep the first), so skipping it
             // changes nothing.
             if best.1.is_some() && top_gain + row_best[x] + TIE_DEPTH * (dx + depth_b) <= best.0 {
                 continue;
             }
-            while lo < ys.len() && ys[lo].1 <= ax - reach {
+            while lo < ys.len() && ys[lo].at <= ax - reach {
                 lo += 1;
             }
             hi = hi.max(lo);
-            while hi < ys.len() && ys[hi].1 < ax + reach {
+            while hi < ys.len() && ys[hi].at < ax + reach {
                 hi += 1;
             }
             let row = &self.f[x * nb..(x + 1) * nb];
-            for &(y, by, dy) in &ys[lo..hi] {
+            for y in &ys[lo..hi] {
                 // A pair's gain: 1 - d / slack, d from the two branches' directions and the two
                 // nodes' places along them.
-                let kinds = match (a.folds[x], b.folds[y]) {
-                    (Some(p), Some(q)) if p != q => self.cfg.fold_weight,
-                    _ => 0.0,
+                let kinds = if kx * y.kind == 2 {
+                    self.cfg.fold_weight
+                } else {
+                    0.0
                 };
-                let dist = turn + self.cfg.arc_weight * (ax - by).abs() + kinds;
+                let dist = turn + self.cfg.arc_weight * (ax - y.at).abs() + kinds;
                 if dist < slack {
-                    let value = (1.0 - dist * self.per_slack) + row[y] + TIE_DEPTH * (dx + dy);
+                    let value =
+                        (1.0 - dist * self.per_slack) + row[y.node] + TIE_DEPTH * (dx + y.depth);
                     if value > best.0 {
-                        best = (value, Some((x, y)));
+                        best = (value, Some((x, y.node)));
                     }
                 }
             }
@@ -479,14 +507,12 @@ impl<'a> Solve<'a> {
         // ancestor reads it): a bound that spares every (x, y) that cannot beat the best found.
         let mut row_best = vec![0.0f64; a.pos.len()];
         let depth_b = b.depth.iter().copied().max().unwrap_or(0) as f64;
-        for &u in &a.post {
-            for &v in &b.post {
+        // A leaf's row stays empty: nothing lies below it.
+        for &u in &a.inner {
+            for &v in &b.inner {
                 let (cu, cv) = (&a.children[u], &b.children[v]);
-                if cu.is_empty() || cv.is_empty() {
-                    continue;
-                }
                 // A chain against a chain: one branch pair, nothing to assign.
-                if let ([c], [d]) = (cu.as_slice(), cv.as_slice()) {
+                if let ([c], [d]) = (cu, cv) {
                     let (value, pair) = self.best_pair(*c, *d, 0.0, &row_best, depth_b);
                     let start = self.chosen.len();
                     if let Some(p) = pair {

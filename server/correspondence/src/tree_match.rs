@@ -99,6 +99,10 @@ struct Body {
     /// vector in the body frame (zero when that centre is at the parent).
     dir: Vec<Vector3<f64>>,
     depth: Vec<usize>,
+    /// The deepest node's depth.
+    deepest: f64,
+    /// Each node's subtree size (itself included).
+    size: Vec<usize>,
     /// For each node `c`: every node of its branch (`c` and below), sorted by place
     /// (`Body::branch`).
     branch: Vec<Place>,
@@ -251,7 +255,9 @@ impl Body {
             tree,
             pos,
             dir,
+            deepest: depth.iter().copied().max().unwrap_or(0) as f64,
             depth,
+            size: sizes,
             branch,
             branch_at,
             inner: post
@@ -395,19 +401,30 @@ fn argmax(v: &[f64]) -> usize {
     best
 }
 
-/// The dynamic programme's tables for one pair of bodies.
+/// The dynamic programme's tables for one pair of bodies, filled on demand from the top pair
+/// down: a pair is evaluated only where its bound (one full gain per node of the smaller
+/// subtree) could still beat the best candidate found beside it, so most pairs of unlike
+/// subtrees are never evaluated. The values, and so X*, are those of the full table.
 struct Solve<'a> {
     a: &'a Body,
     b: &'a Body,
     cfg: &'a TreeConfig,
     /// `f[u * nb + v]`: the best score of the subtrees of `u` and `v` given `u` pairs with `v`
-    /// (the pair's own gain excluded).
+    /// (the pair's own gain excluded); NaN until evaluated.
     f: Vec<f64>,
     /// For each (u, v): the chosen (x, y) under each matched child pair.
     choice: Vec<std::ops::Range<usize>>,
     /// The chosen pairs of every (u, v), end to end (`choice` indexes into it).
     chosen: Vec<(usize, usize)>,
     lap: LinearAssignment,
+    /// Each branch pair's best value and pair at the hubs being evaluated, a stack shared by
+    /// the nested evaluations (each truncates it back to where it started).
+    w: Vec<f64>,
+    arg: Vec<Option<(usize, usize)>>,
+    score: Vec<f64>,
+    col4row: Vec<usize>,
+    /// The most one pair can add: a full gain and the deepest tie-break.
+    unit: f64,
     /// 1 / slack, and 1 / arc_weight (infinite when the arc is not weighed): divisions of the
     /// innermost loop taken out of it.
     per_slack: f64,
@@ -417,14 +434,26 @@ struct Solve<'a> {
 impl<'a> Solve<'a> {
     fn new(a: &'a Body, b: &'a Body, cfg: &'a TreeConfig) -> Self {
         let (na, nb) = (a.pos.len(), b.pos.len());
+        // A pair with a leaf has nothing below it.
+        let mut f = vec![0.0; na * nb];
+        for &u in &a.inner {
+            for &v in &b.inner {
+                f[u * nb + v] = f64::NAN;
+            }
+        }
         Self {
             a,
             b,
             cfg,
-            f: vec![0.0; na * nb],
+            f,
             choice: vec![0..0; na * nb],
             chosen: Vec::new(),
             lap: LinearAssignment::default(),
+            w: Vec::new(),
+            arg: Vec::new(),
+            score: Vec::new(),
+            col4row: Vec::new(),
+            unit: 1.0 + TIE_DEPTH * (a.deepest + b.deepest),
             per_slack: 1.0 / cfg.slack,
             per_arc: if cfg.arc_weight > 0.0 {
                 1.0 / cfg.arc_weight
@@ -434,17 +463,30 @@ impl<'a> Solve<'a> {
         }
     }
 
+    /// At least what the subtrees of `x` and `y` can score below the pair: one unit per node of
+    /// the smaller (widened by far more than any rounding, so the bound never cuts a tie).
+    fn bound(&self, x: usize, y: usize) -> f64 {
+        self.bound_of(self.a.size[x], self.b.size[y])
+    }
+
+    /// `bound` for subtrees of these sizes.
+    fn bound_of(&self, size_a: usize, size_b: usize) -> f64 {
+        (size_a.min(size_b) - 1) as f64 * self.unit * (1.0 + 1e-12) + 1e-12
+    }
+
+    /// `f` of (x, y), evaluated if it was not.
+    fn value(&mut self, x: usize, y: usize) -> f64 {
+        let k = x * self.b.pos.len() + y;
+        if self.f[k].is_nan() {
+            self.evaluate(x, y);
+        }
+        self.f[k]
+    }
+
     /// The best pair (x, y) under branches `c` (of a) and `d` (of b), whose directions differ by
     /// `turn`, with what lies below it: its value and the pair (none when nothing gains).
-    fn best_pair(
-        &self,
-        c: usize,
-        d: usize,
-        turn: f64,
-        row_best: &[f64],
-        depth_b: f64,
-    ) -> (f64, Option<(usize, usize)>) {
-        let (a, b, nb, slack) = (self.a, self.b, self.b.pos.len(), self.cfg.slack);
+    fn best_pair(&mut self, c: usize, d: usize, turn: f64) -> (f64, Option<(usize, usize)>) {
+        let (a, b, slack) = (self.a, self.b, self.cfg.slack);
         let mut best = (0.0, None);
         if turn >= slack {
             return best;
@@ -455,6 +497,7 @@ impl<'a> Solve<'a> {
         let ys = b.branch(d);
         let (mut lo, mut hi) = (0, 0);
         let top_gain = 1.0 - turn * self.per_slack;
+        let widest = b.size[d];
         for &Place {
             node: x,
             at: ax,
@@ -464,7 +507,8 @@ impl<'a> Solve<'a> {
         {
             // No pair under x can beat the best so far (ties keep the first), so skipping it
             // changes nothing.
-            if best.1.is_some() && top_gain + row_best[x] + TIE_DEPTH * (dx + depth_b) <= best.0 {
+            if top_gain + self.bound_of(a.size[x], widest) + TIE_DEPTH * (dx + b.deepest) <= best.0
+            {
                 continue;
             }
             while lo < ys.len() && ys[lo].at <= ax - reach {
@@ -474,8 +518,8 @@ impl<'a> Solve<'a> {
             while hi < ys.len() && ys[hi].at < ax + reach {
                 hi += 1;
             }
-            let row = &self.f[x * nb..(x + 1) * nb];
-            for y in &ys[lo..hi] {
+            for k in lo..hi {
+                let y = ys[k];
                 // A pair's gain: 1 - d / slack, d from the two branches' directions and the two
                 // nodes' places along them.
                 let kinds = if kx * y.kind == 2 {
@@ -485,8 +529,12 @@ impl<'a> Solve<'a> {
                 };
                 let dist = turn + self.cfg.arc_weight * (ax - y.at).abs() + kinds;
                 if dist < slack {
-                    let value =
-                        (1.0 - dist * self.per_slack) + row[y.node] + TIE_DEPTH * (dx + y.depth);
+                    let gain = 1.0 - dist * self.per_slack;
+                    let tie = TIE_DEPTH * (dx + y.depth);
+                    if gain + self.bound(x, y.node) + tie <= best.0 {
+                        continue;
+                    }
+                    let value = gain + self.value(x, y.node) + tie;
                     if value > best.0 {
                         best = (value, Some((x, y.node)));
                     }
@@ -496,94 +544,94 @@ impl<'a> Solve<'a> {
         best
     }
 
+    /// Fills `f` and `choice` of (u, v), both with children.
+    fn evaluate(&mut self, u: usize, v: usize) {
+        let (a, b) = (self.a, self.b);
+        let nb = b.pos.len();
+        let (cu, cv) = (&a.children[u], &b.children[v]);
+        // A chain against a chain: one branch pair, nothing to assign.
+        if let ([c], [d]) = (cu, cv) {
+            let (value, pair) = self.best_pair(*c, *d, 0.0);
+            let start = self.chosen.len();
+            self.f[u * nb + v] = 0.0;
+            if let Some(p) = pair {
+                self.f[u * nb + v] = value;
+                self.chosen.push(p);
+            }
+            self.choice[u * nb + v] = start..self.chosen.len();
+            return;
+        }
+        // Each child branch of u against each of v: the best pair (x, y) inside them.
+        let base = self.w.len();
+        // Which branch is which matters only at a hub: along a chain the direction is the
+        // pose's.
+        let hub = cu.len() > 1 || cv.len() > 1;
+        for &c in cu {
+            for &d in cv {
+                let turn = if hub {
+                    self.cfg.direction_weight * (a.dir[c] - b.dir[d]).norm()
+                } else {
+                    0.0
+                };
+                let best = self.best_pair(c, d, turn);
+                self.w.push(best.0);
+                self.arg.push(best.1);
+            }
+        }
+        // Assign branches to branches (rows: the side with fewer).
+        let (nu, nv) = (cu.len(), cv.len());
+        let transpose = nu > nv;
+        let (nr, nc) = if transpose { (nv, nu) } else { (nu, nv) };
+        let w = &self.w[base..];
+        self.score.clear();
+        if transpose {
+            self.score.extend(
+                (0..nr)
+                    .flat_map(|r| (0..nc).map(move |c| (c, r)))
+                    .map(|(c, r)| w[c * nv + r]),
+            );
+        } else {
+            self.score.extend_from_slice(w);
+        }
+        self.col4row.clear();
+        self.col4row.resize(nr, 0);
+        if nr == 1 {
+            // One branch against several (a chain meeting a hub): the best of them.
+            self.col4row[0] = argmax(&self.score);
+        } else {
+            self.lap.maximize(&self.score, nr, nc, &mut self.col4row);
+        }
+        let mut total = 0.0;
+        let start = self.chosen.len();
+        for (r, &c) in self.col4row.iter().enumerate() {
+            let (i, j) = if transpose { (c, r) } else { (r, c) };
+            if let Some(p) = self.arg[base + i * nv + j] {
+                total += self.w[base + i * nv + j];
+                self.chosen.push(p);
+            }
+        }
+        self.w.truncate(base);
+        self.arg.truncate(base);
+        self.f[u * nb + v] = total;
+        self.choice[u * nb + v] = start..self.chosen.len();
+    }
+
     fn run(&mut self) -> (f64, Vec<(usize, usize)>) {
         let (a, b) = (self.a, self.b);
         let nb = b.pos.len();
-        let mut w = Vec::new();
-        let mut arg = Vec::new();
-        let mut col4row = Vec::new();
-        let mut score = Vec::new();
-        // The best a node's row of `f` holds, once its row is complete (postorder: before any
-        // ancestor reads it): a bound that spares every (x, y) that cannot beat the best found.
-        let mut row_best = vec![0.0f64; a.pos.len()];
-        let depth_b = b.depth.iter().copied().max().unwrap_or(0) as f64;
-        // A leaf's row stays empty: nothing lies below it.
-        for &u in &a.inner {
-            for &v in &b.inner {
-                let (cu, cv) = (&a.children[u], &b.children[v]);
-                // A chain against a chain: one branch pair, nothing to assign.
-                if let ([c], [d]) = (cu, cv) {
-                    let (value, pair) = self.best_pair(*c, *d, 0.0, &row_best, depth_b);
-                    let start = self.chosen.len();
-                    if let Some(p) = pair {
-                        self.f[u * nb + v] = value;
-                        self.chosen.push(p);
-                    }
-                    self.choice[u * nb + v] = start..self.chosen.len();
-                    continue;
-                }
-                // Each child branch of u against each of v: the best pair (x, y) inside them.
-                w.clear();
-                arg.clear();
-                // Which branch is which matters only at a hub: along a chain the direction is
-                // the pose's.
-                let hub = cu.len() > 1 || cv.len() > 1;
-                for &c in cu {
-                    for &d in cv {
-                        let turn = if hub {
-                            self.cfg.direction_weight * (a.dir[c] - b.dir[d]).norm()
-                        } else {
-                            0.0
-                        };
-                        let best = self.best_pair(c, d, turn, &row_best, depth_b);
-                        w.push(best.0);
-                        arg.push(best.1);
-                    }
-                }
-                // Assign branches to branches (rows: the side with fewer).
-                let (nu, nv) = (cu.len(), cv.len());
-                let transpose = nu > nv;
-                let (nr, nc) = if transpose { (nv, nu) } else { (nu, nv) };
-                score.clear();
-                if transpose {
-                    score.extend(
-                        (0..nr)
-                            .flat_map(|r| (0..nc).map(move |c| (c, r)))
-                            .map(|(c, r)| w[c * nv + r]),
-                    );
-                } else {
-                    score.extend_from_slice(&w);
-                }
-                col4row.clear();
-                col4row.resize(nr, 0);
-                if nr == 1 {
-                    // One branch against several (a chain meeting a hub): the best of them.
-                    col4row[0] = argmax(&score);
-                } else {
-                    self.lap.maximize(&score, nr, nc, &mut col4row);
-                }
-                let mut total = 0.0;
-                let start = self.chosen.len();
-                for (r, &c) in col4row.iter().enumerate() {
-                    let (i, j) = if transpose { (c, r) } else { (r, c) };
-                    if let Some(p) = arg[i * nv + j] {
-                        total += w[i * nv + j];
-                        self.chosen.push(p);
-                    }
-                }
-                self.f[u * nb + v] = total;
-                self.choice[u * nb + v] = start..self.chosen.len();
-            }
-            row_best[u] = self.f[u * nb..(u + 1) * nb]
-                .iter()
-                .copied()
-                .fold(0.0, f64::max);
-        }
-        // The top pair: any (x, y), what lies above both unmatched.
+        // The top pair: any (x, y), what lies above both unmatched; the roots' pair is a
+        // candidate, so nothing whose bound falls short of it can be the top (every other
+        // pair whose bound reaches it or the best found so far is evaluated, in postorder).
+        let roots = 1.0 + self.value(0, 0);
         let mut top = (f64::NEG_INFINITY, (0, 0));
         for &x in &a.post {
             for &y in &b.post {
-                let value = 1.0 + self.f[x * nb + y] - TIE_DEPTH * (a.depth[x] + b.depth[y]) as f64;
+                let tie = TIE_DEPTH * (a.depth[x] + b.depth[y]) as f64;
+                let most = 1.0 + self.bound(x, y) - tie;
+                if most < roots || most <= top.0 {
+                    continue;
+                }
+                let value = 1.0 + self.value(x, y) - tie;
                 if value > top.0 {
                     top = (value, (x, y));
                 }

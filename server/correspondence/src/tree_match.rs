@@ -23,8 +23,9 @@
 //!
 //! Nothing reads a name; ties are broken by geometry and depth, so X* does not depend on node
 //! order (save between frames the geometry cannot tell apart at all, such as sensor frames at
-//! one point: `docs/correspondence.md`). Cost: about (sum of depths)^2 pair evaluations, twice
-//! (as is and mirrored) unless the first fit's branches already agree within `MIRROR_NEEDLESS`.
+//! one point: `docs/correspondence.md`). Cost: at most about (sum of depths)^2 pair evaluations,
+//! far fewer in practice (pairs are evaluated on demand under a bound, `Solve`), twice (as is and
+//! mirrored) unless the first fit's branches already agree within `MIRROR_NEEDLESS`.
 
 use nalgebra::Vector3;
 use serde::{Deserialize, Serialize};

@@ -225,6 +225,66 @@ impl BatchEnv {
         Ok(())
     }
 
+    /// The observation, reward and termination of each of `states` (another simulator's),
+    /// state k scored by env `indices[k]` (its physical parameters; its episode untouched):
+    /// see `Env::evaluate`. The output's rows follow `states`; `terminated` says a fall,
+    /// nothing is truncated or reset (the caller keeps time) and there are no final observations.
+    pub fn evaluate(
+        &mut self,
+        indices: &[usize],
+        states: &[crate::env::ExternalState],
+    ) -> Result<StepOutput> {
+        let n = self.envs.len();
+        if let Some(&index) = indices.iter().find(|&&i| i >= n) {
+            return Err(Error::EnvIndex { index, envs: n });
+        }
+        if indices.len() != states.len() {
+            return Err(argument(
+                "states",
+                format!(
+                    "{} states for {} env indices: expected one per index",
+                    states.len(),
+                    indices.len()
+                ),
+            ));
+        }
+        let (m, obs) = (states.len(), self.obs_size);
+        let mut out = StepOutput {
+            observation: vec![0.0; m * obs],
+            reward: vec![0.0; m],
+            terms: vec![0.0; m * TERM_COUNT],
+            terminated: vec![false; m],
+            truncated: vec![false; m],
+            final_observation: Vec::new(),
+            termination: vec![0; m],
+            phase: vec![0.0; m],
+            clip: vec![0; m],
+        };
+        for (k, (&i, s)) in indices.iter().zip(states).enumerate() {
+            let r = self.envs[i]
+                .evaluate(s, &mut out.observation[k * obs..(k + 1) * obs])
+                .map_err(|e| match e {
+                    Error::Argument { what, message } => Error::Argument {
+                        what: format!("{what} (state {k})"),
+                        message,
+                    },
+                    e => e,
+                })?;
+            out.reward[k] = r.reward as f32;
+            for (t, v) in out.terms[k * TERM_COUNT..(k + 1) * TERM_COUNT]
+                .iter_mut()
+                .zip(r.terms)
+            {
+                *t = v as f32;
+            }
+            out.terminated[k] = r.termination != Termination::None;
+            out.termination[k] = r.termination as u8;
+            out.phase[k] = r.phase as f32;
+            out.clip[k] = r.clip as u16;
+        }
+        Ok(out)
+    }
+
     /// Current observations of all envs, N x obs_size.
     pub fn observations(&self) -> Vec<f32> {
         let mut out = vec![0.0; self.envs.len() * self.obs_size];

@@ -183,6 +183,29 @@ pub struct Snapshot {
     pub reference_nodes: Vec<Vector3<f64>>,
 }
 
+/// A robot state another simulator reached under this task's control (`Env::evaluate`):
+/// world coordinates, the configuration's joint order.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExternalState {
+    /// The clip (its position in the batch's clips).
+    pub clip: usize,
+    /// The reference frame this state is compared with: the step's, as `Env::step` advances
+    /// it (the episode's first state is its start frame; each control step adds one).
+    pub frame: usize,
+    /// Base pose, joint positions.
+    pub config: kinecorr_correspondence::Configuration,
+    /// Base linear velocity, world frame (m/s).
+    pub base_linear_velocity: Vector3<f64>,
+    /// Base angular velocity, world frame (rad/s).
+    pub base_angular_velocity: Vector3<f64>,
+    /// Joint velocities (rad/s).
+    pub joint_velocities: Vec<f64>,
+    /// The action that led to this state (the observation's `last_action`; zeros at a start).
+    pub action: Vec<f32>,
+    /// The action before it (the smoothness term's).
+    pub previous_action: Vec<f32>,
+}
+
 /// One environment.
 pub struct Env {
     shared: Arc<Shared>,
@@ -398,18 +421,8 @@ impl Env {
 
     /// One control step with an already validated, finite action. Does not reset; the batch does.
     pub fn step(&mut self, action: &[f32]) -> StepResult {
-        let shared = self.shared.clone();
-        let cfg = &shared.config;
-        let (clip, reference) = (self.clip, &shared.clips[self.clip].reference);
-        let offset = match cfg.action_offset {
-            ActionOffset::Standing => &shared.standing,
-            ActionOffset::Reference => {
-                &reference.robot[(self.frame + 1).min(reference.robot.len() - 1)].q
-            }
-        };
-        for (k, t) in self.targets.iter_mut().enumerate() {
-            *t = offset[k] + cfg.action_scale * action[k] as f64;
-        }
+        let clip = self.clip;
+        self.set_targets(action, self.frame + 1);
         self.world.set_targets(&self.targets);
         let stepped = self.world.step();
         self.frame += 1;
@@ -445,6 +458,28 @@ impl Env {
                 clip,
             };
         }
+        self.score(action, phase, clip)
+    }
+
+    /// The PD targets of `action` at reference frame `frame` (the step's, after it advances).
+    fn set_targets(&mut self, action: &[f32], frame: usize) {
+        let (shared, cfg) = (&self.shared, &self.shared.config);
+        let reference = &shared.clips[self.clip].reference;
+        let offset = match cfg.action_offset {
+            ActionOffset::Standing => &shared.standing,
+            ActionOffset::Reference => &reference.robot[frame.min(reference.robot.len() - 1)].q,
+        };
+        for (k, t) in self.targets.iter_mut().enumerate() {
+            *t = offset[k] + cfg.action_scale * action[k] as f64;
+        }
+    }
+
+    /// The reward terms, the termination and the truncation of the state reached by `action`
+    /// (finite), against the current frame; `action` becomes the last action.
+    fn score(&mut self, action: &[f32], phase: f64, clip: usize) -> StepResult {
+        let shared = self.shared.clone();
+        let cfg = &shared.config;
+        let reference = &shared.clips[self.clip].reference;
         let d_c = self.d_c();
         self.world
             .pd_torques(&self.targets, &self.state, &mut self.torques);
@@ -485,6 +520,105 @@ impl Env {
             phase,
             clip,
         }
+    }
+
+    /// The observation, reward terms and termination of a state another simulator reached
+    /// under this task's control, computed by the code `step` runs (the same d_C, PD torques,
+    /// falls and observation terms), with this env's physical parameters; its own episode is
+    /// left as it was. `out` receives the observation. Never truncates: the caller counts steps.
+    pub fn evaluate(&mut self, s: &ExternalState, out: &mut [f32]) -> Result<StepResult> {
+        let nq = self.shared.model.nq();
+        let clips = self.shared.clips.len();
+        if s.clip >= clips {
+            return Err(crate::error::argument(
+                "state clip",
+                format!("{}: expected below {clips} (the session's clips)", s.clip),
+            ));
+        }
+        let frames = self.shared.clips[s.clip].reference.expert.len();
+        if s.frame >= frames {
+            return Err(crate::error::argument(
+                "state frame",
+                format!(
+                    "{}: expected below {frames} (the reference frames of clip {:?})",
+                    s.frame, self.shared.clips[s.clip].name
+                ),
+            ));
+        }
+        for (what, len) in [
+            ("joint positions", s.config.q.len()),
+            ("joint velocities", s.joint_velocities.len()),
+            ("action", s.action.len()),
+            ("previous action", s.previous_action.len()),
+        ] {
+            if len != nq {
+                return Err(crate::error::argument(
+                    format!("state {what}"),
+                    format!("{len} values; expected {nq} (the robot's joints)"),
+                ));
+            }
+        }
+        let base = &s.config.base;
+        let wide = |a: &[f32]| a.iter().map(|&v| v as f64).collect();
+        let fields: [(&str, Vec<f64>); 8] = [
+            (
+                "base position",
+                base.translation.vector.iter().copied().collect(),
+            ),
+            (
+                "base rotation",
+                base.rotation.coords.iter().copied().collect(),
+            ),
+            (
+                "base linear velocity",
+                s.base_linear_velocity.iter().copied().collect(),
+            ),
+            (
+                "base angular velocity",
+                s.base_angular_velocity.iter().copied().collect(),
+            ),
+            ("joint positions", s.config.q.clone()),
+            ("joint velocities", s.joint_velocities.clone()),
+            ("action", wide(&s.action)),
+            ("previous action", wide(&s.previous_action)),
+        ];
+        for (what, values) in &fields {
+            if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+                return Err(crate::error::argument(
+                    format!("state {what}"),
+                    format!("value {k} is {}; expected a finite number", values[k]),
+                ));
+            }
+        }
+        let state = RobotState {
+            config: s.config.clone(),
+            base_linear_velocity: s.base_linear_velocity,
+            base_angular_velocity: s.base_angular_velocity,
+            joint_velocities: s.joint_velocities.clone(),
+        };
+        // The episode's own place and state aside while the external one is scored.
+        let episode = (
+            std::mem::replace(&mut self.clip, s.clip),
+            std::mem::replace(&mut self.frame, s.frame),
+            std::mem::replace(&mut self.state, state),
+            std::mem::replace(&mut self.last_action, s.previous_action.clone()),
+            self.targets.clone(),
+        );
+        self.set_targets(&s.action, s.frame);
+        let phase = self.phase();
+        let mut result = self.score(&s.action, phase, s.clip);
+        result.truncated = false;
+        self.observe(out);
+        (
+            self.clip,
+            self.frame,
+            self.state,
+            self.last_action,
+            self.targets,
+        ) = episode;
+        // d_C's node poses back to the episode's (snapshots read them).
+        self.d_c();
+        Ok(result)
     }
 
     /// Writes the observation: the terms of [`OBSERVATION`] in order.

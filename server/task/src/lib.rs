@@ -30,7 +30,9 @@ pub mod survival;
 
 pub use batch::{BatchEnv, StepOutput};
 pub use config::{ActionOffset, ResetPhase, TaskConfig};
-pub use env::{Clip, EnvParams, OBSERVATION, ObservationTerm, Snapshot, Termination};
+pub use env::{
+    Clip, EnvParams, ExternalState, OBSERVATION, ObservationTerm, Snapshot, Termination,
+};
 pub use error::{Error, Result};
 pub use library::{Library, ReferenceKey};
 pub use reward::{TERM_COUNT, TERMS};

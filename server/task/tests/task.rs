@@ -418,3 +418,109 @@ fn every_termination_code_is_its_place_in_the_one_table() {
     let names: Vec<&str> = Termination::ALL.iter().map(|t| t.name()).collect();
     assert_eq!(names, ["none", "height", "tilt", "tracking", "physics"]);
 }
+
+/// The state env 0 of `b` is in, as another simulator would report it, reached by `action`
+/// after `previous`.
+fn external(b: &BatchEnv, action: &[f32], previous: &[f32]) -> kinecorr_task::ExternalState {
+    let e = b.env(0).unwrap();
+    let s = e.state();
+    kinecorr_task::ExternalState {
+        clip: e.clip(),
+        frame: e.frame(),
+        config: s.config.clone(),
+        base_linear_velocity: s.base_linear_velocity,
+        base_angular_velocity: s.base_angular_velocity,
+        joint_velocities: s.joint_velocities.clone(),
+        action: action.to_vec(),
+        previous_action: previous.to_vec(),
+    }
+}
+
+#[test]
+fn a_state_stepped_elsewhere_is_scored_and_observed_as_a_step_is() {
+    // Env 0 of `stepped` runs the task; each state it reaches is handed to `scorer`, whose own
+    // episode must not move: the observation, the reward terms and the termination are those of
+    // the step, bit for bit.
+    let mut stepped = batch(config(), 1, 3);
+    let mut scorer = batch(config(), 1, 3);
+    let own = scorer.observations();
+    let mut previous = vec![0.0f32; 19];
+    for k in 0..15 {
+        let mut action = reference_action(&stepped, stepped.env(0).unwrap().frame() + 1);
+        action[k % 19] += 0.05;
+        let out = stepped.step(&action).unwrap();
+        assert!(
+            !out.terminated[0] && !out.truncated[0],
+            "step {k} ended the episode"
+        );
+        let s = external(&stepped, &action, &previous);
+        let scored = scorer.evaluate(&[0], &[s]).unwrap();
+        assert_eq!(scored.observation, out.observation, "step {k}");
+        assert_eq!(scored.reward, out.reward, "step {k}");
+        assert_eq!(scored.terms, out.terms, "step {k}");
+        assert_eq!(scored.termination, out.termination, "step {k}");
+        assert_eq!(scored.phase, out.phase, "step {k}");
+        previous = action;
+    }
+    assert_eq!(
+        scorer.observations(),
+        own,
+        "the scoring env's episode moved"
+    );
+    // A state that has fallen is a fall.
+    let mut s = external(&stepped, &previous, &previous);
+    s.config.base.translation.vector.z = 0.2;
+    let fell = scorer.evaluate(&[0], &[s]).unwrap();
+    assert_eq!(fell.termination, vec![Termination::Height as u8]);
+    assert!(fell.terminated[0]);
+}
+
+#[test]
+fn a_bad_external_state_is_an_error_naming_its_field() {
+    let mut b = batch(config(), 2, 4);
+    let zero = vec![0.0f32; 19];
+    let good = external(&b, &zero, &zero);
+    let message = |b: &mut BatchEnv, i: &[usize], s: Vec<kinecorr_task::ExternalState>| {
+        b.evaluate(i, &s).err().expect("refused").to_string()
+    };
+    let mut short = good.clone();
+    short.config.q.pop();
+    let m = message(&mut b, &[0], vec![short]);
+    assert!(
+        m.contains("state joint positions (state 0)") && m.contains("expected 19"),
+        "{m}"
+    );
+    let mut nan = good.clone();
+    nan.joint_velocities[4] = f64::NAN;
+    let m = message(&mut b, &[0], vec![good.clone(), nan]);
+    let m2 = message(
+        &mut b,
+        &[0, 1],
+        vec![good.clone(), {
+            let mut s = good.clone();
+            s.base_angular_velocity.y = f64::INFINITY;
+            s
+        }],
+    );
+    assert!(m.contains("2 states for 1 env indices"), "{m}");
+    assert!(
+        m2.contains("state base angular velocity (state 1)") && m2.contains("value 1 is inf"),
+        "{m2}"
+    );
+    let mut late = good.clone();
+    late.frame = 1_000_000;
+    let m = message(&mut b, &[1], vec![late]);
+    assert!(
+        m.contains("state frame") && m.contains("expected below"),
+        "{m}"
+    );
+    let m = message(&mut b, &[2], vec![good.clone()]);
+    assert!(m.contains("env index 2"), "{m}");
+    let mut wrong_clip = good;
+    wrong_clip.clip = 3;
+    let m = message(&mut b, &[0], vec![wrong_clip]);
+    assert!(
+        m.contains("state clip") && m.contains("expected below 1"),
+        "{m}"
+    );
+}

@@ -481,7 +481,7 @@ fn a_bad_external_state_is_an_error_naming_its_field() {
     let zero = vec![0.0f32; 19];
     let good = external(&b, &zero, &zero);
     let message = |b: &mut BatchEnv, i: &[usize], s: Vec<kinecorr_task::ExternalState>| {
-        b.evaluate(i, &s).err().expect("refused").to_string()
+        b.evaluate(i, &s).expect_err("refused").to_string()
     };
     let mut short = good.clone();
     short.config.q.pop();

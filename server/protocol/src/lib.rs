@@ -8,7 +8,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Checked when a session is opened; a client speaking another version is refused.
-pub const PROTOCOL_VERSION: u32 = 5;
+pub const PROTOCOL_VERSION: u32 = 6;
 
 /// Largest request the server decodes, bytes (configurable on the server; this is the default).
 pub const DEFAULT_MAX_MESSAGE_BYTES: usize = 16 << 20;
@@ -61,6 +61,8 @@ pub enum Request {
     Close(Close),
     /// Describe envs of a session (evaluation, pictures); steps nothing.
     Inspect(Inspect),
+    /// Score and observe robot states another simulator stepped; steps nothing.
+    Evaluate(Evaluate),
 }
 
 impl Request {
@@ -79,6 +81,7 @@ impl Request {
             Request::Reset(r) => Some(r.session),
             Request::Close(r) => Some(r.session),
             Request::Inspect(r) => Some(r.session),
+            Request::Evaluate(r) => Some(r.session),
         }
     }
 }
@@ -141,6 +144,37 @@ pub struct Inspect {
     pub envs: Vec<u32>,
 }
 
+/// Robot states another simulator stepped under the session's task (a policy played in MuJoCo),
+/// to be scored and observed by the task's own code: the observation, reward terms and
+/// termination its step would give each state. Arrays are row-major, one row per state; every
+/// env's episode stays as it was.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Evaluate {
+    /// The session.
+    pub session: u64,
+    /// The client that opened it.
+    pub client: u64,
+    /// Per state: the env whose physical parameters (friction, masses, gains) score it.
+    pub envs: Vec<u32>,
+    /// Per state: its clip, an index into `Opened::clips`.
+    pub clip: Vec<u32>,
+    /// Per state: the reference frame it is compared with (its episode's start frame, as
+    /// `Inspected::frame` gives it after a reset, plus the control steps taken since).
+    pub frame: Vec<u32>,
+    /// Per state: base x, y, z (m), then the unit quaternion qx, qy, qz, qw; world frame.
+    pub base: Vec<f64>,
+    /// Per state: base linear (m/s) then angular (rad/s) velocity, world frame.
+    pub base_velocity: Vec<f64>,
+    /// States x action_size joint positions (rad), the contract's joint order.
+    pub q: Vec<f64>,
+    /// States x action_size joint velocities (rad/s).
+    pub qd: Vec<f64>,
+    /// States x action_size: the action that led to each state (zeros at an episode's start).
+    pub action: Vec<f32>,
+    /// States x action_size: the action before it.
+    pub previous_action: Vec<f32>,
+}
+
 /// A reply from the server.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub enum Reply {
@@ -156,6 +190,23 @@ pub enum Reply {
     Error(ErrorReply),
     /// The state of some envs.
     Inspected(Inspected),
+    /// Scores and observations of external states.
+    Evaluated(Evaluated),
+}
+
+/// The task's view of the states of an [`Evaluate`], one row per state.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Evaluated {
+    /// States x observation_size.
+    pub observation: Vec<f32>,
+    /// Per state.
+    pub reward: Vec<f32>,
+    /// States x terms (`Opened::terms`).
+    pub terms: Vec<f32>,
+    /// Per state: a fall's cause by code, as `Stepped::termination` (0 none).
+    pub termination: Vec<u8>,
+    /// Per state: its frame's place in the clip's cycle, in [0, 1).
+    pub phase: Vec<f32>,
 }
 
 /// A new session's facts.
@@ -268,6 +319,10 @@ pub struct Inspected {
     pub pairs: Vec<u32>,
     /// The current clip of each described env, an index into `Opened::clips`.
     pub clip: Vec<u32>,
+    /// Robot base velocity: linear (m/s) then angular (rad/s), world frame.
+    pub base_velocity: Vec<f32>,
+    /// Joint velocities, envs x action_size, rad/s.
+    pub qd: Vec<f32>,
 }
 
 /// Error codes. Recoverable errors leave the session as it was; fatal ones mean the session (or

@@ -31,7 +31,7 @@ fn no_decode_allocates_more_than_the_limit() {
             )
         })
         .collect();
-    assert_eq!(messages.len(), 11);
+    assert_eq!(messages.len(), 13);
     let mut inputs = vec![hex(
         "0000000002000000b97f69f7a7ef9a44020000000300d900000000000000000000740000",
     )];

@@ -34,7 +34,7 @@ fn bincode_decode<T: serde::de::DeserializeOwned>(bytes: &[u8]) -> Option<T> {
 #[test]
 fn golden_messages_decode_as_bincode_decodes_them() {
     let all = golden();
-    assert_eq!(all.len(), 11);
+    assert_eq!(all.len(), 13);
     for (name, bytes) in &all {
         let ours_req = decode::<Request>(bytes).ok();
         let ours_rep = decode::<Reply>(bytes).ok();
@@ -68,6 +68,12 @@ impl Lcg {
             .filter(|v| !v.is_nan())
             .collect()
     }
+    fn f64s(&mut self, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|_| f64::from_bits(self.next() << 11 | self.next() >> 42))
+            .filter(|v| !v.is_nan())
+            .collect()
+    }
     fn u32s(&mut self, n: usize) -> Vec<u32> {
         (0..n).map(|_| self.next() as u32).collect()
     }
@@ -81,7 +87,7 @@ fn random_messages_round_trip_through_both_decoders() {
         let text: String = (0..n)
             .map(|_| char::from_u32((g.next() % 0x3000) as u32).unwrap_or('x'))
             .collect();
-        let request = match k % 5 {
+        let request = match k % 6 {
             0 => Request::Open(Open {
                 protocol_version: g.next() as u32,
                 client: g.next(),
@@ -103,10 +109,23 @@ fn random_messages_round_trip_through_both_decoders() {
                 session: g.next(),
                 client: g.next(),
             }),
-            _ => Request::Inspect(Inspect {
+            4 => Request::Inspect(Inspect {
                 session: g.next(),
                 client: g.next(),
                 envs: g.u32s(n),
+            }),
+            _ => Request::Evaluate(Evaluate {
+                session: g.next(),
+                client: g.next(),
+                envs: g.u32s(n % 3),
+                clip: g.u32s(n % 2),
+                frame: g.u32s(n % 4),
+                base: g.f64s(n),
+                base_velocity: g.f64s(n / 2),
+                q: g.f64s(n),
+                qd: g.f64s(n % 5),
+                action: g.f32s(n),
+                previous_action: g.f32s(n / 3),
             }),
         };
         let bytes = encode(&request);
@@ -198,7 +217,7 @@ fn errors_name_the_field_and_what_was_expected() {
     let e = decode::<Request>(&[9, 0, 0, 0]).unwrap_err();
     assert!(
         e.to_string().contains(
-            "Request tag 9 at byte 0; expected 0 to 4 (Open, Step, Reset, Close, Inspect)"
+            "Request tag 9 at byte 0; expected 0 to 5 (Open, Step, Reset, Close, Inspect, Evaluate)"
         ),
         "{e}"
     );

@@ -7,10 +7,12 @@
 //! - [`assets`]: what every session is built from (task, clips, robot, retargeting).
 //! - [`references`]: the retargeted references sessions share, and the job that builds them.
 //! - `replies`: the task's results as protocol replies (the step record on the wire).
+//! - `external`: another simulator's states, from an `Evaluate` request to the task's.
 //! - [`server`]: the service on a Zenoh session (queryable, client liveliness, announcement).
 //! - [`net`]: the Zenoh configuration of every `kinecorr` process (loopback unless told).
 
 pub mod assets;
+mod external;
 pub mod net;
 pub mod references;
 mod replies;

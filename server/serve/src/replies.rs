@@ -1,8 +1,9 @@
 //! Replies built from the task's results: errors, the step record on the wire, snapshots.
 //! The one place where a task's types become protocol messages.
 
-use kinecorr_protocol::{ErrorReply, Inspected, Reply, Stepped};
+use kinecorr_protocol::{ErrorReply, Evaluated, Inspected, Reply, Stepped};
 use kinecorr_task::BatchEnv;
+use kinecorr_task::StepOutput;
 
 pub(crate) fn error(code: u32, fatal: bool, message: impl Into<String>) -> Reply {
     Reply::Error(ErrorReply {
@@ -66,6 +67,8 @@ pub(crate) fn inspected(
             .flat_map(|&(i, a)| [i as u32, a as u32])
             .collect(),
         clip: snaps.iter().map(|s| s.clip as u32).collect(),
+        base_velocity: Vec::new(),
+        qd: Vec::new(),
     };
     for s in snaps {
         out.steps.push(s.steps as u32);
@@ -80,6 +83,20 @@ pub(crate) fn inspected(
         out.robot_nodes.extend(s.robot_nodes.iter().flat_map(xyz));
         out.reference_nodes
             .extend(s.reference_nodes.iter().flat_map(xyz));
+        out.base_velocity.extend(xyz(&s.base_linear_velocity));
+        out.base_velocity.extend(xyz(&s.base_angular_velocity));
+        out.qd.extend(s.joint_velocities.iter().map(|&v| v as f32));
     }
     out
+}
+
+/// The Evaluated reply for a batch's scores of external states.
+pub(crate) fn evaluated(out: StepOutput) -> Evaluated {
+    Evaluated {
+        observation: out.observation,
+        reward: out.reward,
+        terms: out.terms,
+        termination: out.termination,
+        phase: out.phase,
+    }
 }

@@ -11,8 +11,9 @@ use kinecorr_protocol::{self as protocol, Observations, Opened, Reply, Request, 
 use kinecorr_task::{BatchEnv, ReferenceKey, TaskConfig, reference::Reference};
 
 use crate::assets::Assets;
+use crate::external::external_states;
 use crate::references::{BuiltReferences, ReferenceCache, ReferenceJob};
-use crate::replies::{error, inspected, stepped};
+use crate::replies::{error, evaluated, inspected, stepped};
 
 /// Server limits.
 #[derive(Clone, Debug)]
@@ -206,6 +207,19 @@ impl Service {
                     match session.batch.snapshots(&indices) {
                         Ok(snaps) => Reply::Inspected(inspected(&session.batch, &indices, &snaps)),
                         Err(e) => error(codes::BAD_REQUEST, false, e.to_string()),
+                    }
+                }
+            },
+            Request::Evaluate(r) => match self.session(r.session, r.client) {
+                Err(reply) => reply,
+                Ok(session) => {
+                    let indices: Vec<usize> = r.envs.iter().map(|&i| i as usize).collect();
+                    match external_states(&r, session.batch.action_size()) {
+                        Err(e) => error(codes::BAD_REQUEST, false, e),
+                        Ok(states) => match session.batch.evaluate(&indices, &states) {
+                            Ok(out) => Reply::Evaluated(evaluated(out)),
+                            Err(e) => error(codes::BAD_REQUEST, false, e.to_string()),
+                        },
                     }
                 }
             },

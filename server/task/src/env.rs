@@ -173,6 +173,12 @@ pub struct Snapshot {
     pub base: Isometry3<f64>,
     /// Joint angles.
     pub q: Vec<f64>,
+    /// Base linear velocity, world frame (m/s).
+    pub base_linear_velocity: Vector3<f64>,
+    /// Base angular velocity, world frame (rad/s).
+    pub base_angular_velocity: Vector3<f64>,
+    /// Joint velocities (rad/s).
+    pub joint_velocities: Vec<f64>,
     /// d_C(reference, robot), metres.
     pub d_c: f64,
     /// The retargeted reference's base position at `frame`.
@@ -390,6 +396,9 @@ impl Env {
             frame: self.frame,
             base: self.state.config.base,
             q: self.state.config.q.clone(),
+            base_linear_velocity: self.state.base_linear_velocity,
+            base_angular_velocity: self.state.base_angular_velocity,
+            joint_velocities: self.state.joint_velocities.clone(),
             d_c,
             reference_base: reference.robot[self.frame].base.translation.vector,
             robot_nodes: self.poses.iter().map(|p| p.translation.vector).collect(),

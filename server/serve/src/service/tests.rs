@@ -506,3 +506,90 @@ fn a_new_configuration_s_reference_is_built_by_a_job_outside_the_service() {
             .is_some()
     );
 }
+
+#[test]
+fn an_evaluate_scores_another_simulator_s_states_and_names_a_bad_field() {
+    let mut s = service(2);
+    let o = open(&mut s, 1, 2, 0);
+    let inspect = |s: &mut Service| match ask(
+        s,
+        &Request::Inspect(protocol::Inspect {
+            session: o.session,
+            client: 1,
+            envs: vec![],
+        }),
+    ) {
+        Reply::Inspected(i) => i,
+        r => panic!("{r:?}"),
+    };
+    let before = inspect(&mut s);
+    let nq = o.action_size as usize;
+    let wide = |v: &[f32]| v.iter().map(|&x| x as f64).collect::<Vec<f64>>();
+    // Both envs' start states, as another simulator would send them, scored by env 1.
+    let request = protocol::Evaluate {
+        session: o.session,
+        client: 1,
+        envs: vec![1, 1],
+        clip: before.clip.clone(),
+        frame: before.frame.clone(),
+        base: wide(&before.base),
+        base_velocity: wide(&before.base_velocity),
+        q: wide(&before.q),
+        qd: wide(&before.qd),
+        action: vec![0.0; 2 * nq],
+        previous_action: vec![0.0; 2 * nq],
+    };
+    let Reply::Evaluated(e) = ask(&mut s, &Request::Evaluate(request.clone())) else {
+        panic!("not evaluated")
+    };
+    let width = o.observation_size as usize;
+    assert_eq!(e.observation.len(), 2 * width);
+    assert_eq!(e.terms.len(), 2 * o.terms.len());
+    assert_eq!(e.termination, vec![0, 0], "a start state is no fall");
+    // The start observations, from states sent as f32: equal to a few parts in a million.
+    for (k, (a, b)) in e.observation.iter().zip(&o.observation).enumerate() {
+        assert!(
+            (a - b).abs() <= 1e-4 * (1.0 + b.abs()),
+            "value {k}: {a} vs {b}"
+        );
+    }
+    assert!(e.reward.iter().all(|&r| r > 0.5), "{:?}", e.reward);
+    // Nothing moved: the envs are where they were.
+    assert_eq!(inspect(&mut s), before);
+    let short = protocol::Evaluate {
+        qd: vec![0.0; 2 * nq - 1],
+        ..request.clone()
+    };
+    let Reply::Error(err) = ask(&mut s, &Request::Evaluate(short)) else {
+        panic!("accepted")
+    };
+    assert_eq!((err.code, err.fatal), (codes::BAD_REQUEST, false));
+    assert!(
+        err.message
+            .contains("Evaluate.qd: 37 values; expected 2 states"),
+        "{}",
+        err.message
+    );
+    let mut nan = request.clone();
+    nan.q[nq + 3] = f64::NAN;
+    let Reply::Error(err) = ask(&mut s, &Request::Evaluate(nan)) else {
+        panic!("accepted")
+    };
+    assert!(
+        err.message.contains("state joint positions (state 1)")
+            && err.message.contains("value 3 is NaN"),
+        "{}",
+        err.message
+    );
+    let mut turned = request;
+    turned.base[6] = 2.0;
+    let Reply::Error(err) = ask(&mut s, &Request::Evaluate(turned)) else {
+        panic!("accepted")
+    };
+    assert!(
+        err.message.contains("expected a unit quaternion"),
+        "{}",
+        err.message
+    );
+    step_zeros(&mut s, &o, 1);
+}

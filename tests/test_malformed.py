@@ -82,7 +82,7 @@ def test_replies_the_client_cannot_decode_raise_a_protocol_error_naming_the_fiel
     stepped = GOLDEN["stepped"]
     with pytest.raises(ProtocolError, match=r"Stepped.observation: length 72057594037927937 at byte 4 needs"):
         protocol.decode_reply(stepped[:4] + (2**56 + 1).to_bytes(8, "little") + stepped[12:])
-    with pytest.raises(ProtocolError, match=r"reply tag 9; expected 0 to 5"):
+    with pytest.raises(ProtocolError, match=r"reply tag 9; expected 0 to 6"):
         protocol.decode_reply(b"\x09\x00\x00\x00")
     with pytest.raises(ProtocolError, match=r"Opened.terms: length 1000000000 at byte 36 needs at least 8000000000 bytes"):
         opened = GOLDEN["opened"]
@@ -90,7 +90,7 @@ def test_replies_the_client_cannot_decode_raise_a_protocol_error_naming_the_fiel
     with pytest.raises(ProtocolError, match="trailing"):
         protocol.decode_reply(GOLDEN["closed"] + b"\x00")
     # Every truncation of every golden reply: a ProtocolError, never another exception.
-    for name in ("opened", "stepped", "observations", "inspected", "error"):
+    for name in ("opened", "stepped", "observations", "inspected", "evaluated", "error"):
         for end in range(len(GOLDEN[name])):
             with pytest.raises(ProtocolError):
                 protocol.decode_reply(GOLDEN[name][:end])

@@ -18,6 +18,8 @@ def test_requests_encode_to_the_golden_bytes():
     assert protocol.reset_request(7, 9, [0, 3]) == GOLDEN["reset"]
     assert protocol.close_request(7, 9) == GOLDEN["close"]
     assert protocol.inspect_request(7, 9, [1]) == GOLDEN["inspect"]
+    evaluate = protocol.evaluate_request(7, 9, [1], [0], [12], [0, 0, 1, 0, 0, 0, 1], [0.5, 0, 0, 0, 0, 0.25], [-0.5], [2.0], [0.25], [-1.0])
+    assert evaluate == GOLDEN["evaluate"]
 
 
 def test_replies_decode_from_the_golden_bytes():
@@ -43,6 +45,12 @@ def test_replies_decode_from_the_golden_bytes():
     assert i["reference_base"].tolist() == [0.25, 0, 1] and i["robot_nodes"].tolist() == [0, 0, 1, 0, 0, 0.5]
     assert i["reference_nodes"].tolist() == [0, 0, 0.75] and i["robot_edges"].tolist() == [0, 1]
     assert i["reference_edges"].tolist() == [] and i["pairs"].tolist() == [0, 1] and i["clip"].tolist() == [1]
+    assert i["base_velocity"].tolist() == [0.5, 0, 0, 0, 0, -0.25] and i["qd"].tolist() == [1.5]
+    tag, v = protocol.decode_reply(GOLDEN["evaluated"])
+    assert tag == protocol.EVALUATED
+    assert v["observation"].tolist() == [1, 2] and v["reward"].tolist() == [0.75] and v["terms"].tolist() == [0.75]
+    assert v["termination"].tolist() == [1] and v["phase"].tolist() == [0.5] and v["offset"].tolist() == [-0.25]
+    assert v["d_c"].tolist() == [0.125] and v["joint_error"].tolist() == [0.0625] and v["reference_base"].tolist() == [1, 0, 0.75]
     with pytest.raises(protocol.KinecorrError) as e:
         protocol.decode_reply(GOLDEN["error"])
     assert e.value.code == 4 and e.value.fatal and e.value.message == "gone"

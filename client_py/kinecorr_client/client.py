@@ -175,10 +175,28 @@ class Session:
         out["base"] = out["base"].reshape(n, 7)
         out["q"] = out["q"].reshape(n, self.action_size)
         out["reference_base"] = out["reference_base"].reshape(n, 3)
+        out["base_velocity"] = out["base_velocity"].reshape(n, 6)
+        out["qd"] = out["qd"].reshape(n, self.action_size)
         out["robot_nodes"] = out["robot_nodes"].reshape(n, -1, 3)
         out["reference_nodes"] = out["reference_nodes"].reshape(n, -1, 3)
         for k in ("robot_edges", "reference_edges", "pairs"):
             out[k] = out[k].reshape(-1, 2)
+        return out
+
+    def evaluate(self, envs, clip, frame, base, base_velocity, q, qd, action, previous_action) -> dict:
+        """The task's observation, reward terms and fall of robot states another simulator stepped
+        (one row per state: base pose x, y, z, qx, qy, qz, qw and velocity linear, angular in the
+        world frame; joint positions and velocities; the action that led to the state and the one
+        before), computed by the server's own step code with env `envs[k]`'s parameters; no env
+        moves. Returns observation (states x observation_size), reward, terms, termination, phase,
+        offset (the next step's zero-action PD targets: a policy's action `a` asks for offset +
+        action_scale * a), d_c, joint_error (mean matched-node distance, m), reference_base."""
+        _, out = self.request(self.key, protocol.evaluate_request(self.id, self.client, envs, clip, frame, base, base_velocity, q, qd, action, previous_action))
+        m = len(np.atleast_1d(envs))
+        out["observation"] = out["observation"].reshape(m, -1)
+        out["terms"] = out["terms"].reshape(m, -1)
+        out["offset"] = out["offset"].reshape(m, self.action_size)
+        out["reference_base"] = out["reference_base"].reshape(m, 3)
         return out
 
     def close(self):

@@ -8,11 +8,11 @@ import struct
 
 import numpy as np
 
-PROTOCOL_VERSION = 5
+PROTOCOL_VERSION = 6
 
 # Request and reply variant tags, in the order of the Rust enums.
-OPEN, STEP, RESET, CLOSE, INSPECT = range(5)
-OPENED, STEPPED, OBSERVATIONS, CLOSED, ERROR, INSPECTED = range(6)
+OPEN, STEP, RESET, CLOSE, INSPECT, EVALUATE = range(6)
+OPENED, STEPPED, OBSERVATIONS, CLOSED, ERROR, INSPECTED, EVALUATED = range(7)
 
 CODES = {1: "MALFORMED", 2: "TOO_LARGE", 3: "VERSION", 4: "UNKNOWN_SESSION", 5: "NOT_YOURS", 6: "BAD_REQUEST", 7: "CAPACITY", 8: "INTERNAL"}
 
@@ -57,6 +57,35 @@ def inspect_request(session: int, client: int, envs=()) -> bytes:
     return struct.pack("<IQQQ", INSPECT, session, client, e.size) + e.tobytes()
 
 
+def _f64s(a) -> bytes:
+    a = np.ascontiguousarray(a, dtype="<f8").ravel()
+    return struct.pack("<Q", a.size) + a.tobytes()
+
+
+def _u32s(a) -> bytes:
+    a = np.ascontiguousarray(a, dtype="<u4").ravel()
+    return struct.pack("<Q", a.size) + a.tobytes()
+
+
+def evaluate_request(session: int, client: int, envs, clip, frame, base, base_velocity, q, qd, action, previous_action) -> bytes:
+    """States another simulator stepped, one row per state (docs/protocol.md, Evaluate): the env
+    whose parameters score each, its clip and reference frame, base pose (x, y, z, qx, qy, qz, qw)
+    and velocity (linear, angular; world), joint positions and velocities, the action that led to
+    it and the one before."""
+    return (
+        struct.pack("<IQQ", EVALUATE, session, client)
+        + _u32s(envs)
+        + _u32s(clip)
+        + _u32s(frame)
+        + _f64s(base)
+        + _f64s(base_velocity)
+        + _f64s(q)
+        + _f64s(qd)
+        + _f32s(action)
+        + _f32s(previous_action)
+    )
+
+
 STEPPED_FIELDS = (
     ("observation", "<f4"),
     ("reward", "<f4"),
@@ -86,6 +115,19 @@ INSPECTED_FIELDS = (
     ("reference_edges", "<u4"),
     ("pairs", "<u4"),
     ("clip", "<u4"),
+    ("base_velocity", "<f4"),
+    ("qd", "<f4"),
+)
+EVALUATED_FIELDS = (
+    ("observation", "<f4"),
+    ("reward", "<f4"),
+    ("terms", "<f4"),
+    ("termination", "u1"),
+    ("phase", "<f4"),
+    ("offset", "<f4"),
+    ("d_c", "<f4"),
+    ("joint_error", "<f4"),
+    ("reference_base", "<f4"),
 )
 
 
@@ -142,7 +184,7 @@ class _Reader:
         return s
 
 
-_REPLY_NAMES = {OPENED: "Opened", STEPPED: "Stepped", OBSERVATIONS: "Observations", CLOSED: "Closed", ERROR: "Error", INSPECTED: "Inspected"}
+_REPLY_NAMES = {OPENED: "Opened", STEPPED: "Stepped", OBSERVATIONS: "Observations", CLOSED: "Closed", ERROR: "Error", INSPECTED: "Inspected", EVALUATED: "Evaluated"}
 
 
 class SteppedLayout:
@@ -198,7 +240,7 @@ def decode_reply(data: bytes) -> tuple[int, dict]:
     r = _Reader(data)
     (tag,) = r.unpack("<I", "tag")
     if tag not in _REPLY_NAMES:
-        raise ProtocolError(f"reply tag {tag}; expected 0 to 5 ({', '.join(_REPLY_NAMES.values())})")
+        raise ProtocolError(f"reply tag {tag}; expected 0 to {len(_REPLY_NAMES) - 1} ({', '.join(_REPLY_NAMES.values())})")
     r.message = _REPLY_NAMES[tag]
     if tag == OPENED:
         session, num_envs, obs, act, steps, control_dt = r.unpack("<QIIIId", "session to control_dt")
@@ -227,6 +269,8 @@ def decode_reply(data: bytes) -> tuple[int, dict]:
         fields = {}
     elif tag == INSPECTED:
         fields = {name: r.array(dtype, name) for name, dtype in INSPECTED_FIELDS}
+    elif tag == EVALUATED:
+        fields = {name: r.array(dtype, name) for name, dtype in EVALUATED_FIELDS}
     else:
         code, fatal = r.unpack("<IB", "code and fatal")
         if fatal > 1:

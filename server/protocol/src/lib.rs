@@ -207,6 +207,16 @@ pub struct Evaluated {
     pub termination: Vec<u8>,
     /// Per state: its frame's place in the clip's cycle, in [0, 1).
     pub phase: Vec<f32>,
+    /// States x action_size: the PD targets a zero action commands at the next control step
+    /// (the contract's action offset: the standing pose, or the reference's joint angles one
+    /// frame on), rad; the policy's action `a` asks for `offset + action_scale * a`.
+    pub offset: Vec<f32>,
+    /// Per state: d_C(reference, robot), metres.
+    pub d_c: Vec<f32>,
+    /// Per state: the mean distance between X*'s matched nodes, metres.
+    pub joint_error: Vec<f32>,
+    /// Per state: the retargeted reference's base position at its frame: x, y, z.
+    pub reference_base: Vec<f32>,
 }
 
 /// A new session's facts.

@@ -128,6 +128,10 @@ fn messages() -> Vec<(&'static str, Vec<u8>)> {
                 terms: vec![0.75],
                 termination: vec![1],
                 phase: vec![0.5],
+                offset: vec![-0.25],
+                d_c: vec![0.125],
+                joint_error: vec![0.0625],
+                reference_base: vec![1.0, 0.0, 0.75],
             })),
         ),
         (

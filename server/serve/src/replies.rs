@@ -3,7 +3,7 @@
 
 use kinecorr_protocol::{ErrorReply, Evaluated, Inspected, Reply, Stepped};
 use kinecorr_task::BatchEnv;
-use kinecorr_task::StepOutput;
+use kinecorr_task::Evaluations;
 
 pub(crate) fn error(code: u32, fatal: bool, message: impl Into<String>) -> Reply {
     Reply::Error(ErrorReply {
@@ -91,12 +91,16 @@ pub(crate) fn inspected(
 }
 
 /// The Evaluated reply for a batch's scores of external states.
-pub(crate) fn evaluated(out: StepOutput) -> Evaluated {
+pub(crate) fn evaluated(out: Evaluations) -> Evaluated {
     Evaluated {
         observation: out.observation,
         reward: out.reward,
         terms: out.terms,
         termination: out.termination,
         phase: out.phase,
+        offset: out.offset,
+        d_c: out.d_c,
+        joint_error: out.joint_error,
+        reference_base: out.reference_base,
     }
 }

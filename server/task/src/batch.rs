@@ -42,6 +42,29 @@ pub struct StepOutput {
     pub clip: Vec<u16>,
 }
 
+/// What the task makes of external states (`BatchEnv::evaluate`), one row per state.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Evaluations {
+    /// Observations, M x obs_size.
+    pub observation: Vec<f32>,
+    /// Rewards, M.
+    pub reward: Vec<f32>,
+    /// Per-term rewards (unweighted), M x TERM_COUNT.
+    pub terms: Vec<f32>,
+    /// A fall's cause (a [`crate::env::Termination`] as u8; 0 none), M.
+    pub termination: Vec<u8>,
+    /// The state's place in the clip's cycle, M.
+    pub phase: Vec<f32>,
+    /// The next control step's zero-action PD targets (`Evaluation::offset`), M x action_size.
+    pub offset: Vec<f32>,
+    /// d_C, metres, M.
+    pub d_c: Vec<f32>,
+    /// Mean matched-node distance, metres, M.
+    pub joint_error: Vec<f32>,
+    /// The reference's base position at the state's frame, M x 3.
+    pub reference_base: Vec<f32>,
+}
+
 /// A batch of imitation envs.
 pub struct BatchEnv {
     shared: Arc<Shared>,
@@ -227,13 +250,12 @@ impl BatchEnv {
 
     /// The observation, reward and termination of each of `states` (another simulator's),
     /// state k scored by env `indices[k]` (its physical parameters; its episode untouched):
-    /// see `Env::evaluate`. The output's rows follow `states`; `terminated` says a fall,
-    /// nothing is truncated or reset (the caller keeps time) and there are no final observations.
+    /// see `Env::evaluate`. Rows follow `states`; nothing is reset (the caller keeps time).
     pub fn evaluate(
         &mut self,
         indices: &[usize],
         states: &[crate::env::ExternalState],
-    ) -> Result<StepOutput> {
+    ) -> Result<Evaluations> {
         let n = self.envs.len();
         if let Some(&index) = indices.iter().find(|&&i| i >= n) {
             return Err(Error::EnvIndex { index, envs: n });
@@ -248,20 +270,13 @@ impl BatchEnv {
                 ),
             ));
         }
-        let (m, obs) = (states.len(), self.obs_size);
-        let mut out = StepOutput {
-            observation: vec![0.0; m * obs],
-            reward: vec![0.0; m],
-            terms: vec![0.0; m * TERM_COUNT],
-            terminated: vec![false; m],
-            truncated: vec![false; m],
-            final_observation: Vec::new(),
-            termination: vec![0; m],
-            phase: vec![0.0; m],
-            clip: vec![0; m],
+        let obs = self.obs_size;
+        let mut out = Evaluations {
+            observation: vec![0.0; states.len() * obs],
+            ..Default::default()
         };
         for (k, (&i, s)) in indices.iter().zip(states).enumerate() {
-            let r = self.envs[i]
+            let e = self.envs[i]
                 .evaluate(s, &mut out.observation[k * obs..(k + 1) * obs])
                 .map_err(|e| match e {
                     Error::Argument { what, message } => Error::Argument {
@@ -270,17 +285,15 @@ impl BatchEnv {
                     },
                     e => e,
                 })?;
-            out.reward[k] = r.reward as f32;
-            for (t, v) in out.terms[k * TERM_COUNT..(k + 1) * TERM_COUNT]
-                .iter_mut()
-                .zip(r.terms)
-            {
-                *t = v as f32;
-            }
-            out.terminated[k] = r.termination != Termination::None;
-            out.termination[k] = r.termination as u8;
-            out.phase[k] = r.phase as f32;
-            out.clip[k] = r.clip as u16;
+            out.reward.push(e.result.reward as f32);
+            out.terms.extend(e.result.terms.iter().map(|&v| v as f32));
+            out.termination.push(e.result.termination as u8);
+            out.phase.push(e.result.phase as f32);
+            out.offset.extend(e.offset.iter().map(|&v| v as f32));
+            out.d_c.push(e.d_c as f32);
+            out.joint_error.push(e.joint_error as f32);
+            out.reference_base
+                .extend(e.reference_base.iter().map(|&v| v as f32));
         }
         Ok(out)
     }

@@ -144,6 +144,7 @@ const FALLS: [(Termination, FallCheck); 3] = [
 ];
 
 /// Outcome of one env step.
+#[derive(Clone, Debug, PartialEq)]
 pub struct StepResult {
     /// Weighted sum of the terms.
     pub reward: f64,
@@ -210,6 +211,23 @@ pub struct ExternalState {
     pub action: Vec<f32>,
     /// The action before it (the smoothness term's).
     pub previous_action: Vec<f32>,
+}
+
+/// What the task makes of an external state (`Env::evaluate`).
+#[derive(Clone, Debug)]
+pub struct Evaluation {
+    /// The reward, its terms, the fall, the phase, as a step reaching the state would give.
+    pub result: StepResult,
+    /// The PD targets a zero action commands at the next control step (the action offset: the
+    /// standing pose, or the reference's joint angles one frame on), rad; a policy's action `a`
+    /// there asks for `offset + action_scale * a`.
+    pub offset: Vec<f64>,
+    /// d_C(reference, robot), metres.
+    pub d_c: f64,
+    /// The mean distance between X*'s matched nodes (person and robot), metres.
+    pub joint_error: f64,
+    /// The retargeted reference's base position at the state's frame.
+    pub reference_base: Vector3<f64>,
 }
 
 /// One environment.
@@ -535,7 +553,7 @@ impl Env {
     /// under this task's control, computed by the code `step` runs (the same d_C, PD torques,
     /// falls and observation terms), with this env's physical parameters; its own episode is
     /// left as it was. `out` receives the observation. Never truncates: the caller counts steps.
-    pub fn evaluate(&mut self, s: &ExternalState, out: &mut [f32]) -> Result<StepResult> {
+    pub fn evaluate(&mut self, s: &ExternalState, out: &mut [f32]) -> Result<Evaluation> {
         let nq = self.shared.model.nq();
         let clips = self.shared.clips.len();
         if s.clip >= clips {
@@ -618,6 +636,22 @@ impl Env {
         let mut result = self.score(&s.action, phase, s.clip);
         result.truncated = false;
         self.observe(out);
+        let d_c = self.d_c();
+        let shared = self.shared.clone();
+        let reference = &shared.clips[s.clip].reference;
+        let expert = &reference.expert[s.frame];
+        let pairs = &reference.calibration.correspondence().pairs;
+        let joint_error = pairs
+            .iter()
+            .map(|&(i, a)| (expert[i].translation.vector - self.poses[a].translation.vector).norm())
+            .sum::<f64>()
+            / pairs.len().max(1) as f64;
+        let reference_base = reference.robot[s.frame.min(reference.robot.len() - 1)]
+            .base
+            .translation
+            .vector;
+        self.set_targets(&vec![0.0; nq], s.frame + 1);
+        let offset = self.targets.clone();
         (
             self.clip,
             self.frame,
@@ -627,7 +661,13 @@ impl Env {
         ) = episode;
         // d_C's node poses back to the episode's (snapshots read them).
         self.d_c();
-        Ok(result)
+        Ok(Evaluation {
+            result,
+            offset,
+            d_c,
+            joint_error,
+            reference_base,
+        })
     }
 
     /// Writes the observation: the terms of [`OBSERVATION`] in order.

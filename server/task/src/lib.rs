@@ -28,10 +28,10 @@ pub mod reference;
 pub mod reward;
 pub mod survival;
 
-pub use batch::{BatchEnv, StepOutput};
+pub use batch::{BatchEnv, Evaluations, StepOutput};
 pub use config::{ActionOffset, ResetPhase, TaskConfig};
 pub use env::{
-    Clip, EnvParams, ExternalState, OBSERVATION, ObservationTerm, Snapshot, Termination,
+    Clip, EnvParams, Evaluation, ExternalState, OBSERVATION, ObservationTerm, Snapshot, Termination,
 };
 pub use error::{Error, Result};
 pub use library::{Library, ReferenceKey};

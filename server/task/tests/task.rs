@@ -441,12 +441,17 @@ fn a_state_stepped_elsewhere_is_scored_and_observed_as_a_step_is() {
     // Env 0 of `stepped` runs the task; each state it reaches is handed to `scorer`, whose own
     // episode must not move: the observation, the reward terms and the termination are those of
     // the step, bit for bit.
-    let mut stepped = batch(config(), 1, 3);
-    let mut scorer = batch(config(), 1, 3);
+    // As the shipped walk is trained: actions are residuals about the reference.
+    let cfg = TaskConfig {
+        action_offset: kinecorr_task::ActionOffset::Reference,
+        ..config()
+    };
+    let mut stepped = batch(cfg.clone(), 1, 3);
+    let mut scorer = batch(cfg, 1, 3);
     let own = scorer.observations();
     let mut previous = vec![0.0f32; 19];
     for k in 0..15 {
-        let mut action = reference_action(&stepped, stepped.env(0).unwrap().frame() + 1);
+        let mut action = vec![0.0f32; 19];
         action[k % 19] += 0.05;
         let out = stepped.step(&action).unwrap();
         assert!(
@@ -460,6 +465,21 @@ fn a_state_stepped_elsewhere_is_scored_and_observed_as_a_step_is() {
         assert_eq!(scored.terms, out.terms, "step {k}");
         assert_eq!(scored.termination, out.termination, "step {k}");
         assert_eq!(scored.phase, out.phase, "step {k}");
+        // The next step's zero action asks for the reference's angles one frame on.
+        let next = stepped.env(0).unwrap().frame() + 1;
+        let want: Vec<f32> = stepped.shared().clips[0].reference.robot[next]
+            .q
+            .iter()
+            .map(|&q| q as f32)
+            .collect();
+        assert_eq!(scored.offset, want, "step {k}");
+        let snap = stepped.snapshots(&[0]).unwrap().remove(0);
+        assert_eq!(scored.d_c, vec![snap.d_c as f32], "step {k}");
+        assert!(
+            scored.joint_error[0] > 0.0 && scored.joint_error[0] < 0.2,
+            "{:?}",
+            scored.joint_error
+        );
         previous = action;
     }
     assert_eq!(
@@ -472,7 +492,6 @@ fn a_state_stepped_elsewhere_is_scored_and_observed_as_a_step_is() {
     s.config.base.translation.vector.z = 0.2;
     let fell = scorer.evaluate(&[0], &[s]).unwrap();
     assert_eq!(fell.termination, vec![Termination::Height as u8]);
-    assert!(fell.terminated[0]);
 }
 
 #[test]

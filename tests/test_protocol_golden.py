@@ -51,6 +51,7 @@ def test_replies_decode_from_the_golden_bytes():
     assert v["observation"].tolist() == [1, 2] and v["reward"].tolist() == [0.75] and v["terms"].tolist() == [0.75]
     assert v["termination"].tolist() == [1] and v["phase"].tolist() == [0.5] and v["offset"].tolist() == [-0.25]
     assert v["d_c"].tolist() == [0.125] and v["joint_error"].tolist() == [0.0625] and v["reference_base"].tolist() == [1, 0, 0.75]
+    assert v["robot_nodes"].tolist() == [0, 0, 1] and v["reference_nodes"].tolist() == [0.5, 0, 1]
     with pytest.raises(protocol.KinecorrError) as e:
         protocol.decode_reply(GOLDEN["error"])
     assert e.value.code == 4 and e.value.fatal and e.value.message == "gone"

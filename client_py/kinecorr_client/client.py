@@ -190,13 +190,16 @@ class Session:
         before), computed by the server's own step code with env `envs[k]`'s parameters; no env
         moves. Returns observation (states x observation_size), reward, terms, termination, phase,
         offset (the next step's zero-action PD targets: a policy's action `a` asks for offset +
-        action_scale * a), d_c, joint_error (mean matched-node distance, m), reference_base."""
+        action_scale * a), d_c, joint_error (mean matched-node distance, m), reference_base, and
+        both graphs' nodes (robot_nodes, reference_nodes: states x nodes x 3)."""
         _, out = self.request(self.key, protocol.evaluate_request(self.id, self.client, envs, clip, frame, base, base_velocity, q, qd, action, previous_action))
         m = len(np.atleast_1d(envs))
         out["observation"] = out["observation"].reshape(m, -1)
         out["terms"] = out["terms"].reshape(m, -1)
         out["offset"] = out["offset"].reshape(m, self.action_size)
         out["reference_base"] = out["reference_base"].reshape(m, 3)
+        out["robot_nodes"] = out["robot_nodes"].reshape(m, -1, 3)
+        out["reference_nodes"] = out["reference_nodes"].reshape(m, -1, 3)
         return out
 
     def close(self):

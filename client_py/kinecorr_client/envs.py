@@ -402,12 +402,30 @@ class RemoteVecEnv(gym.vector.VectorEnv):
         outs = self._each(lambda k, r: r.session.inspect())
         cat = {
             key: np.concatenate([o[key] for o in outs])
-            for key in ("steps", "clip", "frame", "base", "q", "d_c", "reference_base", "robot_nodes", "reference_nodes")
+            for key in ("steps", "clip", "frame", "base", "q", "d_c", "reference_base", "robot_nodes", "reference_nodes", "base_velocity", "qd")
         }
         cat["envs"] = np.concatenate([o["envs"] + self._bounds[k] for k, o in enumerate(outs)])
         for key in ("robot_edges", "reference_edges", "pairs"):
             cat[key] = outs[0][key]
         return cat
+
+    def evaluate(self, envs, **state) -> dict:
+        """`Session.evaluate` of states another simulator stepped, state k scored by env
+        `envs[k]` (an index over all N envs, on whichever server holds it): each state's
+        observation, reward, terms, termination, phase, offset, d_c, joint_error and
+        reference_base, rows in the order given."""
+        envs = np.asarray(envs, dtype=np.int64)
+        rows = {key: np.asarray(v) for key, v in state.items()}
+        server = np.searchsorted(self._bounds, envs, side="right") - 1
+        if envs.size and (envs.min() < 0 or envs.max() >= self.num_envs):
+            raise ValueError(f"envs {envs.tolist()}: expected indices below {self.num_envs}")
+        out = {}
+        for k in np.unique(server):
+            mine = np.flatnonzero(server == k)
+            part = self._remotes[k].session.evaluate(envs[mine] - self._bounds[k], **{key: v[mine] for key, v in rows.items()})
+            for key, v in part.items():
+                out.setdefault(key, np.zeros((len(envs),) + v.shape[1:], v.dtype))[mine] = v
+        return out
 
     def close_extras(self, **kwargs):
         self._each(lambda k, r: r.close())

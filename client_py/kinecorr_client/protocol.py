@@ -128,6 +128,8 @@ EVALUATED_FIELDS = (
     ("d_c", "<f4"),
     ("joint_error", "<f4"),
     ("reference_base", "<f4"),
+    ("robot_nodes", "<f4"),
+    ("reference_nodes", "<f4"),
 )
 
 

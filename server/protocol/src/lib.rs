@@ -217,6 +217,10 @@ pub struct Evaluated {
     pub joint_error: Vec<f32>,
     /// Per state: the retargeted reference's base position at its frame: x, y, z.
     pub reference_base: Vec<f32>,
+    /// Nodes of the robot's graph in each state, states x nodes x 3 (as `Inspected`).
+    pub robot_nodes: Vec<f32>,
+    /// Nodes of the person's graph at each state's frame, states x nodes x 3.
+    pub reference_nodes: Vec<f32>,
 }
 
 /// A new session's facts.

@@ -132,6 +132,8 @@ fn messages() -> Vec<(&'static str, Vec<u8>)> {
                 d_c: vec![0.125],
                 joint_error: vec![0.0625],
                 reference_base: vec![1.0, 0.0, 0.75],
+                robot_nodes: vec![0.0, 0.0, 1.0],
+                reference_nodes: vec![0.5, 0.0, 1.0],
             })),
         ),
         (

@@ -102,5 +102,7 @@ pub(crate) fn evaluated(out: Evaluations) -> Evaluated {
         d_c: out.d_c,
         joint_error: out.joint_error,
         reference_base: out.reference_base,
+        robot_nodes: out.robot_nodes,
+        reference_nodes: out.reference_nodes,
     }
 }

@@ -63,6 +63,10 @@ pub struct Evaluations {
     pub joint_error: Vec<f32>,
     /// The reference's base position at the state's frame, M x 3.
     pub reference_base: Vec<f32>,
+    /// The robot graph's nodes, M x nodes x 3.
+    pub robot_nodes: Vec<f32>,
+    /// The person graph's nodes at each state's frame, M x nodes x 3.
+    pub reference_nodes: Vec<f32>,
 }
 
 /// A batch of imitation envs.
@@ -294,6 +298,14 @@ impl BatchEnv {
             out.joint_error.push(e.joint_error as f32);
             out.reference_base
                 .extend(e.reference_base.iter().map(|&v| v as f32));
+            let flat = |nodes: &[nalgebra::Vector3<f64>]| -> Vec<f32> {
+                nodes
+                    .iter()
+                    .flat_map(|p| p.iter().map(|&v| v as f32))
+                    .collect()
+            };
+            out.robot_nodes.extend(flat(&e.robot_nodes));
+            out.reference_nodes.extend(flat(&e.reference_nodes));
         }
         Ok(out)
     }

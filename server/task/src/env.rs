@@ -228,6 +228,10 @@ pub struct Evaluation {
     pub joint_error: f64,
     /// The retargeted reference's base position at the state's frame.
     pub reference_base: Vector3<f64>,
+    /// The robot graph's node positions in this state.
+    pub robot_nodes: Vec<Vector3<f64>>,
+    /// The person graph's node positions at the state's frame, placed as d_C sees them.
+    pub reference_nodes: Vec<Vector3<f64>>,
 }
 
 /// One environment.
@@ -650,6 +654,8 @@ impl Env {
             .base
             .translation
             .vector;
+        let robot_nodes = self.poses.iter().map(|p| p.translation.vector).collect();
+        let reference_nodes = expert.iter().map(|p| p.translation.vector).collect();
         self.set_targets(&vec![0.0; nq], s.frame + 1);
         let offset = self.targets.clone();
         (
@@ -667,6 +673,8 @@ impl Env {
             d_c,
             joint_error,
             reference_base,
+            robot_nodes,
+            reference_nodes,
         })
     }
 

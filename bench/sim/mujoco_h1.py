@@ -1,11 +1,11 @@
 """MuJoCo stepping the project's H1 (configs/robots/h1.urdf with a free joint added) with the same
 PD law and 50 Hz control as the Kinecorr task; prints env-steps per second as JSON.
 
-MuJoCo imports the URDF with the pelvis welded to the world; this script wraps the pelvis and
-its subtree in a body with a free joint, adds a floor (robot geoms collide with the floor only,
-as in Kinecorr, and only those of the task's `ground_contact` links when it names some) and
-position actuators with the task's kp, kd and the URDF effort limits (PD inside MuJoCo, which
-favours MuJoCo over a Python PD). Falls (pelvis below 0.6 m) reset to standing.
+The model is the sim-to-sim play's (`kinecorr_training.mujoco_engine.build`): the pelvis and its
+subtree in a body with a free joint, a floor (robot geoms collide with the floor only, as in
+Kinecorr, and only those of the task's `ground_contact` links when it names some) and position
+actuators with the task's kp, kd and the URDF effort limits (PD inside MuJoCo, which favours
+MuJoCo over a Python PD). Falls (pelvis below 0.6 m) reset to standing.
 
 Usage: mujoco_h1.py URDF TASK_TOML --dt 0.002 --substeps 10 [--seconds 3]
        mujoco_h1.py URDF TASK_TOML --dt 0.002 --substeps 10 --fidelity TRAJECTORY.json
@@ -16,6 +16,8 @@ loop from its first frame at rest.
 
 import argparse
 import json
+import pathlib
+import sys
 import time
 import tomllib
 import xml.etree.ElementTree as ET
@@ -23,65 +25,32 @@ import xml.etree.ElementTree as ET
 import mujoco
 import numpy as np
 
+# The MuJoCo model users import for the sim-to-sim play (training/kinecorr_training/mujoco_engine.py).
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "training"))
+from kinecorr_training import mujoco_engine  # noqa: E402
+
 STANDING = {"hip_pitch": -0.4, "knee": 0.8, "ankle": -0.4}
 
 
 def build(urdf_path, gains, dt, ground_contact=(), fixed_base=False):
-    m = mujoco.MjModel.from_xml_string(open(urdf_path).read())
-    mujoco.mj_saveLastXML("/tmp/kinecorr_h1_mj.xml", m)
-    root = ET.parse("/tmp/kinecorr_h1_mj.xml").getroot()
-    world = root.find("worldbody")
-    pelvis = ET.Element("body", name="pelvis", pos="0 0 2.0" if fixed_base else "0 0 0.975")
-    if not fixed_base:
-        ET.SubElement(pelvis, "freejoint", name="root")
-    # The pelvis link's inertial, from the URDF (MuJoCo merged it into the world).
-    urdf = ET.parse(urdf_path).getroot()
-    link = next(e for e in urdf.findall("link") if e.get("name") == "pelvis")
-    inertial = link.find("inertial")
-    i = inertial.find("inertia").attrib
-    ET.SubElement(
-        pelvis,
-        "inertial",
-        pos=inertial.find("origin").get("xyz"),
-        mass=inertial.find("mass").get("value"),
-        fullinertia=" ".join(i[k] for k in ("ixx", "iyy", "izz", "ixy", "ixz", "iyz")),
+    """The H1 of `urdf_path` as `kinecorr_training.mujoco_engine` builds it for the sim-to-sim
+    play, with the task's gains by joint-name pattern and the URDF's effort limits, actuators in
+    MuJoCo's joint order."""
+    plain = mujoco.MjModel.from_xml_string(open(urdf_path).read())
+    joints = [plain.joint(k).name for k in range(plain.njnt)]
+    limits = {j.get("name"): j.find("limit") for j in ET.parse(urdf_path).getroot().findall("joint")}
+    gain = [gains[max((p for p in gains if p in n), key=len)] for n in joints]
+    return mujoco_engine.build(
+        urdf_path,
+        [g["kp"] for g in gain],
+        [g["kd"] for g in gain],
+        [float(limits[n].get("effort")) for n in joints],
+        joints,
+        dt=dt,
+        ground_contact=ground_contact,
+        fixed_base=fixed_base,
+        base_height=2.0 if fixed_base else 0.975,
     )
-    for child in list(world):
-        world.remove(child)
-        pelvis.append(child)
-    world.append(pelvis)
-    ET.SubElement(world, "geom", name="floor", type="plane", size="0 0 1", contype="0", conaffinity="1", friction="1 0.005 0.0001")
-    for g in pelvis.iter("geom"):
-        g.set("contype", "1")
-        g.set("conaffinity", "0")
-    # The task's [physics] ground_contact: only bodies whose name matches touch the floor.
-    if ground_contact:
-        for body in pelvis.iter("body"):
-            if not any(p in body.get("name", "") for p in ground_contact):
-                for g in body.findall("geom"):
-                    g.set("contype", "0")
-    act = ET.SubElement(root, "actuator")
-    for j in pelvis.iter("joint"):
-        name = j.get("name")
-        pattern = max((p for p in gains if p in name), key=len)
-        lo, hi = j.get("actuatorfrcrange", "-1000 1000").split()
-        ET.SubElement(
-            act,
-            "position",
-            joint=name,
-            kp=str(gains[pattern]["kp"]),
-            kv=str(gains[pattern]["kd"]),
-            forcerange=f"{lo} {hi}",
-            forcelimited="true",
-            ctrlrange=j.get("range"),
-            ctrllimited="true",
-        )
-    opt = root.find("option")
-    if opt is None:
-        opt = ET.SubElement(root, "option")
-    opt.set("timestep", str(dt))
-    model = mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
-    return model
 
 
 def main():

@@ -3,6 +3,7 @@
 Usage: kinecorr-play (python -m kinecorr_training.play) CHECKPOINT [--config train_config.json|train.toml]
            [--envs 16] [--seconds S] [--seed 1000] [--out DIR] [--endpoint ENDPOINT] [--rrd FILE] [--rerun URL]
        kinecorr-play --reference [--config train.toml] ...   (the retargeted reference's targets, zero residual)
+       kinecorr-play --engine mujoco CHECKPOINT [--contract contract.json] ...   (the policy in MuJoCo)
 
 The pinned evaluation (docs/training.md): the task as trained, except that env k of the `--envs`
 envs starts at phase k / envs of the clip (`reset_phase = "spread"`) and only falls end an episode
@@ -18,9 +19,16 @@ and curves.png (from the TensorBoard logs next to the checkpoint) into --out (de
 checkpoint's folder). The config defaults to the train_config.json saved next to the checkpoint.
 --rrd FILE saves env 0's rollout as a Rerun recording and --rerun URL streams it to a viewer
 (robot, person and X* in 3D, the reward terms and d_C over time; rerun-sdk, docs/training.md).
+--engine mujoco plays the same evaluation with MuJoCo stepping the robot under the deployment
+contract's PD and rates, the server observing and scoring each MuJoCo state with the task's own
+code (sim_to_sim.py; needs `pip install mujoco`); writes metrics_mujoco.json and
+rollout_mujoco.gif, with each joint's closed-loop divergence from rapier over the first 2 s.
+--contract checks a shipped contract.json against the served task first (the one beside the
+checkpoint, when there is one).
 """
 
 import argparse
+import json
 import pathlib
 
 import torch
@@ -38,6 +46,10 @@ def main() -> None:
     ap.add_argument("--seed", type=int, default=1000)
     ap.add_argument("--endpoint", help="a running server (default: the config's, else a local server)")
     ap.add_argument("--out", help="output folder (default: the checkpoint's)")
+    ap.add_argument("--engine", choices=("rapier", "mujoco"), default="rapier", help="the engine that steps the robot (default: the server's rapier)")
+    ap.add_argument(
+        "--contract", help="with --engine mujoco: a deployment contract to check against the served task (default: contract.json beside the checkpoint, if any)"
+    )
     ap.add_argument("--rrd", help="also save env 0's rollout as a Rerun recording (robot, person, X*, reward terms); needs rerun-sdk")
     ap.add_argument("--rerun", metavar="URL", help="also stream env 0's rollout to a running Rerun viewer (its gRPC URL)")
     args = ap.parse_args()
@@ -54,6 +66,21 @@ def main() -> None:
     else:
         c = config.config_for(args.checkpoint, args.config)
     torch.set_num_threads(1)
+    if args.engine == "mujoco":
+        if args.reference or args.rrd or args.rerun:
+            raise SystemExit("--engine mujoco plays a checkpoint (no --reference, --rrd or --rerun)")
+        from . import sim_to_sim
+
+        beside = pathlib.Path(args.checkpoint).parent / "contract.json"
+        path = pathlib.Path(args.contract) if args.contract else (beside if beside.exists() else None)
+        if path is not None and not path.exists():
+            raise SystemExit(f"contract {path}: no such file")
+        given = json.loads(path.read_text()) if path is not None else None
+        result = sim_to_sim.evaluate_mujoco(
+            args.checkpoint, c, num_envs=args.envs, seconds=args.seconds, seed=args.seed, endpoint=args.endpoint, contract=given
+        )
+        sim_to_sim.report(result, pathlib.Path(args.out or pathlib.Path(args.checkpoint).parent))
+        return
     view = None
     if args.rrd or args.rerun:
         from .rerun_view import RerunView

@@ -1,0 +1,241 @@
+"""The pinned evaluation with MuJoCo as the engine (`kinecorr-play --engine mujoco`): the policy
+trained in rapier drives the robot in MuJoCo under the deployment contract's PD and rates, while
+the server computes each MuJoCo state's observation, reward and fall with the task's own code
+(an `Evaluate` request per control step), so nothing of the task is written twice.
+
+Each control step: MuJoCo's state goes to the server, which returns the observation and the
+next step's action offset; the policy's mean action `a` asks for `offset + action_scale * a`,
+and MuJoCo steps `control_dt / mujoco_dt` times. Env k starts where the rapier evaluation's env
+k starts (the server's own reset state, noise included), so the two engines are compared start
+for start; for the first `compare_s` seconds the policy also drives the rapier env in lockstep,
+and the joints' closed-loop divergence between the two engines is reported (which joint leaves
+first, and by how much each does).
+"""
+
+import json
+import pathlib
+import tomllib
+
+import numpy as np
+import torch
+from tensordict import TensorDict
+
+from kinecorr_client import protocol
+
+from . import config, evaluate, mujoco_engine, runner
+
+# A joint has left the other engine's trajectory when the two differ by this much (rad).
+DIVERGED_RAD = 0.1
+# MuJoCo's step (s): its default, the step `bench/sim` measures fidelity at.
+MUJOCO_DT = 0.002
+
+
+def served_contract(c: dict) -> dict:
+    """The deployment contract of the task config `c` serves (`kinecorr contract`)."""
+    import subprocess
+
+    from kinecorr_client.server import find_binary
+
+    e = c["env"]
+    cmd = [find_binary(), "contract", "--task-overrides", e["task_overrides"]]
+    for flag, key in (("--robot", "robot"), ("--config", "task_config"), ("--retarget-config", "retarget_config")):
+        if config.path(e.get(key, "")):
+            cmd += [flag, str(config.path(e[key]))]
+    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    if r.returncode != 0:
+        raise SystemExit(f"kinecorr contract failed: {r.stderr.strip()}")
+    return json.loads(r.stdout)
+
+
+def check_contract(given: dict, served: dict, source: str) -> None:
+    """Refuses, naming the field, a contract that is not the served task's."""
+    wrong = []
+    for key in ("format", "joints", "control_dt", "physics_dt", "decimation"):
+        if given.get(key) != served.get(key):
+            wrong.append(f"{key}: {given.get(key)!r}, the served task has {served.get(key)!r}")
+    for section, keys in (("pd", ("model", "kp", "kd", "effort_limit")), ("action", ("size", "offset", "scale")), ("observation", ("size",))):
+        for key in keys:
+            a, b = given.get(section, {}).get(key), served.get(section, {}).get(key)
+            if a != b:
+                wrong.append(f"{section}.{key}: {a!r}, the served task has {b!r}")
+    if [t["name"] for t in given.get("observation", {}).get("terms", [])] != [t["name"] for t in served["observation"]["terms"]]:
+        wrong.append("observation.terms: another layout than the served task's")
+    if wrong:
+        raise SystemExit(f"{source} is not the served task's contract:\n  " + "\n  ".join(wrong))
+
+
+def ground_contact(c: dict) -> list:
+    """The task's `[physics] ground_contact` link patterns (its TOML, then the session's overrides)."""
+    path = config.path(c["env"].get("task_config", "")) or (None if c["env"].get("robot") else config.TASK_CONFIG)
+    task = tomllib.loads(path.read_text()) if path else {}
+    overrides = tomllib.loads(c["env"]["task_overrides"])
+    return overrides.get("physics", {}).get("ground_contact", task.get("physics", {}).get("ground_contact", []))
+
+
+def evaluate_mujoco(checkpoint, c: dict, num_envs: int = 16, seconds=None, seed: int = 1000, endpoint=None, contract=None, compare_s: float = 2.0) -> dict:
+    """Plays `checkpoint` in MuJoCo with the pinned evaluation (module doc); `contract` (a
+    contract.json's dict, e.g. the shipped policy's) is checked against the served task first.
+    Returns the metrics (as `evaluate.evaluate`'s, plus the divergence) and env 0's rollout."""
+    served = served_contract(c)
+    if contract is not None:
+        check_contract(contract, served, "the contract")
+    contract = served
+    robot = config.path(c["env"].get("robot", "")) or config.ROOT / "configs/robots/h1.urdf"
+    joints, pd = contract["joints"], contract["pd"]
+    control_dt = contract["control_dt"]
+    substeps = round(control_dt / MUJOCO_DT)
+    model = mujoco_engine.build(robot, pd["kp"], pd["kd"], pd["effort_limit"], joints, dt=MUJOCO_DT, ground_contact=ground_contact(c))
+    env = runner.make_env(evaluate.evaluation_config(c), num_envs=num_envs, seed=seed, endpoint=endpoint)
+    try:
+        vec = env.vec
+        if vec.control_dt != control_dt or env.num_actions != len(joints):
+            raise SystemExit(f"the session steps {env.num_actions} joints at {vec.control_dt} s, the contract {len(joints)} at {control_dt} s")
+        rsl = runner.make_runner(env, c)
+        runner.load_checkpoint(rsl, checkpoint)
+        policy = rsl.get_inference_policy(device=c["runner"]["device"])
+        scale = contract["action"]["scale"]
+        horizon = env.max_episode_length if seconds is None else min(env.max_episode_length, round(seconds / control_dt))
+        compare = min(horizon, round(compare_s / control_dt))
+        ins = vec.inspect()
+        robots = [mujoco_engine.Robot(model, joints) for _ in range(num_envs)]
+        for k, r in enumerate(robots):
+            r.set_state(ins["base"][k], ins["base_velocity"][k], ins["q"][k], ins["qd"][k])
+        clip, frame = ins["clip"].astype(np.int64), ins["frame"].astype(np.int64)
+        nq = len(joints)
+        last, previous = np.zeros((num_envs, nq), np.float32), np.zeros((num_envs, nq), np.float32)
+        alive = np.ones(num_envs, bool)
+        steps, reward, error, d_c = (np.zeros(num_envs) for _ in range(4))
+        cause, fall_phase = np.zeros(num_envs, np.uint8), np.full(num_envs, np.nan)
+        start_base = ins["base"][:, :3].astype(np.float64).copy()
+        end_base = start_base.copy()
+        start_ref, end_ref = ins["reference_base"].copy(), ins["reference_base"].copy()
+        # The rapier env in lockstep for the divergence: its joints and the MuJoCo ones per step.
+        q_rapier, q_mujoco = [], []
+        rapier_obs, rapier_alive = env.get_observations(), np.ones(num_envs, bool)
+        rollout = None
+        with torch.inference_mode():
+            for t in range(horizon + 1):
+                idx = np.flatnonzero(alive)
+                states = [r.state() for r in (robots[i] for i in idx)]
+                ev = vec.evaluate(
+                    idx,
+                    clip=clip[idx],
+                    frame=frame[idx],
+                    base=np.stack([s[0] for s in states]),
+                    base_velocity=np.stack([s[1] for s in states]),
+                    q=np.stack([s[2] for s in states]),
+                    qd=np.stack([s[3] for s in states]),
+                    action=last[idx],
+                    previous_action=previous[idx],
+                )
+                if rollout is None:
+                    rollout = {"robot": [ev["robot_nodes"][0].tolist()], "reference": [ev["reference_nodes"][0].tolist()]}
+                elif alive[0]:
+                    rollout["robot"].append(ev["robot_nodes"][0].tolist())
+                    rollout["reference"].append(ev["reference_nodes"][0].tolist())
+                if t > 0:
+                    reward[idx] += ev["reward"]
+                    error[idx] += ev["joint_error"]
+                    d_c[idx] += ev["d_c"]
+                    end_base[idx] = np.stack([s[0][:3] for s in states])
+                    end_ref[idx] = ev["reference_base"]
+                    fell = ev["termination"] != 0
+                    cause[idx[fell]] = ev["termination"][fell]
+                    fall_phase[idx[fell]] = ev["phase"][fell]
+                    alive[idx[fell]] = False
+                if t < compare:
+                    q_mujoco.append(np.where(alive[:, None], _joints(robots), np.nan))
+                if t == horizon or not alive.any():
+                    break
+                keep = alive[idx]  # the evaluated rows that still stand
+                idx = idx[keep]
+                obs = torch.as_tensor(ev["observation"][keep])
+                action = policy(TensorDict({"policy": obs, "critic": obs}, batch_size=[len(idx)])).numpy().astype(np.float32)
+                targets = ev["offset"][keep] + scale * action
+                for i, target in zip(idx, targets, strict=True):
+                    robots[i].step(target, substeps)
+                previous[idx], last[idx] = last[idx], action
+                frame[idx] += 1
+                steps[idx] += 1
+                if t < compare:
+                    q_rapier.append(np.where(rapier_alive[:, None], vec.inspect()["q"], np.nan))
+                    rapier_obs, _, dones, _ = env.step(policy(rapier_obs))
+                    rapier_alive &= ~dones.numpy().astype(bool)
+        if len(q_rapier) < len(q_mujoco):
+            q_rapier.append(np.where(rapier_alive[:, None], vec.inspect()["q"], np.nan))
+        walked = np.round(steps * control_dt, 6)
+        measured = np.maximum(steps, 1)
+        fell = ~alive
+        metrics = {
+            "engine": f"mujoco {mujoco_engine.mujoco.__version__} (dt {MUJOCO_DT} x {substeps}, position actuators at the contract's gains)",
+            "checkpoint": str(checkpoint),
+            "envs": num_envs,
+            "seed": seed,
+            "horizon_s": horizon * control_dt,
+            "seconds_walked": float(walked.mean()),
+            "seconds_walked_median": float(np.median(walked)),
+            "seconds_walked_min": float(walked.min()),
+            "seconds_walked_per_start": walked.tolist(),
+            "falls": int(fell.sum()),
+            "distance_m": float((end_base[:, 0] - start_base[:, 0]).mean()),
+            "reference_distance_m": float((end_ref[:, 0] - start_ref[:, 0]).mean()),
+            "joint_error_cm": float((100 * error / measured).mean()),
+            "d_c_m": float((d_c / measured).mean()),
+            "reward_per_step": float((reward / measured).mean()),
+            "falls_by_cause": {name: int((cause[fell] == code).sum()) for code, name in protocol.TERMINATIONS.items() if code},
+            "fall_phase_histogram": np.histogram(fall_phase[fell], bins=10, range=(0.0, 1.0))[0].tolist(),
+            "divergence": divergence(np.array(q_rapier[: len(q_mujoco)]), np.array(q_mujoco), joints, control_dt),
+        }
+        rollout.update(
+            robot_name=f"{robot.stem} in MuJoCo",
+            rate_hz=1.0 / control_dt,
+            pairs=ins["pairs"].tolist(),
+            robot_edges=ins["robot_edges"].tolist(),
+            reference_edges=ins["reference_edges"].tolist(),
+        )
+        return {"metrics": metrics, "rollout": rollout}
+    finally:
+        env.close()
+
+
+def _joints(robots) -> np.ndarray:
+    return np.stack([r.data.qpos[r.qpos] for r in robots])
+
+
+def divergence(q_rapier: np.ndarray, q_mujoco: np.ndarray, joints, dt: float) -> dict:
+    """Closed-loop divergence of each joint between the engines (steps x envs x joints, NaN once
+    an env has fallen in either): the mean absolute difference over the window and, per env,
+    which joint first differs by `DIVERGED_RAD`, and when."""
+    diff = np.abs(q_mujoco - q_rapier)
+    first = {}
+    for k in range(diff.shape[1]):
+        over = np.argwhere(np.nan_to_num(diff[:, k], nan=0.0) >= DIVERGED_RAD)
+        if over.size:
+            step, joint = over[np.lexsort((over[:, 1], over[:, 0]))[0]]
+            first.setdefault(joints[joint], []).append(round(float(step * dt), 6))
+    with np.errstate(invalid="ignore"):
+        mean = np.nanmean(diff.reshape(-1, diff.shape[-1]), axis=0)
+    order = np.argsort(-np.nan_to_num(mean))
+    return {
+        "window_s": round(diff.shape[0] * dt, 6),
+        "threshold_rad": DIVERGED_RAD,
+        "first_to_diverge": {j: {"envs": len(v), "at_s": v} for j, v in sorted(first.items(), key=lambda kv: (-len(kv[1]), min(kv[1])))},
+        "envs_diverged": sum(len(v) for v in first.values()),
+        "mean_abs_rad": {joints[j]: round(float(mean[j]), 4) for j in order},
+    }
+
+
+def report(result: dict, out_dir: pathlib.Path) -> dict:
+    """Prints and writes the metrics (metrics_mujoco.json) and env 0's rollout (rollout_mujoco.gif)."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    m = result["metrics"]
+    (out_dir / "metrics_mujoco.json").write_text(json.dumps(m, indent=1))
+    print(f"evaluation in {m['engine']}:", evaluate.summary(m))
+    d = m["divergence"]
+    first = ", ".join(f"{j} ({v['envs']} envs, from {min(v['at_s']):.2f} s)" for j, v in d["first_to_diverge"].items()) or "none"
+    print(
+        f"divergence from rapier over the first {d['window_s']:.1f} s (closed loop): first past {d['threshold_rad']} rad: {first}; largest mean: {next(iter(d['mean_abs_rad'].items()), None)}"
+    )
+    evaluate.write_gif(result["rollout"], out_dir / "rollout_mujoco.gif")
+    print(f"wrote {out_dir / 'metrics_mujoco.json'}, {out_dir / 'rollout_mujoco.gif'}")
+    return m

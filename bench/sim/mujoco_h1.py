@@ -50,6 +50,7 @@ def build(urdf_path, gains, dt, ground_contact=(), fixed_base=False):
         ground_contact=ground_contact,
         fixed_base=fixed_base,
         base_height=2.0 if fixed_base else 0.975,
+        integrator="Euler",  # the H1 model's own default, which this benchmark's anchor runs
     )
 
 

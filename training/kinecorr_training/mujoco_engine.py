@@ -21,11 +21,20 @@ def _root_link(urdf: ET.Element) -> ET.Element:
     return next(link for link in urdf.findall("link") if link.get("name") not in children)
 
 
-def build(urdf_path, kp, kd, effort, joints, dt=0.002, ground_contact=(), fixed_base=False, base_height=1.0) -> mujoco.MjModel:
+# MuJoCo's integrator for the sim-to-sim play: the task's PD is an implicit spring-damper (the
+# contract's `pd.model` "spring"), and MuJoCo integrates an actuator's damping implicitly only
+# with its implicit integrators; `implicitfast` is the one MuJoCo recommends for new models (its
+# changelog since 2.3.3; mjlab's built-in actuators rely on it). `bench/sim` keeps "Euler", the
+# default of the H1 model it measures against.
+INTEGRATOR = "implicitfast"
+
+
+def build(urdf_path, kp, kd, effort, joints, dt=0.002, ground_contact=(), fixed_base=False, base_height=1.0, integrator=INTEGRATOR) -> mujoco.MjModel:
     """The MuJoCo model of `urdf_path` with actuators for `joints` (names, the contract's order)
-    at gains `kp`, `kd` and force limits `effort` (one per joint), MuJoCo step `dt`. Only bodies
-    whose name contains one of `ground_contact` touch the floor (all when empty); the robot does
-    not collide with itself. `fixed_base` welds the root `base_height` m up (step responses)."""
+    at gains `kp`, `kd` and force limits `effort` (one per joint), MuJoCo step `dt` and
+    `integrator`. Only bodies whose name contains one of `ground_contact` touch the floor (all
+    when empty); the robot does not collide with itself. `fixed_base` welds the root
+    `base_height` m up (step responses)."""
     m = mujoco.MjModel.from_xml_string(open(urdf_path).read())
     with tempfile.NamedTemporaryFile(suffix=".xml") as f:
         mujoco.mj_saveLastXML(f.name, m)
@@ -82,6 +91,7 @@ def build(urdf_path, kp, kd, effort, joints, dt=0.002, ground_contact=(), fixed_
     if opt is None:
         opt = ET.SubElement(root, "option")
     opt.set("timestep", repr(float(dt)))
+    opt.set("integrator", integrator)
     return mujoco.MjModel.from_xml_string(ET.tostring(root, encoding="unicode"))
 
 

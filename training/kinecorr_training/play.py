@@ -48,6 +48,11 @@ def main() -> None:
     ap.add_argument("--out", help="output folder (default: the checkpoint's)")
     ap.add_argument("--engine", choices=("rapier", "mujoco"), default="rapier", help="the engine that steps the robot (default: the server's rapier)")
     ap.add_argument(
+        "--integrator",
+        default="implicitfast",
+        help="with --engine mujoco: MuJoCo's integrator (default implicitfast: the task's PD is implicit; Euler is MuJoCo's legacy default)",
+    )
+    ap.add_argument(
         "--contract", help="with --engine mujoco: a deployment contract to check against the served task (default: contract.json beside the checkpoint, if any)"
     )
     ap.add_argument("--rrd", help="also save env 0's rollout as a Rerun recording (robot, person, X*, reward terms); needs rerun-sdk")
@@ -77,7 +82,7 @@ def main() -> None:
             raise SystemExit(f"contract {path}: no such file")
         given = json.loads(path.read_text()) if path is not None else None
         result = sim_to_sim.evaluate_mujoco(
-            args.checkpoint, c, num_envs=args.envs, seconds=args.seconds, seed=args.seed, endpoint=args.endpoint, contract=given
+            args.checkpoint, c, num_envs=args.envs, seconds=args.seconds, seed=args.seed, endpoint=args.endpoint, contract=given, integrator=args.integrator
         )
         sim_to_sim.report(result, pathlib.Path(args.out or pathlib.Path(args.checkpoint).parent))
         return

@@ -72,7 +72,17 @@ def ground_contact(c: dict) -> list:
     return overrides.get("physics", {}).get("ground_contact", task.get("physics", {}).get("ground_contact", []))
 
 
-def evaluate_mujoco(checkpoint, c: dict, num_envs: int = 16, seconds=None, seed: int = 1000, endpoint=None, contract=None, compare_s: float = 2.0) -> dict:
+def evaluate_mujoco(
+    checkpoint,
+    c: dict,
+    num_envs: int = 16,
+    seconds=None,
+    seed: int = 1000,
+    endpoint=None,
+    contract=None,
+    compare_s: float = 2.0,
+    integrator=mujoco_engine.INTEGRATOR,
+) -> dict:
     """Plays `checkpoint` in MuJoCo with the pinned evaluation (module doc); `contract` (a
     contract.json's dict, e.g. the shipped policy's) is checked against the served task first.
     Returns the metrics (as `evaluate.evaluate`'s, plus the divergence) and env 0's rollout."""
@@ -84,7 +94,7 @@ def evaluate_mujoco(checkpoint, c: dict, num_envs: int = 16, seconds=None, seed:
     joints, pd = contract["joints"], contract["pd"]
     control_dt = contract["control_dt"]
     substeps = round(control_dt / MUJOCO_DT)
-    model = mujoco_engine.build(robot, pd["kp"], pd["kd"], pd["effort_limit"], joints, dt=MUJOCO_DT, ground_contact=ground_contact(c))
+    model = mujoco_engine.build(robot, pd["kp"], pd["kd"], pd["effort_limit"], joints, dt=MUJOCO_DT, ground_contact=ground_contact(c), integrator=integrator)
     env = runner.make_env(evaluate.evaluation_config(c), num_envs=num_envs, seed=seed, endpoint=endpoint)
     try:
         vec = env.vec
@@ -167,7 +177,7 @@ def evaluate_mujoco(checkpoint, c: dict, num_envs: int = 16, seconds=None, seed:
         measured = np.maximum(steps, 1)
         fell = ~alive
         metrics = {
-            "engine": f"mujoco {mujoco_engine.mujoco.__version__} (dt {MUJOCO_DT} x {substeps}, position actuators at the contract's gains)",
+            "engine": f"mujoco {mujoco_engine.mujoco.__version__} ({integrator}, dt {MUJOCO_DT} x {substeps}, position actuators at the contract's gains)",
             "checkpoint": str(checkpoint),
             "envs": num_envs,
             "seed": seed,

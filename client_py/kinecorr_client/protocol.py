@@ -186,7 +186,15 @@ class _Reader:
         return s
 
 
-_REPLY_NAMES = {OPENED: "Opened", STEPPED: "Stepped", OBSERVATIONS: "Observations", CLOSED: "Closed", ERROR: "Error", INSPECTED: "Inspected", EVALUATED: "Evaluated"}
+_REPLY_NAMES = {
+    OPENED: "Opened",
+    STEPPED: "Stepped",
+    OBSERVATIONS: "Observations",
+    CLOSED: "Closed",
+    ERROR: "Error",
+    INSPECTED: "Inspected",
+    EVALUATED: "Evaluated",
+}
 
 
 class SteppedLayout:

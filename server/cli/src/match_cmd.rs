@@ -96,49 +96,8 @@ pub fn run(args: &MatchArgs) -> Result<()> {
         .collect();
     let matched_e: Vec<usize> = result.correspondence.pairs.iter().map(|p| p.0).collect();
     let matched_l: Vec<usize> = result.correspondence.pairs.iter().map(|p| p.1).collect();
-    let unmatched = |names: &[String], matched: &[usize]| -> Vec<String> {
-        (0..names.len())
-            .filter(|k| !matched.contains(k))
-            .map(|k| names[k].clone())
-            .collect()
-    };
     if let Some(path) = &args.picture {
-        let title = |l: &embodiment_file::LoadedEmbodiment, role: &str, file: &std::path::Path| {
-            format!(
-                "{role}: {} ({} nodes) from {}",
-                l.embodiment.model().name(),
-                l.graph.len(),
-                file.file_name()
-                    .map(|f| f.to_string_lossy())
-                    .unwrap_or_default()
-            )
-        };
-        let caption = format!(
-            "X* by the {} method: {} pairs, {} and {} nodes unmatched (hollow){}",
-            serde_json::to_string(&result.method)?.trim_matches('"'),
-            result.correspondence.pairs.len(),
-            en.len() - matched_e.len(),
-            ln.len() - matched_l.len(),
-            result
-                .confidence
-                .map(|c| format!(", confidence {c:.2}"))
-                .unwrap_or_default()
-        );
-        crate::picture::write(
-            path,
-            [
-                crate::picture::Side {
-                    title: title(&expert, "expert", &args.expert),
-                    graph: &expert.graph,
-                },
-                crate::picture::Side {
-                    title: title(&learner, "learner", &args.learner),
-                    graph: &learner.graph,
-                },
-            ],
-            &result.correspondence.pairs,
-            &caption,
-        )?;
+        picture(path, args, [&expert, &learner], &result)?;
     }
     let mut out = String::new();
     if args.json {
@@ -155,6 +114,68 @@ pub fn run(args: &MatchArgs) -> Result<()> {
         writeln!(out, "{}", serde_json::to_string(&report)?)?;
         return crate::stdout::print(&out);
     }
+    text(&mut out, args, [&expert, &learner], &result, &pairs)?;
+    crate::stdout::print(&out)
+}
+
+/// X* drawn as `--picture` asks: both graphs at rest, front and side, each pair in its colour.
+fn picture(
+    path: &std::path::Path,
+    args: &MatchArgs,
+    [expert, learner]: [&embodiment_file::LoadedEmbodiment; 2],
+    result: &kinecorr_correspondence::MatchResult,
+) -> Result<()> {
+    let title = |l: &embodiment_file::LoadedEmbodiment, role: &str, file: &std::path::Path| {
+        format!(
+            "{role}: {} ({} nodes) from {}",
+            l.embodiment.model().name(),
+            l.graph.len(),
+            file.file_name()
+                .map(|f| f.to_string_lossy())
+                .unwrap_or_default()
+        )
+    };
+    let caption = format!(
+        "X* by the {} method: {} pairs, {} and {} nodes unmatched (hollow){}",
+        serde_json::to_string(&result.method)?.trim_matches('"'),
+        result.correspondence.pairs.len(),
+        expert.graph.len() - result.correspondence.pairs.len(),
+        learner.graph.len() - result.correspondence.pairs.len(),
+        result
+            .confidence
+            .map(|c| format!(", confidence {c:.2}"))
+            .unwrap_or_default()
+    );
+    crate::picture::write(
+        path,
+        [
+            crate::picture::Side {
+                title: title(expert, "expert", &args.expert),
+                graph: &expert.graph,
+            },
+            crate::picture::Side {
+                title: title(learner, "learner", &args.learner),
+                graph: &learner.graph,
+            },
+        ],
+        &result.correspondence.pairs,
+        &caption,
+    )?;
+    Ok(())
+}
+
+/// The human-readable report: both graphs, the pairs with their d^v, what stayed unmatched, the
+/// method and its notes, the confidence, the objective and d_C.
+fn text(
+    out: &mut String,
+    args: &MatchArgs,
+    [expert, learner]: [&embodiment_file::LoadedEmbodiment; 2],
+    result: &kinecorr_correspondence::MatchResult,
+    pairs: &[Pair],
+) -> Result<()> {
+    let (en, ln) = (&expert.graph.topology.names, &learner.graph.topology.names);
+    let matched_e: Vec<usize> = result.correspondence.pairs.iter().map(|p| p.0).collect();
+    let matched_l: Vec<usize> = result.correspondence.pairs.iter().map(|p| p.1).collect();
     let (em, lm) = (expert.embodiment.model(), learner.embodiment.model());
     writeln!(
         out,
@@ -179,7 +200,7 @@ pub fn run(args: &MatchArgs) -> Result<()> {
         "\n{:<width$}  {:<lwidth$}  {:>10}",
         "expert", "learner", "d^v (m)"
     )?;
-    for p in &pairs {
+    for p in pairs {
         writeln!(
             out,
             "{:<width$}  {:<lwidth$}  {:>10.4}",
@@ -221,5 +242,13 @@ pub fn run(args: &MatchArgs) -> Result<()> {
         result.objective
     )?;
     writeln!(out, "d_C = tr(X* D^T): {:.6} m", result.d_c)?;
-    crate::stdout::print(&out)
+    Ok(())
+}
+
+/// The names of the nodes not in `matched`.
+fn unmatched(names: &[String], matched: &[usize]) -> Vec<String> {
+    (0..names.len())
+        .filter(|k| !matched.contains(k))
+        .map(|k| names[k].clone())
+        .collect()
 }

@@ -397,6 +397,19 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
         println!("{}", serde_json::to_string(&report)?);
         return Ok(());
     }
+    print_report(args, &setup, &motion, &calibration, &report);
+    Ok(())
+}
+
+/// The human-readable report of one retargeted clip: X*, the files written, the residual, the
+/// plausibility and quality figures and the flags.
+fn print_report(
+    args: &RetargetArgs,
+    setup: &Setup,
+    motion: &Motion,
+    calibration: &Calibration,
+    report: &Report,
+) {
     println!(
         "motion:  {} ({} frames at {:.1} Hz{})",
         motion.name,
@@ -460,7 +473,6 @@ pub fn run(args: &RetargetArgs) -> Result<()> {
         println!("  flagged: {flag}");
     }
     println!("speed: {:.0} frames/s", report.frames_per_second);
-    Ok(())
 }
 
 fn calibrate(setup: &Setup, motion: &Motion) -> Result<Calibration> {

@@ -82,82 +82,8 @@ pub fn of_graph(g: &EmbodimentGraph) -> BodyFrame {
 pub(crate) fn estimate(t: &Tree) -> BodyFrame {
     let (children, pos) = (&t.children, &t.pos);
     let n = pos.len();
-    let shape = shapes(children);
     let sub = Subtrees::of(t);
-    let length = |i: usize| sub.length[i];
-    let centroid = |i: usize| sub.pos_sum[i] / sub.count[i] as f64;
-    // Mirror pairs: the lateral axis is the length-weighted mean of their horizontal
-    // differences, taken as a line (outer products), so no pair's order or sign matters.
-    let mut scatter = nalgebra::Matrix2::<f64>::zeros();
-    let mut pairs = Vec::new();
-    // A limb's links (its subtree's and the one to its hub), sorted: mirror limbs have the
-    // same ones.
-    let links = |c: usize| {
-        let mut v: Vec<f64> = t.subtree(c).iter().map(|&x| edge(t, x)).collect();
-        v.sort_by(f64::total_cmp);
-        v
-    };
-    for (b, cs) in children.iter().enumerate() {
-        // Among several limbs of one shape at a hub (a quadruped's four legs, a hand's
-        // fingers), only mutually nearest ones are mirror pairs: front left with front right,
-        // not front left with hind left.
-        let nearest = |c: usize| {
-            cs.iter()
-                .copied()
-                .filter(|&o| o != c && shape[o] == shape[c])
-                .min_by(|&a, &o| {
-                    (pos[a] - pos[c])
-                        .norm()
-                        .total_cmp(&(pos[o] - pos[c]).norm())
-                })
-        };
-        for (k, &c1) in cs.iter().enumerate() {
-            // A limb has at least two links (below): a leaf is no limb.
-            if children[c1].is_empty() {
-                continue;
-            }
-            for &c2 in &cs[k + 1..] {
-                if shape[c1] != shape[c2] || nearest(c1) != Some(c2) || nearest(c2) != Some(c1) {
-                    continue;
-                }
-                let (l1, l2) = (length(c1) + edge(t, c1), length(c2) + edge(t, c2));
-                let l = l1.max(l2);
-                if l < EPS || (l1 - l2).abs() > MIRROR_TOLERANCE * l {
-                    continue;
-                }
-                // A limb has at least two links, each matching its mirror's (offsets under a
-                // twentieth of the limb are noise): two frames or two random branches of
-                // similar total length are no evidence of a body's symmetry.
-                let (k1, k2) = (links(c1), links(c2));
-                let same = k1.iter().zip(&k2).all(|(a, b)| {
-                    (a - b).abs() <= MIRROR_TOLERANCE * a.max(*b) || a.max(*b) < 0.05 * l
-                });
-                if k1.len() < 2 || !same {
-                    continue;
-                }
-                // The first nodes of the two limbs that stand apart (hips, shoulders): they
-                // hang where the body puts them, whatever pose the limbs are in (a walk's
-                // first frame has one leg ahead). Down single chains only; past a branch,
-                // the limbs' centroids.
-                let (mut u, mut v) = (c1, c2);
-                let mut d = pos[u] - pos[v];
-                while d.xy().norm() < 0.05 * l && children[u].len() == 1 && children[v].len() == 1 {
-                    (u, v) = (children[u][0], children[v][0]);
-                    d = pos[u] - pos[v];
-                }
-                if d.xy().norm() < 0.05 * l {
-                    d = centroid(c1) - centroid(c2);
-                }
-                let h = Vector3::new(d.x, d.y, 0.0);
-                if h.norm() < 0.05 * l || d.z.abs() > MIRROR_TOLERANCE * l {
-                    continue;
-                }
-                let u = h.normalize();
-                scatter += l * nalgebra::Matrix2::new(u.x * u.x, u.x * u.y, u.x * u.y, u.y * u.y);
-                pairs.push((b, c1, c2));
-            }
-        }
-    }
+    let (scatter, pairs) = mirror_pairs(t, &sub);
     if pairs.is_empty() {
         let h = t.heading;
         return BodyFrame {
@@ -232,6 +158,88 @@ pub(crate) fn estimate(t: &Tree) -> BodyFrame {
         rotation,
         forward: kind,
     }
+}
+
+/// The body's mirror limb pairs (hub, limb, its mirror) and the scatter of their lateral
+/// directions (each pair's horizontal difference as a line, weighted by the limb's length).
+fn mirror_pairs(t: &Tree, sub: &Subtrees) -> (nalgebra::Matrix2<f64>, Vec<(usize, usize, usize)>) {
+    let (children, pos) = (&t.children, &t.pos);
+    let shape = shapes(children);
+    let length = |i: usize| sub.length[i];
+    let centroid = |i: usize| sub.pos_sum[i] / sub.count[i] as f64;
+    // Mirror pairs: the lateral axis is the length-weighted mean of their horizontal
+    // differences, taken as a line (outer products), so no pair's order or sign matters.
+    let mut scatter = nalgebra::Matrix2::<f64>::zeros();
+    let mut pairs = Vec::new();
+    // A limb's links (its subtree's and the one to its hub), sorted: mirror limbs have the
+    // same ones.
+    let links = |c: usize| {
+        let mut v: Vec<f64> = t.subtree(c).iter().map(|&x| edge(t, x)).collect();
+        v.sort_by(f64::total_cmp);
+        v
+    };
+    for (b, cs) in children.iter().enumerate() {
+        // Among several limbs of one shape at a hub (a quadruped's four legs, a hand's
+        // fingers), only mutually nearest ones are mirror pairs: front left with front right,
+        // not front left with hind left.
+        let nearest = |c: usize| {
+            cs.iter()
+                .copied()
+                .filter(|&o| o != c && shape[o] == shape[c])
+                .min_by(|&a, &o| {
+                    (pos[a] - pos[c])
+                        .norm()
+                        .total_cmp(&(pos[o] - pos[c]).norm())
+                })
+        };
+        for (k, &c1) in cs.iter().enumerate() {
+            // A limb has at least two links (below): a leaf is no limb.
+            if children[c1].is_empty() {
+                continue;
+            }
+            for &c2 in &cs[k + 1..] {
+                if shape[c1] != shape[c2] || nearest(c1) != Some(c2) || nearest(c2) != Some(c1) {
+                    continue;
+                }
+                let (l1, l2) = (length(c1) + edge(t, c1), length(c2) + edge(t, c2));
+                let l = l1.max(l2);
+                if l < EPS || (l1 - l2).abs() > MIRROR_TOLERANCE * l {
+                    continue;
+                }
+                // A limb has at least two links, each matching its mirror's (offsets under a
+                // twentieth of the limb are noise): two frames or two random branches of
+                // similar total length are no evidence of a body's symmetry.
+                let (k1, k2) = (links(c1), links(c2));
+                let same = k1.iter().zip(&k2).all(|(a, b)| {
+                    (a - b).abs() <= MIRROR_TOLERANCE * a.max(*b) || a.max(*b) < 0.05 * l
+                });
+                if k1.len() < 2 || !same {
+                    continue;
+                }
+                // The first nodes of the two limbs that stand apart (hips, shoulders): they
+                // hang where the body puts them, whatever pose the limbs are in (a walk's
+                // first frame has one leg ahead). Down single chains only; past a branch,
+                // the limbs' centroids.
+                let (mut u, mut v) = (c1, c2);
+                let mut d = pos[u] - pos[v];
+                while d.xy().norm() < 0.05 * l && children[u].len() == 1 && children[v].len() == 1 {
+                    (u, v) = (children[u][0], children[v][0]);
+                    d = pos[u] - pos[v];
+                }
+                if d.xy().norm() < 0.05 * l {
+                    d = centroid(c1) - centroid(c2);
+                }
+                let h = Vector3::new(d.x, d.y, 0.0);
+                if h.norm() < 0.05 * l || d.z.abs() > MIRROR_TOLERANCE * l {
+                    continue;
+                }
+                let u = h.normalize();
+                scatter += l * nalgebra::Matrix2::new(u.x * u.x, u.x * u.y, u.x * u.y, u.y * u.y);
+                pairs.push((b, c1, c2));
+            }
+        }
+    }
+    (scatter, pairs)
 }
 
 /// The forward cue of one mirror limb that hangs down (a leg): its end past the last long

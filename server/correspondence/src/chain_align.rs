@@ -24,6 +24,10 @@ pub(crate) enum Anchors {
     Ends,
 }
 
+/// States of [`align`]'s programme: 0 no pair yet, 1 after a pair within the slack, 2 interior
+/// pairs since it (the alignment may not end there).
+const STATES: usize = 3;
+
 /// Order-preserving alignment of two chains with slack: maximises the sum of (slack - feature
 /// distance) over matched pairs, and only pairs closer than the slack may match, so a node
 /// with no counterpart stays unmatched. The anchors force first-to-first and last-to-last.
@@ -69,9 +73,6 @@ pub(crate) fn align(
     const TIE_ORDER: f64 = 1e-12;
     // An interior pair's gain: above the tie-breaks, below any difference of real gains.
     const INTERIOR: f64 = 1e-5;
-    // States: 0 no pair yet, 1 after a pair within the slack, 2 interior pairs since it (the
-    // alignment may not end there).
-    const STATES: usize = 3;
     let w = m + 1;
     let at = |i: usize, j: usize, s: usize| (i * w + j) * STATES + s;
     let mut v = vec![NONE; (n + 1) * w * STATES];
@@ -132,6 +133,20 @@ pub(crate) fn align(
             }
         }
     }
+    traceback(&v, &back, (a, b), slack, dist)
+}
+
+/// The pairs of [`align`]'s best alignment, read back from its tables (`v`: values, `back`: the
+/// step and the state each came from), with their margins.
+fn traceback(
+    v: &[f64],
+    back: &[(u8, u8)],
+    (a, b): (&Chain, &Chain),
+    slack: f64,
+    dist: impl Fn(usize, usize) -> f64,
+) -> Vec<(usize, usize, f64)> {
+    let (n, m) = (a.len(), b.len());
+    let at = |i: usize, j: usize, s: usize| (i * (m + 1) + j) * STATES + s;
     let mut s = if v[at(n, m, 1)] >= v[at(n, m, 0)] {
         1
     } else {

@@ -331,6 +331,31 @@ fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 8] {
             .map(|&i| (i, [(pos[i].x - ax) / d, (pos[i].z - top.z) / d, tie_key(i)]))
             .collect()
     });
+    let (arms, hands) = arm_features(t, &pos, plan, body_scale, &tie_key);
+    // Head: height above the shoulders (the arms' first nodes, at rest) over the body scale;
+    // robots whose shoulder hub sits low in the torso (JVRC-1, T1) measure like people.
+    let shoulder_z = (t.pos[plan.arms[0][0]].z + t.pos[plan.arms[1][0]].z) / 2.0;
+    let head = plan
+        .head
+        .iter()
+        .map(|&i| (i, [(t.pos[i].z - shoulder_z) / body_scale, 0.0, tie_key(i)]))
+        .collect();
+    let [left_leg, right_leg] = legs;
+    let [left_arm, right_arm] = arms;
+    let [left_hand, right_hand] = hands;
+    [
+        spine, left_leg, right_leg, left_arm, right_arm, head, left_hand, right_hand,
+    ]
+}
+
+/// The arms' and the hands' chain features (see `features`), left then right.
+fn arm_features(
+    t: &Tree,
+    pos: &[Vector3<f64>],
+    plan: &BodyPlan,
+    body_scale: f64,
+    tie_key: &dyn Fn(usize) -> f64,
+) -> ([Chain; 2], [Chain; 2]) {
     // Arms: lateral distance beyond the shoulder over the arm's reach from the shoulder (collar
     // nodes before the shoulder measure 0); a truncated arm's tip measures as an elbow. Whether
     // the arms are truncated is decided once for the body, from both arms' mean reach, so two
@@ -383,20 +408,8 @@ fn features(t: &Tree, plan: &BodyPlan) -> [Chain; 8] {
             .map(|(&i, l)| (i, [(l.max(base) - base) / scale, 0.0, tie_key(i)]))
             .collect();
     }
-    // Head: height above the shoulders (the arms' first nodes, at rest) over the body scale;
-    // robots whose shoulder hub sits low in the torso (JVRC-1, T1) measure like people.
-    let shoulder_z = (t.pos[plan.arms[0][0]].z + t.pos[plan.arms[1][0]].z) / 2.0;
-    let head = plan
-        .head
-        .iter()
-        .map(|&i| (i, [(t.pos[i].z - shoulder_z) / body_scale, 0.0, tie_key(i)]))
-        .collect();
-    let [left_leg, right_leg] = legs;
-    let [left_arm, right_arm] = arms;
-    let [left_hand, right_hand]: [Chain; 2] = hands.try_into().expect("two arms");
-    [
-        spine, left_leg, right_leg, left_arm, right_arm, head, left_hand, right_hand,
-    ]
+    let hands: [Chain; 2] = hands.try_into().expect("two arms");
+    (arms, hands)
 }
 
 /// Walks a chain from `base`, turning each bone for which `rule` gives a direction onto it; a

@@ -210,24 +210,8 @@ impl Body {
         let hand = hands(&tree, &post, &arc, &share);
         let (mut effective, mut factor) = (vec![0.0; n], vec![1.0; n]);
         for c in 1..n {
-            let u = tree.parent[c].expect("a tree");
             let sub = subtree(c);
-            // The branch's direction: towards the centre of its length (each link's midpoint
-            // weighted by its length), which says where the limb as a whole goes (legs down from
-            // the pelvis, arms out from the chest) rather than where a joint offset points.
-            let (mut sum, mut len) = (Vector3::zeros(), 0.0);
-            for &x in sub {
-                let p = tree.parent[x].expect("below the hub");
-                let l = (pos[x] - pos[p]).norm();
-                sum += l * (pos[x] + pos[p]) / 2.0;
-                len += l;
-            }
-            if len > 0.0 {
-                let to = sum / len - pos[u];
-                if to.norm() > APART {
-                    dir[c] = to.normalize();
-                }
-            }
+            dir[c] = direction(&tree, &pos, sub);
             reach[c] = limb_reach(
                 &tree,
                 sub,
@@ -286,6 +270,28 @@ impl Body {
             d.y = -d.y;
         }
     }
+}
+
+/// A branch's direction from its hub (`sub`: the branch in preorder, its first node below the
+/// hub): towards the centre of its length (each link's midpoint weighted by its length), which
+/// says where the limb as a whole goes (legs down from the pelvis, arms out from the chest)
+/// rather than where a joint offset points; zero when that centre is at the hub.
+fn direction(tree: &Tree, pos: &[Vector3<f64>], sub: &[usize]) -> Vector3<f64> {
+    let u = tree.parent[sub[0]].expect("a branch hangs from a hub");
+    let (mut sum, mut len) = (Vector3::zeros(), 0.0);
+    for &x in sub {
+        let p = tree.parent[x].expect("below the hub");
+        let l = (pos[x] - pos[p]).norm();
+        sum += l * (pos[x] + pos[p]) / 2.0;
+        len += l;
+    }
+    if len > 0.0 {
+        let to = sum / len - pos[u];
+        if to.norm() > APART {
+            return to.normalize();
+        }
+    }
+    Vector3::zeros()
 }
 
 /// How much of the arc below each node counts towards its limb's reach (`limb_reach`): 1 for a

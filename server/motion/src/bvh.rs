@@ -315,50 +315,7 @@ pub fn parse_bvh(text: &str, origin: &str, options: &BvhOptions) -> Result<Motio
         j.offset *= scale;
     }
     p.expect("MOTION")?;
-    let (fline, t) = p.next("Frames:")?;
-    let frames: usize = match t.as_slice() {
-        [w, n] if w.eq_ignore_ascii_case("Frames:") => n
-            .parse()
-            .map_err(|_| p.err(fline, format!("frame count {n:?} is not a whole number")))?,
-        _ => {
-            return Err(p.err(
-                fline,
-                format!("expected \"Frames: N\", found {:?}", t.join(" ")),
-            ));
-        }
-    };
-    let (tline, t) = p.next("Frame Time:")?;
-    let frame_time: f64 = match t.as_slice() {
-        [a, b, v] if a.eq_ignore_ascii_case("Frame") && b.eq_ignore_ascii_case("Time:") => v
-            .parse()
-            .map_err(|_| p.err(tline, format!("frame time {v:?} is not a number")))?,
-        _ => {
-            return Err(p.err(
-                tline,
-                format!("expected \"Frame Time: seconds\", found {:?}", t.join(" ")),
-            ));
-        }
-    };
-    if !(frame_time.is_finite() && frame_time > 0.0) {
-        return Err(p.err(
-            tline,
-            format!("frame time {frame_time}: expected a finite value > 0"),
-        ));
-    }
-    let needed = if options.tpose_frame { 2 } else { 1 };
-    if frames < needed {
-        return Err(p.err(
-            fline,
-            format!(
-                "{frames} frames: expected at least {needed}{}",
-                if options.tpose_frame {
-                    " (a T-pose and one motion frame)"
-                } else {
-                    ""
-                }
-            ),
-        ));
-    }
+    let (frames, frame_time) = p.motion_header(options)?;
     // Which joint each value belongs to, for messages.
     let owners: Vec<usize> = joints
         .iter()
@@ -437,6 +394,58 @@ pub fn parse_bvh(text: &str, origin: &str, options: &BvhOptions) -> Result<Motio
     motion.to_convention(up);
     motion.validate()?;
     Ok(motion)
+}
+
+impl Parser<'_> {
+    /// The MOTION section's header: its frame count (at least what `options` needs) and frame
+    /// time (finite, > 0).
+    fn motion_header(&mut self, options: &BvhOptions) -> Result<(usize, f64)> {
+        let (fline, t) = self.next("Frames:")?;
+        let frames: usize = match t.as_slice() {
+            [w, n] if w.eq_ignore_ascii_case("Frames:") => n
+                .parse()
+                .map_err(|_| self.err(fline, format!("frame count {n:?} is not a whole number")))?,
+            _ => {
+                return Err(self.err(
+                    fline,
+                    format!("expected \"Frames: N\", found {:?}", t.join(" ")),
+                ));
+            }
+        };
+        let (tline, t) = self.next("Frame Time:")?;
+        let frame_time: f64 = match t.as_slice() {
+            [a, b, v] if a.eq_ignore_ascii_case("Frame") && b.eq_ignore_ascii_case("Time:") => v
+                .parse()
+                .map_err(|_| self.err(tline, format!("frame time {v:?} is not a number")))?,
+            _ => {
+                return Err(self.err(
+                    tline,
+                    format!("expected \"Frame Time: seconds\", found {:?}", t.join(" ")),
+                ));
+            }
+        };
+        if !(frame_time.is_finite() && frame_time > 0.0) {
+            return Err(self.err(
+                tline,
+                format!("frame time {frame_time}: expected a finite value > 0"),
+            ));
+        }
+        let needed = if options.tpose_frame { 2 } else { 1 };
+        if frames < needed {
+            return Err(self.err(
+                fline,
+                format!(
+                    "{frames} frames: expected at least {needed}{}",
+                    if options.tpose_frame {
+                        " (a T-pose and one motion frame)"
+                    } else {
+                        ""
+                    }
+                ),
+            ));
+        }
+        Ok((frames, frame_time))
+    }
 }
 
 /// The scale and up axis of a file, given or detected from its hierarchy (file units, before

@@ -182,6 +182,76 @@ fn clip_ground(human: &Embodiment, motion: &Motion) -> Result<f64> {
     Ok(low)
 }
 
+/// The person-to-robot scale `cfg.scale` asks for: fixed, or the robot's leg over the person's
+/// (the named hip-to-ankle chains, or the legs the body plan finds when the person's skeleton
+/// has none of the named joints, said in `notes`).
+fn scale(
+    motion: &Motion,
+    (robot, robot_body): (&KinematicModel, &Embodiment),
+    raw_rest: &EmbodimentGraph,
+    cfg: &CalibrationConfig,
+    notes: &mut Vec<String>,
+) -> Result<f64> {
+    let named = cfg
+        .human_leg
+        .iter()
+        .all(|j| motion.skeleton.joint_index(j).is_ok());
+    Ok(match cfg.scale {
+        ScaleRule::Fixed => cfg.scale_factor,
+        // A skeleton that has none of the named joints (any BVH): the legs its body plan
+        // finds, on both bodies alike.
+        ScaleRule::LegLength if !named => {
+            let robot_graph = robot_body.graph(&robot.zero_configuration())?;
+            match (plan_leg(&raw_rest), plan_leg(&robot_graph)) {
+                (Some(person), Some(robot_leg)) if person > 0.0 => {
+                    notes.push(format!(
+                        "calibration.human_leg {:?} are not joints of {:?}: scaled by the legs \
+                         the body plan finds (thigh and shank: person {person:.3}, robot \
+                         {robot_leg:.3}); name the person's hip and ankle joints to set it",
+                        cfg.human_leg,
+                        motion.skeleton.name()
+                    ));
+                    robot_leg / person
+                }
+                _ => {
+                    return Err(invalid(
+                        "calibration.human_leg",
+                        format!(
+                            "{:?} are not joints of {:?}, and no legs were found in its \
+                             graph (name the person's hip and ankle joints)",
+                            cfg.human_leg,
+                            motion.skeleton.name()
+                        ),
+                    ));
+                }
+            }
+        }
+        ScaleRule::LegLength => {
+            let human = chain_length(&motion.skeleton, &cfg.human_leg[0], &cfg.human_leg[1])
+                .map_err(|e| {
+                    invalid(
+                        "calibration.human_leg",
+                        format!("{e} (name the person's hip and ankle joints)"),
+                    )
+                })?;
+            let robot_leg =
+                chain_length(&robot, &cfg.robot_leg[0], &cfg.robot_leg[1]).map_err(|e| {
+                    invalid(
+                        "calibration.robot_leg",
+                        format!("{e} (name the robot's hip and ankle joints)"),
+                    )
+                })?;
+            if human <= 0.0 {
+                return Err(invalid(
+                    "calibration.human_leg",
+                    format!("{:?} has length 0", cfg.human_leg),
+                ));
+            }
+            robot_leg / human
+        }
+    })
+}
+
 impl Calibration {
     /// Calibrates `motion`'s person to `robot` (a URDF model).
     pub fn new(
@@ -194,64 +264,7 @@ impl Calibration {
         let robot_body = Embodiment::new(robot.clone(), correspondence.learner_graph())?;
         let raw_rest = human.graph(&motion.rest)?;
         let mut notes = Vec::new();
-        let named = cfg
-            .human_leg
-            .iter()
-            .all(|j| motion.skeleton.joint_index(j).is_ok());
-        let scale = match cfg.scale {
-            ScaleRule::Fixed => cfg.scale_factor,
-            // A skeleton that has none of the named joints (any BVH): the legs its body plan
-            // finds, on both bodies alike.
-            ScaleRule::LegLength if !named => {
-                let robot_graph = robot_body.graph(&robot.zero_configuration())?;
-                match (plan_leg(&raw_rest), plan_leg(&robot_graph)) {
-                    (Some(person), Some(robot_leg)) if person > 0.0 => {
-                        notes.push(format!(
-                            "calibration.human_leg {:?} are not joints of {:?}: scaled by the legs \
-                             the body plan finds (thigh and shank: person {person:.3}, robot \
-                             {robot_leg:.3}); name the person's hip and ankle joints to set it",
-                            cfg.human_leg,
-                            motion.skeleton.name()
-                        ));
-                        robot_leg / person
-                    }
-                    _ => {
-                        return Err(invalid(
-                            "calibration.human_leg",
-                            format!(
-                                "{:?} are not joints of {:?}, and no legs were found in its \
-                                 graph (name the person's hip and ankle joints)",
-                                cfg.human_leg,
-                                motion.skeleton.name()
-                            ),
-                        ));
-                    }
-                }
-            }
-            ScaleRule::LegLength => {
-                let human = chain_length(&motion.skeleton, &cfg.human_leg[0], &cfg.human_leg[1])
-                    .map_err(|e| {
-                        invalid(
-                            "calibration.human_leg",
-                            format!("{e} (name the person's hip and ankle joints)"),
-                        )
-                    })?;
-                let robot_leg = chain_length(&robot, &cfg.robot_leg[0], &cfg.robot_leg[1])
-                    .map_err(|e| {
-                        invalid(
-                            "calibration.robot_leg",
-                            format!("{e} (name the robot's hip and ankle joints)"),
-                        )
-                    })?;
-                if human <= 0.0 {
-                    return Err(invalid(
-                        "calibration.human_leg",
-                        format!("{:?} has length 0", cfg.human_leg),
-                    ));
-                }
-                robot_leg / human
-            }
-        };
+        let scale = scale(motion, (&robot, &robot_body), &raw_rest, cfg, &mut notes)?;
         if !(scale.is_finite() && scale > 0.0) {
             return Err(invalid(
                 "calibration scale",

@@ -188,6 +188,51 @@ pub fn planted_frames(
     })
 }
 
+/// The frames past a joint's range, the frames past a joint's speed limit (both from the
+/// description's limits, in configuration order) and the joints' RMS jerk, rad/s^3.
+fn joint_figures(trajectory: &Trajectory, model: &KinematicModel) -> (usize, usize, f64) {
+    let (n, dt) = (trajectory.len(), 1.0 / trajectory.rate_hz);
+    let mut limits = vec![None; model.nq()];
+    for j in model.joints() {
+        if j.kind.dof() == 1 {
+            limits[j.q_offset] = j.limits;
+        }
+    }
+    let q: Vec<Vec<f64>> = (0..n).map(|k| trajectory.configuration(k).q).collect();
+    const SLACK: f64 = 1e-6;
+    let joint_limit_frames = q
+        .iter()
+        .filter(|q| {
+            q.iter().zip(&limits).any(|(v, l)| {
+                l.is_some_and(|l| {
+                    l.upper > l.lower && (*v < l.lower - SLACK || *v > l.upper + SLACK)
+                })
+            })
+        })
+        .count();
+    let joint_speed_frames = q
+        .windows(2)
+        .filter(|w| {
+            w[0].iter().zip(&w[1]).zip(&limits).any(|((a, b), l)| {
+                l.is_some_and(|l| l.velocity > 0.0 && (b - a).abs() / dt > l.velocity)
+            })
+        })
+        .count();
+    let jerks: Vec<f64> = q
+        .windows(4)
+        .flat_map(|w| {
+            (0..w[0].len())
+                .map(move |i| (w[3][i] - 3.0 * w[2][i] + 3.0 * w[1][i] - w[0][i]) / dt.powi(3))
+        })
+        .collect();
+    let jerk_rms = if jerks.is_empty() {
+        0.0
+    } else {
+        (jerks.iter().map(|j| j * j).sum::<f64>() / jerks.len() as f64).sqrt()
+    };
+    (joint_limit_frames, joint_speed_frames, jerk_rms)
+}
+
 /// Measures `trajectory` (the robot, `model` with its collision `shapes`) against the
 /// person's foot tracks (`person_feet`: left and right foot node per frame, in the robot's
 /// world) and the robot's feet (`robot_feet`: left and right foot links).
@@ -200,7 +245,6 @@ pub fn quality(
     cfg: &QualityConfig,
 ) -> Quality {
     let n = trajectory.len();
-    let dt = 1.0 / trajectory.rate_hz;
     let mut fk = ForwardKinematics::new(model);
     // Per frame and side: the robot foot's lowest point and its links' mean origin.
     let mut low = vec![[f64::INFINITY; 2]; n];
@@ -252,45 +296,37 @@ pub fn quality(
         1000.0 * pct(&mut floats, 0.5),
         1000.0 * floats.iter().copied().fold(0.0, f64::max),
     ];
-    // Joints: ranges and speeds from the description's limits, in configuration order.
-    let mut limits = vec![None; model.nq()];
-    for j in model.joints() {
-        if j.kind.dof() == 1 {
-            limits[j.q_offset] = j.limits;
-        }
+    let (joint_limit_frames, joint_speed_frames, jerk_rms) = joint_figures(trajectory, model);
+    let deepest_mm = 1000.0 * deepest.max(0.0);
+    let flags = flags(
+        cfg,
+        stance_frames,
+        skate_cm,
+        [deepest_mm, stance_float_mm[0]],
+        [joint_limit_frames, joint_speed_frames],
+    );
+    Quality {
+        stance_frames,
+        skate_cm,
+        stance_penetration_mm: deepest_mm,
+        stance_float_mm,
+        joint_limit_frames,
+        joint_speed_frames,
+        jerk_rms,
+        survival_s: None,
+        self_collision: None,
+        flags,
     }
-    let q: Vec<Vec<f64>> = (0..n).map(|k| trajectory.configuration(k).q).collect();
-    const SLACK: f64 = 1e-6;
-    let joint_limit_frames = q
-        .iter()
-        .filter(|q| {
-            q.iter().zip(&limits).any(|(v, l)| {
-                l.is_some_and(|l| {
-                    l.upper > l.lower && (*v < l.lower - SLACK || *v > l.upper + SLACK)
-                })
-            })
-        })
-        .count();
-    let joint_speed_frames = q
-        .windows(2)
-        .filter(|w| {
-            w[0].iter().zip(&w[1]).zip(&limits).any(|((a, b), l)| {
-                l.is_some_and(|l| l.velocity > 0.0 && (b - a).abs() / dt > l.velocity)
-            })
-        })
-        .count();
-    let jerks: Vec<f64> = q
-        .windows(4)
-        .flat_map(|w| {
-            (0..w[0].len())
-                .map(move |i| (w[3][i] - 3.0 * w[2][i] + 3.0 * w[1][i] - w[0][i]) / dt.powi(3))
-        })
-        .collect();
-    let jerk_rms = if jerks.is_empty() {
-        0.0
-    } else {
-        (jerks.iter().map(|j| j * j).sum::<f64>() / jerks.len() as f64).sqrt()
-    };
+}
+
+/// The figures past `cfg`'s thresholds, each said with its key; a clip without stance frames.
+fn flags(
+    cfg: &QualityConfig,
+    stance_frames: [usize; 2],
+    skate_cm: [f64; 2],
+    [deepest_mm, float_mm]: [f64; 2],
+    [joint_limit_frames, joint_speed_frames]: [usize; 2],
+) -> Vec<String> {
     let mut flags = Vec::new();
     if stance_frames == [0, 0] {
         flags.push(format!(
@@ -316,13 +352,13 @@ pub fn quality(
         "skate_p95_cm",
     );
     over(
-        1000.0 * deepest.max(0.0),
+        deepest_mm,
         cfg.penetration_mm,
         "stance foot penetration mm",
         "penetration_mm",
     );
     over(
-        stance_float_mm[0],
+        float_mm,
         cfg.float_mm,
         "stance foot float median mm",
         "float_mm",
@@ -339,16 +375,5 @@ pub fn quality(
         "frames past a joint speed limit",
         "joint_speed_frames",
     );
-    Quality {
-        stance_frames,
-        skate_cm,
-        stance_penetration_mm: 1000.0 * deepest.max(0.0),
-        stance_float_mm,
-        joint_limit_frames,
-        joint_speed_frames,
-        jerk_rms,
-        survival_s: None,
-        self_collision: None,
-        flags,
-    }
+    flags
 }

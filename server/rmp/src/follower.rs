@@ -76,23 +76,7 @@ impl Follower {
             ArmCalibration::new(leader, follower, &cfg.correspondence, &cfg.calibration)?;
         let model = calibration.follower.model().clone();
         let n = model.nq();
-        let mut limits = Vec::with_capacity(n);
-        for j in model.actuated_joints() {
-            if j.kind.dof() != 1 {
-                return Err(Error::config(
-                    "follower",
-                    format!(
-                        "joint {} has {} coordinates; the follower takes 1-DoF joints",
-                        j.name,
-                        j.kind.dof()
-                    ),
-                ));
-            }
-            let l = j.limits.ok_or_else(|| {
-                Error::config("follower", format!("joint {} has no limits", j.name))
-            })?;
-            limits.push((l.lower, l.upper, l.velocity));
-        }
+        let limits = joint_limits(&model)?;
         let base = Isometry3::identity();
         let arm = ArmKinematics::new(model.clone(), base);
         let r = &cfg.rmp;
@@ -115,40 +99,7 @@ impl Follower {
             Box::new(Identity(n)),
             Some(Box::new(Damping { ..r.damping })),
         );
-        let joint_names: Vec<String> = model.actuated_joints().map(|j| j.name.clone()).collect();
-        for (k, &(lo, hi, vmax)) in limits.iter().enumerate() {
-            let jl = &r.joint_limit;
-            for (side, sign, offset) in [
-                ("lower", 1.0, lo + jl.margin),
-                ("upper", -1.0, hi - jl.margin),
-            ] {
-                flow.add(
-                    format!("joint_limit/{}/{side}", joint_names[k]),
-                    None,
-                    Box::new(Coordinate {
-                        index: k,
-                        sign,
-                        offset,
-                    }),
-                    Some(Box::new(jl.barrier)),
-                );
-            }
-            flow.add(
-                format!("velocity_limit/{}", joint_names[k]),
-                None,
-                Box::new(Coordinate {
-                    index: k,
-                    sign: 1.0,
-                    offset: 0.0,
-                }),
-                Some(Box::new(VelocityLimit {
-                    limit: vmax,
-                    onset: jl.velocity_onset,
-                    gain: jl.velocity_gain,
-                    weight: jl.velocity_weight,
-                })),
-            );
-        }
+        add_limit_rmps(&mut flow, &model, &limits, &r.joint_limit);
         let (spheres, unread) = link_spheres(&model, follower_urdf);
         if spheres.is_empty() && (r.self_collision.enabled || !cfg.obstacle.is_empty()) {
             let what = if unread.is_empty() {
@@ -166,54 +117,7 @@ impl Follower {
                 ),
             ));
         }
-        let link_name = |l: usize| model.links()[l].name.clone();
-        if !cfg.obstacle.is_empty() {
-            for (k, s) in spheres.iter().enumerate() {
-                let point = flow.add(
-                    format!("sphere/{}/{k}", link_name(s.link)),
-                    None,
-                    Box::new(LinkPoint { sphere: k }),
-                    None,
-                );
-                for (o, obstacle) in cfg.obstacle.iter().enumerate() {
-                    flow.add(
-                        format!("obstacle/{o}/{}/{k}", link_name(s.link)),
-                        Some(point),
-                        Box::new(ObstacleDistance {
-                            radius: s.radius,
-                            obstacle: obstacle.clone(),
-                        }),
-                        Some(Box::new(r.obstacle)),
-                    );
-                }
-            }
-        }
-        let watched = if r.self_collision.enabled {
-            spheres.len()
-        } else {
-            0
-        };
-        for a in 0..watched {
-            for b in a + 1..watched {
-                let (sa, sb) = (spheres[a], spheres[b]);
-                if neighbours(&model, sa.link, sb.link, r.self_collision.skip_neighbours) {
-                    continue;
-                }
-                flow.add(
-                    format!(
-                        "self_collision/{}/{}",
-                        link_name(sa.link),
-                        link_name(sb.link)
-                    ),
-                    None,
-                    Box::new(SphereGap {
-                        spheres: [a, b],
-                        radii: [sa.radius, sb.radius],
-                    }),
-                    Some(Box::new(r.self_collision.barrier)),
-                );
-            }
-        }
+        add_collision_rmps(&mut flow, &model, &spheres, cfg);
         let &(leader_tool, tool_node) = calibration
             .correspondence()
             .pairs
@@ -413,5 +317,129 @@ impl Follower {
         self.follower_config.q.copy_from_slice(&self.q);
         self.follower_fk.update(model, &self.follower_config);
         &self.follower_fk.link_poses
+    }
+}
+
+/// Each joint's (lower, upper, velocity) limits, configuration order: the follower takes 1-DoF
+/// joints with limits only.
+fn joint_limits(model: &KinematicModel) -> Result<Vec<(f64, f64, f64)>> {
+    let mut limits = Vec::with_capacity(model.nq());
+    for j in model.actuated_joints() {
+        if j.kind.dof() != 1 {
+            return Err(Error::config(
+                "follower",
+                format!(
+                    "joint {} has {} coordinates; the follower takes 1-DoF joints",
+                    j.name,
+                    j.kind.dof()
+                ),
+            ));
+        }
+        let l = j
+            .limits
+            .ok_or_else(|| Error::config("follower", format!("joint {} has no limits", j.name)))?;
+        limits.push((l.lower, l.upper, l.velocity));
+    }
+    Ok(limits)
+}
+
+/// A barrier at each end of each joint's range and a velocity limit per joint.
+fn add_limit_rmps(
+    flow: &mut RmpFlow<Context>,
+    model: &KinematicModel,
+    limits: &[(f64, f64, f64)],
+    jl: &crate::config::JointLimitConfig,
+) {
+    let joint_names: Vec<String> = model.actuated_joints().map(|j| j.name.clone()).collect();
+    for (k, &(lo, hi, vmax)) in limits.iter().enumerate() {
+        for (side, sign, offset) in [
+            ("lower", 1.0, lo + jl.margin),
+            ("upper", -1.0, hi - jl.margin),
+        ] {
+            flow.add(
+                format!("joint_limit/{}/{side}", joint_names[k]),
+                None,
+                Box::new(Coordinate {
+                    index: k,
+                    sign,
+                    offset,
+                }),
+                Some(Box::new(jl.barrier)),
+            );
+        }
+        flow.add(
+            format!("velocity_limit/{}", joint_names[k]),
+            None,
+            Box::new(Coordinate {
+                index: k,
+                sign: 1.0,
+                offset: 0.0,
+            }),
+            Some(Box::new(VelocityLimit {
+                limit: vmax,
+                onset: jl.velocity_onset,
+                gain: jl.velocity_gain,
+                weight: jl.velocity_weight,
+            })),
+        );
+    }
+}
+
+/// Each link sphere's distance to each obstacle, and the gaps between spheres of links more
+/// than `skip_neighbours` moving joints apart, as barriers.
+fn add_collision_rmps(
+    flow: &mut RmpFlow<Context>,
+    model: &KinematicModel,
+    spheres: &[LinkSphere],
+    cfg: &TeleopConfig,
+) {
+    let r = &cfg.rmp;
+    let link_name = |l: usize| model.links()[l].name.clone();
+    if !cfg.obstacle.is_empty() {
+        for (k, s) in spheres.iter().enumerate() {
+            let point = flow.add(
+                format!("sphere/{}/{k}", link_name(s.link)),
+                None,
+                Box::new(LinkPoint { sphere: k }),
+                None,
+            );
+            for (o, obstacle) in cfg.obstacle.iter().enumerate() {
+                flow.add(
+                    format!("obstacle/{o}/{}/{k}", link_name(s.link)),
+                    Some(point),
+                    Box::new(ObstacleDistance {
+                        radius: s.radius,
+                        obstacle: obstacle.clone(),
+                    }),
+                    Some(Box::new(r.obstacle)),
+                );
+            }
+        }
+    }
+    let watched = if r.self_collision.enabled {
+        spheres.len()
+    } else {
+        0
+    };
+    for a in 0..watched {
+        for b in a + 1..watched {
+            let (sa, sb) = (spheres[a], spheres[b]);
+            if neighbours(&model, sa.link, sb.link, r.self_collision.skip_neighbours) {
+                continue;
+            }
+            flow.add(
+                format!(
+                    "self_collision/{}/{}",
+                    link_name(sa.link),
+                    link_name(sb.link)
+                ),
+                None,
+                Box::new(SphereGap {
+                    spheres: [a, b],
+                    radii: [sa.radius, sb.radius],
+                }),
+                Some(Box::new(r.self_collision.barrier)),
+            );
+        }
     }
 }

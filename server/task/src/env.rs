@@ -489,7 +489,7 @@ impl Env {
                 clip,
             };
         }
-        self.score(action, phase, clip)
+        self.score(action, phase, clip).0
     }
 
     /// The PD targets of `action` at reference frame `frame` (the step's, after it advances).
@@ -506,8 +506,8 @@ impl Env {
     }
 
     /// The reward terms, the termination and the truncation of the state reached by `action`
-    /// (finite), against the current frame; `action` becomes the last action.
-    fn score(&mut self, action: &[f32], phase: f64, clip: usize) -> StepResult {
+    /// (finite), against the current frame, and its d_C; `action` becomes the last action.
+    fn score(&mut self, action: &[f32], phase: f64, clip: usize) -> (StepResult, f64) {
         let shared = self.shared.clone();
         let cfg = &shared.config;
         let reference = &shared.clips[self.clip].reference;
@@ -543,14 +543,15 @@ impl Env {
         let clip_over = !reference.looping && self.frame >= reference.cycle_steps;
         let truncated =
             termination == Termination::None && (self.steps >= cfg.episode_steps() || clip_over);
-        StepResult {
+        let result = StepResult {
             reward,
             terms,
             truncated,
             termination,
             phase,
             clip,
-        }
+        };
+        (result, d_c)
     }
 
     /// The observation, reward terms and termination of a state another simulator reached
@@ -558,69 +559,7 @@ impl Env {
     /// falls and observation terms), with this env's physical parameters; its own episode is
     /// left as it was. `out` receives the observation. Never truncates: the caller counts steps.
     pub fn evaluate(&mut self, s: &ExternalState, out: &mut [f32]) -> Result<Evaluation> {
-        let nq = self.shared.model.nq();
-        let clips = self.shared.clips.len();
-        if s.clip >= clips {
-            return Err(crate::error::argument(
-                "state clip",
-                format!("{}: expected below {clips} (the session's clips)", s.clip),
-            ));
-        }
-        let frames = self.shared.clips[s.clip].reference.expert.len();
-        if s.frame >= frames {
-            return Err(crate::error::argument(
-                "state frame",
-                format!(
-                    "{}: expected below {frames} (the reference frames of clip {:?})",
-                    s.frame, self.shared.clips[s.clip].name
-                ),
-            ));
-        }
-        for (what, len) in [
-            ("joint positions", s.config.q.len()),
-            ("joint velocities", s.joint_velocities.len()),
-            ("action", s.action.len()),
-            ("previous action", s.previous_action.len()),
-        ] {
-            if len != nq {
-                return Err(crate::error::argument(
-                    format!("state {what}"),
-                    format!("{len} values; expected {nq} (the robot's joints)"),
-                ));
-            }
-        }
-        let base = &s.config.base;
-        let wide = |a: &[f32]| a.iter().map(|&v| v as f64).collect();
-        let fields: [(&str, Vec<f64>); 8] = [
-            (
-                "base position",
-                base.translation.vector.iter().copied().collect(),
-            ),
-            (
-                "base rotation",
-                base.rotation.coords.iter().copied().collect(),
-            ),
-            (
-                "base linear velocity",
-                s.base_linear_velocity.iter().copied().collect(),
-            ),
-            (
-                "base angular velocity",
-                s.base_angular_velocity.iter().copied().collect(),
-            ),
-            ("joint positions", s.config.q.clone()),
-            ("joint velocities", s.joint_velocities.clone()),
-            ("action", wide(&s.action)),
-            ("previous action", wide(&s.previous_action)),
-        ];
-        for (what, values) in &fields {
-            if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-                return Err(crate::error::argument(
-                    format!("state {what}"),
-                    format!("value {k} is {}; expected a finite number", values[k]),
-                ));
-            }
-        }
+        self.check_external(s)?;
         let state = RobotState {
             config: s.config.clone(),
             base_linear_velocity: s.base_linear_velocity,
@@ -637,10 +576,10 @@ impl Env {
         );
         self.set_targets(&s.action, s.frame);
         let phase = self.phase();
-        let mut result = self.score(&s.action, phase, s.clip);
+        let (mut result, d_c) = self.score(&s.action, phase, s.clip);
         result.truncated = false;
         self.observe(out);
-        let d_c = self.d_c();
+        // d_C's pass left the robot's node poses in `poses`.
         let shared = self.shared.clone();
         let reference = &shared.clips[s.clip].reference;
         let expert = &reference.expert[s.frame];
@@ -650,13 +589,8 @@ impl Env {
             .map(|&(i, a)| (expert[i].translation.vector - self.poses[a].translation.vector).norm())
             .sum::<f64>()
             / pairs.len().max(1) as f64;
-        let reference_base = reference.robot[s.frame.min(reference.robot.len() - 1)]
-            .base
-            .translation
-            .vector;
         let robot_nodes = self.poses.iter().map(|p| p.translation.vector).collect();
-        let reference_nodes = expert.iter().map(|p| p.translation.vector).collect();
-        self.set_targets(&vec![0.0; nq], s.frame + 1);
+        self.set_targets(&vec![0.0; s.action.len()], s.frame + 1);
         let offset = self.targets.clone();
         (
             self.clip,
@@ -672,10 +606,78 @@ impl Env {
             offset,
             d_c,
             joint_error,
-            reference_base,
+            reference_base: reference.robot[s.frame.min(reference.robot.len() - 1)]
+                .base
+                .translation
+                .vector,
             robot_nodes,
-            reference_nodes,
+            reference_nodes: expert.iter().map(|p| p.translation.vector).collect(),
         })
+    }
+
+    /// Refuses, naming the field, an external state this env cannot score: a clip or frame
+    /// past the session's, a size that is not the robot's joints, a value that is not finite.
+    fn check_external(&self, s: &ExternalState) -> Result<()> {
+        let (nq, clips) = (self.shared.model.nq(), self.shared.clips.len());
+        if s.clip >= clips {
+            return Err(crate::error::argument(
+                "state clip",
+                format!("{}: expected below {clips} (the session's clips)", s.clip),
+            ));
+        }
+        let frames = self.shared.clips[s.clip].reference.expert.len();
+        if s.frame >= frames {
+            return Err(crate::error::argument(
+                "state frame",
+                format!(
+                    "{}: expected below {frames} (the reference frames of clip {:?})",
+                    s.frame, self.shared.clips[s.clip].name
+                ),
+            ));
+        }
+        let wide = |a: &[f32]| a.iter().map(|&v| v as f64).collect::<Vec<f64>>();
+        let base = &s.config.base;
+        let fields: [(&str, Vec<f64>, Option<usize>); 8] = [
+            (
+                "base position",
+                base.translation.vector.as_slice().to_vec(),
+                None,
+            ),
+            (
+                "base rotation",
+                base.rotation.coords.as_slice().to_vec(),
+                None,
+            ),
+            (
+                "base linear velocity",
+                s.base_linear_velocity.as_slice().to_vec(),
+                None,
+            ),
+            (
+                "base angular velocity",
+                s.base_angular_velocity.as_slice().to_vec(),
+                None,
+            ),
+            ("joint positions", s.config.q.clone(), Some(nq)),
+            ("joint velocities", s.joint_velocities.clone(), Some(nq)),
+            ("action", wide(&s.action), Some(nq)),
+            ("previous action", wide(&s.previous_action), Some(nq)),
+        ];
+        for (what, values, size) in &fields {
+            if let Some(n) = size.filter(|&n| n != values.len()) {
+                return Err(crate::error::argument(
+                    format!("state {what}"),
+                    format!("{} values; expected {n} (the robot's joints)", values.len()),
+                ));
+            }
+            if let Some(k) = values.iter().position(|v| !v.is_finite()) {
+                return Err(crate::error::argument(
+                    format!("state {what}"),
+                    format!("value {k} is {}; expected a finite number", values[k]),
+                ));
+            }
+        }
+        Ok(())
     }
 
     /// Writes the observation: the terms of [`OBSERVATION`] in order.

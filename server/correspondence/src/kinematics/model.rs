@@ -401,46 +401,7 @@ impl ModelBuilder {
             }
             links[*c].parent_joint = Some(j);
         }
-        let roots: Vec<usize> = (0..links.len())
-            .filter(|&l| links[l].parent_joint.is_none())
-            .collect();
-        let root = match roots.as_slice() {
-            [r] => *r,
-            [] => {
-                return Err(bad(
-                    "every link is some joint's child: the joints form a cycle".into(),
-                ));
-            }
-            many => {
-                let names: Vec<&str> = many.iter().map(|&l| links[l].name.as_str()).collect();
-                return Err(bad(format!(
-                    "links {names:?} have no parent joint; expected exactly one root"
-                )));
-            }
-        };
-        // Order joints parents first, otherwise keeping file order (so node order follows the file).
-        let mut placed = vec![false; links.len()];
-        placed[root] = true;
-        let mut order = Vec::with_capacity(raw.len());
-        let mut done = vec![false; raw.len()];
-        loop {
-            let before = order.len();
-            for (j, r) in raw.iter().enumerate() {
-                if !done[j] && placed[r.2] {
-                    done[j] = true;
-                    placed[r.3] = true;
-                    order.push(j);
-                }
-            }
-            if order.len() == before {
-                break;
-            }
-        }
-        if order.len() != raw.len() {
-            return Err(bad(
-                "some joints are not reachable from the root: the joints form a cycle".into(),
-            ));
-        }
+        let (root, order) = parents_first(&links, &raw).map_err(bad)?;
         let mut joints = Vec::with_capacity(raw.len());
         let mut nq = 0;
         for (new_index, &j) in order.iter().enumerate() {
@@ -466,4 +427,56 @@ impl ModelBuilder {
             nq,
         })
     }
+}
+
+/// The root (the one link no joint has as its child) and the joints in an order that places
+/// every parent first, otherwise keeping file order; or what is wrong with the tree.
+fn parents_first(
+    links: &[Link],
+    raw: &[(
+        String,
+        JointKind,
+        usize,
+        usize,
+        Isometry3<f64>,
+        Option<JointLimits>,
+    )],
+) -> std::result::Result<(usize, Vec<usize>), String> {
+    let roots: Vec<usize> = (0..links.len())
+        .filter(|&l| links[l].parent_joint.is_none())
+        .collect();
+    let root = match roots.as_slice() {
+        [r] => *r,
+        [] => {
+            return Err("every link is some joint's child: the joints form a cycle".into());
+        }
+        many => {
+            let names: Vec<&str> = many.iter().map(|&l| links[l].name.as_str()).collect();
+            return Err(format!(
+                "links {names:?} have no parent joint; expected exactly one root"
+            ));
+        }
+    };
+    // Order joints parents first, otherwise keeping file order (so node order follows the file).
+    let mut placed = vec![false; links.len()];
+    placed[root] = true;
+    let mut order = Vec::with_capacity(raw.len());
+    let mut done = vec![false; raw.len()];
+    loop {
+        let before = order.len();
+        for (j, r) in raw.iter().enumerate() {
+            if !done[j] && placed[r.2] {
+                done[j] = true;
+                placed[r.3] = true;
+                order.push(j);
+            }
+        }
+        if order.len() == before {
+            break;
+        }
+    }
+    if order.len() != raw.len() {
+        return Err("some joints are not reachable from the root: the joints form a cycle".into());
+    }
+    Ok((root, order))
 }

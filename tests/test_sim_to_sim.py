@@ -12,7 +12,7 @@ import pytest
 import torch
 
 from conftest import ROOT
-from kinecorr_training import config, evaluate, mujoco_engine, runner, sim_to_sim
+from kinecorr_training import config, evaluate, mujoco_engine, runner, ship, sim_to_sim
 
 MODEL = ROOT / "models/h1_walk"
 
@@ -67,7 +67,7 @@ def test_a_mujoco_start_state_is_observed_as_the_server_observes_its_own(shipped
 
 def test_a_contract_that_is_not_the_served_tasks_is_refused_by_name(shipped):
     c, contract = shipped
-    served = sim_to_sim.served_contract(c)
+    served = ship.task_contract(c)
     sim_to_sim.check_contract(contract, served, "the shipped contract")  # the shipped one is the task's
     swapped = {**contract, "joints": [contract["joints"][1], contract["joints"][0], *contract["joints"][2:]]}
     with pytest.raises(SystemExit, match=r"joints: \['left_hip_roll_joint'"):

@@ -91,19 +91,9 @@ def evaluate(checkpoint, c: dict, num_envs: int = 16, seconds: float | None = No
             "envs": num_envs,
             "seed": seed,
             "horizon_s": horizon * dt,
-            "seconds_walked": float(walked.mean()),
-            "seconds_walked_median": float(np.median(walked)),
-            "seconds_walked_min": float(walked.min()),
-            "seconds_walked_per_start": walked.tolist(),
-            "falls": int(fell.sum()),
-            "distance_m": float((end_base[:, 0] - start_base[:, 0]).mean()),
-            "reference_distance_m": float((end_ref[:, 0] - start_ref[:, 0]).mean()),
-            "joint_error_cm": float((100 * error / measured).mean()),
-            "d_c_m": float((d_c / measured).mean()),
-            "reward_per_step": float((reward / np.maximum(steps, 1)).mean()),
-            # Falls by cause, and the clip phase at each fall in ten bins of the gait cycle.
-            "falls_by_cause": {name: int((cause[fell] == code).sum()) for code, name in protocol.TERMINATIONS.items() if code},
-            "fall_phase_histogram": np.histogram(fall_phase[fell], bins=10, range=(0.0, 1.0))[0].tolist(),
+            **episode_metrics(
+                walked, fell, (cause, fall_phase), (start_base, end_base, start_ref, end_ref), (error / measured, d_c / measured, reward / np.maximum(steps, 1))
+            ),
         }
         if len(vec.clips) > 1:
             per_env = {
@@ -130,6 +120,31 @@ def evaluate(checkpoint, c: dict, num_envs: int = 16, seconds: float | None = No
         return {"metrics": metrics, "rollout": rollout}
     finally:
         env.close()
+
+
+def episode_metrics(walked, fell, falls, bases, per_step) -> dict:
+    """The pinned evaluation's figures over its envs, whichever engine stepped them: seconds
+    `walked` (rounded), falls (`fell`; their `cause` codes and clip phases), the forward distance
+    of the base and of the reference (start and end x of each), and each env's per-step means of
+    the matched-joint error (m), d_C (m) and reward."""
+    cause, fall_phase = falls
+    start_base, end_base, start_ref, end_ref = bases
+    error, d_c, reward = per_step
+    return {
+        "seconds_walked": float(walked.mean()),
+        "seconds_walked_median": float(np.median(walked)),
+        "seconds_walked_min": float(walked.min()),
+        "seconds_walked_per_start": walked.tolist(),
+        "falls": int(fell.sum()),
+        "distance_m": float((end_base[:, 0] - start_base[:, 0]).mean()),
+        "reference_distance_m": float((end_ref[:, 0] - start_ref[:, 0]).mean()),
+        "joint_error_cm": float((100 * error).mean()),
+        "d_c_m": float(d_c.mean()),
+        "reward_per_step": float(reward.mean()),
+        # Falls by cause, and the clip phase at each fall in ten bins of the gait cycle.
+        "falls_by_cause": {name: int((cause[fell] == code).sum()) for code, name in protocol.TERMINATIONS.items() if code},
+        "fall_phase_histogram": np.histogram(fall_phase[fell], bins=10, range=(0.0, 1.0))[0].tolist(),
+    }
 
 
 def write_gif(rollout: dict, out, gif_seconds: float = 10.0) -> None:

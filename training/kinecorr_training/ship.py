@@ -22,9 +22,9 @@ import torch
 from . import config, curves, evaluate, runner
 
 
-def contract(c: dict, folder: pathlib.Path) -> dict:
-    """The deployment contract of `c`'s task (as `kinecorr contract` reads it off the task the
-    server steps) with the ONNX export's tensor names; written to FOLDER/contract.json."""
+def task_contract(c: dict) -> dict:
+    """The deployment contract of the task config `c` serves, as `kinecorr contract` reads it
+    off the task the server steps."""
     from kinecorr_client.server import find_binary
 
     e = c["env"]
@@ -36,7 +36,12 @@ def contract(c: dict, folder: pathlib.Path) -> dict:
     r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
     if r.returncode != 0:
         raise SystemExit(f"kinecorr contract failed: {r.stderr.strip()}")
-    out = json.loads(r.stdout)
+    return json.loads(r.stdout)
+
+
+def contract(c: dict, folder: pathlib.Path) -> dict:
+    """`task_contract(c)` with the ONNX export's tensor names; written to FOLDER/contract.json."""
+    out = task_contract(c)
     import onnx
 
     model = onnx.load(str(folder / "policy.onnx"), load_external_data=False)

@@ -20,31 +20,12 @@ import numpy as np
 import torch
 from tensordict import TensorDict
 
-from kinecorr_client import protocol
-
-from . import config, evaluate, mujoco_engine, runner
+from . import config, evaluate, mujoco_engine, runner, ship
 
 # A joint has left the other engine's trajectory when the two differ by this much (rad).
 DIVERGED_RAD = 0.1
 # MuJoCo's step (s): its default, the step `bench/sim` measures fidelity at.
 MUJOCO_DT = 0.002
-
-
-def served_contract(c: dict) -> dict:
-    """The deployment contract of the task config `c` serves (`kinecorr contract`)."""
-    import subprocess
-
-    from kinecorr_client.server import find_binary
-
-    e = c["env"]
-    cmd = [find_binary(), "contract", "--task-overrides", e["task_overrides"]]
-    for flag, key in (("--robot", "robot"), ("--config", "task_config"), ("--retarget-config", "retarget_config")):
-        if config.path(e.get(key, "")):
-            cmd += [flag, str(config.path(e[key]))]
-    r = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
-    if r.returncode != 0:
-        raise SystemExit(f"kinecorr contract failed: {r.stderr.strip()}")
-    return json.loads(r.stdout)
 
 
 def check_contract(given: dict, served: dict, source: str) -> None:
@@ -86,7 +67,7 @@ def evaluate_mujoco(
     """Plays `checkpoint` in MuJoCo with the pinned evaluation (module doc); `contract` (a
     contract.json's dict, e.g. the shipped policy's) is checked against the served task first.
     Returns the metrics (as `evaluate.evaluate`'s, plus the divergence) and env 0's rollout."""
-    served = served_contract(c)
+    served = ship.task_contract(c)
     if contract is not None:
         check_contract(contract, served, "the contract")
     contract = served
@@ -182,18 +163,9 @@ def evaluate_mujoco(
             "envs": num_envs,
             "seed": seed,
             "horizon_s": horizon * control_dt,
-            "seconds_walked": float(walked.mean()),
-            "seconds_walked_median": float(np.median(walked)),
-            "seconds_walked_min": float(walked.min()),
-            "seconds_walked_per_start": walked.tolist(),
-            "falls": int(fell.sum()),
-            "distance_m": float((end_base[:, 0] - start_base[:, 0]).mean()),
-            "reference_distance_m": float((end_ref[:, 0] - start_ref[:, 0]).mean()),
-            "joint_error_cm": float((100 * error / measured).mean()),
-            "d_c_m": float((d_c / measured).mean()),
-            "reward_per_step": float((reward / measured).mean()),
-            "falls_by_cause": {name: int((cause[fell] == code).sum()) for code, name in protocol.TERMINATIONS.items() if code},
-            "fall_phase_histogram": np.histogram(fall_phase[fell], bins=10, range=(0.0, 1.0))[0].tolist(),
+            **evaluate.episode_metrics(
+                walked, fell, (cause, fall_phase), (start_base, end_base, start_ref, end_ref), (error / measured, d_c / measured, reward / measured)
+            ),
             "divergence": divergence(np.array(q_rapier[: len(q_mujoco)]), np.array(q_mujoco), joints, control_dt),
         }
         rollout.update(

@@ -3,7 +3,7 @@
 
 use kinecorr_protocol::{ErrorReply, Evaluated, Inspected, Reply, Stepped};
 use kinecorr_task::BatchEnv;
-use kinecorr_task::Evaluations;
+use kinecorr_task::Evaluation;
 
 pub(crate) fn error(code: u32, fatal: bool, message: impl Into<String>) -> Reply {
     Reply::Error(ErrorReply {
@@ -91,18 +91,34 @@ pub(crate) fn inspected(
 }
 
 /// The Evaluated reply for a batch's scores of external states.
-pub(crate) fn evaluated(out: Evaluations) -> Evaluated {
+pub(crate) fn evaluated(observation: Vec<f32>, evaluations: &[Evaluation]) -> Evaluated {
+    fn narrow(v: &[f64]) -> Vec<f32> {
+        v.iter().map(|&x| x as f32).collect()
+    }
+    fn points(p: &[nalgebra::Vector3<f64>]) -> Vec<f32> {
+        p.iter().flat_map(|v| v.iter().map(|&x| x as f32)).collect()
+    }
+    let each = |f: fn(&Evaluation) -> Vec<f32>| evaluations.iter().flat_map(f).collect();
     Evaluated {
-        observation: out.observation,
-        reward: out.reward,
-        terms: out.terms,
-        termination: out.termination,
-        phase: out.phase,
-        offset: out.offset,
-        d_c: out.d_c,
-        joint_error: out.joint_error,
-        reference_base: out.reference_base,
-        robot_nodes: out.robot_nodes,
-        reference_nodes: out.reference_nodes,
+        observation,
+        reward: each(|e| vec![e.result.reward as f32]),
+        terms: each(|e| narrow(&e.result.terms)),
+        termination: evaluations
+            .iter()
+            .map(|e| e.result.termination as u8)
+            .collect(),
+        phase: each(|e| vec![e.result.phase as f32]),
+        offset: each(|e| narrow(&e.offset)),
+        d_c: each(|e| vec![e.d_c as f32]),
+        joint_error: each(|e| vec![e.joint_error as f32]),
+        reference_base: each(|e| narrow(e.reference_base.as_slice())),
+        robot_nodes: evaluations
+            .iter()
+            .flat_map(|e| points(&e.robot_nodes))
+            .collect(),
+        reference_nodes: evaluations
+            .iter()
+            .flat_map(|e| points(&e.reference_nodes))
+            .collect(),
     }
 }

@@ -217,7 +217,9 @@ impl Service {
                     match external_states(&r, session.batch.action_size()) {
                         Err(e) => error(codes::BAD_REQUEST, false, e),
                         Ok(states) => match session.batch.evaluate(&indices, &states) {
-                            Ok(out) => Reply::Evaluated(evaluated(out)),
+                            Ok((observation, out)) => {
+                                Reply::Evaluated(evaluated(observation, &out))
+                            }
                             Err(e) => error(codes::BAD_REQUEST, false, e.to_string()),
                         },
                     }

@@ -42,33 +42,6 @@ pub struct StepOutput {
     pub clip: Vec<u16>,
 }
 
-/// What the task makes of external states (`BatchEnv::evaluate`), one row per state.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct Evaluations {
-    /// Observations, M x obs_size.
-    pub observation: Vec<f32>,
-    /// Rewards, M.
-    pub reward: Vec<f32>,
-    /// Per-term rewards (unweighted), M x TERM_COUNT.
-    pub terms: Vec<f32>,
-    /// A fall's cause (a [`crate::env::Termination`] as u8; 0 none), M.
-    pub termination: Vec<u8>,
-    /// The state's place in the clip's cycle, M.
-    pub phase: Vec<f32>,
-    /// The next control step's zero-action PD targets (`Evaluation::offset`), M x action_size.
-    pub offset: Vec<f32>,
-    /// d_C, metres, M.
-    pub d_c: Vec<f32>,
-    /// Mean matched-node distance, metres, M.
-    pub joint_error: Vec<f32>,
-    /// The reference's base position at the state's frame, M x 3.
-    pub reference_base: Vec<f32>,
-    /// The robot graph's nodes, M x nodes x 3.
-    pub robot_nodes: Vec<f32>,
-    /// The person graph's nodes at each state's frame, M x nodes x 3.
-    pub reference_nodes: Vec<f32>,
-}
-
 /// A batch of imitation envs.
 pub struct BatchEnv {
     shared: Arc<Shared>,
@@ -254,12 +227,13 @@ impl BatchEnv {
 
     /// The observation, reward and termination of each of `states` (another simulator's),
     /// state k scored by env `indices[k]` (its physical parameters; its episode untouched):
-    /// see `Env::evaluate`. Rows follow `states`; nothing is reset (the caller keeps time).
+    /// see `Env::evaluate`. Returns the observations (states x observation size) and each
+    /// state's evaluation, in the order of `states`; nothing is reset (the caller keeps time).
     pub fn evaluate(
         &mut self,
         indices: &[usize],
         states: &[crate::env::ExternalState],
-    ) -> Result<Evaluations> {
+    ) -> Result<(Vec<f32>, Vec<crate::env::Evaluation>)> {
         let n = self.envs.len();
         if let Some(&index) = indices.iter().find(|&&i| i >= n) {
             return Err(Error::EnvIndex { index, envs: n });
@@ -275,13 +249,11 @@ impl BatchEnv {
             ));
         }
         let obs = self.obs_size;
-        let mut out = Evaluations {
-            observation: vec![0.0; states.len() * obs],
-            ..Default::default()
-        };
+        let mut observation = vec![0.0; states.len() * obs];
+        let mut out = Vec::with_capacity(states.len());
         for (k, (&i, s)) in indices.iter().zip(states).enumerate() {
             let e = self.envs[i]
-                .evaluate(s, &mut out.observation[k * obs..(k + 1) * obs])
+                .evaluate(s, &mut observation[k * obs..(k + 1) * obs])
                 .map_err(|e| match e {
                     Error::Argument { what, message } => Error::Argument {
                         what: format!("{what} (state {k})"),
@@ -289,25 +261,9 @@ impl BatchEnv {
                     },
                     e => e,
                 })?;
-            out.reward.push(e.result.reward as f32);
-            out.terms.extend(e.result.terms.iter().map(|&v| v as f32));
-            out.termination.push(e.result.termination as u8);
-            out.phase.push(e.result.phase as f32);
-            out.offset.extend(e.offset.iter().map(|&v| v as f32));
-            out.d_c.push(e.d_c as f32);
-            out.joint_error.push(e.joint_error as f32);
-            out.reference_base
-                .extend(e.reference_base.iter().map(|&v| v as f32));
-            let flat = |nodes: &[nalgebra::Vector3<f64>]| -> Vec<f32> {
-                nodes
-                    .iter()
-                    .flat_map(|p| p.iter().map(|&v| v as f32))
-                    .collect()
-            };
-            out.robot_nodes.extend(flat(&e.robot_nodes));
-            out.reference_nodes.extend(flat(&e.reference_nodes));
+            out.push(e);
         }
-        Ok(out)
+        Ok((observation, out))
     }
 
     /// Current observations of all envs, N x obs_size.

@@ -28,7 +28,7 @@ pub mod reference;
 pub mod reward;
 pub mod survival;
 
-pub use batch::{BatchEnv, Evaluations, StepOutput};
+pub use batch::{BatchEnv, StepOutput};
 pub use config::{ActionOffset, ResetPhase, TaskConfig};
 pub use env::{
     Clip, EnvParams, Evaluation, ExternalState, OBSERVATION, ObservationTerm, Snapshot, Termination,

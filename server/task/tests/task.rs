@@ -459,26 +459,28 @@ fn a_state_stepped_elsewhere_is_scored_and_observed_as_a_step_is() {
             "step {k} ended the episode"
         );
         let s = external(&stepped, &action, &previous);
-        let scored = scorer.evaluate(&[0], &[s]).unwrap();
-        assert_eq!(scored.observation, out.observation, "step {k}");
-        assert_eq!(scored.reward, out.reward, "step {k}");
-        assert_eq!(scored.terms, out.terms, "step {k}");
-        assert_eq!(scored.termination, out.termination, "step {k}");
-        assert_eq!(scored.phase, out.phase, "step {k}");
+        let (observation, scored) = scorer.evaluate(&[0], &[s]).unwrap();
+        let e = &scored[0];
+        assert_eq!(observation, out.observation, "step {k}");
+        assert_eq!(e.result.reward as f32, out.reward[0], "step {k}");
+        let terms: Vec<f32> = e.result.terms.iter().map(|&t| t as f32).collect();
+        assert_eq!(terms, out.terms, "step {k}");
+        assert_eq!(e.result.termination as u8, out.termination[0], "step {k}");
+        assert_eq!(e.result.phase as f32, out.phase[0], "step {k}");
         // The next step's zero action asks for the reference's angles one frame on.
         let next = stepped.env(0).unwrap().frame() + 1;
-        let want: Vec<f32> = stepped.shared().clips[0].reference.robot[next]
-            .q
-            .iter()
-            .map(|&q| q as f32)
-            .collect();
-        assert_eq!(scored.offset, want, "step {k}");
+        assert_eq!(
+            e.offset,
+            stepped.shared().clips[0].reference.robot[next].q,
+            "step {k}"
+        );
         let snap = stepped.snapshots(&[0]).unwrap().remove(0);
-        assert_eq!(scored.d_c, vec![snap.d_c as f32], "step {k}");
+        assert_eq!(e.d_c, snap.d_c, "step {k}");
+        assert_eq!(e.robot_nodes, snap.robot_nodes, "step {k}");
         assert!(
-            scored.joint_error[0] > 0.0 && scored.joint_error[0] < 0.2,
-            "{:?}",
-            scored.joint_error
+            e.joint_error > 0.0 && e.joint_error < 0.2,
+            "{}",
+            e.joint_error
         );
         previous = action;
     }
@@ -490,8 +492,8 @@ fn a_state_stepped_elsewhere_is_scored_and_observed_as_a_step_is() {
     // A state that has fallen is a fall.
     let mut s = external(&stepped, &previous, &previous);
     s.config.base.translation.vector.z = 0.2;
-    let fell = scorer.evaluate(&[0], &[s]).unwrap();
-    assert_eq!(fell.termination, vec![Termination::Height as u8]);
+    let (_, fell) = scorer.evaluate(&[0], &[s]).unwrap();
+    assert_eq!(fell[0].result.termination, Termination::Height);
 }
 
 #[test]

@@ -110,16 +110,21 @@ def evaluate(checkpoint, c: dict, num_envs: int = 16, seconds: float | None = No
                 if (clip == k).any()
             }
         robot = config.path(c["env"].get("robot", ""))
-        rollout.update(
-            robot_name=robot.stem if robot else "H1",
-            rate_hz=1.0 / dt,
-            pairs=ins["pairs"].tolist(),
-            robot_edges=ins["robot_edges"].tolist(),
-            reference_edges=ins["reference_edges"].tolist(),
-        )
-        return {"metrics": metrics, "rollout": rollout}
+        return {"metrics": metrics, "rollout": with_graphs(rollout, robot.stem if robot else "H1", dt, ins)}
     finally:
         env.close()
+
+
+def with_graphs(rollout: dict, robot_name: str, dt: float, ins: dict) -> dict:
+    """env 0's rollout (node positions per step) with what `write_gif` draws it by: the graphs'
+    edges and X* (from an `Inspect` reply), the robot's name and the rate."""
+    return rollout | dict(
+        robot_name=robot_name,
+        rate_hz=1.0 / dt,
+        pairs=ins["pairs"].tolist(),
+        robot_edges=ins["robot_edges"].tolist(),
+        reference_edges=ins["reference_edges"].tolist(),
+    )
 
 
 def episode_metrics(walked, fell, falls, bases, per_step) -> dict:

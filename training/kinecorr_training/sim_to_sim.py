@@ -168,14 +168,7 @@ def evaluate_mujoco(
             ),
             "divergence": divergence(np.array(q_rapier[: len(q_mujoco)]), np.array(q_mujoco), joints, control_dt),
         }
-        rollout.update(
-            robot_name=f"{robot.stem} in MuJoCo",
-            rate_hz=1.0 / control_dt,
-            pairs=ins["pairs"].tolist(),
-            robot_edges=ins["robot_edges"].tolist(),
-            reference_edges=ins["reference_edges"].tolist(),
-        )
-        return {"metrics": metrics, "rollout": rollout}
+        return {"metrics": metrics, "rollout": evaluate.with_graphs(rollout, f"{robot.stem} in MuJoCo", control_dt, ins)}
     finally:
         env.close()
 

@@ -202,7 +202,7 @@ fn scale(
         // finds, on both bodies alike.
         ScaleRule::LegLength if !named => {
             let robot_graph = robot_body.graph(&robot.zero_configuration())?;
-            match (plan_leg(&raw_rest), plan_leg(&robot_graph)) {
+            match (plan_leg(raw_rest), plan_leg(&robot_graph)) {
                 (Some(person), Some(robot_leg)) if person > 0.0 => {
                     notes.push(format!(
                         "calibration.human_leg {:?} are not joints of {:?}: scaled by the legs \
@@ -235,7 +235,7 @@ fn scale(
                     )
                 })?;
             let robot_leg =
-                chain_length(&robot, &cfg.robot_leg[0], &cfg.robot_leg[1]).map_err(|e| {
+                chain_length(robot, &cfg.robot_leg[0], &cfg.robot_leg[1]).map_err(|e| {
                     invalid(
                         "calibration.robot_leg",
                         format!("{e} (name the robot's hip and ankle joints)"),

@@ -424,7 +424,7 @@ fn add_collision_rmps(
     for a in 0..watched {
         for b in a + 1..watched {
             let (sa, sb) = (spheres[a], spheres[b]);
-            if neighbours(&model, sa.link, sb.link, r.self_collision.skip_neighbours) {
+            if neighbours(model, sa.link, sb.link, r.self_collision.skip_neighbours) {
                 continue;
             }
             flow.add(

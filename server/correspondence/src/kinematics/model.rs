@@ -358,7 +358,7 @@ impl ModelBuilder {
                 ))
             })
         };
-        let mut raw = Vec::with_capacity(self.joints.len());
+        let mut raw: Vec<RawJoint> = Vec::with_capacity(self.joints.len());
         for (name, kind, parent, child, pose, limits) in &self.joints {
             if raw
                 .iter()
@@ -429,18 +429,22 @@ impl ModelBuilder {
     }
 }
 
+/// A joint as `ModelBuilder::build` has checked it: name, kind, parent and child link indices,
+/// origin, limits.
+type RawJoint = (
+    String,
+    JointKind,
+    usize,
+    usize,
+    Isometry3<f64>,
+    Option<JointLimits>,
+);
+
 /// The root (the one link no joint has as its child) and the joints in an order that places
 /// every parent first, otherwise keeping file order; or what is wrong with the tree.
 fn parents_first(
     links: &[Link],
-    raw: &[(
-        String,
-        JointKind,
-        usize,
-        usize,
-        Isometry3<f64>,
-        Option<JointLimits>,
-    )],
+    raw: &[RawJoint],
 ) -> std::result::Result<(usize, Vec<usize>), String> {
     let roots: Vec<usize> = (0..links.len())
         .filter(|&l| links[l].parent_joint.is_none())

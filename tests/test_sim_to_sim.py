@@ -1,7 +1,7 @@
 """The shipped policy outside rapier: MuJoCo steps H1 under the deployment contract while the real
 server observes and scores each MuJoCo state with the task's own code (`Evaluate`). MuJoCo's
 state goes to the server and back in the server's terms; a contract that is not the served task's
-is refused by name before any step; and the shipped policy walks in MuJoCo from two of the
+is refused by name before any step; and the shipped ONNX policy walks in MuJoCo from two of the
 pinned evaluation's starts."""
 
 import json
@@ -79,9 +79,11 @@ def test_a_contract_that_is_not_the_served_tasks_is_refused_by_name(shipped):
         mujoco_engine.build(ROOT / "configs/robots/h1.urdf", [1.0], [1.0], [1.0], ["no_such_joint"])
 
 
-def test_the_shipped_policy_walks_in_mujoco(shipped):
+def test_the_shipped_onnx_policy_walks_in_mujoco(shipped):
+    # As a deployment runs it: the ONNX export through onnxruntime, by the contract's tensor names.
     c, contract = shipped
-    m = sim_to_sim.evaluate_mujoco(MODEL / "model.pt", c, num_envs=2, seconds=3.0, contract=contract, compare_s=1.0)["metrics"]
+    m = sim_to_sim.evaluate_mujoco(MODEL / "model.pt", c, num_envs=2, seconds=3.0, contract=contract, compare_s=1.0, onnx=MODEL / "policy.onnx")["metrics"]
+    assert m["policy"] == "the ONNX export, onnxruntime" and m["onnx_vs_checkpoint_max_abs_action"] < 1e-4, m
     assert m["falls"] == 0 and m["seconds_walked_min"] >= 3.0, m
     assert m["distance_m"] > 0.8 * m["reference_distance_m"] > 1.0, m
     assert m["joint_error_cm"] < 20.0, m

@@ -48,6 +48,12 @@ def main() -> None:
     ap.add_argument("--out", help="output folder (default: the checkpoint's)")
     ap.add_argument("--engine", choices=("rapier", "mujoco"), default="rapier", help="the engine that steps the robot (default: the server's rapier)")
     ap.add_argument(
+        "--policy",
+        choices=("auto", "onnx", "torch"),
+        default="auto",
+        help="with --engine mujoco: what drives MuJoCo's robot: the ONNX export beside the checkpoint through onnxruntime (auto: when it and contract.json are there), or the checkpoint's actor",
+    )
+    ap.add_argument(
         "--integrator",
         default="implicitfast",
         help="with --engine mujoco: MuJoCo's integrator (default implicitfast: the task's PD is implicit; Euler is MuJoCo's legacy default)",
@@ -81,8 +87,20 @@ def main() -> None:
         if path is not None and not path.exists():
             raise SystemExit(f"contract {path}: no such file")
         given = json.loads(path.read_text()) if path is not None else None
+        onnx = pathlib.Path(args.checkpoint).parent / "policy.onnx"
+        if args.policy == "onnx" and not onnx.exists():
+            raise SystemExit(f"--policy onnx: no {onnx} beside the checkpoint (kinecorr-ship writes one)")
+        onnx = onnx if args.policy == "onnx" or (args.policy == "auto" and onnx.exists() and given is not None) else None
         result = sim_to_sim.evaluate_mujoco(
-            args.checkpoint, c, num_envs=args.envs, seconds=args.seconds, seed=args.seed, endpoint=args.endpoint, contract=given, integrator=args.integrator
+            args.checkpoint,
+            c,
+            num_envs=args.envs,
+            seconds=args.seconds,
+            seed=args.seed,
+            endpoint=args.endpoint,
+            contract=given,
+            integrator=args.integrator,
+            onnx=onnx,
         )
         sim_to_sim.report(result, pathlib.Path(args.out or pathlib.Path(args.checkpoint).parent))
         return

@@ -53,6 +53,22 @@ def ground_contact(c: dict) -> list:
     return overrides.get("physics", {}).get("ground_contact", task.get("physics", {}).get("ground_contact", []))
 
 
+def onnx_policy(path, contract: dict):
+    """The deployed actor: the ONNX export (normaliser inside) run by onnxruntime on the
+    contract's tensor names, observations (states x size) to mean actions, one observation per
+    call as a robot runs it (the export takes a batch of one)."""
+    import onnxruntime
+
+    session = onnxruntime.InferenceSession(str(path), providers=["CPUExecutionProvider"])
+    names = contract["onnx"]
+
+    def act(obs):
+        rows = np.ascontiguousarray(obs, np.float32)
+        return np.concatenate([session.run([names["output"]], {names["input"]: rows[k : k + 1]})[0] for k in range(len(rows))])
+
+    return act
+
+
 def evaluate_mujoco(
     checkpoint,
     c: dict,
@@ -63,13 +79,22 @@ def evaluate_mujoco(
     contract=None,
     compare_s: float = 2.0,
     integrator=mujoco_engine.INTEGRATOR,
+    onnx=None,
 ) -> dict:
     """Plays `checkpoint` in MuJoCo with the pinned evaluation (module doc); `contract` (a
     contract.json's dict, e.g. the shipped policy's) is checked against the served task first.
-    Returns the metrics (as `evaluate.evaluate`'s, plus the divergence) and env 0's rollout."""
+    With `onnx` (the policy's ONNX export; needs `contract` for its tensor names) MuJoCo's robot
+    is driven by it through onnxruntime, as a deployment would, and the checkpoint's actor only
+    drives the rapier env it is compared with. Returns the metrics (as `evaluate.evaluate`'s,
+    plus the divergence) and env 0's rollout."""
     served = ship.task_contract(c)
     if contract is not None:
         check_contract(contract, served, "the contract")
+    deployed = None
+    if onnx is not None:
+        if contract is None or "onnx" not in contract:
+            raise SystemExit(f"{onnx}: playing an ONNX policy needs its contract (the tensor names): contract.json beside it, or --contract")
+        deployed = onnx_policy(onnx, contract)
     contract = served
     robot = config.path(c["env"].get("robot", "")) or config.ROOT / "configs/robots/h1.urdf"
     joints, pd = contract["joints"], contract["pd"]
@@ -140,8 +165,15 @@ def evaluate_mujoco(
                     break
                 keep = alive[idx]  # the evaluated rows that still stand
                 idx = idx[keep]
-                obs = torch.as_tensor(ev["observation"][keep])
-                action = policy(TensorDict({"policy": obs, "critic": obs}, batch_size=[len(idx)])).numpy().astype(np.float32)
+                obs = ev["observation"][keep]
+                mine = torch.as_tensor(obs)
+                if deployed is None or t == 0:
+                    action = policy(TensorDict({"policy": mine, "critic": mine}, batch_size=[len(idx)])).numpy().astype(np.float32)
+                if deployed is not None:
+                    exported = deployed(obs).astype(np.float32)
+                    if t == 0:  # the export is the checkpoint's actor: the two agree on the start states
+                        gap = float(np.abs(exported - action).max())
+                    action = exported
                 targets = ev["offset"][keep] + scale * action
                 for i, target in zip(idx, targets, strict=True):
                     robots[i].step(target, substeps)
@@ -159,6 +191,7 @@ def evaluate_mujoco(
         fell = ~alive
         metrics = {
             "engine": f"mujoco {mujoco_engine.mujoco.__version__} ({integrator}, dt {MUJOCO_DT} x {substeps}, position actuators at the contract's gains)",
+            "policy": "the ONNX export, onnxruntime" if deployed is not None else "the checkpoint's actor, torch",
             "checkpoint": str(checkpoint),
             "envs": num_envs,
             "seed": seed,
@@ -166,6 +199,7 @@ def evaluate_mujoco(
             **evaluate.episode_metrics(
                 walked, fell, (cause, fall_phase), (start_base, end_base, start_ref, end_ref), (error / measured, d_c / measured, reward / measured)
             ),
+            **({"onnx_vs_checkpoint_max_abs_action": gap} if deployed is not None else {}),
             "divergence": divergence(np.array(q_rapier[: len(q_mujoco)]), np.array(q_mujoco), joints, control_dt),
         }
         return {"metrics": metrics, "rollout": evaluate.with_graphs(rollout, f"{robot.stem} in MuJoCo", control_dt, ins)}

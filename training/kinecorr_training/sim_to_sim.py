@@ -69,6 +69,19 @@ def onnx_policy(path, contract: dict):
     return act
 
 
+def checked(c: dict, contract, onnx):
+    """The served task's contract, after `contract` (if given) is checked against it, and the
+    deployed ONNX policy of `onnx` (None without), which needs `contract`'s tensor names."""
+    served = ship.task_contract(c)
+    if contract is not None:
+        check_contract(contract, served, "the contract")
+    if onnx is None:
+        return served, None
+    if contract is None or "onnx" not in contract:
+        raise SystemExit(f"{onnx}: playing an ONNX policy needs its contract (the tensor names): contract.json beside it, or --contract")
+    return served, onnx_policy(onnx, contract)
+
+
 def evaluate_mujoco(
     checkpoint,
     c: dict,
@@ -87,15 +100,7 @@ def evaluate_mujoco(
     is driven by it through onnxruntime, as a deployment would, and the checkpoint's actor only
     drives the rapier env it is compared with. Returns the metrics (as `evaluate.evaluate`'s,
     plus the divergence) and env 0's rollout."""
-    served = ship.task_contract(c)
-    if contract is not None:
-        check_contract(contract, served, "the contract")
-    deployed = None
-    if onnx is not None:
-        if contract is None or "onnx" not in contract:
-            raise SystemExit(f"{onnx}: playing an ONNX policy needs its contract (the tensor names): contract.json beside it, or --contract")
-        deployed = onnx_policy(onnx, contract)
-    contract = served
+    contract, deployed = checked(c, contract, onnx)
     robot = config.path(c["env"].get("robot", "")) or config.ROOT / "configs/robots/h1.urdf"
     joints, pd = contract["joints"], contract["pd"]
     control_dt = contract["control_dt"]
@@ -114,7 +119,7 @@ def evaluate_mujoco(
         compare = min(horizon, round(compare_s / control_dt))
         ins = vec.inspect()
         robots = [mujoco_engine.Robot(model, joints) for _ in range(num_envs)]
-        for k, r in enumerate(robots):
+        for k, r in enumerate(robots):  # where the rapier evaluation's env k starts
             r.set_state(ins["base"][k], ins["base_velocity"][k], ins["q"][k], ins["qd"][k])
         clip, frame = ins["clip"].astype(np.int64), ins["frame"].astype(np.int64)
         nq = len(joints)
@@ -132,18 +137,7 @@ def evaluate_mujoco(
         with torch.inference_mode():
             for t in range(horizon + 1):
                 idx = np.flatnonzero(alive)
-                states = [r.state() for r in (robots[i] for i in idx)]
-                ev = vec.evaluate(
-                    idx,
-                    clip=clip[idx],
-                    frame=frame[idx],
-                    base=np.stack([s[0] for s in states]),
-                    base_velocity=np.stack([s[1] for s in states]),
-                    q=np.stack([s[2] for s in states]),
-                    qd=np.stack([s[3] for s in states]),
-                    action=last[idx],
-                    previous_action=previous[idx],
-                )
+                ev, bases = observe(vec, robots, idx, (clip, frame), (last, previous))
                 if rollout is None:
                     rollout = {"robot": [ev["robot_nodes"][0].tolist()], "reference": [ev["reference_nodes"][0].tolist()]}
                 elif alive[0]:
@@ -153,7 +147,7 @@ def evaluate_mujoco(
                     reward[idx] += ev["reward"]
                     error[idx] += ev["joint_error"]
                     d_c[idx] += ev["d_c"]
-                    end_base[idx] = np.stack([s[0][:3] for s in states])
+                    end_base[idx] = bases[:, :3]
                     end_ref[idx] = ev["reference_base"]
                     fell = ev["termination"] != 0
                     cause[idx[fell]] = ev["termination"][fell]
@@ -205,6 +199,26 @@ def evaluate_mujoco(
         return {"metrics": metrics, "rollout": evaluate.with_graphs(rollout, f"{robot.stem} in MuJoCo", control_dt, ins)}
     finally:
         env.close()
+
+
+def observe(vec, robots, idx, at, actions) -> tuple[dict, np.ndarray]:
+    """The server's evaluation of the MuJoCo states of envs `idx` (`at`: every env's clip and
+    frame; `actions`: every env's last and previous action), and their base poses."""
+    (clip, frame), (last, previous) = at, actions
+    states = [robots[i].state() for i in idx]
+    bases = np.stack([s[0] for s in states])
+    ev = vec.evaluate(
+        idx,
+        clip=clip[idx],
+        frame=frame[idx],
+        base=bases,
+        base_velocity=np.stack([s[1] for s in states]),
+        q=np.stack([s[2] for s in states]),
+        qd=np.stack([s[3] for s in states]),
+        action=last[idx],
+        previous_action=previous[idx],
+    )
+    return ev, bases
 
 
 def _joints(robots) -> np.ndarray:

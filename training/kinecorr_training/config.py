@@ -34,6 +34,12 @@ def path(value: str):
     return p if p.is_absolute() else ROOT / p
 
 
+def task_config(env: dict):
+    """The task TOML a local server gets for `env` (a train config's [env]): its own, else the
+    built-in H1 one for the built-in robot, else None (another robot's is derived from its URDF)."""
+    return path(env.get("task_config", "")) or (None if env.get("robot") else TASK_CONFIG)
+
+
 def check(cfg: dict, template: dict = TEMPLATE, where: str = "") -> None:
     """Unknown keys and wrong types are errors that name the key."""
     for key, value in cfg.items():

@@ -105,17 +105,20 @@ class Robot:
         # Actuators were made in contract order.
         assert model.nu == len(joints)
 
+    def _base_rotation(self) -> np.ndarray:
+        rot = np.empty(9)
+        mujoco.mju_quat2Mat(rot, self.data.qpos[3:7])
+        return rot.reshape(3, 3)
+
     def set_state(self, base, base_velocity, q, qd) -> None:
         d = self.data
         mujoco.mj_resetData(self.model, d)
         x, y, z, qx, qy, qz, qw = base
         d.qpos[:7] = [x, y, z, qw, qx, qy, qz]
         d.qpos[self.qpos] = q
-        rot = np.empty(9)
-        mujoco.mju_quat2Mat(rot, d.qpos[3:7])
         # MuJoCo's free joint: linear velocity in the world frame, angular in the body's.
         d.qvel[:3] = base_velocity[:3]
-        d.qvel[3:6] = rot.reshape(3, 3).T @ np.asarray(base_velocity[3:6])
+        d.qvel[3:6] = self._base_rotation().T @ np.asarray(base_velocity[3:6])
         d.qvel[self.qvel] = qd
         d.ctrl[:] = q
         mujoco.mj_forward(self.model, d)
@@ -124,9 +127,7 @@ class Robot:
         """(base x, y, z, qx, qy, qz, qw; base velocity linear, angular in the world; q; qd)."""
         d = self.data
         w, qx, qy, qz = d.qpos[3:7]
-        rot = np.empty(9)
-        mujoco.mju_quat2Mat(rot, d.qpos[3:7])
-        angular = rot.reshape(3, 3) @ d.qvel[3:6]
+        angular = self._base_rotation() @ d.qvel[3:6]
         base = np.array([*d.qpos[:3], qx, qy, qz, w])
         return base, np.concatenate([d.qvel[:3], angular]), d.qpos[self.qpos].copy(), d.qvel[self.qvel].copy()
 

@@ -79,7 +79,7 @@ def make_env(c: dict, num_envs: int | None = None, seed: int | None = None, endp
                 robot=config.path(e["robot"]),
                 # Another robot with no task config gets the built-in one with what its URDF
                 # gives derived over it (H1's shipped file names H1's joints and feet).
-                task_config=config.path(e["task_config"]) or (None if e["robot"] else config.TASK_CONFIG),
+                task_config=config.task_config(e),
                 retarget_config=config.path(e["retarget_config"]),
             ),
             servers=servers,

@@ -46,8 +46,9 @@ def check_contract(given: dict, served: dict, source: str) -> None:
 
 
 def ground_contact(c: dict) -> list:
-    """The task's `[physics] ground_contact` link patterns (its TOML, then the session's overrides)."""
-    path = config.path(c["env"].get("task_config", "")) or (None if c["env"].get("robot") else config.TASK_CONFIG)
+    """The task's `[physics] ground_contact` link patterns (its TOML, then the session's
+    overrides); none (every link touches the floor) for a robot whose task is derived."""
+    path = config.task_config(c["env"])
     task = tomllib.loads(path.read_text()) if path else {}
     overrides = tomllib.loads(c["env"]["task_overrides"])
     return overrides.get("physics", {}).get("ground_contact", task.get("physics", {}).get("ground_contact", []))
@@ -114,6 +115,11 @@ def evaluate_mujoco(
         rsl = runner.make_runner(env, c)
         runner.load_checkpoint(rsl, checkpoint)
         policy = rsl.get_inference_policy(device=c["runner"]["device"])
+
+        def actor(obs):  # the checkpoint's actor on observation rows
+            x = torch.as_tensor(obs)
+            return policy(TensorDict({"policy": x, "critic": x}, batch_size=[len(x)])).numpy().astype(np.float32)
+
         scale = contract["action"]["scale"]
         horizon = env.max_episode_length if seconds is None else min(env.max_episode_length, round(seconds / control_dt))
         compare = min(horizon, round(compare_s / control_dt))
@@ -160,9 +166,8 @@ def evaluate_mujoco(
                 keep = alive[idx]  # the evaluated rows that still stand
                 idx = idx[keep]
                 obs = ev["observation"][keep]
-                mine = torch.as_tensor(obs)
                 if deployed is None or t == 0:
-                    action = policy(TensorDict({"policy": mine, "critic": mine}, batch_size=[len(idx)])).numpy().astype(np.float32)
+                    action = actor(obs)
                 if deployed is not None:
                     exported = deployed(obs).astype(np.float32)
                     if t == 0:  # the export is the checkpoint's actor: the two agree on the start states

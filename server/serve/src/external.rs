@@ -30,6 +30,7 @@ pub(crate) fn external_states(r: &Evaluate, nq: usize) -> Result<Vec<ExternalSta
         let b = &r.base[7 * k..7 * k + 7];
         let q = Quaternion::new(b[6], b[3], b[4], b[5]);
         let norm = q.norm();
+        // Written so that a NaN norm fails too.
         if !(norm - 1.0).abs().lt(&1e-3) {
             return Err(format!(
                 "Evaluate.base (state {k}): the quaternion (qx, qy, qz, qw) = ({}, {}, {}, {}) has norm {norm}; expected a unit quaternion",

@@ -112,13 +112,7 @@ pub(crate) fn evaluated(observation: Vec<f32>, evaluations: &[Evaluation]) -> Ev
         d_c: each(|e| vec![e.d_c as f32]),
         joint_error: each(|e| vec![e.joint_error as f32]),
         reference_base: each(|e| narrow(e.reference_base.as_slice())),
-        robot_nodes: evaluations
-            .iter()
-            .flat_map(|e| points(&e.robot_nodes))
-            .collect(),
-        reference_nodes: evaluations
-            .iter()
-            .flat_map(|e| points(&e.reference_nodes))
-            .collect(),
+        robot_nodes: each(|e| points(&e.robot_nodes)),
+        reference_nodes: each(|e| points(&e.reference_nodes)),
     }
 }

@@ -190,6 +190,16 @@ pub struct Snapshot {
     pub reference_nodes: Vec<Vector3<f64>>,
 }
 
+/// The PD targets a zero action asks for at reference frame `frame` of clip `clip`: the
+/// standing pose, or the reference's joint angles there (`action_offset`).
+fn zero_action_targets(shared: &Shared, clip: usize, frame: usize) -> &[f64] {
+    let reference = &shared.clips[clip].reference;
+    match shared.config.action_offset {
+        ActionOffset::Standing => &shared.standing,
+        ActionOffset::Reference => &reference.robot[frame.min(reference.robot.len() - 1)].q,
+    }
+}
+
 /// A robot state another simulator reached under this task's control (`Env::evaluate`):
 /// world coordinates, the configuration's joint order.
 #[derive(Clone, Debug, PartialEq)]
@@ -489,25 +499,20 @@ impl Env {
                 clip,
             };
         }
-        self.score(action, phase, clip).0
+        self.score(action, phase).0
     }
 
     /// The PD targets of `action` at reference frame `frame` (the step's, after it advances).
     fn set_targets(&mut self, action: &[f32], frame: usize) {
-        let (shared, cfg) = (&self.shared, &self.shared.config);
-        let reference = &shared.clips[self.clip].reference;
-        let offset = match cfg.action_offset {
-            ActionOffset::Standing => &shared.standing,
-            ActionOffset::Reference => &reference.robot[frame.min(reference.robot.len() - 1)].q,
-        };
+        let offset = zero_action_targets(&self.shared, self.clip, frame);
         for (k, t) in self.targets.iter_mut().enumerate() {
-            *t = offset[k] + cfg.action_scale * action[k] as f64;
+            *t = offset[k] + self.shared.config.action_scale * action[k] as f64;
         }
     }
 
     /// The reward terms, the termination and the truncation of the state reached by `action`
     /// (finite), against the current frame, and its d_C; `action` becomes the last action.
-    fn score(&mut self, action: &[f32], phase: f64, clip: usize) -> (StepResult, f64) {
+    fn score(&mut self, action: &[f32], phase: f64) -> (StepResult, f64) {
         let shared = self.shared.clone();
         let cfg = &shared.config;
         let reference = &shared.clips[self.clip].reference;
@@ -549,7 +554,7 @@ impl Env {
             truncated,
             termination,
             phase,
-            clip,
+            clip: self.clip,
         };
         (result, d_c)
     }
@@ -576,7 +581,7 @@ impl Env {
         );
         self.set_targets(&s.action, s.frame);
         let phase = self.phase();
-        let (mut result, d_c) = self.score(&s.action, phase, s.clip);
+        let (mut result, d_c) = self.score(&s.action, phase);
         result.truncated = false;
         self.observe(out);
         // d_C's pass left the robot's node poses in `poses`.
@@ -590,8 +595,7 @@ impl Env {
             .sum::<f64>()
             / pairs.len().max(1) as f64;
         let robot_nodes = self.poses.iter().map(|p| p.translation.vector).collect();
-        self.set_targets(&vec![0.0; s.action.len()], s.frame + 1);
-        let offset = self.targets.clone();
+        // `poses` keeps the external state's nodes: a snapshot computes its own.
         (
             self.clip,
             self.frame,
@@ -599,11 +603,9 @@ impl Env {
             self.last_action,
             self.targets,
         ) = episode;
-        // d_C's node poses back to the episode's (snapshots read them).
-        self.d_c();
         Ok(Evaluation {
             result,
-            offset,
+            offset: zero_action_targets(&shared, s.clip, s.frame + 1).to_vec(),
             d_c,
             joint_error,
             reference_base: reference.robot[s.frame.min(reference.robot.len() - 1)]

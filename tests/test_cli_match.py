@@ -204,9 +204,41 @@ def test_the_picture_draws_every_node_each_pair_in_one_colour_and_labels_apart(r
             assert a[2] <= b[0] or b[2] <= a[0] or a[3] <= b[1] or b[3] <= a[1], (a, b)
 
 
-def test_a_picture_that_is_not_svg_is_refused_by_name(run, tmp_path):
-    r = run("match", "--expert", HUMAN, "--learner", H1, "--picture", str(tmp_path / "x.png"))
-    check_fails(r, "x.png: the picture is written as SVG, so its name must end in .svg")
+def test_a_png_picture_is_the_svg_rasterised_with_its_colours_and_text(run, tmp_path):
+    import xml.etree.ElementTree as ET
+
+    from PIL import Image, ImageColor
+
+    ns = "{http://www.w3.org/2000/svg}"
+    svg, png = tmp_path / "xstar.svg", tmp_path / "xstar.png"
+    for path in (svg, png):
+        r = run("match", "--expert", HUMAN, "--learner", H1, "--picture", str(path))
+        assert r.returncode == 0, r.stderr
+    root = ET.parse(svg).getroot()
+    image = Image.open(png).convert("RGB")
+    assert image.size == (int(float(root.get("width"))), int(float(root.get("height"))))
+    # Every pair's colour is drawn where its discs are (discs of nodes close together overlap,
+    # as both hips in a side view, so in one of its four discs at least).
+    matched = [c for c in root.findall(f"{ns}circle") if c.get("class") == "matched"]
+    seen = {}
+    for c in matched:
+        want = ImageColor.getrgb(c.get("fill"))
+        x, y = int(float(c.get("cx"))), int(float(c.get("cy")))
+        disc = image.crop((x - 3, y - 3, x + 4, y + 4)).getdata()
+        hit = any(max(abs(g - w) for g, w in zip(p, want, strict=True)) <= 8 for p in disc)
+        seen[c.get("data-pair")] = seen.get(c.get("data-pair"), False) or hit
+    assert len(seen) == 14 and all(seen.values()), seen
+    # The title's text is drawn (a font was found): dark pixels where it stands, none above it.
+    title = root.find(f"{ns}text")
+    x, y = float(title.get("x")), float(title.get("y"))
+    dark = lambda box: sum(sum(p) < 200 for p in image.crop(box).getdata())  # noqa: E731
+    assert dark((int(x), int(y) - 12, int(x) + 200, int(y) + 2)) > 100
+    assert dark((int(x), 0, int(x) + 200, int(y) - 14)) == 0
+
+
+def test_a_picture_of_an_unknown_format_is_refused_by_name(run, tmp_path):
+    r = run("match", "--expert", HUMAN, "--learner", H1, "--picture", str(tmp_path / "x.jpg"))
+    check_fails(r, "x.jpg: the name must end in .png or .svg (the format is read from it)")
 
 
 def test_a_reader_that_stops_early_ends_the_output_quietly(kinecorr_bin):

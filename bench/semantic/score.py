@@ -5,7 +5,7 @@ j0.., k0.. and the URDF's elements shuffled; BVH joints renamed) and, for URDF p
 the vertical (a fixed joint above the root; the worst of three turns). Prints a table; --json for one object.
 
 Usage: score.py KINECORR_BIN DATA_DIR [--method limbs|tree|qap] [--classes C,D] [--robots A,B] [--humans A,B] [--pictures DIR] [--json]
-(--pictures DIR: a `kinecorr match --picture` SVG of every pair, named CLASS_EXPERT_LEARNER_METHOD.svg.)
+(--pictures DIR: a `kinecorr match --picture` PNG of every pair, named CLASS_EXPERT_LEARNER_METHOD.png.)
 (--robots and --humans pick within the people class, which is then the only class unless --classes names others.)
 DATA_DIR holds deepmimic/ (client_py/kinecorr_client/data.py) and robots/ (scripts/fetch_robots.py).
 "calibrated" scores the X* after calibration to H1 (`kinecorr retarget`), which the reward uses.
@@ -224,7 +224,7 @@ def row(binary, data, cls, hname, hd, rname, rd, method, tmp, seed, pictures=Non
     (hpath, hextra), (rpath, rextra) = entry(hd), entry(rd)
     extra = hextra or rextra
     la, lb = labels(hname), labels(rname)
-    picture = ["--picture", str(pictures / f"{cls}_{hname}_{rname}_{method}.svg")] if pictures else []
+    picture = ["--picture", str(pictures / f"{cls}_{hname}_{rname}_{method}.png")] if pictures else []
     m = match(binary, hpath, rpath, [*extra, *picture], method)
     # Labels score the graph's nodes only: a label file may name a frame the graph rule folds
     # into its link (a massless foot contact point), which no matcher can pair.

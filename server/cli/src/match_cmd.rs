@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
-use anyhow::{Result, bail};
+use anyhow::Result;
 use kinecorr_correspondence::{Matcher, Method};
 use serde::Serialize;
 
@@ -32,9 +32,10 @@ pub struct MatchArgs {
     /// Print one JSON object instead of a table.
     #[arg(long)]
     json: bool,
-    /// Also draw X* into this SVG file: both bodies at rest, front and side views, each
-    /// matched pair in its own colour and number, unmatched nodes hollow.
-    #[arg(long, value_name = "FILE.svg")]
+    /// Also draw X* into this file (.png or .svg, read from the name): both bodies at rest,
+    /// front and side views, each matched pair in its own colour and number, unmatched nodes
+    /// hollow.
+    #[arg(long, value_name = "FILE.png|FILE.svg")]
     picture: Option<PathBuf>,
 }
 
@@ -58,13 +59,8 @@ struct Report<'a> {
 }
 
 pub fn run(args: &MatchArgs) -> Result<()> {
-    if let Some(p) = &args.picture
-        && p.extension().and_then(|e| e.to_str()) != Some("svg")
-    {
-        bail!(
-            "--picture {}: the picture is written as SVG, so its name must end in .svg (any browser shows it; `rsvg-convert` or `convert` make a PNG of it)",
-            p.display()
-        );
+    if let Some(p) = &args.picture {
+        crate::picture::Format::of(p)?;
     }
     let config = embodiment_file::config(args.config.as_deref())?;
     let bvh = args.bvh.options()?;

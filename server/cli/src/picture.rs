@@ -1,9 +1,9 @@
 //! `kinecorr match --picture`: X* drawn as the paper's Figure 1 draws it, both graphs at rest side
 //! by side, so a wrong pair is seen at a glance.
 //!
-//! SVG, written here rather than through a plotting crate: a picture of points, lines and labels
-//! needs no raster, fonts or C library, and any browser shows it (`convert` or `rsvg-convert`
-//! turn it into a PNG). Each body is drawn in its own frame (`body_frame::of_graph`: front view
+//! Drawn as SVG, written here rather than through a plotting crate (a picture of points, lines
+//! and labels); a `.png` name rasterises that SVG with `resvg` and the system's fonts, so both
+//! formats show the same picture. Each body is drawn in its own frame (`body_frame::of_graph`: front view
 //! from ahead, the body's left on the viewer's right; side view from its right, forward to the
 //! right), so a description whose base faces backwards is drawn front-on too. Matched pairs share
 //! a colour and a number; unmatched nodes are hollow. Labels go where they overlap no other
@@ -240,5 +240,82 @@ pub fn write(path: &Path, sides: [Side; 2], pairs: &[(usize, usize)], caption: &
         escape(&foot)
     );
     svg.push_str("</svg>\n");
-    std::fs::write(path, svg).with_context(|| format!("writing the picture {}", path.display()))
+    match Format::of(path)? {
+        Format::Svg => std::fs::write(path, svg),
+        Format::Png => std::fs::write(path, png(&svg)?),
+    }
+    .with_context(|| format!("writing the picture {}", path.display()))
+}
+
+/// What `--picture` writes, from the file's extension.
+#[derive(Clone, Copy)]
+pub enum Format {
+    Svg,
+    Png,
+}
+
+impl Format {
+    pub fn of(path: &Path) -> Result<Format> {
+        match path.extension().and_then(|e| e.to_str()) {
+            Some(e) if e.eq_ignore_ascii_case("svg") => Ok(Format::Svg),
+            Some(e) if e.eq_ignore_ascii_case("png") => Ok(Format::Png),
+            _ => anyhow::bail!(
+                "--picture {}: the name must end in .png or .svg (the format is read from it)",
+                path.display()
+            ),
+        }
+    }
+}
+
+/// Sans-serif families tried in turn for the labels; fontdb's own default (Arial) is rarely
+/// installed on Linux.
+const SANS: [&str; 6] = [
+    "DejaVu Sans",
+    "Liberation Sans",
+    "Noto Sans",
+    "Arial",
+    "Helvetica",
+    "FreeSans",
+];
+
+/// The picture's SVG at its own size, as PNG bytes. Without any system font the labels cannot be
+/// drawn: the picture is still written, and a warning says why it has no text.
+fn png(svg: &str) -> Result<Vec<u8>> {
+    use resvg::{tiny_skia, usvg};
+    let mut fonts = usvg::fontdb::Database::new();
+    fonts.load_system_fonts();
+    let installed = |family: &str| {
+        fonts.faces().any(|f| {
+            f.families
+                .iter()
+                .any(|(name, _)| name.eq_ignore_ascii_case(family))
+        })
+    };
+    let family = SANS
+        .iter()
+        .find(|f| installed(f))
+        .map(|f| f.to_string())
+        .or_else(|| {
+            fonts
+                .faces()
+                .find_map(|f| f.families.first().map(|(n, _)| n.clone()))
+        });
+    match family {
+        Some(family) => fonts.set_sans_serif_family(family),
+        None => tracing::warn!(
+            "no font found on this system (fontdb searched its standard folders): the PNG has no labels; an SVG picture keeps them"
+        ),
+    }
+    let resolver = usvg::FontdbResolver::new(move || fonts);
+    let resolvers = usvg::Resolvers {
+        font: &resolver,
+        ..usvg::Resolvers::default()
+    };
+    let tree = usvg::Tree::from_str(svg, &usvg::Options::default(), &resolvers)
+        .context("reading back the picture's SVG")?;
+    let size = tree.size().to_int_size();
+    let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height())
+        .context("allocating the picture's pixels")?;
+    resvg::render(&tree, tiny_skia::Transform::default(), &mut pixmap.as_mut());
+    pixmap.encode_png().context("encoding the picture as PNG")
 }

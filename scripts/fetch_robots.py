@@ -76,6 +76,13 @@ ROBOTS = {
     ),
     "baxter": (ERD, ERD_PREFIX + "baxter_description/urdf/baxter.urdf", "90f0d999242caadb1499dfb5f1f1b1525927a825cefe23f00f450860957ddc73"),
     "tiago_dual": (ERD, ERD_PREFIX + "tiago_description/robots/tiago_dual.urdf", "14a09a7a92a82d28b83c3e0599e274813621bf60b57f769b37e18c2ea3775fd9"),
+    "pr2": (ERD, ERD_PREFIX + "pr2_description/urdf/pr2.urdf", "904acbb0483704077304d03fdab6130e54b95cd44aedbb00085090a59795d110"),
+    "alex": (ERD, ERD_PREFIX + "alex_description/urdf/alex_psyonic_hands.urdf", "1fb8a4f8db2347af4f5260141bedfbfdd23309b7cbeed3e552f033553b69851b"),
+    "anymal_kinova": (
+        ERD,
+        ERD_PREFIX + "anymal_b_simple_description/robots/anymal-kinova.urdf",
+        "470cd048934c8789d786e1d44ce4d84a35c1a7ec886816fd0b81305d808feb56",
+    ),
 }
 
 

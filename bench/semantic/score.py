@@ -4,7 +4,7 @@ in labels/ (README.md: right pairs / max(pairs made, pairs that could be right))
 j0.., k0.. and the URDF's elements shuffled; BVH joints renamed) and, for URDF people, turned about
 the vertical (a fixed joint above the root; the worst of three turns). Prints a table; --json for one object.
 
-Usage: score.py KINECORR_BIN DATA_DIR [--method limbs|tree|qap] [--classes C,D] [--robots A,B] [--humans A,B] [--pictures DIR] [--json]
+Usage: score.py KINECORR_BIN DATA_DIR [--method limbs|tree|qap] [--classes C,D] [--robots A,B] [--humans A,B] [--pictures DIR] [--config FILE] [--json]
 (--pictures DIR: a `kinecorr match --picture` PNG of every pair, named CLASS_EXPERT_LEARNER_METHOD.png.)
 (--robots and --humans pick within the people class, which is then the only class unless --classes names others.)
 DATA_DIR holds deepmimic/ (client_py/kinecorr_client/data.py) and robots/ (scripts/fetch_robots.py).
@@ -54,7 +54,8 @@ def all_pairs(d):
 # The morphology classes (README.md): pairs (expert, learner), which are held out (named before
 # any tuning, never tuned on) and whether the class is scored or only reported.
 QUADRUPEDS = ("a1", "go1", "go2", "laikago", "anymal", "solo12", "hyq", "b1")
-ARMS = ("panda", "ur3", "ur5", "ur10", "kinova", "xarm7", "z1", "so100")
+ARMS = ("panda", "ur3", "ur5", "ur10", "kinova", "xarm7", "z1", "so100", "anymal_kinova")
+UPPER_BODIES = ("baxter", "pr2", "alex", "tiago_dual")
 HELD = {"people": {"gr1t2"}, "humanoids": {"gr1t2"}, "quadrupeds": {"hyq", "b1"}, "arms": {"xarm7", "so100"}, "upper_body": {"tiago_dual"}}
 
 
@@ -71,8 +72,8 @@ def classes(data, only, pick_humans=None, pick_robots=None):
         ("hands", [("allegro_left", "allegro_right")], described(data, ("allegro_left", "allegro_right")), True),
         (
             "upper_body",
-            [(h, r) for h in ("human24", "deepmimic") for r in ("baxter", "tiago_dual")],
-            {**hum, **described(data, ("baxter", "tiago_dual"))},
+            [(h, r) for h in ("human24", "deepmimic") for r in UPPER_BODIES],
+            {**hum, **described(data, UPPER_BODIES)},
             True,
         ),
         ("person_quadruped", [("human24", q) for q in ("a1", "anymal")], {**hum, **described(data, ("a1", "anymal"))}, False),
@@ -191,9 +192,14 @@ def calibrated(binary, data, hname, method, tmp):
     return [(p["expert"], p["learner"]) for p in json.loads(r.stdout)["pairs"]]
 
 
+# `--config FILE`: correspondence settings (no `method` key) written after the method line of
+# every match's configuration, to try other values on the whole benchmark.
+EXTRA_CONFIG = ""
+
+
 def match(binary, expert, learner, extra, method):
     cfg = tempfile.NamedTemporaryFile("w", suffix=".toml", delete=False)
-    cfg.write(f'method = "{method}"\n')
+    cfg.write(f'method = "{method}"\n' + EXTRA_CONFIG)
     cfg.close()
     r = subprocess.run(
         [binary, "match", "--expert", str(expert), "--learner", str(learner), "--config", cfg.name, "--json", *extra],
@@ -296,6 +302,8 @@ def main():
     args = sys.argv[1:]
     as_json = "--json" in args
     method = args[args.index("--method") + 1] if "--method" in args else "limbs"
+    global EXTRA_CONFIG
+    EXTRA_CONFIG = pathlib.Path(args[args.index("--config") + 1]).read_text() if "--config" in args else ""
     only = args[args.index("--classes") + 1].split(",") if "--classes" in args else None
     pick = {f: args[args.index(f) + 1].split(",") if f in args else None for f in ("--humans", "--robots")}
     if only is None and any(pick.values()):

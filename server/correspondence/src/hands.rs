@@ -60,7 +60,7 @@ pub(crate) fn match_fingers(
         let (he, ge) = hand_graph(te, pe, we);
         let (hl, gl) = hand_graph(tl, pl, wl);
         aligned.retain(|p| !(he[1..].contains(&p.0) || hl[1..].contains(&p.1)));
-        for (i, j) in crate::tree_match::match_in_place(&ge, &gl, &Default::default()) {
+        for (i, j) in crate::tree_match::match_in_place(&ge, &gl) {
             if i != 0 && j != 0 {
                 aligned.push((he[i], hl[j], 0.0));
             }

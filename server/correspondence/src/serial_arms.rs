@@ -131,7 +131,7 @@ fn match_ends(
     };
     let (ne, he) = upright(ge, je)?;
     let (nl, hl) = upright(gl, jl)?;
-    let pairs = crate::tree_match::match_in_place(&he, &hl, &Default::default());
+    let pairs = crate::tree_match::match_in_place(&he, &hl);
     Some(
         pairs
             .into_iter()

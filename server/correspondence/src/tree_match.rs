@@ -51,6 +51,11 @@ pub struct TreeConfig {
     /// the other does not (a roll with a symmetric range): their ranges say they are different
     /// kinds of joint. Nothing where either has no range (motion capture). Default 0.15.
     pub fold_weight: f64,
+    /// Weight, where a hub has several branches, of how differently long the two branches are
+    /// against their own bodies: |ln| of the ratio of their reaches in body sizes, past a free
+    /// factor of 1.65 (a person's leg is about one body size, a mobile base's caster a third).
+    /// Default 0.5.
+    pub reach_weight: f64,
 }
 
 impl Default for TreeConfig {
@@ -60,6 +65,7 @@ impl Default for TreeConfig {
             direction_weight: 0.25,
             arc_weight: 1.0,
             fold_weight: 0.15,
+            reach_weight: 0.5,
         }
     }
 }
@@ -72,6 +78,13 @@ const MIRROR_MARGIN: f64 = 0.5;
 /// a random tree against its copy jittered by 5 cm by more than this in 13 of 100 pairs (by
 /// more than 0.1, the value until 2026-12-24, in 99: the second solve ran almost always).
 const MIRROR_NEEDLESS: f64 = 0.25;
+/// Two branches whose reaches (plus `REACH_FLOOR`, body sizes, so that short branches are not
+/// told apart by millimetres) differ by a factor up to e^`REACH_FREE` (1.65) are alike in length
+/// (`TreeConfig::reach_weight`): a jittered copy of a random tree keeps its accuracy (10 cm of
+/// jitter: 93.3% of nodes to their copy before the term, 93.4% with it; 91.4% with no free
+/// factor), while a person's leg against a mobile base's caster (about 2.4 times as long) differs.
+const REACH_FREE: f64 = 0.5;
+const REACH_FLOOR: f64 = 0.1;
 /// A branch whose centre of length lies closer to its hub than this (body sizes) has no direction.
 const APART: f64 = 0.02;
 /// Tie-break between candidates the geometry cannot tell apart (co-located joints): the more
@@ -99,6 +112,9 @@ struct Body {
     /// For each node: the direction from its parent to its branch's centre of length, a unit
     /// vector in the body frame (zero when that centre is at the parent).
     dir: Vec<Vector3<f64>>,
+    /// For each node: the natural log of its branch's reach (`limb_reach`) in body sizes plus
+    /// `REACH_FLOOR`, for `TreeConfig::reach_weight`.
+    log_reach: Vec<f64>,
     depth: Vec<usize>,
     /// The deepest node's depth.
     deepest: f64,
@@ -236,7 +252,9 @@ impl Body {
             }
             branch_at[c + 1] = branch.len();
         }
+        let log_reach = reach.iter().map(|r: &f64| (r + REACH_FLOOR).ln()).collect();
         Self {
+            log_reach,
             tree,
             pos,
             dir,
@@ -577,6 +595,8 @@ impl<'a> Solve<'a> {
             for &d in cv {
                 let turn = if hub {
                     self.cfg.direction_weight * (a.dir[c] - b.dir[d]).norm()
+                        + self.cfg.reach_weight
+                            * ((a.log_reach[c] - b.log_reach[d]).abs() - REACH_FREE).max(0.0)
                 } else {
                     0.0
                 };
@@ -672,12 +692,14 @@ fn disagreement(a: &Body, b: &Body, pairs: &[(usize, usize)]) -> (f64, usize) {
 
 /// Two bodies whose positions already share one frame (a hand each, turned the same way by the
 /// caller), matched as trees with no frame of their own estimated and no mirror tried: the
-/// pairs, the roots' own pair included when it is made.
-pub(crate) fn match_in_place(
-    a: &EmbodimentGraph,
-    b: &EmbodimentGraph,
-    cfg: &TreeConfig,
-) -> Vec<(usize, usize)> {
+/// pairs, the roots' own pair included when it is made. The default settings without the reach
+/// term: within a hand, finger lengths differ between a person and a robot by as much as a stub
+/// from a limb (with it, SFU's wrist end took JVRC-1's thumb: people worst 90.9 -> 81.8%).
+pub(crate) fn match_in_place(a: &EmbodimentGraph, b: &EmbodimentGraph) -> Vec<(usize, usize)> {
+    let cfg = &TreeConfig {
+        reach_weight: 0.0,
+        ..TreeConfig::default()
+    };
     let frame = BodyFrame {
         rotation: nalgebra::Rotation3::identity(),
         forward: body_frame::Forward::Convention,

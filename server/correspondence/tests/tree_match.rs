@@ -401,3 +401,133 @@ fn a_wrist_that_ends_its_arm_pairs_with_a_wrist_not_with_a_hand_body() {
         "the hand and gripper have no counterpart: {named:?}"
     );
 }
+
+/// A person (legs, spine, arms down) and a robot on a wheeled base (four short casters, a torso,
+/// long arms held forward), as PR2 against a person.
+fn person_and_wheeled_robot() -> (EmbodimentGraph, EmbodimentGraph) {
+    let mut person: Vec<(String, Option<usize>, [f64; 3])> =
+        vec![("pelvis".into(), None, [0.0, 0.0, 1.0])];
+    let mut robot: Vec<(String, Option<usize>, [f64; 3])> =
+        vec![("base".into(), None, [0.0, 0.0, 0.05])];
+    let mut chain = |rows: &mut Vec<(String, Option<usize>, [f64; 3])>,
+                     from: usize,
+                     links: &[(&str, [f64; 3])]| {
+        let mut parent = from;
+        for (name, at) in links {
+            rows.push((name.to_string(), Some(parent), *at));
+            parent = rows.len() - 1;
+        }
+        parent
+    };
+    for (side, y) in [("left", 1.0), ("right", -1.0)] {
+        let leg = [
+            ("hip", [0.0, 0.1 * y, 0.93]),
+            ("knee", [0.0, 0.1 * y, 0.5]),
+            ("ankle", [0.0, 0.1 * y, 0.08]),
+            ("foot", [0.12, 0.1 * y, 0.02]),
+        ];
+        let named: Vec<(String, [f64; 3])> = leg
+            .iter()
+            .map(|(p, at)| (format!("{side}_{p}"), *at))
+            .collect();
+        let rows: Vec<(&str, [f64; 3])> = named.iter().map(|(n, a)| (n.as_str(), *a)).collect();
+        chain(&mut person, 0, &rows);
+    }
+    let chest = chain(
+        &mut person,
+        0,
+        &[("spine", [0.0, 0.0, 1.2]), ("chest", [0.0, 0.0, 1.45])],
+    );
+    chain(&mut person, chest, &[("head", [0.0, 0.0, 1.7])]);
+    for (x, y) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+        let caster = format!("caster_{x}_{y}");
+        let wheel = format!("wheel_{x}_{y}");
+        chain(
+            &mut robot,
+            0,
+            &[
+                (&caster, [0.22 * x, 0.22 * y, 0.08]),
+                (&wheel, [0.22 * x, 0.27 * y, 0.08]),
+            ],
+        );
+    }
+    let torso = chain(&mut robot, 0, &[("torso", [-0.05, 0.0, 0.8])]);
+    chain(&mut robot, torso, &[("head", [0.0, 0.0, 1.15])]);
+    for (side, y) in [("left", 1.0), ("right", -1.0)] {
+        // The robot's arms are longer than the person's, as PR2's (1 m to the wrist).
+        let arm = |z0: f64, forward: bool| {
+            let at = |d: f64| {
+                if forward {
+                    [1.3 * d, 0.19 * y, z0]
+                } else {
+                    [0.0, 0.18 * y, z0 - d]
+                }
+            };
+            [
+                (format!("{side}_shoulder"), at(0.0)),
+                (format!("{side}_elbow"), at(0.3)),
+                (format!("{side}_wrist"), at(0.55)),
+                (format!("{side}_hand"), at(0.63)),
+            ]
+        };
+        let p = arm(1.42, false);
+        let r = arm(0.8, true);
+        chain(
+            &mut person,
+            chest,
+            &p.each_ref().map(|(n, a)| (n.as_str(), *a)),
+        );
+        chain(
+            &mut robot,
+            torso,
+            &r.each_ref().map(|(n, a)| (n.as_str(), *a)),
+        );
+    }
+    let graph_of = |rows: &[(String, Option<usize>, [f64; 3])]| {
+        let rows: Vec<(&str, Option<usize>, [f64; 3])> =
+            rows.iter().map(|r| (r.0.as_str(), r.1, r.2)).collect();
+        graph(&rows)
+    };
+    (graph_of(&person), graph_of(&robot))
+}
+
+#[test]
+fn a_persons_legs_do_not_pair_with_a_wheeled_bases_casters() {
+    // The casters leave the base about as differently from the legs as arms held forward from
+    // arms hanging down, so directions alone cannot tell; their lengths against their bodies
+    // can (a leg about one body size, a caster a third).
+    let (person, robot) = person_and_wheeled_robot();
+    let on_casters = |cfg: &kinecorr_correspondence::tree_match::TreeConfig| {
+        let m = kinecorr_correspondence::tree_match::match_trees(&person, &robot, cfg);
+        let named: Vec<(String, String)> = m
+            .pairs
+            .iter()
+            .map(|&(a, b)| {
+                (
+                    person.topology.names[a].clone(),
+                    robot.topology.names[b].clone(),
+                )
+            })
+            .collect();
+        for side in ["left", "right"] {
+            for part in ["elbow", "wrist"] {
+                let n = format!("{side}_{part}");
+                assert!(named.contains(&(n.clone(), n.clone())), "{n}: {named:?}");
+            }
+        }
+        named
+            .into_iter()
+            .filter(|(_, b)| b.starts_with("caster") || b.starts_with("wheel"))
+            .collect::<Vec<_>>()
+    };
+    let default = Default::default();
+    assert_eq!(on_casters(&default), Vec::<(String, String)>::new());
+    let blind = kinecorr_correspondence::tree_match::TreeConfig {
+        reach_weight: 0.0,
+        ..default
+    };
+    assert!(
+        !on_casters(&blind).is_empty(),
+        "without the reach term the legs took the casters"
+    );
+}

@@ -409,9 +409,9 @@ fn person_and_wheeled_robot() -> (EmbodimentGraph, EmbodimentGraph) {
         vec![("pelvis".into(), None, [0.0, 0.0, 1.0])];
     let mut robot: Vec<(String, Option<usize>, [f64; 3])> =
         vec![("base".into(), None, [0.0, 0.0, 0.05])];
-    let mut chain = |rows: &mut Vec<(String, Option<usize>, [f64; 3])>,
-                     from: usize,
-                     links: &[(&str, [f64; 3])]| {
+    let chain = |rows: &mut Vec<(String, Option<usize>, [f64; 3])>,
+                 from: usize,
+                 links: &[(&str, [f64; 3])]| {
         let mut parent = from;
         for (name, at) in links {
             rows.push((name.to_string(), Some(parent), *at));

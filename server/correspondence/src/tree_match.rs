@@ -56,6 +56,10 @@ pub struct TreeConfig {
     /// factor of 1.65 (a person's leg is about one body size, a mobile base's caster a third).
     /// Default 0.5.
     pub reach_weight: f64,
+    /// Added to a pair of a fixed frame inside a limb (a fixed joint with something below it: a
+    /// mounting block, a palm) and a moving joint: a frame is not a joint. A fixed end (a
+    /// person's hand, DeepMimic's wrist) is not such a frame. Default 0.3.
+    pub frame_weight: f64,
 }
 
 impl Default for TreeConfig {
@@ -66,6 +70,7 @@ impl Default for TreeConfig {
             arc_weight: 1.0,
             fold_weight: 0.15,
             reach_weight: 0.5,
+            frame_weight: 0.3,
         }
     }
 }
@@ -145,6 +150,8 @@ struct Place {
     /// Its joint's kind by its range: 0 no range, 1 a range that does not fold one way, 2 one
     /// that does (so a product of 2 is a folding joint against a roll).
     kind: u8,
+    /// 0 a moving joint, 1 a fixed end (nothing below), 2 a fixed frame with something below.
+    rigid: u8,
 }
 
 impl Body {
@@ -246,6 +253,11 @@ impl Body {
                     at: (arc[x] - arc[u]) / reach[c].max(1e-9),
                     depth: depth[x] as f64,
                     kind: kind(x),
+                    rigid: match (tree.fixed[x], tree.children[x].is_empty()) {
+                        (false, _) => 0,
+                        (true, true) => 1,
+                        (true, false) => 2,
+                    },
                 }));
                 // By place (stable: ties stay in the geometric walk order).
                 branch[start..].sort_by(|p, q| p.at.total_cmp(&q.at));
@@ -528,6 +540,7 @@ impl<'a> Solve<'a> {
             at: ax,
             depth: dx,
             kind: kx,
+            rigid: rx,
         } in a.branch(c)
         {
             // No pair under x can beat the best so far (ties keep the first), so skipping it
@@ -547,11 +560,14 @@ impl<'a> Solve<'a> {
                 let y = ys[k];
                 // A pair's gain: 1 - d / slack, d from the two branches' directions and the two
                 // nodes' places along them.
-                let kinds = if kx * y.kind == 2 {
+                let mut kinds = if kx * y.kind == 2 {
                     self.cfg.fold_weight
                 } else {
                     0.0
                 };
+                if (rx == 2 && y.rigid == 0) || (rx == 0 && y.rigid == 2) {
+                    kinds += self.cfg.frame_weight;
+                }
                 let dist = turn + self.cfg.arc_weight * (ax - y.at).abs() + kinds;
                 if dist < slack {
                     let gain = 1.0 - dist * self.per_slack;

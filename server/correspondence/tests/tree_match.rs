@@ -531,3 +531,89 @@ fn a_persons_legs_do_not_pair_with_a_wheeled_bases_casters() {
         "without the reach term the legs took the casters"
     );
 }
+
+/// `graph` with the named nodes' joints fixed.
+fn graph_with_fixed(rows: &[(&str, Option<usize>, [f64; 3])], fixed: &[&str]) -> EmbodimentGraph {
+    let g = graph(rows);
+    let mut t = (*g.topology).clone();
+    for (i, name) in t.names.clone().iter().enumerate() {
+        t.fixed[i] = fixed.contains(&name.as_str());
+    }
+    EmbodimentGraph::new(Arc::new(t), g.poses.clone())
+}
+
+#[test]
+fn an_arm_on_a_legged_base_pairs_joint_for_joint_with_another_arm() {
+    // A Kinova on an ANYmal (example-robot-data's anymal-kinova, positions from its rest pose)
+    // against a Z1 alone (z1.urdf's rest pose): the Kinova hangs from the trunk by a support and
+    // a mounting block, fixed frames with the arm below them. Paired with the Z1's first two
+    // joints, they shifted every joint after them.
+    let kinova = [
+        ("j1", [0.3142, 0.0, 0.2163]),
+        ("j2", [0.3126, 0.0, 0.3350]),
+        ("j3", [0.3126, 0.0, -0.0750]),
+        ("j4", [0.3240, 0.0, 0.1323]),
+        ("j5", [0.3240, 0.0, 0.2361]),
+        ("j6", [0.3240, 0.0, 0.1323]),
+    ];
+    let mut on_base: Vec<(&str, Option<usize>, [f64; 3])> = vec![("trunk", None, [0.0; 3])];
+    for (x, y) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+        let top = on_base.len();
+        on_base.push(("haa", Some(0), [0.277 * x, 0.116 * y, 0.0]));
+        on_base.push(("hfe", Some(top), [0.3405 * x, 0.157 * y, 0.0]));
+        on_base.push(("kfe", Some(top + 1), [0.3405 * x, 0.266 * y, -0.25]));
+        on_base.push(("foot", Some(top + 2), [0.4405 * x, 0.246 * y, -0.5713]));
+    }
+    let mount = on_base.len();
+    on_base.push(("support", Some(0), [0.2692, 0.0, 0.0671]));
+    on_base.push(("block", Some(mount), [0.3142, 0.0, 0.0595]));
+    on_base.push(("arm_base", Some(mount + 1), [0.3142, 0.0, 0.0595]));
+    for (name, at) in kinova {
+        on_base.push((name, Some(on_base.len() - 1), at));
+    }
+    let z1 = [
+        ("world", None, [0.0, 0.0, 0.0]),
+        ("j1", Some(0), [0.0, 0.0, 0.0585]),
+        ("j2", Some(1), [0.0, 0.0, 0.1035]),
+        ("j3", Some(2), [-0.35, 0.0, 0.1035]),
+        ("j4", Some(3), [-0.132, 0.0, 0.1605]),
+        ("j5", Some(4), [-0.062, 0.0, 0.1605]),
+        ("j6", Some(5), [-0.0128, 0.0, 0.1605]),
+        ("stator", Some(6), [0.0382, 0.0, 0.1605]),
+        ("gripper", Some(7), [0.0872, 0.0, 0.1605]),
+    ];
+    let (alone, on_base) = (
+        graph_with_fixed(&z1, &["stator"]),
+        graph_with_fixed(&on_base, &["support", "block", "arm_base"]),
+    );
+    let pairs = |cfg: &kinecorr_correspondence::tree_match::TreeConfig| {
+        let m = kinecorr_correspondence::tree_match::match_trees(&alone, &on_base, cfg);
+        m.pairs
+            .iter()
+            .map(|&(a, b)| {
+                (
+                    alone.topology.names[a].clone(),
+                    on_base.topology.names[b].clone(),
+                )
+            })
+            .collect::<BTreeSet<_>>()
+    };
+    let first_four = |got: &BTreeSet<(String, String)>| {
+        ["j1", "j2", "j3", "j4"]
+            .iter()
+            .all(|n| got.contains(&(n.to_string(), n.to_string())))
+    };
+    let default = Default::default();
+    let got = pairs(&default);
+    assert!(first_four(&got), "{got:?}");
+    // (The top pair is free: the Z1's root may pair with a frame above the Kinova's base.)
+    let blind = kinecorr_correspondence::tree_match::TreeConfig {
+        frame_weight: 0.0,
+        ..default
+    };
+    let shifted = pairs(&blind);
+    assert!(
+        !first_four(&shifted),
+        "without the frame term the joints shifted: {shifted:?}"
+    );
+}

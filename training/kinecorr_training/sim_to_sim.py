@@ -122,48 +122,22 @@ def evaluate_mujoco(
 
         scale = contract["action"]["scale"]
         horizon = env.max_episode_length if seconds is None else min(env.max_episode_length, round(seconds / control_dt))
-        compare = min(horizon, round(compare_s / control_dt))
         ins = vec.inspect()
         robots = [mujoco_engine.Robot(model, joints) for _ in range(num_envs)]
         for k, r in enumerate(robots):  # where the rapier evaluation's env k starts
             r.set_state(ins["base"][k], ins["base_velocity"][k], ins["q"][k], ins["qd"][k])
-        clip, frame = ins["clip"].astype(np.int64), ins["frame"].astype(np.int64)
-        nq = len(joints)
-        last, previous = np.zeros((num_envs, nq), np.float32), np.zeros((num_envs, nq), np.float32)
-        alive = np.ones(num_envs, bool)
-        steps, reward, error, d_c = (np.zeros(num_envs) for _ in range(4))
-        cause, fall_phase = np.zeros(num_envs, np.uint8), np.full(num_envs, np.nan)
-        start_base = ins["base"][:, :3].astype(np.float64).copy()
-        end_base = start_base.copy()
-        start_ref, end_ref = ins["reference_base"].copy(), ins["reference_base"].copy()
-        # The rapier env in lockstep for the divergence: its joints and the MuJoCo ones per step.
-        q_rapier, q_mujoco = [], []
-        rapier_obs, rapier_alive = env.get_observations(), np.ones(num_envs, bool)
-        rollout = None
+        tally = Episodes(ins, len(joints))
+        lockstep = Lockstep(env, policy, min(horizon, round(compare_s / control_dt)))
+        gap = None
         with torch.inference_mode():
             for t in range(horizon + 1):
-                idx = np.flatnonzero(alive)
-                ev, bases = observe(vec, robots, idx, (clip, frame), (last, previous))
-                if rollout is None:
-                    rollout = {"robot": [ev["robot_nodes"][0].tolist()], "reference": [ev["reference_nodes"][0].tolist()]}
-                elif alive[0]:
-                    rollout["robot"].append(ev["robot_nodes"][0].tolist())
-                    rollout["reference"].append(ev["reference_nodes"][0].tolist())
-                if t > 0:
-                    reward[idx] += ev["reward"]
-                    error[idx] += ev["joint_error"]
-                    d_c[idx] += ev["d_c"]
-                    end_base[idx] = bases[:, :3]
-                    end_ref[idx] = ev["reference_base"]
-                    fell = ev["termination"] != 0
-                    cause[idx[fell]] = ev["termination"][fell]
-                    fall_phase[idx[fell]] = ev["phase"][fell]
-                    alive[idx[fell]] = False
-                if t < compare:
-                    q_mujoco.append(np.where(alive[:, None], _joints(robots), np.nan))
-                if t == horizon or not alive.any():
+                idx = np.flatnonzero(tally.alive)
+                ev, bases = observe(vec, robots, idx, (tally.clip, tally.frame), (tally.last, tally.previous))
+                tally.record(t, idx, ev, bases)
+                lockstep.sample_mujoco(t, tally.alive, robots)
+                if t == horizon or not tally.alive.any():
                     break
-                keep = alive[idx]  # the evaluated rows that still stand
+                keep = tally.alive[idx]  # the evaluated rows that still stand
                 idx = idx[keep]
                 obs = ev["observation"][keep]
                 if deployed is None or t == 0:
@@ -176,18 +150,8 @@ def evaluate_mujoco(
                 targets = ev["offset"][keep] + scale * action
                 for i, target in zip(idx, targets, strict=True):
                     robots[i].step(target, substeps)
-                previous[idx], last[idx] = last[idx], action
-                frame[idx] += 1
-                steps[idx] += 1
-                if t < compare:
-                    q_rapier.append(np.where(rapier_alive[:, None], vec.inspect()["q"], np.nan))
-                    rapier_obs, _, dones, _ = env.step(policy(rapier_obs))
-                    rapier_alive &= ~dones.numpy().astype(bool)
-        if len(q_rapier) < len(q_mujoco):
-            q_rapier.append(np.where(rapier_alive[:, None], vec.inspect()["q"], np.nan))
-        walked = np.round(steps * control_dt, 6)
-        measured = np.maximum(steps, 1)
-        fell = ~alive
+                tally.acted(idx, action)
+                lockstep.step(t)
         metrics = {
             "engine": f"mujoco {mujoco_engine.mujoco.__version__} ({integrator}, dt {MUJOCO_DT} x {substeps}, position actuators at the contract's gains)",
             "policy": "the ONNX export, onnxruntime" if deployed is not None else "the checkpoint's actor, torch",
@@ -195,15 +159,95 @@ def evaluate_mujoco(
             "envs": num_envs,
             "seed": seed,
             "horizon_s": horizon * control_dt,
-            **evaluate.episode_metrics(
-                walked, fell, (cause, fall_phase), (start_base, end_base, start_ref, end_ref), (error / measured, d_c / measured, reward / measured)
-            ),
+            **tally.metrics(control_dt),
             **({"onnx_vs_checkpoint_max_abs_action": gap} if deployed is not None else {}),
-            "divergence": divergence(np.array(q_rapier[: len(q_mujoco)]), np.array(q_mujoco), joints, control_dt),
+            "divergence": lockstep.divergence(joints, control_dt),
         }
-        return {"metrics": metrics, "rollout": evaluate.with_graphs(rollout, f"{robot.stem} in MuJoCo", control_dt, ins)}
+        return {"metrics": metrics, "rollout": evaluate.with_graphs(tally.rollout, f"{robot.stem} in MuJoCo", control_dt, ins)}
     finally:
         env.close()
+
+
+class Episodes:
+    """What the evaluation keeps of each MuJoCo env's episode: where it is in its clip, its last
+    two actions, whether it stands, and the sums `evaluate.episode_metrics` reads; env 0's nodes
+    for the rollout. `ins`: the server's inspection of the start states."""
+
+    def __init__(self, ins: dict, joints: int):
+        n = len(ins["clip"])
+        self.clip, self.frame = ins["clip"].astype(np.int64), ins["frame"].astype(np.int64)
+        self.last, self.previous = np.zeros((n, joints), np.float32), np.zeros((n, joints), np.float32)
+        self.alive = np.ones(n, bool)
+        self.steps, self.reward, self.error, self.d_c = (np.zeros(n) for _ in range(4))
+        self.cause, self.fall_phase = np.zeros(n, np.uint8), np.full(n, np.nan)
+        self.start_base = ins["base"][:, :3].astype(np.float64).copy()
+        self.end_base = self.start_base.copy()
+        self.start_ref, self.end_ref = ins["reference_base"].copy(), ins["reference_base"].copy()
+        self.rollout = None
+
+    def record(self, t: int, idx, ev: dict, bases) -> None:
+        """The server's evaluation `ev` of envs `idx` at control step `t` (0: the start states,
+        which earn nothing); an env that fell stops."""
+        if self.rollout is None:
+            self.rollout = {"robot": [ev["robot_nodes"][0].tolist()], "reference": [ev["reference_nodes"][0].tolist()]}
+        elif self.alive[0]:
+            self.rollout["robot"].append(ev["robot_nodes"][0].tolist())
+            self.rollout["reference"].append(ev["reference_nodes"][0].tolist())
+        if t == 0:
+            return
+        self.reward[idx] += ev["reward"]
+        self.error[idx] += ev["joint_error"]
+        self.d_c[idx] += ev["d_c"]
+        self.end_base[idx] = bases[:, :3]
+        self.end_ref[idx] = ev["reference_base"]
+        fell = ev["termination"] != 0
+        self.cause[idx[fell]] = ev["termination"][fell]
+        self.fall_phase[idx[fell]] = ev["phase"][fell]
+        self.alive[idx[fell]] = False
+
+    def acted(self, idx, action) -> None:
+        """Envs `idx` took `action` and moved one frame on."""
+        self.previous[idx], self.last[idx] = self.last[idx], action
+        self.frame[idx] += 1
+        self.steps[idx] += 1
+
+    def metrics(self, control_dt: float) -> dict:
+        walked = np.round(self.steps * control_dt, 6)
+        measured = np.maximum(self.steps, 1)
+        return evaluate.episode_metrics(
+            walked,
+            ~self.alive,
+            (self.cause, self.fall_phase),
+            (self.start_base, self.end_base, self.start_ref, self.end_ref),
+            (self.error / measured, self.d_c / measured, self.reward / measured),
+        )
+
+
+class Lockstep:
+    """The rapier env driven by the checkpoint's actor beside MuJoCo for the first `steps`
+    control steps, both engines' joints sampled each step (NaN once an env has fallen), for the
+    closed-loop divergence."""
+
+    def __init__(self, env, policy, steps: int):
+        self.env, self.policy, self.steps = env, policy, steps
+        self.obs, self.alive = env.get_observations(), np.ones(env.num_envs, bool)
+        self.q_rapier, self.q_mujoco = [], []
+
+    def sample_mujoco(self, t: int, alive, robots) -> None:
+        if t < self.steps:
+            self.q_mujoco.append(np.where(alive[:, None], _joints(robots), np.nan))
+
+    def step(self, t: int) -> None:
+        """Samples the rapier joints, then steps rapier once."""
+        if t < self.steps:
+            self.q_rapier.append(np.where(self.alive[:, None], self.env.vec.inspect()["q"], np.nan))
+            self.obs, _, dones, _ = self.env.step(self.policy(self.obs))
+            self.alive &= ~dones.numpy().astype(bool)
+
+    def divergence(self, joints, dt: float) -> dict:
+        if len(self.q_rapier) < len(self.q_mujoco):
+            self.q_rapier.append(np.where(self.alive[:, None], self.env.vec.inspect()["q"], np.nan))
+        return divergence(np.array(self.q_rapier[: len(self.q_mujoco)]), np.array(self.q_mujoco), joints, dt)
 
 
 def observe(vec, robots, idx, at, actions) -> tuple[dict, np.ndarray]:

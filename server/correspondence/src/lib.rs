@@ -39,6 +39,7 @@ mod serial_arms;
 pub mod solver;
 pub mod synthetic;
 mod tree;
+mod tree_body;
 pub mod tree_match;
 
 pub use affinity::{Affinity, AffinityConfig};

@@ -22,7 +22,7 @@ use crate::graph::EmbodimentGraph;
 use crate::hands::{hand_start, match_fingers};
 use crate::tree::Tree;
 
-pub use crate::serial_arms::{arm_chain, match_arms};
+pub use crate::serial_arms::{arm_chain, match_arm_on_body, match_arms};
 
 /// Slack and canonical-pose settings of the body-plan matcher.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

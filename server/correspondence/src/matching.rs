@@ -5,7 +5,7 @@ use crate::config::{CorrespondenceConfig, Method};
 use crate::divergence::Correspondence;
 use crate::error::{Error, Result};
 use crate::graph::EmbodimentGraph;
-use crate::limbs::{LimbMatch, match_arms, match_limbs};
+use crate::limbs::{LimbMatch, arm_chain, match_arm_on_body, match_arms, match_limbs};
 use crate::se3::PoseMetric;
 use crate::solver::Solver;
 use crate::tree_match::match_trees;
@@ -99,10 +99,26 @@ impl Matcher {
                         ));
                         self.of_pairs(expert, learner, pairs, Method::Limbs)
                     }
-                    Err(_) => {
-                        notes.push(format!("not two humanoids ({}): matched as trees", e.0));
-                        self.solve_tree(expert, learner, &mut notes, &mut confidence)
-                    }
+                    Err(_) => match match_arm_on_body(expert, learner, &self.config.limbs) {
+                        Ok(m) => {
+                            confidence = Some(m.confidence);
+                            let body = if arm_chain(expert).is_ok() {
+                                learner
+                            } else {
+                                expert
+                            };
+                            notes.push(format!(
+                                "a serial arm against a body that carries one: matched along the chains with the body's arm from {} ({} pairs); the rest of the body unmatched",
+                                body.topology.names[m.at],
+                                m.pairs.len()
+                            ));
+                            self.of_pairs(expert, learner, m.pairs, Method::Limbs)
+                        }
+                        Err(_) => {
+                            notes.push(format!("not two humanoids ({}): matched as trees", e.0));
+                            self.solve_tree(expert, learner, &mut notes, &mut confidence)
+                        }
+                    },
                 },
             },
             Method::Tree => self.solve_tree(expert, learner, &mut notes, &mut confidence),

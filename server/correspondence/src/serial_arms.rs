@@ -7,7 +7,9 @@ use std::f64::consts::PI;
 use nalgebra::{Rotation3, Vector3};
 
 use crate::chain_align::{Anchors, Chain, Interior, align};
-use crate::graph::EmbodimentGraph;
+use std::sync::Arc;
+
+use crate::graph::{EmbodimentGraph, GraphTopology};
 use crate::limbs::{EPS, LimbConfig, NotAHumanoid, pairs_and_confidence};
 use crate::tree::Tree;
 
@@ -92,6 +94,134 @@ pub fn match_arms(
         None => {}
     }
     Ok(pairs_and_confidence(aligned, ce.len().min(cl.len())))
+}
+
+/// A serial arm against a body that carries one (an arm on a legged or wheeled base, a
+/// person's arm): every branch of the body that is a serial arm by itself (`arm_chain`, with at
+/// least `ARM_JOINTS` moving joints), from the last fixed frame above its first moving joint, is
+/// matched to the arm along the chains (`match_arms`); the branch with the largest summed
+/// margins is kept, and the rest of the body stays unmatched. An error unless exactly one side
+/// is a serial arm and the other has an arm-like branch.
+pub fn match_arm_on_body(
+    expert: &EmbodimentGraph,
+    learner: &EmbodimentGraph,
+    cfg: &LimbConfig,
+) -> Result<ArmOnBody, NotAHumanoid> {
+    let arm_is_learner = match (arm_chain(expert).is_ok(), arm_chain(learner).is_ok()) {
+        (true, false) => false,
+        (false, true) => true,
+        _ => {
+            return Err(NotAHumanoid(
+                "not one serial arm against a body that carries one".into(),
+            ));
+        }
+    };
+    let (arm, body) = if arm_is_learner {
+        (learner, expert)
+    } else {
+        (expert, learner)
+    };
+    let arm_len = arm_chain(arm)?.len();
+    // The branch with the largest summed margins (the first of equals, in geometric order).
+    let mut best: Option<(f64, ArmOnBody)> = None;
+    for (nodes, branch) in arm_branches(body) {
+        let Ok((pairs, confidence)) = match_arms(arm, &branch, cfg) else {
+            continue;
+        };
+        let summed = confidence * arm_len.min(arm_chain(&branch)?.len()) as f64;
+        if best.as_ref().is_none_or(|b| summed > b.0) {
+            let pairs = pairs.into_iter().map(|(i, j)| (i, nodes[j])).collect();
+            let at = nodes[0];
+            best = Some((
+                summed,
+                ArmOnBody {
+                    pairs,
+                    confidence,
+                    at,
+                },
+            ));
+        }
+    }
+    let (_, mut m) =
+        best.ok_or_else(|| NotAHumanoid("the body has no branch that is a serial arm".into()))?;
+    if arm_is_learner {
+        m.pairs = m.pairs.into_iter().map(|(i, j)| (j, i)).collect();
+    }
+    m.pairs.sort_unstable();
+    Ok(m)
+}
+
+/// A serial arm matched against the arm a larger body carries (`match_arm_on_body`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct ArmOnBody {
+    /// Matched pairs (expert node, learner node), sorted by expert node.
+    pub pairs: Vec<(usize, usize)>,
+    /// The arm chains' summed margins over the shorter chain's node count, in [0, 1].
+    pub confidence: f64,
+    /// The body's node the matched branch starts at (its arm's base frame).
+    pub at: usize,
+}
+
+/// A branch needs this many moving joints on its chain to count as an arm (a gripper's finger
+/// is a serial chain too).
+const ARM_JOINTS: usize = 3;
+
+/// The body's branches that are serial arms, each from the last fixed frame above its first
+/// moving joint, as graphs of their own (with each node's index in the body), in an order of
+/// geometry alone so that ties do not depend on node order.
+fn arm_branches(body: &EmbodimentGraph) -> Vec<(Vec<usize>, EmbodimentGraph)> {
+    let t = Tree::new(body);
+    let fixed = &body.topology.fixed;
+    let mut starts: Vec<usize> = (0..body.len())
+        .filter(|&i| t.children[i].len() > 1)
+        .flat_map(|hub| t.children[hub].to_vec())
+        .map(|mut base| {
+            while let [only] = t.children[base] {
+                if !(fixed[base] && fixed[only]) {
+                    break;
+                }
+                base = only;
+            }
+            base
+        })
+        .collect();
+    starts.sort_by_key(|&i| t.geometric_key(i));
+    starts
+        .into_iter()
+        .filter_map(|base| {
+            let nodes = t.subtree(base);
+            let branch = part(body, &nodes);
+            let chain = arm_chain(&branch).ok()?;
+            let moving = arm_joints(&branch, &chain)
+                .iter()
+                .filter(|&&i| i != 0 && !branch.topology.fixed[i])
+                .count();
+            (moving >= ARM_JOINTS).then_some((nodes, branch))
+        })
+        .collect()
+}
+
+/// The graph of `nodes` (a subtree, its root first) with their poses and joint facts.
+fn part(g: &EmbodimentGraph, nodes: &[usize]) -> EmbodimentGraph {
+    let mut local = vec![usize::MAX; g.len()];
+    for (k, &x) in nodes.iter().enumerate() {
+        local[x] = k;
+    }
+    let edges = g
+        .topology
+        .edges
+        .iter()
+        .filter(|&&[p, c]| local[p] != usize::MAX && local[c] != usize::MAX)
+        .map(|&[p, c]| [local[p], local[c]])
+        .collect();
+    let top = &g.topology;
+    let names = nodes.iter().map(|&x| top.names[x].clone()).collect();
+    let mut topology = GraphTopology::new(names, edges).expect("a subtree is a tree");
+    topology.folds = nodes.iter().map(|&x| top.folds[x]).collect();
+    topology.fixed = nodes.iter().map(|&x| top.fixed[x]).collect();
+    topology.ranged = nodes.iter().map(|&x| top.ranged[x]).collect();
+    let poses = nodes.iter().map(|&x| g.poses[x]).collect();
+    EmbodimentGraph::new(Arc::new(topology), poses)
 }
 
 /// The ends of two arms below their pinned last joints `je` and `jl` (a hand, a gripper's

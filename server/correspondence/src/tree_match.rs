@@ -331,16 +331,18 @@ impl<'a> Solve<'a> {
         // The top pair: any (x, y), what lies above both unmatched; the roots' pair is a
         // candidate, so nothing whose bound falls short of it can be the top (every other
         // pair whose bound reaches it or the best found so far is evaluated, in postorder).
+        // Between tops of equal value the deeper wins, as below: of co-located frames the last
+        // above the first joint (an arm's base, not the mounting block it sits on).
         let roots = 1.0 + self.value(0, 0);
         let mut top = (f64::NEG_INFINITY, (0, 0));
         for &x in &a.post {
             for &y in &b.post {
                 let tie = TIE_DEPTH * (a.depth[x] + b.depth[y]) as f64;
-                let most = 1.0 + self.bound(x, y) - tie;
+                let most = 1.0 + self.bound(x, y) + tie;
                 if most < roots || most <= top.0 {
                     continue;
                 }
-                let value = 1.0 + self.value(x, y) - tie;
+                let value = 1.0 + self.value(x, y) + tie;
                 if value > top.0 {
                     top = (value, (x, y));
                 }

@@ -3,7 +3,12 @@
 //! exclude list; the fingers past the Panda's hand and one of its seven joints stay unmatched.
 
 use kinecorr_correspondence::limbs::arm_chain;
-use kinecorr_correspondence::{Configuration, CorrespondenceConfig, Embodiment, Matcher};
+use std::sync::Arc;
+
+use kinecorr_correspondence::{
+    Configuration, CorrespondenceConfig, Embodiment, EmbodimentGraph, GraphTopology, Matcher,
+};
+use nalgebra::{Isometry3, Vector3};
 
 fn root() -> std::path::PathBuf {
     std::path::PathBuf::from(std::env::var("CARGO_MANIFEST_DIR").expect("set by cargo test"))
@@ -152,4 +157,141 @@ fn fingers_pair_with_fingers_whether_they_hang_from_a_hand_or_from_the_last_join
         let n = format!("panda_joint{j}");
         assert!(got.contains(&(n.clone(), n)), "{got:?}");
     }
+}
+
+/// `arm`'s graph at rest mounted on a four-legged trunk, as example-robot-data's ANYmal carries
+/// its Kinova: trunk, a support, a mounting block and the arm's own base at the block (fixed
+/// frames), the arm's nodes under the names `mounted_<name>`.
+fn on_legs(arm: &EmbodimentGraph) -> EmbodimentGraph {
+    let mut names = vec!["trunk".to_string()];
+    let mut at = vec![Vector3::zeros()];
+    let mut edges = Vec::new();
+    let mut fixed = vec![false];
+    let mut push = |name: String, parent: usize, p: Vector3<f64>, is_fixed: bool| {
+        edges.push([parent, names.len()]);
+        names.push(name);
+        at.push(p);
+        fixed.push(is_fixed);
+        names.len() - 1
+    };
+    for (k, (x, y)) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)]
+        .into_iter()
+        .enumerate()
+    {
+        let haa = push(
+            format!("haa{k}"),
+            0,
+            Vector3::new(0.28 * x, 0.12 * y, 0.0),
+            false,
+        );
+        let hfe = push(
+            format!("hfe{k}"),
+            haa,
+            Vector3::new(0.34 * x, 0.16 * y, 0.0),
+            false,
+        );
+        let kfe = push(
+            format!("kfe{k}"),
+            hfe,
+            Vector3::new(0.34 * x, 0.27 * y, -0.25),
+            false,
+        );
+        push(
+            format!("foot{k}"),
+            kfe,
+            Vector3::new(0.44 * x, 0.25 * y, -0.57),
+            true,
+        );
+    }
+    let mount = Vector3::new(0.31, 0.0, 0.06);
+    let support = push("support".into(), 0, Vector3::new(0.27, 0.0, 0.07), true);
+    let block = push("block".into(), support, mount, true);
+    let offset = block + 1;
+    let origin = arm.poses[0].translation.vector;
+    for (i, name) in arm.topology.names.iter().enumerate() {
+        let parent = arm
+            .topology
+            .edges
+            .iter()
+            .find(|e| e[1] == i)
+            .map_or(block, |e| e[0] + offset);
+        let p = arm.poses[i].translation.vector - origin + mount;
+        push(
+            format!("mounted_{name}"),
+            parent,
+            p,
+            i == 0 || arm.topology.fixed[i],
+        );
+    }
+    let mut topology = GraphTopology::new(names, edges).unwrap();
+    topology.fixed = fixed;
+    let n = topology.names.len();
+    topology.ranged = (0..n)
+        .map(|i| i >= offset && arm.topology.ranged[i - offset])
+        .collect();
+    topology.folds = (0..n)
+        .map(|i| {
+            if i >= offset {
+                arm.topology.folds[i - offset]
+            } else {
+                None
+            }
+        })
+        .collect();
+    let poses = at
+        .iter()
+        .map(|p| Isometry3::translation(p.x, p.y, p.z))
+        .collect();
+    EmbodimentGraph::new(Arc::new(topology), poses)
+}
+
+#[test]
+fn an_arm_on_a_legged_base_pairs_as_the_arm_alone_does() {
+    let (panda, ur) = (arm("panda.urdf"), arm("ur10e.urdf"));
+    let (gp, gu) = (
+        panda.graph(&pose(&panda, &[])).unwrap(),
+        ur.graph(&pose(&ur, &[])).unwrap(),
+    );
+    let mounted = on_legs(&gp);
+    let solve = |a: &EmbodimentGraph, b: &EmbodimentGraph| {
+        let r = Matcher::new(CorrespondenceConfig::default())
+            .solve(a, b)
+            .unwrap();
+        let pairs: Vec<(String, String)> = r
+            .correspondence
+            .pairs
+            .iter()
+            .map(|&(i, j)| (a.topology.names[i].clone(), b.topology.names[j].clone()))
+            .collect();
+        (pairs, r.notes)
+    };
+    // The Panda against itself on legs: every node with its copy, the base with the arm's own
+    // base frame (not the mounting block at the same point), the legs unmatched.
+    let (pairs, notes) = solve(&gp, &mounted);
+    let expected: Vec<(String, String)> = gp
+        .topology
+        .names
+        .iter()
+        .map(|n| (n.clone(), format!("mounted_{n}")))
+        .collect();
+    assert_eq!(pairs, expected, "{notes:?}");
+    assert!(
+        notes
+            .iter()
+            .any(|n| n.contains("a serial arm against a body that carries one"))
+    );
+    // The UR10e against the mounted Panda, either way round, pairs as against the Panda alone.
+    let (alone, _) = solve(&gu, &gp);
+    let (on_base, _) = solve(&gu, &mounted);
+    let renamed: Vec<(String, String)> = alone
+        .iter()
+        .map(|(u, p)| (u.clone(), format!("mounted_{p}")))
+        .collect();
+    assert_eq!(on_base, renamed);
+    let (swapped, _) = solve(&mounted, &gu);
+    let mut back: Vec<(String, String)> = swapped.into_iter().map(|(p, u)| (u, p)).collect();
+    back.sort();
+    let mut sorted = renamed.clone();
+    sorted.sort();
+    assert_eq!(back, sorted);
 }

@@ -58,6 +58,10 @@ pub(crate) struct Place {
     pub(crate) kind: u8,
     /// 0 a moving joint, 1 a fixed end (nothing below), 2 a fixed frame with something below.
     pub(crate) rigid: u8,
+    /// How much of the node's own link counts towards the branch's reach (`limb_reach`): 1
+    /// along the limb, less past a fan (a gripper's jaws), 0 inside a hand. Nodes past their
+    /// limb's end all lie near its end along it; this tells them from the limb's last joints.
+    pub(crate) counted: f64,
 }
 
 impl Body {
@@ -138,8 +142,12 @@ impl Body {
         let share = fan_shares(&tree, &post, &arc);
         let hand = hands(&tree, &post, &arc, &share);
         let (mut effective, mut factor) = (vec![0.0; n], vec![1.0; n]);
+        // Every branch end to end, each in `branch_at[c]..branch_at[c + 1]` (the root's empty).
+        let mut branch = Vec::with_capacity(sizes.iter().sum());
+        let mut branch_at = vec![0; n + 1];
         for c in 1..n {
             let sub = subtree(c);
+            let u = tree.parent[c].expect("below the root");
             dir[c] = direction(&tree, &pos, sub);
             reach[c] = limb_reach(
                 &tree,
@@ -147,27 +155,28 @@ impl Body {
                 (&arc, &share, &hand),
                 (&mut effective, &mut factor),
             );
-        }
-        // Every branch end to end, each in `branch_at[c]..branch_at[c + 1]`.
-        let mut branch = Vec::with_capacity(sizes.iter().sum());
-        let mut branch_at = vec![0; n + 1];
-        for c in 0..n {
+            // What `limb_reach` counted of each node's own link (its buffers are this branch's).
+            let counted = |x: usize| match tree.parent[x] {
+                _ if x == c => 1.0,
+                _ if hand[x] => 0.0,
+                Some(p) => factor[p],
+                None => 1.0,
+            };
             let start = branch.len();
-            if let Some(u) = tree.parent[c] {
-                branch.extend(subtree(c).iter().map(|&x| Place {
-                    node: x,
-                    at: (arc[x] - arc[u]) / reach[c].max(1e-9),
-                    depth: depth[x] as f64,
-                    kind: kind(x),
-                    rigid: match (tree.fixed[x], tree.children[x].is_empty()) {
-                        (false, _) => 0,
-                        (true, true) => 1,
-                        (true, false) => 2,
-                    },
-                }));
-                // By place (stable: ties stay in the geometric walk order).
-                branch[start..].sort_by(|p, q| p.at.total_cmp(&q.at));
-            }
+            branch.extend(sub.iter().map(|&x| Place {
+                node: x,
+                at: (arc[x] - arc[u]) / reach[c].max(1e-9),
+                depth: depth[x] as f64,
+                kind: kind(x),
+                rigid: match (tree.fixed[x], tree.children[x].is_empty()) {
+                    (false, _) => 0,
+                    (true, true) => 1,
+                    (true, false) => 2,
+                },
+                counted: counted(x),
+            }));
+            // By place (stable: ties stay in the geometric walk order).
+            branch[start..].sort_by(|p, q| p.at.total_cmp(&q.at));
             branch_at[c + 1] = branch.len();
         }
         let log_reach = reach.iter().map(|r: &f64| (r + REACH_FLOOR).ln()).collect();

@@ -59,6 +59,11 @@ pub struct TreeConfig {
     /// mounting block, a palm) and a moving joint: a frame is not a joint. A fixed end (a
     /// person's hand, DeepMimic's wrist) is not such a frame. Default 0.3.
     pub frame_weight: f64,
+    /// Weight of how differently much of the two nodes' own links count towards their limbs'
+    /// reaches: a limb's joint (all of it) against a node past a gripper's fan or inside a hand
+    /// (none of it), which lie at the limb's end alike (a person's wrist against a PR2's finger
+    /// joint). Default 0.3.
+    pub end_weight: f64,
 }
 
 impl Default for TreeConfig {
@@ -70,6 +75,7 @@ impl Default for TreeConfig {
             fold_weight: 0.15,
             reach_weight: 0.5,
             frame_weight: 0.3,
+            end_weight: 0.3,
         }
     }
 }
@@ -207,6 +213,7 @@ impl<'a> Solve<'a> {
             depth: dx,
             kind: kx,
             rigid: rx,
+            counted: nx,
         } in a.branch(c)
         {
             // No pair under x can beat the best so far (ties keep the first), so skipping it
@@ -234,6 +241,7 @@ impl<'a> Solve<'a> {
                 if (rx == 2 && y.rigid == 0) || (rx == 0 && y.rigid == 2) {
                     kinds += self.cfg.frame_weight;
                 }
+                kinds += self.cfg.end_weight * (nx - y.counted).abs();
                 let dist = turn + self.cfg.arc_weight * (ax - y.at).abs() + kinds;
                 if dist < slack {
                     let gain = 1.0 - dist * self.per_slack;
@@ -382,6 +390,7 @@ fn disagreement(a: &Body, b: &Body, pairs: &[(usize, usize)]) -> (f64, usize) {
 pub(crate) fn match_in_place(a: &EmbodimentGraph, b: &EmbodimentGraph) -> Vec<(usize, usize)> {
     let cfg = &TreeConfig {
         reach_weight: 0.0,
+        end_weight: 0.0,
         ..TreeConfig::default()
     };
     let frame = BodyFrame {

@@ -617,3 +617,71 @@ fn an_arm_on_a_legged_base_pairs_joint_for_joint_with_another_arm() {
         "without the frame term the joints shifted: {shifted:?}"
     );
 }
+
+#[test]
+fn a_persons_wrist_pairs_with_a_grippers_wrist_not_with_its_jaws() {
+    // A person (legs, spine, arms down, a hand past each wrist) against a PR2-like robot on a
+    // wheeled base (positions from example-robot-data's PR2 at rest: arms held forward, a palm
+    // frame at the wrist and two jaws of two joints each past it). The jaws lie past the arm's
+    // reach, near its end along it, as the person's wrist does.
+    let mut person: Vec<(&str, Option<usize>, [f64; 3])> = vec![
+        ("pelvis", None, [0.0, 0.0, 0.9]),
+        ("chest", Some(0), [0.0, 0.0, 1.3]),
+    ];
+    for y in [1.0, -1.0] {
+        let top = person.len();
+        person.push(("collar", Some(1), [0.0, 0.07 * y, 1.35]));
+        person.push(("shoulder", Some(top), [0.0, 0.19 * y, 1.34]));
+        person.push(("elbow", Some(top + 1), [0.0, 0.19 * y, 1.07]));
+        person.push(("wrist", Some(top + 2), [0.0, 0.19 * y, 0.82]));
+        person.push(("hand", Some(top + 3), [0.0, 0.19 * y, 0.74]));
+        person.push(("hip", Some(0), [0.0, 0.1 * y, 0.9]));
+        person.push(("knee", Some(top + 5), [0.0, 0.1 * y, 0.5]));
+        person.push(("ankle", Some(top + 6), [0.0, 0.1 * y, 0.1]));
+    }
+    let mut robot: Vec<(&str, Option<usize>, [f64; 3])> = vec![
+        ("base", None, [0.0, 0.0, 0.0]),
+        ("torso", Some(0), [-0.05, 0.0, 0.79]),
+    ];
+    for (x, y) in [(1.0, 1.0), (1.0, -1.0), (-1.0, 1.0), (-1.0, -1.0)] {
+        let top = robot.len();
+        robot.push(("caster", Some(0), [0.22 * x, 0.22 * y, 0.03]));
+        robot.push(("wheel", Some(top), [0.22 * x, 0.27 * y, 0.08]));
+    }
+    for y in [1.0, -1.0] {
+        let top = robot.len();
+        robot.push(("shoulder", Some(1), [-0.05, 0.19 * y, 0.79]));
+        robot.push(("shoulder_lift", Some(top), [0.05, 0.19 * y, 0.79]));
+        robot.push(("elbow", Some(top + 1), [0.45, 0.19 * y, 0.79]));
+        robot.push(("wrist", Some(top + 2), [0.77, 0.19 * y, 0.79]));
+        robot.push(("palm", Some(top + 3), [0.77, 0.19 * y, 0.79]));
+        for s in [1.0, -1.0] {
+            let jaw = robot.len();
+            robot.push(("finger", Some(top + 4), [0.85, 0.19 * y + 0.01 * s, 0.79]));
+            robot.push(("finger_tip", Some(jaw), [0.94, 0.19 * y + 0.015 * s, 0.79]));
+        }
+    }
+    let (person, robot) = (
+        graph_with_fixed(&person, &["hand"]),
+        graph_with_fixed(&robot, &["palm"]),
+    );
+    let partners = |cfg: &kinecorr_correspondence::tree_match::TreeConfig| {
+        let m = kinecorr_correspondence::tree_match::match_trees(&person, &robot, cfg);
+        m.pairs
+            .iter()
+            .filter(|&&(a, _)| person.topology.names[a] == "wrist")
+            .map(|&(_, b)| robot.topology.names[b].clone())
+            .collect::<Vec<_>>()
+    };
+    let default = Default::default();
+    assert_eq!(partners(&default), ["wrist", "wrist"]);
+    let blind = kinecorr_correspondence::tree_match::TreeConfig {
+        end_weight: 0.0,
+        ..default
+    };
+    let got = partners(&blind);
+    assert!(
+        got.iter().any(|n| n.starts_with("finger")),
+        "without the end term a wrist took a jaw: {got:?}"
+    );
+}

@@ -94,21 +94,7 @@ impl Body {
         let arc: Vec<f64> = d0.iter().map(|d| d / size).collect();
         // Children by geometry (then subtree size), and every walk in that order, so that ties
         // break the same way whatever the node order.
-        let mut sizes = vec![1usize; n];
-        {
-            // Subtree sizes, leaves first (a walk down from the root, reversed).
-            let mut walk = vec![0];
-            let mut k = 0;
-            while k < walk.len() {
-                walk.extend_from_slice(&tree.children[walk[k]]);
-                k += 1;
-            }
-            for &i in walk.iter().rev() {
-                if let Some(p) = tree.parent[i] {
-                    sizes[p] += sizes[i];
-                }
-            }
-        }
+        let sizes = subtree_sizes(&tree);
         let mut children = tree.children.clone();
         let keys: Vec<[i64; 3]> = (0..n).map(|i| tree.geometric_key(i)).collect();
         for i in 0..n {
@@ -215,6 +201,24 @@ impl Body {
             d.y = -d.y;
         }
     }
+}
+
+/// Each node's subtree size (itself included), leaves first (a walk down from the root,
+/// reversed).
+fn subtree_sizes(tree: &Tree) -> Vec<usize> {
+    let mut sizes = vec![1usize; tree.pos.len()];
+    let mut walk = vec![0];
+    let mut k = 0;
+    while k < walk.len() {
+        walk.extend_from_slice(&tree.children[walk[k]]);
+        k += 1;
+    }
+    for &i in walk.iter().rev() {
+        if let Some(p) = tree.parent[i] {
+            sizes[p] += sizes[i];
+        }
+    }
+    sizes
 }
 
 /// A branch's direction from its hub (`sub`: the branch in preorder, its first node below the

@@ -1,14 +1,15 @@
 //! Two serial arms matched along their chains (the teleoperation pair: a Panda leads, a UR10e
 //! follows): each arm a chain from base to tool, aligned by arc fraction with slack; the end
-//! bodies (a hand, a gripper and its fingers) matched apart as trees.
+//! bodies (a hand, a gripper and its fingers) matched apart as trees. An arm against a larger
+//! body that carries one (an arm on a legged base) is matched the same way with that body's
+//! most arm-like branch (`match_arm_on_body`).
 
 use std::f64::consts::PI;
+use std::sync::Arc;
 
 use nalgebra::{Rotation3, Vector3};
 
 use crate::chain_align::{Anchors, Chain, Interior, align};
-use std::sync::Arc;
-
 use crate::graph::{EmbodimentGraph, GraphTopology};
 use crate::limbs::{EPS, LimbConfig, NotAHumanoid, pairs_and_confidence};
 use crate::tree::Tree;
@@ -128,7 +129,8 @@ pub fn match_arm_on_body(
         let Ok((pairs, confidence)) = match_arms(arm, &branch, cfg) else {
             continue;
         };
-        let summed = confidence * arm_len.min(arm_chain(&branch)?.len()) as f64;
+        let branch_len = arm_chain(&branch).map_or(0, |c| c.len());
+        let summed = confidence * arm_len.min(branch_len) as f64;
         if best.as_ref().is_none_or(|b| summed > b.0) {
             let pairs = pairs.into_iter().map(|(i, j)| (i, nodes[j])).collect();
             let at = nodes[0];

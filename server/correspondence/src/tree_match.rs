@@ -385,8 +385,9 @@ fn disagreement(a: &Body, b: &Body, pairs: &[(usize, usize)]) -> (f64, usize) {
 /// Two bodies whose positions already share one frame (a hand each, turned the same way by the
 /// caller), matched as trees with no frame of their own estimated and no mirror tried: the
 /// pairs, the roots' own pair included when it is made. The default settings without the reach
-/// term: within a hand, finger lengths differ between a person and a robot by as much as a stub
-/// from a limb (with it, SFU's wrist end took JVRC-1's thumb: people worst 90.9 -> 81.8%).
+/// term (within a hand, finger lengths differ between a person and a robot by as much as a stub
+/// from a limb; with it, SFU's wrist end took JVRC-1's thumb: people worst 90.9 -> 81.8%) and
+/// without the end term (a hand's or an arm's end is all past its limb's reach).
 pub(crate) fn match_in_place(a: &EmbodimentGraph, b: &EmbodimentGraph) -> Vec<(usize, usize)> {
     let cfg = &TreeConfig {
         reach_weight: 0.0,

@@ -27,10 +27,10 @@ DEFAULT_OUT = pathlib.Path.home() / ".cache/kinecorr/out"
 
 
 def path(value: str):
-    """A config's file path: relative ones from the checkout; None for empty."""
+    """A config's file path: `~` expanded, relative ones from the checkout; None for empty."""
     if not value:
         return None
-    p = pathlib.Path(value)
+    p = pathlib.Path(value).expanduser()
     return p if p.is_absolute() else ROOT / p
 
 

@@ -54,6 +54,17 @@ def contract(c: dict, folder: pathlib.Path) -> dict:
     return out
 
 
+def portable(c: dict) -> dict:
+    """The train config as shipped: a robot URDF under the user's home written from `~` (a
+    third-party description fetched into the cache is not shipped, and the home differs)."""
+    c = json.loads(json.dumps(c))
+    robot = c["env"].get("robot", "")
+    home = pathlib.Path.home()
+    if robot and pathlib.Path(robot).is_relative_to(home):
+        c["env"]["robot"] = str("~" / pathlib.Path(robot).relative_to(home))
+    return c
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(prog="kinecorr-ship", description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("checkpoint", nargs="?")
@@ -78,7 +89,7 @@ def main() -> None:
     # The whole checkpoint (the optimiser state too: training can resume from it).
     shutil.copy(ckpt, out / "model.pt")
     state = torch.load(ckpt, map_location="cpu", weights_only=False)
-    (out / "train_config.json").write_text(json.dumps(c, indent=1))
+    (out / "train_config.json").write_text(json.dumps(portable(c), indent=1))
     env = runner.make_env(c, num_envs=1)
     try:
         rsl = runner.make_runner(env, c)
@@ -89,7 +100,8 @@ def main() -> None:
     contract(c, out)
     result = evaluate.evaluate(out / "model.pt", c)
     m = result["metrics"]
-    m["checkpoint"] = "models/h1_walk/model.pt"
+    shipped = (out / "model.pt").resolve()
+    m["checkpoint"] = str(shipped.relative_to(config.ROOT) if shipped.is_relative_to(config.ROOT) else shipped)
     m["iteration"] = int(state.get("iter", 0))
     steps_per_iteration = c["env"]["num_envs"] * c["runner"]["num_steps_per_env"]
     m["env_steps"] = m["iteration"] * steps_per_iteration

@@ -228,3 +228,20 @@ def test_the_progress_curve_counts_training_time_not_the_pause_before_a_resume()
     assert abs(t[99] - 0.75 * 99) < 1e-9
     # The 8-minute gap counts as one iteration.
     assert abs(t[100] - 0.75 * 100) < 1e-9 and abs(t[-1] - 0.75 * 149) < 1e-9
+
+
+def test_a_shipped_config_names_a_fetched_robot_from_home():
+    """A third-party URDF in the cache is written from `~` in a shipped train config (the home
+    differs between machines), and config paths read it back from `~`."""
+    import pathlib
+
+    from kinecorr_training import config, ship
+
+    fetched = pathlib.Path.home() / ".cache/kinecorr/data/robots/g1_29dof.urdf"
+    c = {"env": {"robot": str(fetched)}, "runner": {}}
+    shipped = ship.portable(c)
+    assert shipped["env"]["robot"] == "~/.cache/kinecorr/data/robots/g1_29dof.urdf"
+    assert c["env"]["robot"] == str(fetched), "the run's own config is left as it was"
+    assert config.path(shipped["env"]["robot"]) == fetched
+    assert ship.portable({"env": {"robot": ""}})["env"]["robot"] == ""
+    assert ship.portable({"env": {"robot": "/opt/robots/x.urdf"}})["env"]["robot"] == "/opt/robots/x.urdf"

@@ -125,11 +125,10 @@ pub fn match_arm_on_body(
     let arm_len = arm_chain(arm)?.len();
     // The branch with the largest summed margins (the first of equals, in geometric order).
     let mut best: Option<(f64, ArmOnBody)> = None;
-    for (nodes, branch) in arm_branches(body) {
+    for (nodes, branch, branch_len) in arm_branches(body) {
         let Ok((pairs, confidence)) = match_arms(arm, &branch, cfg) else {
             continue;
         };
-        let branch_len = arm_chain(&branch).map_or(0, |c| c.len());
         let summed = confidence * arm_len.min(branch_len) as f64;
         if best.as_ref().is_none_or(|b| summed > b.0) {
             let pairs = pairs.into_iter().map(|(i, j)| (i, nodes[j])).collect();
@@ -169,9 +168,9 @@ pub struct ArmOnBody {
 const ARM_JOINTS: usize = 3;
 
 /// The body's branches that are serial arms, each from the last fixed frame above its first
-/// moving joint, as graphs of their own (with each node's index in the body), in an order of
-/// geometry alone so that ties do not depend on node order.
-fn arm_branches(body: &EmbodimentGraph) -> Vec<(Vec<usize>, EmbodimentGraph)> {
+/// moving joint, as graphs of their own (with each node's index in the body, and the length of
+/// the branch's chain), in an order of geometry alone so that ties do not depend on node order.
+fn arm_branches(body: &EmbodimentGraph) -> Vec<(Vec<usize>, EmbodimentGraph, usize)> {
     let t = Tree::new(body);
     let fixed = &body.topology.fixed;
     let mut starts: Vec<usize> = (0..body.len())
@@ -198,7 +197,7 @@ fn arm_branches(body: &EmbodimentGraph) -> Vec<(Vec<usize>, EmbodimentGraph)> {
                 .iter()
                 .filter(|&&i| i != 0 && !branch.topology.fixed[i])
                 .count();
-            (moving >= ARM_JOINTS).then_some((nodes, branch))
+            (moving >= ARM_JOINTS).then_some((nodes, branch, chain.len()))
         })
         .collect()
 }

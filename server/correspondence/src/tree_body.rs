@@ -142,11 +142,14 @@ impl Body {
                 (&mut effective, &mut factor),
             );
             // What `limb_reach` counted of each node's own link (its buffers are this branch's).
-            let counted = |x: usize| match tree.parent[x] {
-                _ if x == c => 1.0,
-                _ if hand[x] => 0.0,
-                Some(p) => factor[p],
-                None => 1.0,
+            let counted = |x: usize| {
+                if x == c {
+                    1.0
+                } else if hand[x] {
+                    0.0
+                } else {
+                    factor[tree.parent[x].expect("below the hub")]
+                }
             };
             let start = branch.len();
             branch.extend(sub.iter().map(|&x| Place {

@@ -88,8 +88,8 @@ const MIRROR_MARGIN: f64 = 0.5;
 /// a random tree against its copy jittered by 5 cm by more than this in 13 of 100 pairs (by
 /// more than 0.1, the value until 2026-12-24, in 99: the second solve ran almost always).
 const MIRROR_NEEDLESS: f64 = 0.25;
-/// Two branches whose reaches (plus `tree_body`'s floor of 0.1 body sizes) differ by a factor up to e^`REACH_FREE` (1.65) are alike in length
-/// (`TreeConfig::reach_weight`): a jittered copy of a random tree keeps its accuracy (10 cm of
+/// Two branches whose reaches (plus `tree_body`'s floor of 0.1 body sizes) differ by a factor
+/// up to e^`REACH_FREE` (1.65) are alike in length (`TreeConfig::reach_weight`): a jittered copy of a random tree keeps its accuracy (10 cm of
 /// jitter: 93.3% of nodes to their copy before the term, 93.4% with it; 91.4% with no free
 /// factor), while a person's leg against a mobile base's caster (about 2.4 times as long) differs.
 const REACH_FREE: f64 = 0.5;

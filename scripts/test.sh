@@ -13,7 +13,7 @@ kinecorr_background venv "$logs" kinecorr_venv venv-test tests/requirements.txt
 kinecorr_background data "$logs" kinecorr_fetch_data
 kinecorr_phase "cargo fmt --check" cargo fmt --all --check
 kinecorr_wait data "$logs"
-export KINECORR_MOTION_DIR="$KINECORR_CACHE/data/deepmimic"
+export KINECORR_MOTION_DIR="$KINECORR_CACHE/data/deepmimic" KINECORR_ROBOTS_DIR="$KINECORR_CACHE/data/robots"
 (
     kinecorr_clippy_env
     kinecorr_phase "cargo test (release; clippy -D warnings on every workspace target)" \
@@ -25,5 +25,5 @@ venv="$(cat "$logs/venv.out")"
 kinecorr_phase "ruff" "$venv/bin/ruff" format --check --quiet .
 "$venv/bin/ruff" check --quiet .
 KINECORR_BIN="$CARGO_TARGET_DIR/release/kinecorr" PYTHONPATH="$KINECORR_ROOT/client_py:$KINECORR_ROOT/training" \
-    kinecorr_phase "pytest" "$venv/bin/python" -m pytest -q -n 2 --durations=25 tests
+    kinecorr_phase "pytest" "$venv/bin/python" -m pytest -q -n 2 --timeout 600 --durations=25 tests
 kinecorr_phase_total

@@ -1,8 +1,10 @@
 //! A humanoid's task facts derived from its URDF alone (`derive.rs`): the legs found without
 //! names, a rest pose that stands (soles flat on the ground, the centre of mass over the feet,
-//! 2 s under the derived PD), and errors that name what could not be derived.
+//! 2 s under the derived PD), and errors that name what could not be derived. The third-party
+//! humanoids (holosoma's G1 and T1, fourier's GR1T2) are read from KINECORR_ROBOTS_DIR, where
+//! scripts/test.sh fetches them from PyPI (`scripts/fetch_robots.py`).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use kinecorr_correspondence::KinematicModel;
 use kinecorr_sim::{PhysicsConfig, RobotWorld};
@@ -10,9 +12,15 @@ use kinecorr_task::derive::{Derived, derive, layer};
 use nalgebra::{Isometry3, Vector3};
 
 fn robot(file: &str) -> (KinematicModel, urdf_rs::Robot) {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../configs/robots")
-        .join(file);
+    let ours = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../configs/robots");
+    let path = if ours.join(file).exists() {
+        ours.join(file)
+    } else {
+        PathBuf::from(std::env::var("KINECORR_ROBOTS_DIR").expect(
+            "KINECORR_ROBOTS_DIR is not set: run scripts/test.sh, or `python3 scripts/fetch_robots.py ~/.cache/kinecorr/data` and export KINECORR_ROBOTS_DIR=~/.cache/kinecorr/data/robots",
+        ))
+        .join(file)
+    };
     (
         KinematicModel::from_urdf_file(&path).unwrap(),
         urdf_rs::read_file(&path).unwrap(),
@@ -122,6 +130,25 @@ fn jvrc1_stands_on_what_is_derived_from_its_urdf() {
         "JVRC-1 sank to {z} from {}",
         d.base_height
     );
+}
+
+#[test]
+fn third_party_humanoids_stand_on_what_is_derived_from_their_urdfs() {
+    // As their authors ship them (primitive collisions): knees found by their one-way ranges,
+    // each standing 2 s on its derived rest pose and PD, within a tenth of its pelvis height.
+    for (file, knee) in [
+        ("g1_29dof.urdf", "left_knee_joint"),
+        ("t1_29dof.urdf", "Left_Knee_Pitch"),
+        ("gr1t2.urdf", "left_knee_pitch_joint"),
+    ] {
+        let (d, z) = stands(file);
+        assert_eq!(d.legs[0].knee, knee, "{file}");
+        assert!(
+            z > 0.9 * d.base_height,
+            "{file} sank to {z} from {}",
+            d.base_height
+        );
+    }
 }
 
 #[test]

@@ -13,23 +13,24 @@ pub struct Builtin {
     pub text: &'static str,
 }
 
-/// `configs/h1_imitation.toml`.
-pub const TASK: Builtin = Builtin {
-    name: "configs/h1_imitation.toml (built in)",
-    text: include_str!("../../../configs/h1_imitation.toml"),
-};
+/// A file of the repository compiled in: its path (relative to the repository root) names it.
+macro_rules! builtin {
+    ($id:ident = $path:literal) => {
+        #[doc = concat!("`", $path, "`.")]
+        pub const $id: Builtin = Builtin {
+            name: concat!($path, " (built in)"),
+            text: include_str!(concat!("../../../", $path)),
+        };
+    };
+}
 
-/// `configs/retarget.toml`.
-pub const RETARGET: Builtin = Builtin {
-    name: "configs/retarget.toml (built in)",
-    text: include_str!("../../../configs/retarget.toml"),
-};
-
-/// `configs/robots/h1.urdf`.
-pub const H1: Builtin = Builtin {
-    name: "configs/robots/h1.urdf (built in)",
-    text: include_str!("../../../configs/robots/h1.urdf"),
-};
+builtin!(TASK = "configs/h1_imitation.toml");
+builtin!(RETARGET = "configs/retarget.toml");
+builtin!(H1 = "configs/robots/h1.urdf");
+builtin!(TELEOP = "configs/teleop.toml");
+builtin!(UR10E_SIM = "configs/ur10e_sim.toml");
+builtin!(PANDA = "configs/robots/panda.urdf");
+builtin!(UR10E = "configs/robots/ur10e.urdf");
 
 /// The text of `path`, or of the built-in file when there is none; and the name to report.
 pub fn read(path: Option<&Path>, builtin: &Builtin) -> Result<(String, String)> {
@@ -41,30 +42,6 @@ pub fn read(path: Option<&Path>, builtin: &Builtin) -> Result<(String, String)> 
         None => Ok((builtin.text.to_string(), builtin.name.to_string())),
     }
 }
-
-/// `configs/teleop.toml`.
-pub const TELEOP: Builtin = Builtin {
-    name: "configs/teleop.toml (built in)",
-    text: include_str!("../../../configs/teleop.toml"),
-};
-
-/// `configs/ur10e_sim.toml`.
-pub const UR10E_SIM: Builtin = Builtin {
-    name: "configs/ur10e_sim.toml (built in)",
-    text: include_str!("../../../configs/ur10e_sim.toml"),
-};
-
-/// `configs/robots/panda.urdf`.
-pub const PANDA: Builtin = Builtin {
-    name: "configs/robots/panda.urdf (built in)",
-    text: include_str!("../../../configs/robots/panda.urdf"),
-};
-
-/// `configs/robots/ur10e.urdf`.
-pub const UR10E: Builtin = Builtin {
-    name: "configs/robots/ur10e.urdf (built in)",
-    text: include_str!("../../../configs/robots/ur10e.urdf"),
-};
 
 /// A robot named in a config: `builtin:<name>` or a path.
 pub fn robot(spec: &str) -> Result<(String, String)> {

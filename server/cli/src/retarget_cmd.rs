@@ -296,7 +296,7 @@ fn retarget(
         frames: n,
         rate_hz: args.rate,
         duration_s: duration,
-        scale: calibration.scale,
+        scale: calibration.place.scale,
         calibration: if shared { "shared" } else { "own" },
         pairs: calibration
             .named_pairs()
@@ -422,7 +422,7 @@ fn print_report(
         calibration.robot.model().name(),
         setup.origin
     );
-    println!("scale:   {:.4} (person to robot)", calibration.scale);
+    println!("scale:   {:.4} (person to robot)", calibration.place.scale);
     println!("X* at rest:");
     for p in &report.pairs {
         println!("  {:<18} -> {}", p.expert, p.learner);

@@ -78,6 +78,28 @@ impl ConfigError {
     }
 }
 
+/// `value` of `key` is finite and > 0, or the error that says so.
+pub fn positive(key: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value > 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(format!(
+            "{key} = {value}: expected a finite value > 0"
+        )))
+    }
+}
+
+/// `value` of `key` is finite and >= 0, or the error that says so.
+pub fn non_negative(key: &str, value: f64) -> Result<(), ConfigError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(ConfigError::invalid(format!(
+            "{key} = {value}: expected a finite value >= 0"
+        )))
+    }
+}
+
 /// The text of the file at `path`.
 pub fn read(path: &Path) -> Result<String, ConfigError> {
     std::fs::read_to_string(path).map_err(|source| ConfigError::Read {

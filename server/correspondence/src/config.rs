@@ -2,7 +2,7 @@
 //! has a documented default (the shipped file's value), unknown keys and out-of-range values are
 //! errors that name the key.
 
-use kinecorr_config::{ConfigError, TomlConfig};
+use kinecorr_config::{ConfigError, TomlConfig, non_negative, positive};
 use serde::{Deserialize, Serialize};
 
 use crate::affinity::AffinityConfig;
@@ -65,24 +65,6 @@ impl CorrespondenceConfig {
 impl TomlConfig for CorrespondenceConfig {
     /// Checks value ranges; the message names the key.
     fn validate(&self) -> Result<(), ConfigError> {
-        let positive = |key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ConfigError::invalid(format!(
-                    "{key} = {v}: expected a finite value > 0"
-                )))
-            }
-        };
-        let non_negative = |key: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(ConfigError::invalid(format!(
-                    "{key} = {v}: expected a finite value >= 0"
-                )))
-            }
-        };
         positive("affinity.sigma_v", self.affinity.sigma_v)?;
         positive("limbs.leg_slack", self.limbs.leg_slack)?;
         positive("limbs.arm_slack", self.limbs.arm_slack)?;

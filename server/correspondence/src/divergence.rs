@@ -3,7 +3,7 @@
 
 use nalgebra::{DMatrix, Isometry3};
 
-use crate::graph::Embodiment;
+use crate::graph::{Embodiment, GraphTopology};
 use crate::kinematics::{Configuration, ForwardKinematics, LinkGradient};
 use crate::se3::PoseMetric;
 use crate::solver::Matching;
@@ -33,6 +33,18 @@ impl Correspondence {
             n_expert: m.assignment.len(),
             n_learner,
         }
+    }
+
+    /// The pairs as (expert node name, learner node name).
+    pub fn named_pairs<'a>(
+        &self,
+        expert: &'a GraphTopology,
+        learner: &'a GraphTopology,
+    ) -> Vec<(&'a str, &'a str)> {
+        self.pairs
+            .iter()
+            .map(|&(i, a)| (expert.names[i].as_str(), learner.names[a].as_str()))
+            .collect()
     }
 
     /// X* as a dense 0/1 matrix (expert rows, learner columns).

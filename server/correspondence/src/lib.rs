@@ -16,6 +16,7 @@
 //! - [`limbs`]: humanoids matched chain by chain in a canonical pose, with slack (the default).
 //! - [`tree_match`]: any two bodies matched as trees, with unmatched nodes on both sides.
 //! - [`divergence`]: X*, d_C and its gradient.
+//! - [`placement`]: an expert's poses placed in a learner's world (scale, offset, turn).
 //! - [`config`]: the TOML configuration.
 //! - [`matching`]: the end-to-end entry point, two graphs in, X* and d_C out.
 //! - [`synthetic`]: random geometric trees for tests and benchmarks.
@@ -34,6 +35,7 @@ mod hands;
 pub mod kinematics;
 pub mod limbs;
 pub mod matching;
+pub mod placement;
 pub mod se3;
 mod serial_arms;
 pub mod solver;
@@ -49,5 +51,6 @@ pub use error::{Error, Result};
 pub use graph::{Embodiment, EmbodimentGraph, FixedJointRule, GraphConfig, GraphTopology};
 pub use kinematics::{Configuration, ForwardKinematics, KinematicModel};
 pub use matching::{MatchResult, Matcher};
+pub use placement::Placement;
 pub use se3::PoseMetric;
 pub use solver::{Matching, Solver, SolverConfig, Start};

@@ -5,9 +5,9 @@ use std::collections::BTreeMap;
 
 use kinecorr_correspondence::{
     Configuration, Correspondence, CorrespondenceConfig, Embodiment, EmbodimentGraph,
-    ForwardKinematics, KinematicModel, MatchResult, Matcher,
+    ForwardKinematics, KinematicModel, MatchResult, Matcher, Placement,
 };
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, invalid};
@@ -130,18 +130,14 @@ pub struct Calibration {
     pub human: Embodiment,
     /// The robot's embodiment.
     pub robot: Embodiment,
-    /// Person-to-robot scale.
-    pub scale: f64,
-    /// Added to scaled (and turned) person positions so that the roots coincide at rest.
-    pub offset: Vector3<f64>,
-    /// A turn about the vertical applied to the person (positions and rotations) before the
-    /// offset: the clip's forward (its graph's, or its root's x where the graph cannot tell)
-    /// onto the robot's, when they differ by more than `TURN_MIN_DEG`; None otherwise (a clip
-    /// facing the robot's way keeps its own heading to the bit).
-    pub turn: Option<UnitQuaternion<f64>>,
-    /// Per person node: rotation that makes its rest orientation the identity (robot frames are
-    /// identity at rest too), so d^v compares rotations relative to rest.
-    pub rest_alignment: Vec<UnitQuaternion<f64>>,
+    /// Where the person's nodes go in the robot's world: the person-to-robot scale; the offset
+    /// that puts the roots together at rest; the turn about the vertical that puts the clip's
+    /// forward (its graph's, or its root's x where the graph cannot tell) onto the robot's when
+    /// they differ by more than `TURN_MIN_DEG` (None otherwise: a clip facing the robot's way
+    /// keeps its own heading to the bit); per node, the rotation that makes its rest orientation
+    /// the identity (robot frames are identity at rest too), so d^v compares rotations relative
+    /// to rest. No anchors.
+    pub place: Placement,
     /// The robot's rest configuration.
     pub robot_rest: Configuration,
     /// X* and its rest-pose evaluation: the objective where X* was solved (`match_align`), d_C and
@@ -319,10 +315,13 @@ impl Calibration {
         let mut me = Self {
             human,
             robot,
-            scale,
-            offset,
-            turn,
-            rest_alignment,
+            place: Placement {
+                scale,
+                offset,
+                turn,
+                alignment: rest_alignment,
+                anchor: vec![],
+            },
             robot_rest,
             rest_match: MatchResult {
                 correspondence: Correspondence {
@@ -353,7 +352,7 @@ impl Calibration {
         let learner = me.robot.graph(&me.robot_rest)?;
         me.rest_match = Matcher::new(correspondence.clone()).solve(&expert, &learner)?;
         // X* is fixed now; from here on the person stands where d_C is evaluated.
-        me.offset = offset_for(cfg.align);
+        me.place.offset = offset_for(cfg.align);
         let expert = me.expert_graph(&motion.rest)?;
         me.rest_match
             .evaluate(&correspondence.distance, &expert, &learner);
@@ -388,13 +387,14 @@ impl Calibration {
             ));
         }
         // The horizontal part of `Self::new`'s placement, for this clip's first root position.
-        let root = self.scale * motion.rest.base.translation.vector;
-        let placed = self.robot_rest.base.translation.vector - self.turn.map_or(root, |t| t * root);
+        let root = self.place.scale * motion.rest.base.translation.vector;
+        let placed =
+            self.robot_rest.base.translation.vector - self.place.turn.map_or(root, |t| t * root);
         let mut me = self.clone();
-        me.offset.x = placed.x;
-        me.offset.y = placed.y;
+        me.place.offset.x = placed.x;
+        me.place.offset.y = placed.y;
         let ground = clip_ground(&self.human, motion)?;
-        me.offset.z += self.scale * (self.clip_ground - ground);
+        me.place.offset.z += self.place.scale * (self.clip_ground - ground);
         me.clip_ground = ground;
         Ok(me)
     }
@@ -413,17 +413,8 @@ impl Calibration {
         out: &mut Vec<Isometry3<f64>>,
     ) {
         fk.update(self.human.model(), config);
-        out.clear();
-        for (k, &link) in self.human.node_links().iter().enumerate() {
-            let p = match self.turn {
-                Some(t) => UnitQuaternion::from(t) * fk.link_poses[link],
-                None => fk.link_poses[link],
-            };
-            out.push(Isometry3::from_parts(
-                Translation3::from(p.translation.vector * self.scale + self.offset),
-                p.rotation * self.rest_alignment[k],
-            ));
-        }
+        self.place
+            .place(&fk.link_poses, self.human.node_links(), out);
     }
 
     /// The person's graph for a configuration, in the robot's world.
@@ -508,11 +499,7 @@ impl Calibration {
 
     /// Matched pairs as (person node name, robot node name).
     pub fn named_pairs(&self) -> Vec<(&str, &str)> {
-        let (h, r) = (&self.human.topology().names, &self.robot.topology().names);
         self.correspondence()
-            .pairs
-            .iter()
-            .map(|&(i, a)| (h[i].as_str(), r[a].as_str()))
-            .collect()
+            .named_pairs(self.human.topology(), self.robot.topology())
     }
 }

@@ -83,12 +83,7 @@ impl QualityConfig {
             ("min_survival_s", self.min_survival_s),
             ("self_collision_mm", self.self_collision_mm),
         ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ConfigError::key(
-                    format!("quality.{key}"),
-                    format!("{v}: expected a finite value > 0"),
-                ));
-            }
+            kinecorr_config::positive(&format!("quality.{key}"), v)?;
         }
         Ok(())
     }

@@ -101,9 +101,9 @@ fn calibration_matches_limbs_to_limbs_of_the_same_side() {
     let m = walk();
     let cal = calibration(&m);
     assert!(
-        (cal.scale - 0.8 / (0.4215 + 0.4099)).abs() < 1e-3,
+        (cal.place.scale - 0.8 / (0.4215 + 0.4099)).abs() < 1e-3,
         "leg-length scale {}",
-        cal.scale
+        cal.place.scale
     );
     let pairs = cal.named_pairs();
     let of = |h: &str| {
@@ -340,10 +340,10 @@ fn a_skeleton_without_the_named_leg_is_scaled_by_its_body_plan() {
     let robot = KinematicModel::from_urdf_file(root().join("configs/robots/h1.urdf")).unwrap();
     let planned = Calibration::new(&m, robot, &cfg.correspondence, &cfg.calibration).unwrap();
     assert!(
-        (planned.scale / named.scale - 1.0).abs() < 0.05,
+        (planned.place.scale / named.place.scale - 1.0).abs() < 0.05,
         "body plan {} vs named {}",
-        planned.scale,
-        named.scale
+        planned.place.scale,
+        named.place.scale
     );
     assert!(
         planned.notes[0].contains("scaled by the legs the body plan finds"),

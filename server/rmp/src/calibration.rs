@@ -1,13 +1,13 @@
 //! A leader arm calibrated to a follower arm: scale, base placement, X* at the home poses, and
 //! each matched node's rotation relative to home.
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 use kinecorr_correspondence::limbs::arm_chain;
 use kinecorr_correspondence::{
     Configuration, Correspondence, CorrespondenceConfig, Embodiment, EmbodimentGraph,
-    ForwardKinematics, KinematicModel, MatchResult, Matcher,
+    ForwardKinematics, KinematicModel, MatchResult, Matcher, Placement,
 };
 
 use crate::error::{Error, Result};
@@ -66,15 +66,12 @@ pub struct ArmCalibration {
     pub leader: Embodiment,
     /// The follower's embodiment.
     pub follower: Embodiment,
-    /// Leader-to-follower scale.
-    pub scale: f64,
-    /// The leader's base position in the follower's world.
-    pub offset: Vector3<f64>,
-    /// Per leader node: the rotation that makes its home orientation its partner's (identity
-    /// for unmatched nodes), so d^v compares rotations relative to home.
-    pub alignment: Vec<UnitQuaternion<f64>>,
-    /// Per leader node: added to its placed position (`anchor_home`; zeros otherwise).
-    pub anchor: Vec<Vector3<f64>>,
+    /// Where the leader's nodes go in the follower's world: the leader-to-follower scale, the
+    /// leader's base position as the offset, no turn; per leader node, the rotation that makes
+    /// its home orientation its partner's (identity for unmatched nodes), so d^v compares
+    /// rotations relative to home, and the anchor added to its placed position (`anchor_home`;
+    /// zeros otherwise).
+    pub place: Placement,
     /// The leader's home configuration.
     pub leader_home: Configuration,
     /// The follower's home configuration.
@@ -144,10 +141,13 @@ impl ArmCalibration {
         let mut me = Self {
             leader,
             follower,
-            scale,
-            offset: Vector3::from(cfg.leader_base),
-            alignment: vec![UnitQuaternion::identity(); n],
-            anchor: vec![Vector3::zeros(); n],
+            place: Placement {
+                scale,
+                offset: Vector3::from(cfg.leader_base),
+                turn: None,
+                alignment: vec![UnitQuaternion::identity(); n],
+                anchor: vec![Vector3::zeros(); n],
+            },
             leader_home,
             follower_home,
             rest_match: MatchResult {
@@ -168,9 +168,10 @@ impl ArmCalibration {
         let placed = me.expert_graph(&me.leader_home.q.clone())?;
         me.rest_match = Matcher::new(correspondence.clone()).solve(&placed, &fg)?;
         for &(i, a) in &me.rest_match.correspondence.pairs {
-            me.alignment[i] = placed.poses[i].rotation.inverse() * fg.poses[a].rotation;
+            me.place.alignment[i] = placed.poses[i].rotation.inverse() * fg.poses[a].rotation;
             if cfg.anchor_home {
-                me.anchor[i] = fg.poses[a].translation.vector - placed.poses[i].translation.vector;
+                me.place.anchor[i] =
+                    fg.poses[a].translation.vector - placed.poses[i].translation.vector;
             }
         }
         // With the alignment, d^v at home is the position part alone (0 when anchored).
@@ -196,16 +197,8 @@ impl ArmCalibration {
     ) {
         config.q.copy_from_slice(q);
         fk.update(self.leader.model(), config);
-        out.clear();
-        for (k, &link) in self.leader.node_links().iter().enumerate() {
-            let p = fk.link_poses[link];
-            out.push(Isometry3::from_parts(
-                Translation3::from(
-                    p.translation.vector * self.scale + self.offset + self.anchor[k],
-                ),
-                p.rotation * self.alignment[k],
-            ));
-        }
+        self.place
+            .place(&fk.link_poses, self.leader.node_links(), out);
     }
 
     /// The leader's graph at `q` in the follower's world.
@@ -219,14 +212,7 @@ impl ArmCalibration {
 
     /// X* as (leader node, follower node) names.
     pub fn named_pairs(&self) -> Vec<(&str, &str)> {
-        let (l, f) = (
-            &self.leader.topology().names,
-            &self.follower.topology().names,
-        );
         self.correspondence()
-            .pairs
-            .iter()
-            .map(|&(i, a)| (l[i].as_str(), f[a].as_str()))
-            .collect()
+            .named_pairs(self.leader.topology(), self.follower.topology())
     }
 }

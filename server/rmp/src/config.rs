@@ -2,7 +2,7 @@
 //! through `kinecorr_config`. Unknown keys are errors; every key has a documented default, the
 //! shipped file's value (`docs/teleop.md`).
 
-use kinecorr_config::{ConfigError, TomlConfig};
+use kinecorr_config::{ConfigError, TomlConfig, non_negative, positive};
 use kinecorr_correspondence::{CorrespondenceConfig, PoseMetric};
 use serde::{Deserialize, Serialize};
 
@@ -147,26 +147,6 @@ impl TomlConfig for TeleopConfig {
         self.correspondence
             .validate()
             .map_err(|e| e.under("correspondence"))?;
-        let positive = |key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ConfigError::key(
-                    key,
-                    format!("{v}: expected a finite value > 0"),
-                ))
-            }
-        };
-        let non_negative = |key: &str, v: f64| {
-            if v.is_finite() && v >= 0.0 {
-                Ok(())
-            } else {
-                Err(ConfigError::key(
-                    key,
-                    format!("{v}: expected a finite value >= 0"),
-                ))
-            }
-        };
         positive("loop.rate_hz", self.control.rate_hz)?;
         positive("loop.stale_after_s", self.control.stale_after_s)?;
         let c = &self.rmp.correspondence;

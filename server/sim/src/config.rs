@@ -3,7 +3,7 @@
 
 use std::collections::BTreeMap;
 
-use kinecorr_config::{ConfigError, TomlConfig};
+use kinecorr_config::{ConfigError, TomlConfig, non_negative, positive};
 use serde::{Deserialize, Serialize};
 
 /// PD gains for the joints whose name contains `pattern` (the longest matching pattern wins).
@@ -148,33 +148,16 @@ impl TomlConfig for PhysicsConfig {
     /// Checks ranges; the message names the key.
     fn validate(&self) -> Result<(), ConfigError> {
         let bad = |key: &str, message: String| Err(ConfigError::key(key, message));
-        if !(self.dt.is_finite() && self.dt > 0.0) {
-            return bad("dt", format!("{}: expected a finite value > 0", self.dt));
-        }
+        positive("dt", self.dt)?;
         if self.decimation == 0 || self.substeps == 0 || self.pgs_iterations == 0 {
             return bad(
                 "decimation/substeps/pgs_iterations",
                 "expected at least 1 each".into(),
             );
         }
-        if !(self.friction.is_finite() && self.friction >= 0.0) {
-            return bad(
-                "friction",
-                format!("{}: expected a finite value >= 0", self.friction),
-            );
-        }
-        if !(self.mass_scale.is_finite() && self.mass_scale > 0.0) {
-            return bad(
-                "mass_scale",
-                format!("{}: expected a finite value > 0", self.mass_scale),
-            );
-        }
-        if !(self.torque_limit_scale.is_finite() && self.torque_limit_scale > 0.0) {
-            return bad(
-                "torque_limit_scale",
-                format!("{}: expected a finite value > 0", self.torque_limit_scale),
-            );
-        }
+        non_negative("friction", self.friction)?;
+        positive("mass_scale", self.mass_scale)?;
+        positive("torque_limit_scale", self.torque_limit_scale)?;
         for (k, g) in &self.gains {
             if !(g.kp.is_finite() && g.kp >= 0.0 && g.kd.is_finite() && g.kd >= 0.0) {
                 return bad(

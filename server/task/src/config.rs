@@ -4,7 +4,7 @@
 
 use std::collections::BTreeMap;
 
-use kinecorr_config::{ConfigError, TomlConfig};
+use kinecorr_config::{ConfigError, TomlConfig, positive};
 use kinecorr_sim::PhysicsConfig;
 use serde::{Deserialize, Serialize};
 
@@ -160,12 +160,7 @@ impl TomlConfig for TaskConfig {
     /// Checks ranges and term names; the message names the key.
     fn validate(&self) -> Result<(), ConfigError> {
         self.physics.validate().map_err(|e| e.under("physics"))?;
-        if !(self.reward.sigma.is_finite() && self.reward.sigma > 0.0) {
-            return Err(ConfigError::key(
-                "reward.sigma",
-                format!("{}: expected a finite value > 0", self.reward.sigma),
-            ));
-        }
+        positive("reward.sigma", self.reward.sigma)?;
         for (name, w) in &self.reward.weights {
             if reward::term(name).is_none() {
                 return Err(ConfigError::key(
@@ -183,16 +178,6 @@ impl TomlConfig for TaskConfig {
                 ));
             }
         }
-        let positive = |key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(ConfigError::key(
-                    key,
-                    format!("{v}: expected a finite value > 0"),
-                ))
-            }
-        };
         for (name, w) in &self.clips {
             positive(&format!("clips.{name}"), *w)?;
         }

@@ -115,6 +115,7 @@ impl Recorder {
             obstacles: cfg.obstacle.clone(),
             leader_anchor: follower
                 .calibration
+                .place
                 .anchor
                 .iter()
                 .map(|a| [a.x, a.y, a.z])

@@ -11,6 +11,8 @@
 //! - [`server`]: the service on a Zenoh session (queryable, client liveliness, announcement).
 //! - [`net`]: the Zenoh configuration of every `kinecorr` process (loopback unless told).
 
+#![warn(missing_docs)]
+
 pub mod assets;
 mod external;
 pub mod net;

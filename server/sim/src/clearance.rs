@@ -10,6 +10,8 @@ use rapier3d::prelude::*;
 
 use kinecorr_correspondence::KinematicModel;
 
+use crate::robot_world::pose;
+
 /// An obstacle (world frame).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum ObstacleShape {
@@ -25,18 +27,6 @@ pub struct Clearance {
     shapes: Vec<(usize, SharedShape, Isometry3<f64>)>,
     pairs: Vec<(usize, usize)>,
     obstacles: Vec<(SharedShape, Isometry3<f64>)>,
-}
-
-fn pose(p: &Isometry3<f64>) -> Pose {
-    let q = p.rotation.quaternion();
-    Pose::from_parts(
-        Vector::new(
-            p.translation.vector.x as f32,
-            p.translation.vector.y as f32,
-            p.translation.vector.z as f32,
-        ),
-        Rotation::from_xyzw(q.i as f32, q.j as f32, q.k as f32, q.w as f32).normalize(),
-    )
 }
 
 /// A URDF collision primitive as a parry shape and its pose in the link frame (parry's

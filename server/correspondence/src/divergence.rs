@@ -9,7 +9,7 @@ use crate::se3::PoseMetric;
 use crate::solver::Matching;
 
 /// A fixed correspondence X*: pairs of (expert node, learner node).
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Correspondence {
     /// Matched (expert node, learner node) pairs, in expert node order.
     pub pairs: Vec<(usize, usize)>,

@@ -10,8 +10,9 @@ use crate::se3::PoseMetric;
 use crate::solver::Solver;
 use crate::tree_match::match_trees;
 
-/// The outcome of matching an expert graph to a learner graph.
-#[derive(Clone, Debug, PartialEq)]
+/// The outcome of matching an expert graph to a learner graph (its default: nothing matched,
+/// a placeholder until X* is solved).
+#[derive(Clone, Debug, Default, PartialEq)]
 pub struct MatchResult {
     /// X*.
     pub correspondence: Correspondence,

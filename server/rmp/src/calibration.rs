@@ -150,20 +150,7 @@ impl ArmCalibration {
             },
             leader_home,
             follower_home,
-            rest_match: MatchResult {
-                correspondence: Correspondence {
-                    pairs: vec![],
-                    n_expert: n,
-                    n_learner: fg.len(),
-                },
-                distances: vec![],
-                objective: 0.0,
-                d_c: 0.0,
-                iterations: 0,
-                method: Default::default(),
-                notes: vec![],
-                confidence: None,
-            },
+            rest_match: MatchResult::default(),
         };
         let placed = me.expert_graph(&me.leader_home.q.clone())?;
         me.rest_match = Matcher::new(correspondence.clone()).solve(&placed, &fg)?;

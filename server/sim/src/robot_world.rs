@@ -168,11 +168,8 @@ impl RobotWorld {
         base_angular: &Vector3<f64>,
         joint_velocities: &[f64],
     ) {
+        let multibody = self.root_multibody();
         let w = &mut self.world;
-        let link = *w
-            .multibody_joints
-            .rigid_body_link(self.root)
-            .expect("the root is in the multibody");
         let offsets: Vec<(usize, usize)> = self
             .actuators
             .iter()
@@ -185,7 +182,7 @@ impl RobotWorld {
                 })
             })
             .collect();
-        let Some(mb) = w.multibody_joints.get_multibody_mut(link.multibody) else {
+        let Some(mb) = w.multibody_joints.get_multibody_mut(multibody) else {
             return;
         };
         let mut v = mb.generalized_velocity_mut();
@@ -218,12 +215,9 @@ impl RobotWorld {
 
     /// An external shove: adds `dv` (m/s, world frame) to the base's linear velocity.
     pub fn push(&mut self, dv: &Vector3<f64>) {
+        let multibody = self.root_multibody();
         let w = &mut self.world;
-        let link = *w
-            .multibody_joints
-            .rigid_body_link(self.root)
-            .expect("the root is in the multibody");
-        if let Some(mb) = w.multibody_joints.get_multibody_mut(link.multibody) {
+        if let Some(mb) = w.multibody_joints.get_multibody_mut(multibody) {
             let mut v = mb.generalized_velocity_mut();
             for k in 0..3 {
                 v[k] += dv[k] as f32;
@@ -237,15 +231,21 @@ impl RobotWorld {
 
     /// Recomputes every body pose from the root pose and joint coordinates.
     fn refresh_kinematics(&mut self) {
+        let multibody = self.root_multibody();
         let w = &mut self.world;
-        let link = *w
-            .multibody_joints
-            .rigid_body_link(self.root)
-            .expect("the root is in the multibody");
-        if let Some(mb) = w.multibody_joints.get_multibody_mut(link.multibody) {
+        if let Some(mb) = w.multibody_joints.get_multibody_mut(multibody) {
             mb.forward_kinematics(&w.bodies, true);
             mb.update_rigid_bodies(&mut w.bodies, false);
         }
+    }
+
+    /// The multibody the root body (and so every joint) belongs to.
+    fn root_multibody(&self) -> MultibodyIndex {
+        self.world
+            .multibody_joints
+            .rigid_body_link(self.root)
+            .expect("the root is in the multibody")
+            .multibody
     }
 
     /// The settings in use.

@@ -277,16 +277,7 @@ fn arms_pair_joint_for_joint(
     robot: &EmbodimentGraph,
 ) -> BTreeSet<(String, String)> {
     let m = kinecorr_correspondence::tree_match::match_trees(person, robot, &Default::default());
-    let named: BTreeSet<(String, String)> = m
-        .pairs
-        .iter()
-        .map(|&(a, b)| {
-            (
-                person.topology.names[a].clone(),
-                robot.topology.names[b].clone(),
-            )
-        })
-        .collect();
+    let named = common::named(person, robot, &m.pairs);
     for side in ["left", "right"] {
         for part in ["shoulder", "elbow", "wrist"] {
             let n = format!("{side}_{part}");
@@ -499,16 +490,7 @@ fn a_persons_legs_do_not_pair_with_a_wheeled_bases_casters() {
     let (person, robot) = person_and_wheeled_robot();
     let on_casters = |cfg: &kinecorr_correspondence::tree_match::TreeConfig| {
         let m = kinecorr_correspondence::tree_match::match_trees(&person, &robot, cfg);
-        let named: Vec<(String, String)> = m
-            .pairs
-            .iter()
-            .map(|&(a, b)| {
-                (
-                    person.topology.names[a].clone(),
-                    robot.topology.names[b].clone(),
-                )
-            })
-            .collect();
+        let named = common::named(&person, &robot, &m.pairs);
         for side in ["left", "right"] {
             for part in ["elbow", "wrist"] {
                 let n = format!("{side}_{part}");

@@ -1,16 +1,22 @@
 """The shipped walking policy (models/h1_walk) still fits the task and walks: its checkpoint
 loads against the task's observation and action layout as shipped, and with the mean action from
 a fixed start (phase 0 of the clip, seed 1000) H1 walks at least 10 s without a fall. A task
-change that breaks it fails here, and the model is retrained in the same change."""
+change that breaks it fails here, and the model is retrained in the same change. The same for the
+policies shipped for robots whose task is derived from their URDF alone (models/g1_walk,
+models/t1_walk), on the URDFs scripts/test.sh fetches."""
 
 import json
+import os
+import pathlib
 
+import pytest
 import torch
 
 from conftest import ROOT
 from kinecorr_training import config, evaluate
 
 MODEL = ROOT / "models/h1_walk"
+ROBOTS = pathlib.Path(os.environ.get("KINECORR_CACHE", pathlib.Path.home() / ".cache/kinecorr")) / "data/robots"
 
 
 def test_the_shipped_policy_fits_the_task_and_walks_ten_seconds(kinecorr_bin, monkeypatch):
@@ -23,6 +29,20 @@ def test_the_shipped_policy_fits_the_task_and_walks_ten_seconds(kinecorr_bin, mo
     assert m["distance_m"] > 0.8 * m["reference_distance_m"] > 2.0, m
     shipped = json.loads((MODEL / "metrics.json").read_text())
     assert shipped["seconds_walked_median"] >= 10.0 and (MODEL / "policy.onnx").exists() and (MODEL / "policy.onnx.data").stat().st_size > 100_000
+
+
+@pytest.mark.parametrize("folder, urdf", [("g1_walk", "g1_29dof"), ("t1_walk", "t1_29dof")])
+def test_a_policy_shipped_for_a_derived_robot_fits_its_task_and_walks_ten_seconds(kinecorr_bin, monkeypatch, folder, urdf):
+    torch.set_num_threads(1)
+    monkeypatch.setenv("KINECORR_BIN", kinecorr_bin)
+    model = ROOT / "models" / folder
+    c = config.config_for(model / "model.pt")
+    assert c["env"]["robot"] == f"~/.cache/kinecorr/data/robots/{urdf}.urdf" and not c["env"]["task_config"] and not c["env"]["retarget_config"]
+    c["env"]["robot"] = str(ROBOTS / f"{urdf}.urdf")  # where this machine's cache has it
+    m = evaluate.evaluate(model / "model.pt", c, num_envs=1, seconds=10.0)["metrics"]
+    assert m["falls"] == 0 and m["seconds_walked"] >= 10.0, m
+    assert m["distance_m"] > 0.8 * m["reference_distance_m"] > 2.0, m
+    assert json.loads((model / "metrics.json").read_text())["seconds_walked_median"] >= 10.0
 
 
 def test_the_shipped_contract_is_the_tasks_and_fits_the_onnx_policy(kinecorr_bin, tmp_path):

@@ -55,6 +55,7 @@ impl NetArgs {
             tls,
             self.zenoh_config.as_deref(),
         )
+        .map_err(Into::into)
     }
 }
 

@@ -9,6 +9,8 @@ use kinecorr_motion::{Motion, RetargetingConfig};
 use kinecorr_task::reference::Ground;
 use kinecorr_task::{BatchEnv, Library, TaskConfig};
 
+use crate::error::{Error, Result};
+
 /// What every session is built from.
 pub struct Assets {
     /// The task config sessions start from.
@@ -27,7 +29,7 @@ pub struct Assets {
 
 impl Assets {
     /// The task config with `overrides` (TOML, as an `Open` carries them) merged over it.
-    pub fn task_with(&self, overrides: &str) -> Result<TaskConfig, String> {
+    pub fn task_with(&self, overrides: &str) -> std::result::Result<TaskConfig, String> {
         if overrides.trim().is_empty() {
             return Ok(self.task.clone());
         }
@@ -44,8 +46,8 @@ impl Assets {
 
     /// A batch of `num_envs` as a session with `overrides` would get one (its references built
     /// here, not cached): what `kinecorr contract` reads the task off.
-    pub fn batch(&self, overrides: &str, num_envs: usize, seed: u64) -> anyhow::Result<BatchEnv> {
-        let task = self.task_with(overrides).map_err(anyhow::Error::msg)?;
+    pub fn batch(&self, overrides: &str, num_envs: usize, seed: u64) -> Result<BatchEnv> {
+        let task = self.task_with(overrides).map_err(Error::Overrides)?;
         let clips = BatchEnv::build_clips(&task, &self.library, &self.retargeting)?;
         Ok(BatchEnv::with_clips(
             task,
@@ -66,7 +68,7 @@ impl Assets {
         (retarget_text, retarget_origin): (&str, &str),
         (urdf_text, urdf_origin): (&str, &str),
         clips: Vec<(String, Motion)>,
-    ) -> anyhow::Result<Self> {
+    ) -> Result<Self> {
         let task = TaskConfig::from_toml_str(task_text, task_origin)?;
         let task_toml: toml::Table = kinecorr_config::parse(task_text, task_origin)?;
         let retargeting = RetargetingConfig::from_toml_str(retarget_text, retarget_origin)?;

@@ -10,10 +10,12 @@
 //! - `external`: another simulator's states, from an `Evaluate` request to the task's.
 //! - [`server`]: the service on a Zenoh session (queryable, client liveliness, announcement).
 //! - [`net`]: the Zenoh configuration of every `kinecorr` process (loopback unless told).
+//! - [`error`]: what can go wrong starting or running a server.
 
 #![warn(missing_docs)]
 
 pub mod assets;
+pub mod error;
 mod external;
 pub mod net;
 pub mod references;
@@ -22,5 +24,6 @@ pub mod server;
 pub mod service;
 
 pub use assets::Assets;
+pub use error::{Error, Result};
 pub use references::{BuiltReferences, ReferenceJob};
 pub use service::{Limits, Service};

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Result, anyhow, bail};
+use crate::error::{Error, Result};
 
 /// Mutual TLS: this process's certificate and private key (PEM), and the CA certificate that
 /// must have signed every peer's. A listener refuses a peer without a certificate from that CA;
@@ -29,7 +29,10 @@ impl Tls {
             ("--tls-key", &key),
         ] {
             if !path.is_file() {
-                bail!("{flag} {}: no such file", path.display());
+                return Err(Error::Network(format!(
+                    "{flag} {}: no such file",
+                    path.display()
+                )));
             }
         }
         Ok(Self { ca, cert, key })
@@ -92,18 +95,20 @@ pub fn check_network(
     if tls.is_none()
         && let Some(e) = all().find(|e| e.starts_with("tls/"))
     {
-        bail!("{e} is a TLS endpoint: give --tls-ca, --tls-cert and --tls-key");
+        return Err(Error::Network(format!(
+            "{e} is a TLS endpoint: give --tls-ca, --tls-cert and --tls-key"
+        )));
     }
     if insecure_network {
         return Ok(());
     }
     let covered = |e: &&String| is_loopback(e) || (tls.is_some() && e.starts_with("tls/"));
     if let Some(e) = all().find(|e| !covered(e)) {
-        return Err(anyhow!(
+        return Err(Error::Network(format!(
             "{e} is not a loopback endpoint: beyond loopback use a tls/ endpoint with --tls-ca, \
              --tls-cert and --tls-key (mutual TLS), or pass --insecure-network to send plain TCP \
              (unencrypted, unauthenticated) on a network you trust"
-        ));
+        )));
     }
     Ok(())
 }
@@ -124,7 +129,7 @@ pub fn config(
 ) -> Result<zenoh::Config> {
     let mut c = match base {
         Some(path) => zenoh::Config::from_file(path)
-            .map_err(|e| anyhow!("--zenoh-config {}: {e}", path.display()))?,
+            .map_err(|e| Error::Network(format!("--zenoh-config {}: {e}", path.display())))?,
         None => zenoh::Config::default(),
     };
     let list = |v: &[String]| {
@@ -159,7 +164,7 @@ pub fn config(
     }
     for (key, value) in keys {
         c.insert_json5(key, &value)
-            .map_err(|e| anyhow!("zenoh config {key} = {value}: {e}"))?;
+            .map_err(|e| Error::Network(format!("zenoh config {key} = {value}: {e}")))?;
     }
     Ok(c)
 }
@@ -177,7 +182,7 @@ pub fn open(
     let config = config(mode, &[listen.to_owned()], connect, scouting, tls, base)?;
     zenoh::open(config)
         .wait()
-        .map_err(|e| anyhow!("opening a Zenoh {mode} on {listen}: {e}"))
+        .map_err(|e| Error::zenoh(format!("opening a Zenoh {mode} on {listen}"), e))
 }
 
 #[cfg(test)]

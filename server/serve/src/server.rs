@@ -7,10 +7,10 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
-use anyhow::{Result, anyhow};
 use kinecorr_protocol::keys;
 use zenoh::Wait;
 
+use crate::error::{Error, Result};
 use crate::service::Service;
 
 /// How often leases are checked, busy or idle.
@@ -69,7 +69,7 @@ pub fn run(
             }
         })
         .wait()
-        .map_err(|e| anyhow!("{e}"))?;
+        .map_err(|e| Error::zenoh(format!("declaring the queryable of server {id}"), e))?;
     // A client's liveliness token vanishes when it closes or dies: free its sessions then,
     // rather than when their lease runs out (the lease stays the fallback).
     let dropper = service.clone();
@@ -86,12 +86,17 @@ pub fn run(
             }
         })
         .wait()
-        .map_err(|e| anyhow!("{e}"))?;
+        .map_err(|e| {
+            Error::zenoh(
+                format!("declaring the liveliness subscriber of server {id}"),
+                e,
+            )
+        })?;
     let token = session
         .liveliness()
         .declare_token(keys::announce(id, capacity))
         .wait()
-        .map_err(|e| anyhow!("{e}"))?;
+        .map_err(|e| Error::zenoh(format!("declaring the announcement of server {id}"), e))?;
     ready();
     while !stop.load(Ordering::SeqCst) {
         std::thread::sleep(LEASE_CHECK);

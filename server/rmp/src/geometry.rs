@@ -87,13 +87,6 @@ pub struct LinkSphere {
     pub radius: f64,
 }
 
-fn origin_pose(o: &urdf_rs::Pose) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(o.xyz[0], o.xyz[1], o.xyz[2]),
-        UnitQuaternion::from_euler_angles(o.rpy[0], o.rpy[1], o.rpy[2]),
-    )
-}
-
 /// A collision mesh as the box around it along its principal axes: its centre and rotation in
 /// the mesh frame and its size. `None` when the file cannot be read (its name not resolved to a
 /// file: `kinecorr_sim::meshes::resolve`) or holds no vertex.
@@ -171,7 +164,7 @@ pub fn link_spheres(
             continue;
         };
         for c in &link.collision {
-            let pose = origin_pose(&c.origin);
+            let pose = kinecorr_correspondence::kinematics::urdf_pose(&c.origin);
             // A row of spheres along `axis` of the frame `at`, at most one radius apart.
             let row = |at: &Isometry3<f64>,
                        half: f64,

@@ -6,13 +6,13 @@
 
 use kinecorr_config::ConfigError;
 use kinecorr_correspondence::KinematicModel;
-use kinecorr_correspondence::kinematics::{Joint, JointKind, JointLimits};
+use kinecorr_correspondence::kinematics::{Joint, JointKind, JointLimits, urdf_pose};
 use nalgebra::{Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
 use rapier3d::prelude::*;
 
 use crate::config::PhysicsConfig;
 use crate::error::{Error, Result};
-use crate::robot_world::{Actuator, pose, urdf_pose, v3};
+use crate::robot_world::{Actuator, pose, v3};
 
 const ROBOT: Group = Group::GROUP_1;
 const GROUND: Group = Group::GROUP_2;

@@ -32,7 +32,7 @@ pub struct Clearance {
 /// A URDF collision primitive as a parry shape and its pose in the link frame (parry's
 /// cylinders run along Y, URDF's along Z); `None` for a mesh.
 fn urdf_shape(c: &urdf_rs::Collision) -> Option<(SharedShape, Isometry3<f64>)> {
-    let at = crate::robot_world::urdf_pose(&c.origin);
+    let at = kinecorr_correspondence::kinematics::urdf_pose(&c.origin);
     Some(match &c.geometry {
         urdf_rs::Geometry::Box { size } => {
             let [x, y, z] = size.0;
@@ -69,7 +69,10 @@ pub(crate) fn link_shapes(
             let scale = scale.map_or([1.0; 3], |s| s.0);
             let hull = crate::meshes::hull(filename, scale)
                 .map_err(|e| format!("link {:?}: {e}", link.name))?;
-            hulls.push((hull, crate::robot_world::urdf_pose(&c.origin)));
+            hulls.push((
+                hull,
+                kinecorr_correspondence::kinematics::urdf_pose(&c.origin),
+            ));
         }
     }
     Ok(hulls)

@@ -76,15 +76,6 @@ fn isometry(p: &Pose) -> Isometry3<f64> {
     )
 }
 
-pub(crate) fn urdf_pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
-    let [x, y, z] = p.xyz.0;
-    let [r, pi, ya] = p.rpy.0;
-    Isometry3::from_parts(
-        Translation3::new(x, y, z),
-        UnitQuaternion::from_euler_angles(r, pi, ya),
-    )
-}
-
 impl RobotWorld {
     /// Builds the world: the robot from `model` (tree, joints, limits) and `robot` (the same URDF's
     /// inertials and collision shapes) at configuration `init`, and a ground plane at z = 0. The
